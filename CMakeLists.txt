@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.20)
+
+# Release unless told otherwise. Set before project() and before deal.II's
+# macros run: DEAL_II_INITIALIZE_CACHED_VARIABLES would default to Debug.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+project(cvd VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(CVD_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CVD_BUILD_BENCH "Build the benchmarks" ON)
+option(CVD_WERROR "Treat warnings in the project's own code as errors" OFF)
+
+# ---- dependencies (all Debian packages; .ci/run installs them) -------------
+find_package(OpenMP REQUIRED)
+find_package(MPI REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
+
+# gmsh: the binary runs meshes/box.geo; the library is optional for readers.
+find_program(GMSH_EXECUTABLE gmsh REQUIRED)
+# LAMMPS (Debian's `lmp`) is the reference engine for the DEM tests.
+find_program(LAMMPS_EXECUTABLE NAMES lmp lmp_serial lmp_stable)
+find_program(MPIEXEC_PROGRAM NAMES mpirun mpiexec)
+
+# Charts: Debian's python3 with matplotlib (the first python3 on PATH may
+# lack numpy), resolved here and checked.
+find_program(CVD_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT CVD_PYTHON)
+  find_program(CVD_PYTHON NAMES python3 REQUIRED)
+endif()
+execute_process(COMMAND ${CVD_PYTHON} -c "import matplotlib"
+                RESULT_VARIABLE _mpl_rc OUTPUT_QUIET ERROR_QUIET)
+if(NOT _mpl_rc EQUAL 0)
+  message(FATAL_ERROR "${CVD_PYTHON} cannot import matplotlib (apt-get install python3-matplotlib)")
+endif()
+
+# Warnings for the project's own code only (kept off third-party headers by
+# marking them SYSTEM through their imported targets).
+add_library(cvd_warnings INTERFACE)
+target_compile_options(cvd_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wno-unknown-pragmas $<$<BOOL:${CVD_WERROR}>:-Werror>)
+
+# The repository root is the include root: #include "dem/contact_law.hpp".
+set(CVD_INCLUDE_ROOT ${PROJECT_SOURCE_DIR})
+
+configure_file(app/build_info.hpp.in ${PROJECT_BINARY_DIR}/generated/build_info.hpp @ONLY)
+
+add_subdirectory(dem)
+add_subdirectory(fem)
+add_subdirectory(compare)
+add_subdirectory(app)
+
+if(CVD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CVD_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

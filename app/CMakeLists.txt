@@ -1,0 +1,26 @@
+# Scene parsing (a library, so tests can call it) and the `cvd` executable.
+add_library(cvd_scene STATIC
+  scene_parser.cpp
+  scene_writer.cpp
+  toml_section.cpp
+)
+target_include_directories(cvd_scene PUBLIC ${CVD_INCLUDE_ROOT} ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(cvd_scene PUBLIC cvd_dem cvd_fem cvd_compare PkgConfig::TOMLPP fmt::fmt
+                      PRIVATE cvd_warnings)
+if(TARGET cvd_cg)
+  target_link_libraries(cvd_scene PUBLIC cvd_cg)
+endif()
+
+# Each subcommand is one file, app/cmd_*.cpp, registering itself at start-up;
+# they are compiled into the executable directly (not a static library, whose
+# unreferenced objects the linker would drop).
+file(GLOB CVD_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(cvd main.cpp command_registry.cpp ${CVD_COMMAND_SOURCES})
+target_link_libraries(cvd PRIVATE cvd_scene CLI11::CLI11 fmt::fmt cvd_warnings)
+# Modules the commands use are linked here as they arrive.
+foreach(lib cvd_cg cvd_fem_solver cvd_compare_lib)
+  if(TARGET ${lib})
+    target_link_libraries(cvd PRIVATE ${lib})
+  endif()
+endforeach()
+set_target_properties(cvd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

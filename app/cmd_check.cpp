@@ -1,0 +1,51 @@
+// `cvd check SCENE`: validate a scene and print the resolved settings and the
+// numbers derived from them (physics.md §1-§2). Writes nothing.
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "app/command_registry.hpp"
+#include "app/scene.hpp"
+#include "dem/derived.hpp"
+
+namespace cvd::app {
+namespace {
+
+void print_derived(const Scene& scene) {
+  const auto n = dem::derive(scene.dem);
+  const auto& b = scene.dem.box;
+  fmt::print("# Derived numbers\n");
+  fmt::print("particles             {}  ({} x {} lattice constants, {} layers; {} in the top layer)\n",
+             n.particles, b.nx, b.ny, b.layers, n.top_layer);
+  fmt::print("lattice constant      {:.6g} d\n", n.lattice_constant);
+  fmt::print("box (inner)           {:.6g} d x {:.6g} d, base centred on x = y = 0\n", n.lx, n.ly);
+  fmt::print("top centres at        z = {:.6g} d (packing height {:.6g} d)\n", n.top_height,
+             n.packing_height);
+  fmt::print("collision time pair   t_c = {:.6g} sqrt(d/g)  (m_eff = m/2)\n", n.t_c_pair);
+  fmt::print("collision time wall   t_c = {:.6g} sqrt(d/g)  (m_eff = m)\n", n.t_c_wall);
+  fmt::print("restitution pair      e = {:.6g}\n", n.e_pair);
+  fmt::print("restitution wall      e = {:.6g}\n", n.e_wall);
+  fmt::print("time step             dt = {:.6g} sqrt(d/g)  (t_c/dt = {:.4g})\n", n.dt,
+             n.t_c_pair > 0 ? n.t_c_pair / n.dt : 0.0);
+  fmt::print("stability bound       dt_max = {:.6g}  (dt/dt_max = {:.4g})\n", n.dt_bound,
+             n.dt_over_bound);
+  fmt::print("load                  {:.6g} mg shared by {} top particle(s)\n",
+             scene.dem.load.force, scene.dem.load.particles);
+}
+
+bool registered = register_command(
+    {"check", "Validate a scene; print the resolved settings and derived numbers", 10,
+     [](CLI::App& sub) -> std::function<int()> {
+       auto path = std::make_shared<std::string>();
+       sub.add_option("scene", *path, "Scene file (TOML)")->required();
+       return [path] {
+         const Scene scene = parse_scene_file(*path);
+         for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+         std::cout << resolved_scene_toml(scene) << "\n";
+         print_derived(scene);
+         return 0;
+       };
+     }});
+
+}  // namespace
+}  // namespace cvd::app

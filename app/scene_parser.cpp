@@ -1,0 +1,291 @@
+// Scene parsing and validation: the one place that reads the scene format.
+// Each section is read by TomlSection (typed, ranged, unknown keys refused),
+// then cross-checks that need more than one section run at the end.
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/errors.hpp"
+#include "app/scene.hpp"
+#include "app/toml_section.hpp"
+#include "dem/derived.hpp"
+
+namespace cvd::app {
+namespace {
+
+const std::vector<std::string> law_keys = {"kn", "kt", "gamma_n", "gamma_t", "mu"};
+
+// A contact law read on top of `base`: kt follows kn and gamma_t follows
+// gamma_n / 2 when only the first is given.
+dem::ContactParameters read_law(const TomlSection& s, dem::ContactParameters law) {
+  const bool kt_given = s.has("kt"), gamma_t_given = s.has("gamma_t");
+  law.kn = s.number("kn", law.kn, Range::positive);
+  law.kt = kt_given ? s.number("kt", law.kt, Range::non_negative) : (s.has("kn") ? law.kn : law.kt);
+  law.gamma_n = s.number("gamma_n", law.gamma_n, Range::non_negative);
+  law.gamma_t = gamma_t_given ? s.number("gamma_t", law.gamma_t, Range::non_negative)
+                              : (s.has("gamma_n") ? 0.5 * law.gamma_n : law.gamma_t);
+  law.mu = s.number("mu", law.mu, Range::non_negative);
+  return law;
+}
+
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
+  auto& dem = scene.dem;
+
+  TomlSection particles(file, root["particles"].as_table(), "particles", {"diameter", "mass"});
+  particles.reject_unknown_keys();
+  dem.particle.diameter = particles.number("diameter", 1.0, Range::positive);
+  dem.particle.mass = particles.number("mass", 1.0, Range::positive);
+
+  TomlSection contact(file, root["contact"].as_table(), "contact", law_keys);
+  contact.reject_unknown_keys();
+  dem.contact = read_law(contact, dem::ContactParameters{});
+
+  // [walls] defaults to the particle law; [walls.sides] and [walls.<name>] refine it.
+  std::vector<std::string> wall_keys = with(law_keys, {"sides"});
+  for (const char* n : dem::wall_names) wall_keys.emplace_back(n);
+  TomlSection walls(file, root["walls"].as_table(), "walls", wall_keys);
+  walls.reject_unknown_keys();
+  const dem::ContactParameters all_walls = read_law(walls, dem.contact);
+  TomlSection sides(file, walls.table("sides"), "walls.sides", law_keys, walls.line("sides"));
+  sides.reject_unknown_keys();
+  const dem::ContactParameters side_law = read_law(sides, all_walls);
+  for (int w = 0; w < dem::wall_count; ++w) {
+    const char* n = dem::wall_names[w];
+    TomlSection one(file, walls.table(n), std::string("walls.") + n, law_keys, walls.line(n));
+    one.reject_unknown_keys();
+    dem.wall[w] = read_law(one, w == 0 ? all_walls : side_law);
+  }
+
+  TomlSection box(file, root["box"].as_table(), "box", {"n", "nx", "ny", "layers"});
+  box.reject_unknown_keys();
+  if (box.has("n") && (box.has("nx") || box.has("ny")))
+    box.fail(box.has("nx") ? "nx" : "ny", "contradicts box.n: give either n (square) or nx and ny");
+  const long n = box.integer("n", 7, 2);
+  dem.box.nx = static_cast<int>(box.integer("nx", n, 2));
+  dem.box.ny = static_cast<int>(box.integer("ny", box.has("nx") ? dem.box.nx : n, 2));
+  dem.box.layers = static_cast<int>(box.integer("layers", 14, 1));
+
+  TomlSection load(file, root["load"].as_table(), "load", {"force", "particles"});
+  load.reject_unknown_keys();
+  dem.load.force = load.number("force", 1.0, Range::non_negative);
+  dem.load.particles = static_cast<int>(load.integer("particles", 2, 1));
+  if (dem.load.particles > dem::top_layer_count(dem.box))
+    load.fail("particles", fmt::format("the top layer holds only {} particles",
+                                       dem::top_layer_count(dem.box)));
+
+  TomlSection run(file, root["dem"].as_table(), "dem",
+                  {"dt", "steps_per_collision", "gravity", "settle_ke_tol", "relax_ke_tol",
+                   "force_tol", "max_steps", "check_every", "checkpoint_every", "skin",
+                   "threads", "route"});
+  run.reject_unknown_keys();
+  auto& p = dem.protocol;
+  if (run.has("dt") && run.has("steps_per_collision"))
+    run.fail("steps_per_collision", "contradicts dem.dt: give one of dt and steps_per_collision");
+  p.steps_per_collision = run.number("steps_per_collision", 50, Range::positive);
+  p.gravity = run.number("gravity", 1.0, Range::non_negative);
+  p.settle_ke_tol = run.number("settle_ke_tol", 1e-16, Range::positive);
+  p.relax_ke_tol = run.number("relax_ke_tol", 1e-16, Range::positive);
+  p.force_tol = run.number("force_tol", 1e-6, Range::positive);
+  p.max_steps = run.integer("max_steps", 20'000'000, 1);
+  p.check_every = static_cast<int>(run.integer("check_every", 1000, 1));
+  p.checkpoint_every = run.integer("checkpoint_every", 0, 0);
+  p.skin = run.number("skin", 0.1 * dem.particle.diameter, Range::positive);
+  if (p.skin >= dem.particle.diameter)
+    run.fail("skin", fmt::format("must be smaller than the diameter {}", dem.particle.diameter));
+  p.threads = static_cast<int>(run.integer("threads", 0, 0));
+  const std::string route = run.choice("route", "dynamics", {"dynamics", "minimiser", "linear", "auto"});
+  p.route = route == "dynamics" ? dem::Route::dynamics
+            : route == "minimiser" ? dem::Route::minimiser
+            : route == "linear" ? dem::Route::linear : dem::Route::automatic;
+
+  const double t_c = dem::collision_time(dem.contact.kn, dem.contact.gamma_n, 0.5 * dem.particle.mass);
+  if (run.has("dt")) {
+    p.dt = run.number("dt", 0, Range::positive);
+  } else {
+    if (t_c == 0)
+      contact.fail("gamma_n", "the pair contact is overdamped (gamma_n/2 >= sqrt(kn/m_eff): no "
+                              "collision time to derive dem.dt from): lower gamma_n or give dem.dt");
+    p.dt = t_c / p.steps_per_collision;
+  }
+  const auto derived = dem::derive(dem);
+  if (derived.dt > derived.dt_bound)
+    run.fail(run.has("dt") ? "dt" : "steps_per_collision",
+             fmt::format("time step {:.6g} exceeds the contact stability bound {:.6g} "
+                         "(velocity Verlet, damped central-difference limit)",
+                         derived.dt, derived.dt_bound));
+}
+
+void read_cg(const std::string& file, const toml::table& root, Scene& scene) {
+  TomlSection cg(file, root["cg"].as_table(), "cg",
+                 {"omega", "cutoff", "spacing", "base", "layers", "heights", "side_walls",
+                  "central_slice", "kinetic", "density", "omega_sweep", "threads"});
+  cg.reject_unknown_keys();
+  auto& c = scene.cg;
+  c.omega = cg.number("omega", 1.0, Range::positive);
+  c.cutoff = cg.number("cutoff", 3.0, Range::positive);
+  if (c.cutoff < 1.0) cg.fail("cutoff", fmt::format("must be at least 1 (in units of omega; got {})", c.cutoff));
+  c.spacing = cg.number("spacing", 0.1, Range::positive);
+  c.base = cg.boolean("base", true);
+  for (long k : cg.integer_list("layers", 1)) {
+    if (k > scene.dem.box.layers)
+      cg.fail("layers", fmt::format("layer {} does not exist: the box has {} layers", k, scene.dem.box.layers));
+    c.layers.push_back(static_cast<int>(k));
+  }
+  c.heights = cg.number_list("heights", Range::any);
+  c.side_walls = cg.boolean("side_walls", false);
+  c.central_slice = cg.boolean("central_slice", true);
+  c.kinetic = cg.boolean("kinetic", false);
+  c.density = cg.boolean("density", false);
+  c.omega_sweep = cg.number_list("omega_sweep", Range::positive);
+  c.threads = static_cast<int>(cg.integer("threads", 0, 0));
+}
+
+fem::WallCondition wall_condition(const std::string& s) {
+  return s == "bonded" ? fem::WallCondition::bonded
+         : s == "sliding" ? fem::WallCondition::sliding : fem::WallCondition::automatic;
+}
+
+void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
+  TomlSection fem(file, root["fem"].as_table(), "fem",
+                  {"enabled", "material", "E", "nu", "C11", "C12", "C44", "degree", "mesh",
+                   "element_size", "load_element_size", "global_refinements",
+                   "adaptive_cycles", "load_radius", "base", "sides", "solver", "tolerance",
+                   "max_iterations"});
+  fem.reject_unknown_keys();
+  auto& f = scene.fem;
+  f.enabled = fem.boolean("enabled", true);
+  const std::string material = fem.choice("material", "isotropic", {"isotropic", "cubic", "lattice"});
+  f.material = material == "isotropic" ? fem::Material::isotropic
+               : material == "cubic" ? fem::Material::cubic : fem::Material::lattice;
+  const bool any_cubic = fem.has("C11") || fem.has("C12") || fem.has("C44");
+  if (f.material == fem::Material::cubic) {
+    for (const char* k : {"C11", "C12", "C44"})
+      if (!fem.has(k)) fem.fail(k, "is required by fem.material = \"cubic\"");
+    f.c11 = fem.number("C11", 0);
+    f.c12 = fem.number("C12", 0);
+    f.c44 = fem.number("C44", 0);
+    // Eigenvalues of the cubic stiffness (Kelvin form): C11+2C12, C11-C12 (x2), 2C44 (x3).
+    const double l1 = f.c11 + 2 * f.c12, l2 = f.c11 - f.c12, l3 = 2 * f.c44;
+    if (!(l1 > 0 && l2 > 0 && l3 > 0))
+      fem.fail(l1 <= 0 ? "C12" : l2 <= 0 ? "C11" : "C44",
+               fmt::format("the cubic stiffness is not positive definite: eigenvalues "
+                           "C11+2C12 = {:.6g}, C11-C12 = {:.6g} (twice), 2 C44 = {:.6g} (three times)",
+                           l1, l2, l3));
+  } else if (any_cubic) {
+    fem.fail(fem.has("C11") ? "C11" : fem.has("C12") ? "C12" : "C44",
+             fmt::format("contradicts fem.material = \"{}\": cubic constants need material = \"cubic\"", material));
+  }
+  if (f.material != fem::Material::isotropic && (fem.has("E") || fem.has("nu")))
+    fem.fail(fem.has("E") ? "E" : "nu",
+             fmt::format("contradicts fem.material = \"{}\": E and nu belong to the isotropic material", material));
+  f.youngs_modulus = fem.number("E", 1.0, Range::positive);
+  f.poisson_ratio = fem.number("nu", 0.25);
+  if (!(f.poisson_ratio > -1.0 && f.poisson_ratio < 0.5))
+    fem.fail("nu", fmt::format("must lie in (-1, 0.5) for a positive-definite isotropic solid (got {})", f.poisson_ratio));
+  if (f.poisson_ratio > 0.45)
+    scene.warnings.push_back(fmt::format(
+        "{}:{}: fem.nu = {} is near 0.5: Q1 elements lock; use fem.degree = 2",
+        file, fem.line("nu"), f.poisson_ratio));
+  f.degree = static_cast<int>(fem.integer("degree", 1, 1));
+  if (f.degree > 2) fem.fail("degree", fmt::format("must be 1 or 2 (got {})", f.degree));
+  f.mesh = fem.choice("mesh", "gmsh", {"gmsh", "dealii"}) == "gmsh" ? fem::MeshSource::gmsh
+                                                                    : fem::MeshSource::dealii;
+  f.element_size = fem.number("element_size", 1.0, Range::positive);
+  f.load_element_size = fem.number("load_element_size", 0.25, Range::positive);
+  if (f.load_element_size > f.element_size)
+    fem.fail("load_element_size", fmt::format("must not exceed fem.element_size = {}", f.element_size));
+  f.global_refinements = static_cast<int>(fem.integer("global_refinements", 0, 0));
+  f.adaptive_cycles = static_cast<int>(fem.integer("adaptive_cycles", 0, 0));
+  f.load_radius = fem.number("load_radius", 0.5 * scene.dem.particle.diameter, Range::positive);
+  const auto derived = dem::derive(scene.dem);
+  if (2 * f.load_radius >= std::min(derived.lx, derived.ly))
+    fem.fail("load_radius", fmt::format("the load disc does not fit on the {:.4g} x {:.4g} box top",
+                                        derived.lx, derived.ly));
+  f.base = wall_condition(fem.choice("base", "auto", {"auto", "bonded", "sliding"}));
+  f.sides = wall_condition(fem.choice("sides", "auto", {"auto", "bonded", "sliding"}));
+  const std::string solver = fem.choice("solver", "auto", {"auto", "cg-amg", "direct"});
+  f.solver = solver == "cg-amg" ? fem::Solver::cg_amg
+             : solver == "direct" ? fem::Solver::direct : fem::Solver::automatic;
+  f.tolerance = fem.number("tolerance", 1e-10, Range::positive);
+  if (f.tolerance >= 1) fem.fail("tolerance", fmt::format("must be below 1 (got {})", f.tolerance));
+  f.max_iterations = static_cast<int>(fem.integer("max_iterations", 10000, 1));
+}
+
+void read_compare(const std::string& file, const toml::table& root, Scene& scene) {
+  TomlSection cmp(file, root["compare"].as_table(), "compare",
+                  {"plane", "fit_depth", "profile_bin", "report"});
+  cmp.reject_unknown_keys();
+  auto& c = scene.compare;
+  c.plane = cmp.string("plane", "base");
+  if (c.plane != "base") {
+    int k = 0;
+    if (c.plane.rfind("layer:", 0) != 0 || std::sscanf(c.plane.c_str() + 6, "%d", &k) != 1 ||
+        k < 1 || k > scene.dem.box.layers)
+      cmp.fail("plane", fmt::format("expected \"base\" or \"layer:K\" with K in 1..{} (got \"{}\")",
+                                    scene.dem.box.layers, c.plane));
+  }
+  c.fit_depth = cmp.choice("fit_depth", "geometry", {"geometry", "free"}) == "geometry"
+                    ? compare::FitDepth::geometry : compare::FitDepth::free;
+  c.profile_bin = cmp.number("profile_bin", 0.1, Range::positive);
+  c.report = cmp.boolean("report", true);
+
+  TomlSection out(file, root["output"].as_table(), "output", {"vtk", "contact_network"});
+  out.reject_unknown_keys();
+  scene.output.vtk = out.boolean("vtk", true);
+  scene.output.contact_network = out.boolean("contact_network", true);
+}
+
+Scene parse_table(const toml::table& root, const std::string& file) {
+  TomlSection top(file, &root, "",
+                  {"name", "particles", "contact", "walls", "box", "load", "dem", "cg", "fem",
+                   "compare", "output"},
+                  1);
+  top.reject_unknown_keys();
+  for (const char* t : {"particles", "contact", "walls", "box", "load", "dem", "cg", "fem", "compare", "output"})
+    top.table(t);  // a scalar where a table belongs is a type error
+  Scene scene;
+  scene.source = file;
+  scene.name = top.string("name", "scene");
+  read_dem(file, root, scene);
+  read_cg(file, root, scene);
+  read_fem(file, root, scene);
+  read_compare(file, root, scene);
+  return scene;
+}
+
+}  // namespace
+
+Scene parse_scene_string(std::string_view text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(source_name, static_cast<int>(e.source().begin.line), "",
+                     fmt::format("TOML syntax error: {}", e.description()));
+  }
+  return parse_table(root, source_name);
+}
+
+Scene parse_scene_file(const std::string& path) {
+  if (std::filesystem::is_directory(path))
+    throw SceneError(path, 0, "", "is a directory, not a scene file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path, 0, "", fmt::format("cannot read the scene file ({})", std::strerror(errno)));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw SceneError(path, 0, "", "cannot read the scene file");
+  return parse_scene_string(text.str(), path);
+}
+
+}  // namespace cvd::app

@@ -1,0 +1,32 @@
+#pragma once
+// Typed settings of the finite-element stage (physics.md §7).
+#include <string>
+
+namespace cvd::fem {
+
+enum class Material { isotropic, cubic, lattice };
+enum class WallCondition { automatic, bonded, sliding };
+enum class MeshSource { gmsh, dealii };
+enum class Solver { automatic, cg_amg, direct };
+
+struct FemConfig {
+  bool enabled = true;
+  Material material = Material::isotropic;
+  double youngs_modulus = 1.0;  // E [mg/d^2]; only nu shapes the confined stress
+  double poisson_ratio = 0.25;  // nu
+  double c11 = 0, c12 = 0, c44 = 0;  // cubic constants [mg/d^2], box axes
+  int degree = 1;               // Q1 or Q2
+  MeshSource mesh = MeshSource::gmsh;
+  double element_size = 1.0;    // target size far from the load [d]
+  double load_element_size = 0.25;  // near the load axis [d]
+  int global_refinements = 0;
+  int adaptive_cycles = 0;      // Kelly-based refinement cycles, 0 = off
+  double load_radius = 0.5;     // traction disc radius [d]
+  WallCondition base = WallCondition::automatic;   // automatic: bonded iff wall mu > 0
+  WallCondition sides = WallCondition::automatic;
+  Solver solver = Solver::automatic;
+  double tolerance = 1e-10;     // relative residual
+  int max_iterations = 10000;
+};
+
+}  // namespace cvd::fem

@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Test data and tools the suites need, passed as compile definitions.
+set(CVD_TEST_DEFINITIONS
+  CVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CVD_BINARY="$<TARGET_FILE:cvd>"
+  CVD_LAMMPS="${LAMMPS_EXECUTABLE}"
+  CVD_MPIEXEC="${MPIEXEC_PROGRAM}"
+  CVD_PYTHON="${CVD_PYTHON}"
+  CVD_GMSH="${GMSH_EXECUTABLE}")
+
+# One folder per module, each with its own CMakeLists.txt.
+foreach(suite app dem cg fem compare)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt)
+    add_subdirectory(${suite})
+  endif()
+endforeach()

@@ -5,11 +5,8 @@ add_library(cvd_scene STATIC
   toml_section.cpp
 )
 target_include_directories(cvd_scene PUBLIC ${CVD_INCLUDE_ROOT} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(cvd_scene PUBLIC cvd_dem cvd_fem cvd_compare PkgConfig::TOMLPP fmt::fmt
-                      PRIVATE cvd_warnings)
-if(TARGET cvd_cg)
-  target_link_libraries(cvd_scene PUBLIC cvd_cg)
-endif()
+# The scene needs only the modules' config headers and dem/derived.
+target_link_libraries(cvd_scene PUBLIC cvd_dem PkgConfig::TOMLPP fmt::fmt PRIVATE cvd_warnings)
 
 # Each subcommand is one file, app/cmd_*.cpp, registering itself at start-up;
 # they are compiled into the executable directly (not a static library, whose
@@ -17,8 +14,8 @@ endif()
 file(GLOB CVD_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(cvd main.cpp command_registry.cpp ${CVD_COMMAND_SOURCES})
 target_link_libraries(cvd PRIVATE cvd_scene CLI11::CLI11 fmt::fmt cvd_warnings)
-# Modules the commands use are linked here as they arrive.
-foreach(lib cvd_cg cvd_fem_solver cvd_compare_lib)
+# Every module library that exists is linked into the executable.
+foreach(lib cvd_dem cvd_cg cvd_fem cvd_compare)
   if(TARGET ${lib})
     target_link_libraries(cvd PRIVATE ${lib})
   endif()

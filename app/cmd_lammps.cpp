@@ -1,0 +1,44 @@
+// `cvd lammps SCENE -o DIR`: write a LAMMPS input deck of the scene (in.cvd,
+// data.cvd) that runs the same protocol with Debian's lmp:
+//   cd DIR && lmp -in in.cvd     or     mpirun -np 2 lmp -in in.cvd
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "app/command_registry.hpp"
+#include "app/errors.hpp"
+#include "app/scene.hpp"
+#include "dem/lammps_deck.hpp"
+#include "dem/packing.hpp"
+
+namespace cvd::app {
+namespace {
+
+bool registered = register_command(
+    {"lammps", "Write a LAMMPS input deck of the scene's DEM stage", 31,
+     [](CLI::App& sub) -> std::function<int()> {
+       auto scene_path = std::make_shared<std::string>();
+       auto out = std::make_shared<std::string>();
+       sub.add_option("scene", *scene_path, "Scene file (TOML)")->required();
+       sub.add_option("-o,--output", *out, "Directory for in.cvd and data.cvd")->required();
+       return [scene_path, out] {
+         const Scene scene = parse_scene_file(*scene_path);
+         for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+         dem::LammpsDeckOptions o;
+         o.kind = dem::LammpsDeckOptions::Kind::protocol;
+         o.loaded = dem::loaded_particles(scene.dem.box, scene.dem.load.particles);
+         try {
+           dem::write_lammps_deck(*out, scene.dem, dem::fcc_packing(scene.dem), o);
+         } catch (const std::exception& e) {
+           throw RunFailure(e.what());
+         }
+         fmt::print("wrote {}/{} and {}/{}\nrun: cd {} && lmp -in {}\n", *out,
+                    dem::lammps_input_name, *out, dem::lammps_data_name, *out,
+                    dem::lammps_input_name);
+         return 0;
+       };
+     }});
+
+}  // namespace
+}  // namespace cvd::app

@@ -1,0 +1,50 @@
+#pragma once
+// One force call: pair contacts over the Verlet list, then the walls, then
+// gravity and the external load, in the order LAMMPS applies them (pair
+// style first, then the fixes in input order: walls, gravity, addforce).
+#include <array>
+#include <vector>
+
+#include "dem/config.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/neighbour_list.hpp"
+#include "dem/packing.hpp"
+#include "dem/particles.hpp"
+
+namespace cvd::dem {
+
+struct ForceField {
+  law::Params pair;
+  std::array<law::Params, wall_count> wall;
+  std::array<WallPlane, wall_count> planes;
+  double gravity = 1.0;  // acceleration along -z [g]
+};
+
+ForceField make_force_field(const DemConfig& c, double dt);
+
+// Per-thread force and torque buffers, reduced in thread order so that the
+// result is the same bit for bit from run to run for a given thread count.
+struct ForceScratch {
+  int threads = 1;
+  std::vector<std::vector<double>> buf;  // per thread: fx fy fz tx ty tz, n each
+};
+
+struct ForceStats {
+  double max_overlap = 0;  // largest overlap of any contact [d]
+};
+
+// Fills p.f and p.t. update = false is LAMMPS' setup call: histories are not
+// advanced (the Coulomb cap may still rescale them).
+ForceStats compute_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update,
+                          ForceScratch& scratch);
+
+// The signed distance vector from wall w's plane to particle i's centre
+// (LAMMPS fix wall/gran dx, dy, dz), zero off the wall's axis.
+inline std::array<double, 3> wall_offset(const WallPlane& w, double x, double y, double z) {
+  std::array<double, 3> d{0, 0, 0};
+  const double c = w.axis == 0 ? x : w.axis == 1 ? y : z;
+  d[w.axis] = w.sign > 0 ? c - w.position : -(w.position - c);
+  return d;
+}
+
+}  // namespace cvd::dem

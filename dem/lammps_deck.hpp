@@ -1,0 +1,45 @@
+#pragma once
+// A LAMMPS input deck of a scene (`cvd lammps`): the same particles at the
+// same positions (written with 17 significant digits, so they read back to
+// the same doubles), the same contact and wall laws (pair gran/hooke/history,
+// one fix wall/gran hooke/history per wall with its own law), gravity, the
+// nve/sphere integrator and the settle / perturb / relax protocol, with
+// dumps of atoms, pair contacts and wall contacts. Runs with Debian's `lmp`
+// (29 Sep 2021), serial or under mpirun.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dem/config.hpp"
+#include "dem/particles.hpp"
+
+namespace cvd::dem {
+
+struct LammpsDeckOptions {
+  // protocol: settle, dump "initial", load, relax, dump "final".
+  // steps: run this many steps from the given state, dump "final".
+  enum class Kind { protocol, steps } kind = Kind::protocol;
+  std::int64_t steps = 0;
+  std::vector<long> loaded;  // particle indices carrying the load (protocol)
+  bool thermo = true;        // progress lines in the LAMMPS log
+};
+
+// File names inside the deck directory.
+inline constexpr const char* lammps_input_name = "in.cvd";
+inline constexpr const char* lammps_data_name = "data.cvd";
+// Dumps the deck writes, for stage "initial" or "final":
+//   <stage>_atoms.dump  id x y z vx vy vz omegax.. fx fy fz tqx tqy tqz radius mass
+//   <stage>_pairs.dump  (local) i j fn_x fn_y fn_z ft_x ft_y ft_z (ids; normal and
+//                       tangential force on i from j)
+//   <stage>_walls.dump  id f_<wall>[1..8] per wall (tag, force, point, radius)
+std::string lammps_dump_name(const std::string& stage, const std::string& what);
+
+std::string lammps_data_file(const DemConfig& c, const Particles& p);
+std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o);
+
+// Writes in.cvd and data.cvd into dir (created), each through a temporary
+// name and a rename.
+void write_lammps_deck(const std::string& dir, const DemConfig& c, const Particles& p,
+                       const LammpsDeckOptions& o);
+
+}  // namespace cvd::dem

@@ -1,0 +1,76 @@
+#include "dem/packing.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include "dem/derived.hpp"
+
+namespace cvd::dem {
+
+std::array<WallPlane, wall_count> box_walls(const DemConfig& c) {
+  const double hx = 0.5 * box_side(c.box.nx, c.particle);
+  const double hy = 0.5 * box_side(c.box.ny, c.particle);
+  return {WallPlane{2, 0.0, +1}, WallPlane{0, -hx, +1}, WallPlane{0, hx, -1},
+          WallPlane{1, -hy, +1}, WallPlane{1, hy, -1}};
+}
+
+namespace {
+// Site (i, j, layer) with 0 <= i < 2 nx, 0 <= j < 2 ny; occupied when
+// i + j + layer is even. Index order: layer, then j, then i (i fastest).
+struct Site {
+  int i, j, layer;
+};
+std::vector<Site> sites(const BoxParameters& b) {
+  std::vector<Site> s;
+  s.reserve(static_cast<std::size_t>(particle_count(b)));
+  for (int k = 0; k < b.layers; ++k)
+    for (int j = 0; j < 2 * b.ny; ++j)
+      for (int i = 0; i < 2 * b.nx; ++i)
+        if ((i + j + k) % 2 == 0) s.push_back({i, j, k});
+  return s;
+}
+}  // namespace
+
+Particles fcc_packing(const DemConfig& c) {
+  const auto& b = c.box;
+  const double d = c.particle.diameter, R = 0.5 * d;
+  const double half_a = 0.5 * lattice_constant(c.particle);
+  const double x0 = -0.5 * box_side(b.nx, c.particle) + R;
+  const double y0 = -0.5 * box_side(b.ny, c.particle) + R;
+  const auto s = sites(b);
+  Particles p;
+  p.resize(s.size());
+  for (std::size_t n = 0; n < s.size(); ++n) {
+    p.x[n] = x0 + s[n].i * half_a;
+    p.y[n] = y0 + s[n].j * half_a;
+    p.z[n] = R + s[n].layer * half_a;
+    p.radius[n] = R;
+    p.mass[n] = c.particle.mass;
+  }
+  return p;
+}
+
+int layer_from_top(const BoxParameters& b, long index) {
+  return b.layers - static_cast<int>(index / top_layer_count(b));
+}
+
+std::vector<long> loaded_particles(const BoxParameters& b, int count) {
+  const long per_layer = top_layer_count(b);
+  const long first = (b.layers - 1) * per_layer;
+  const auto s = sites(b);
+  std::vector<long> idx(static_cast<std::size_t>(per_layer));
+  std::iota(idx.begin(), idx.end(), first);
+  // Twice the distance from the axis in units of a/2 along each axis.
+  auto dist2 = [&](long n) {
+    const auto& q = s[static_cast<std::size_t>(n)];
+    const long ex = 2L * q.i - (2L * b.nx - 1), ey = 2L * q.j - (2L * b.ny - 1);
+    return ex * ex + ey * ey;
+  };
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](long u, long v) { return dist2(u) < dist2(v); });
+  idx.resize(static_cast<std::size_t>(std::min<long>(count, per_layer)));
+  std::sort(idx.begin(), idx.end());
+  return idx;
+}
+
+}  // namespace cvd::dem

@@ -1,0 +1,34 @@
+#pragma once
+// The FCC array in the open-top box (physics.md §2) and the box's walls.
+#include <array>
+#include <vector>
+
+#include "dem/config.hpp"
+#include "dem/particles.hpp"
+
+namespace cvd::dem {
+
+// A flat wall: the plane coordinate[axis] = position; particles live on the
+// side where sign * (coordinate - position) > 0.
+struct WallPlane {
+  int axis;         // 0 x, 1 y, 2 z
+  double position;  // [d]
+  double sign;      // +1: particles above/right of the plane, -1: below/left
+};
+
+// The five walls in dem::Wall order: base z = 0, sides at x, y = -+ L/2.
+std::array<WallPlane, wall_count> box_walls(const DemConfig& c);
+
+// Particles on the FCC sites at rest: layer by layer from the base, (001)
+// layers a/2 apart, the bottom layer touching the base, the outer lattice
+// planes touching the side walls, box centred on x = y = 0.
+Particles fcc_packing(const DemConfig& c);
+
+// The layer (1 = top) a particle of the packing belongs to, from its index.
+int layer_from_top(const BoxParameters& b, long index);
+
+// Indices of the `count` top-layer particles nearest the axis x = y = 0
+// (ties broken by index), chosen on the exact integer lattice coordinates.
+std::vector<long> loaded_particles(const BoxParameters& b, int count);
+
+}  // namespace cvd::dem

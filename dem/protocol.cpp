@@ -1,0 +1,117 @@
+#include "dem/protocol.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "dem/derived.hpp"
+
+namespace cvd::dem {
+
+const char* stage_name(Stage s) {
+  switch (s) {
+    case Stage::settle: return "settle";
+    case Stage::relax: return "relax";
+    default: return "done";
+  }
+}
+
+double kinetic_energy_bound(const DemConfig& c, const Particles& p) {
+  double e = 1.0;
+  double ztop = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    e += p.mass[i] * c.protocol.gravity * p.z[i];
+    ztop = std::max(ztop, p.z[i]);
+  }
+  return e + std::fabs(c.load.force) * (ztop + c.particle.diameter);
+}
+
+void check_stability(const Engine& e, double max_overlap_seen, double ke_total,
+                     double energy_bound) {
+  const double d = 2 * e.particles().radius.front();
+  if (!std::isfinite(ke_total))
+    throw SimulationFailure(fmt::format(
+        "step {}: the kinetic energy is not finite; the time step {:.6g} is unstable",
+        e.step_count(), e.dt()));
+  if (max_overlap_seen > blowup_overlap * d)
+    throw SimulationFailure(fmt::format(
+        "step {}: a contact overlaps by {:.3g} d, more than {:.0f}% of d: the contacts are too "
+        "soft for the load or the time step {:.6g} is too large",
+        e.step_count(), max_overlap_seen / d, 100 * blowup_overlap, e.dt()));
+  if (ke_total > energy_bound)
+    throw SimulationFailure(fmt::format(
+        "step {}: the kinetic energy {:.6g} mgd exceeds all the energy gravity and the load can "
+        "release ({:.6g} mgd): the integration is unstable",
+        e.step_count(), ke_total, energy_bound));
+}
+
+void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loaded) {
+  std::fill(p.fext_z.begin(), p.fext_z.end(), 0.0);
+  if (loaded.empty()) return;
+  const double per = -(c.load.force / static_cast<double>(loaded.size()));
+  for (long i : loaded) p.fext_z[static_cast<std::size_t>(i)] = per;
+}
+
+namespace {
+
+StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
+                       double energy_bound, const ProtocolHooks& hooks,
+                       const StageSummary& settle) {
+  const auto& pr = c.protocol;
+  const double n = static_cast<double>(e.particles().size());
+  const std::int64_t every = std::max(1, pr.check_every);
+  StageSummary s;
+  const std::int64_t start = e.step_count();
+  double overlap_seen = 0;
+  for (;;) {
+    e.step();
+    overlap_seen = std::max(overlap_seen, e.max_overlap());
+    if (!(overlap_seen <= blowup_overlap * c.particle.diameter))
+      check_stability(e, overlap_seen, e.kinetic_energy().total(), energy_bound);
+    if (e.step_count() % every != 0) {
+      if (e.step_count() - start >= pr.max_steps) break;
+      continue;
+    }
+    const double ke = e.kinetic_energy().total();
+    check_stability(e, overlap_seen, ke, energy_bound);
+    overlap_seen = 0;
+    s.steps = e.step_count() - start;
+    s.end_step = e.step_count();
+    s.ke_per_particle = ke / n;
+    s.max_force = e.max_force();
+    if (hooks.progress)
+      hooks.progress({stage, e.step_count(), s.steps, s.ke_per_particle, s.max_force, ke_tol});
+    if (s.ke_per_particle < ke_tol && s.max_force < pr.force_tol) return s;
+    if (hooks.at_check) hooks.at_check(e, stage, settle);
+    if (s.steps >= pr.max_steps) break;
+  }
+  throw SimulationFailure(fmt::format(
+      "{}: not at rest after dem.max_steps = {} steps (kinetic energy per particle {:.3g} mgd, "
+      "tolerance {:.3g}; largest force {:.3g} mg, tolerance {:.3g})",
+      stage_name(stage), pr.max_steps, s.ke_per_particle, ke_tol, s.max_force, pr.force_tol));
+}
+
+}  // namespace
+
+ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
+                            const ProtocolHooks& hooks, Stage from, ProtocolResult r) {
+  const double bound = kinetic_energy_bound(c, e.particles());
+  if (from == Stage::settle) {
+    e.setup();
+    r.settle = run_stage(e, c, Stage::settle, c.protocol.settle_ke_tol, bound, hooks, {});
+    // Forces of the recorded state at its full-step velocities, as the
+    // deck's zero-step dump run computes them.
+    e.setup();
+    r.initial = e.snapshot();
+    if (hooks.initial_recorded) hooks.initial_recorded(r.initial, r.settle);
+    apply_load(e.particles(), c, loaded);
+    e.setup();
+  }
+  r.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle);
+  e.setup();
+  r.final_state = e.snapshot();
+  return r;
+}
+
+}  // namespace cvd::dem

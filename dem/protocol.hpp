@@ -1,0 +1,77 @@
+#pragma once
+// The settle / perturb / relax protocol (physics.md §5): integrate from rest
+// until the kinetic energy per particle and the largest net force are below
+// their tolerances (checked every check_every steps of the global step
+// count, as the LAMMPS deck's fix halt does), record the state, add the load
+// to the top particle(s) nearest the axis, relax the same way, record again.
+// A run that blows up stops with SimulationFailure saying why.
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "dem/config.hpp"
+#include "dem/engine.hpp"
+#include "dem/failure.hpp"
+#include "dem/snapshot.hpp"
+
+namespace cvd::dem {
+
+
+enum class Stage { settle = 0, relax = 1, done = 2 };
+const char* stage_name(Stage s);
+
+struct Progress {
+  Stage stage;
+  std::int64_t step;          // global step
+  std::int64_t stage_steps;   // steps in this stage so far
+  double ke_per_particle;     // [mgd]
+  double max_force;           // [mg]
+  double ke_tol;
+};
+
+struct StageSummary {
+  std::int64_t steps = 0;        // steps taken in the stage
+  std::int64_t end_step = 0;     // global step at its end
+  double ke_per_particle = 0, max_force = 0;
+};
+
+// Largest overlap tolerated before the run is declared unstable [d].
+inline constexpr double blowup_overlap = 0.05;
+
+// Checks for a blow-up; throws SimulationFailure. `energy_bound` is the
+// largest kinetic energy the protocol can release (all potential energy of
+// gravity and load), total [mgd].
+void check_stability(const Engine& e, double max_overlap_seen, double ke_total,
+                     double energy_bound);
+
+// The energy a settling packing can release at most: m g z summed over the
+// particles plus the load times the packing height, plus one mgd.
+double kinetic_energy_bound(const DemConfig& c, const Particles& p);
+
+// Hooks for the caller: progress at every check, and a chance to checkpoint.
+struct ProtocolHooks {
+  std::function<void(const Progress&)> progress;
+  // Called after each check with the engine and the current stage; the
+  // caller may write a checkpoint.
+  std::function<void(const Engine&, Stage, const StageSummary& settle)> at_check;
+  // Called when the settled state is recorded (before the load).
+  std::function<void(const Snapshot&, const StageSummary&)> initial_recorded;
+};
+
+struct ProtocolResult {
+  Snapshot initial, final_state;
+  StageSummary settle, relax;
+};
+
+// Runs the protocol on `e` from stage `from` (settle for a fresh run; relax
+// when resuming a checkpoint taken after the settle, with `initial` and
+// `settle` restored by the caller).
+ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
+                            const ProtocolHooks& hooks, Stage from = Stage::settle,
+                            ProtocolResult resumed = {});
+
+// Puts the load F_app / count on the loaded particles (fext_z).
+void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loaded);
+
+}  // namespace cvd::dem

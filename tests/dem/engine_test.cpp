@@ -1,0 +1,129 @@
+// The engine against closed forms and itself: free fall, restitution of one
+// collision, force balance at rest, determinism, history across rebuilds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "app/scene.hpp"
+#include "dem/derived.hpp"
+#include "dem/engine.hpp"
+#include "dem/packing.hpp"
+#include "dem/protocol.hpp"
+
+namespace cvd::dem {
+namespace {
+
+DemConfig scene(const std::string& toml) { return app::parse_scene_string(toml, "<test>").dem; }
+
+Particles single(double z, double vz) {
+  Particles p;
+  p.resize(1);
+  p.z[0] = z;
+  p.vz[0] = vz;
+  p.radius[0] = 0.5;
+  p.mass[0] = 1;
+  return p;
+}
+
+TEST(Engine, FreeFallIsExactUnderVelocityVerlet) {
+  const DemConfig c = scene("[box]\nn = 2\nlayers = 1\n");
+  Engine e(c, single(5.0, 0.0), 1);
+  e.setup();
+  const int n = 1000;
+  e.run(n);
+  const double t = n * c.protocol.dt;
+  EXPECT_NEAR(e.particles().z[0], 5.0 - 0.5 * t * t, 1e-12);
+  EXPECT_NEAR(e.particles().vz[0], -t, 1e-12);
+}
+
+TEST(Engine, WallCollisionRestitutionMatchesTheDampedOscillator) {
+  // No gravity: a sphere hits the base at speed 1 and leaves at e_wall.
+  DemConfig c = scene("[box]\nn = 2\nlayers = 1\n[dem]\ngravity = 0\nsteps_per_collision = 2000\n");
+  Engine e(c, single(0.51, -1.0), 1);
+  e.setup();
+  while (e.particles().z[0] < 0.52) e.step();
+  const auto d = derive(c);
+  EXPECT_NEAR(e.particles().vz[0], d.e_wall, 2e-3);
+}
+
+TEST(Engine, SameThreadCountGivesTheSameBitsEveryRun) {
+  const DemConfig c = scene("[box]\nn = 4\nlayers = 5\n");
+  auto run = [&](int threads) {
+    Engine e(c, fcc_packing(c), threads);
+    e.setup();
+    e.run(600);
+    return e.particles();
+  };
+  const Particles a = run(2), b = run(2);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.x[i], b.x[i]);
+    ASSERT_EQ(a.z[i], b.z[i]);
+    ASSERT_EQ(a.wx[i], b.wx[i]);
+  }
+  // One thread and two differ only by the order of summation.
+  const Particles s = run(1);
+  double dmax = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) dmax = std::max(dmax, std::fabs(a.z[i] - s.z[i]));
+  EXPECT_LT(dmax, 1e-12);
+}
+
+TEST(Engine, HistorySurvivesNeighbourListRebuilds) {
+  // A sheared, frictional packing with a tiny skin rebuilds often; with the
+  // history carried over, the trajectory equals the one with a wide skin.
+  auto run = [](double skin) {
+    DemConfig c = scene("[box]\nn = 3\nlayers = 4\n[contact]\nmu = 0.5\n");
+    c.protocol.skin = skin;
+    Particles p = fcc_packing(c);
+    for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = 0.2 * std::sin(3.0 * p.z[i]);
+    Engine e(c, p, 1);
+    e.setup();
+    e.run(3000);
+    return std::make_pair(e.particles(), e.neighbours().builds());
+  };
+  const auto [wide, wide_builds] = run(0.3);
+  const auto [tight, tight_builds] = run(0.002);
+  EXPECT_GT(tight_builds, wide_builds + 5);
+  double dmax = 0;
+  for (std::size_t i = 0; i < wide.size(); ++i)
+    dmax = std::max(dmax, std::fabs(wide.x[i] - tight.x[i]) + std::fabs(wide.wy[i] - tight.wy[i]));
+  EXPECT_LT(dmax, 1e-12);
+}
+
+TEST(Engine, WallForcesBalanceTheWeightAndTheLoadAtRest) {
+  const DemConfig c = scene(R"(
+[box]
+n = 3
+layers = 3
+[load]
+force = 3
+[dem]
+settle_ke_tol = 1e-18
+relax_ke_tol = 1e-18
+force_tol = 1e-9
+check_every = 500
+)");
+  Engine e(c, fcc_packing(c), 2);
+  const auto loaded = loaded_particles(c.box, c.load.particles);
+  const ProtocolResult r = run_protocol(e, c, loaded, {});
+  auto vertical = [](const Snapshot& s) {
+    double f = 0;
+    for (const auto& k : s.wall_contacts) f += k.force[2];
+    return f;
+  };
+  const double weight = static_cast<double>(e.particles().size()) * c.particle.mass * c.protocol.gravity;
+  std::printf("walls carry %.15g (weight %.15g) settled, %.15g loaded (+%.3g)\n",
+              vertical(r.initial), weight, vertical(r.final_state), c.load.force);
+  EXPECT_NEAR(vertical(r.initial), weight, 1e-9 * weight);
+  EXPECT_NEAR(vertical(r.final_state), weight + c.load.force, 1e-9 * (weight + c.load.force));
+}
+
+TEST(Engine, BlowUpIsDetectedAndExplained) {
+  // A time step far above the bound (set directly, bypassing the scene check).
+  DemConfig c = scene("[box]\nn = 3\nlayers = 3\n");
+  c.protocol.dt = 0.02;
+  Engine e(c, fcc_packing(c), 1);
+  EXPECT_THROW(run_protocol(e, c, {}, {}), SimulationFailure);
+}
+
+}  // namespace
+}  // namespace cvd::dem

@@ -1,0 +1,238 @@
+// cvd against the LAMMPS binary (29 Sep 2021, Debian's lmp): the same deck
+// the `cvd lammps` writer produces is run from a temporary directory and its
+// dumps are compared with cvd's own state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "app/scene.hpp"
+#include "dem/derived.hpp"
+#include "dem/engine.hpp"
+#include "dem/lammps_deck.hpp"
+#include "dem/lammps_dump.hpp"
+#include "dem/packing.hpp"
+#include "dem/protocol.hpp"
+#include "lammps_support.hpp"
+
+namespace cvd::dem {
+namespace {
+
+using testing::fresh_dir;
+using testing::run_lammps;
+
+DemConfig scene(const std::string& toml) {
+  return app::parse_scene_string(toml, "<test>").dem;
+}
+
+double norm(const Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+double dist(const Vec3& a, const Vec3& b) {
+  return norm({a[0] - b[0], a[1] - b[1], a[2] - b[2]});
+}
+
+// Largest |a_i - b_i| over the particles, and the largest |a_i|.
+struct Diff {
+  double max_diff = 0, max_norm = 0;
+  double relative() const { return max_norm > 0 ? max_diff / max_norm : max_diff; }
+};
+Diff compare(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  Diff d;
+  EXPECT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+    d.max_diff = std::max(d.max_diff, dist(a[i], b[i]));
+    d.max_norm = std::max(d.max_norm, norm(a[i]));
+  }
+  return d;
+}
+
+double wall_force_z(const Snapshot& s, int wall) {
+  double f = 0;
+  for (const auto& c : s.wall_contacts)
+    if (c.wall == wall) f += c.force[2];
+  return f;
+}
+
+// A squeezed, shaken packing: overlaps of about 1% d with the walls and
+// neighbours, random velocities and spins, low friction so that many
+// contacts slide; each wall has its own friction.
+TEST(LammpsCompare, ForcesAndTorquesOfOneStateIncludingSlidingAndWalls) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  DemConfig c = scene(R"(
+[box]
+n = 3
+layers = 3
+[contact]
+mu = 0.1
+[walls.base]
+mu = 0.2
+[walls.xlo]
+mu = 0.3
+[walls.xhi]
+mu = 0.05
+[walls.ylo]
+mu = 0.5
+[walls.yhi]
+mu = 0
+)");
+  Particles p = fcc_packing(c);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    // Expand towards the walls by 0.5% and squeeze the layers by 1%.
+    p.x[i] *= 1.004;
+    p.y[i] *= 1.004;
+    p.z[i] = 0.495 + (p.z[i] - 0.5) * 0.99;
+    p.vx[i] = 2 * u(rng);
+    p.vy[i] = 2 * u(rng);
+    p.vz[i] = 0.5 * u(rng);
+    p.wx[i] = 20 * u(rng);
+    p.wy[i] = 20 * u(rng);
+    p.wz[i] = 20 * u(rng);
+  }
+  const std::int64_t steps = 20;
+  const auto dir = fresh_dir("forces");
+  LammpsDeckOptions o;
+  o.kind = LammpsDeckOptions::Kind::steps;
+  o.steps = steps;
+  write_lammps_deck(dir, c, p, o);
+  ASSERT_EQ(run_lammps(dir), 0) << "lmp failed in " << dir;
+  const Snapshot ref = read_lammps_stage(dir, "final");
+
+  Engine e(c, p, 1);
+  e.setup();
+  e.run(steps);
+  e.setup();  // the deck's dumps come from a zero-step run (forces at full-step velocities)
+  const Snapshot s = e.snapshot();
+  int sliding = 0, wall_contacts = 0;
+  for (const auto& k : s.contacts) sliding += k.sliding;
+  for (const auto& k : s.wall_contacts) {
+    sliding += k.sliding;
+    ++wall_contacts;
+  }
+  EXPECT_GT(sliding, 10) << "the state should have sliding contacts";
+  EXPECT_GT(wall_contacts, 20);
+  const Diff df = compare(s.force, ref.force), dt = compare(s.torque, ref.torque);
+  RecordProperty("force_relative_difference", std::to_string(df.relative()));
+  RecordProperty("torque_relative_difference", std::to_string(dt.relative()));
+  std::printf("forces: max |df| / max |f| = %.3g, torques: %.3g, sliding contacts %d\n",
+              df.relative(), dt.relative(), sliding);
+  EXPECT_LT(df.relative(), 1e-10);
+  EXPECT_LT(dt.relative(), 1e-10);
+
+  // Contact by contact: pairs and walls.
+  ASSERT_EQ(s.contacts.size(), ref.contacts.size());
+  double pair_diff = 0, pair_norm = 0;
+  for (const auto& k : s.contacts) {
+    bool found = false;
+    for (const auto& r : ref.contacts) {
+      const bool same = r.i == k.i && r.j == k.j, swapped = r.i == k.j && r.j == k.i;
+      if (!same && !swapped) continue;
+      const double sg = same ? 1 : -1;
+      pair_diff = std::max(pair_diff, dist(k.force, {sg * r.force[0], sg * r.force[1],
+                                                     sg * r.force[2]}));
+      pair_norm = std::max(pair_norm, norm(k.force));
+      found = true;
+    }
+    EXPECT_TRUE(found) << "pair " << k.i << " " << k.j << " not in LAMMPS' list";
+  }
+  EXPECT_LT(pair_diff / pair_norm, 1e-10);
+  ASSERT_EQ(s.wall_contacts.size(), ref.wall_contacts.size());
+  for (int w = 0; w < wall_count; ++w) {
+    double wd = 0, wn = 0;
+    for (const auto& k : s.wall_contacts) {
+      if (k.wall != w) continue;
+      for (const auto& r : ref.wall_contacts)
+        if (r.wall == w && r.i == k.i) {
+          wd = std::max(wd, dist(k.force, r.force));
+          wn = std::max(wn, norm(k.force));
+          EXPECT_LT(dist(k.point, r.point), 1e-14);
+        }
+    }
+    EXPECT_LT(wd, 1e-10 * wn) << "wall " << wall_names[w];
+  }
+}
+
+TEST(LammpsCompare, TrajectoryOf2000StepsFromTheLattice) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  const DemConfig c = scene("[box]\nn = 4\nlayers = 6\n[contact]\nmu = 1\n");
+  const Particles p = fcc_packing(c);
+  const auto dir = fresh_dir("trajectory");
+  LammpsDeckOptions o;
+  o.kind = LammpsDeckOptions::Kind::steps;
+  o.steps = 2000;
+  write_lammps_deck(dir, c, p, o);
+  ASSERT_EQ(run_lammps(dir), 0) << "lmp failed in " << dir;
+  const Snapshot ref = read_lammps_stage(dir, "final");
+  Engine e(c, p, 2);
+  e.setup();
+  e.run(2000);
+  const Snapshot s = e.snapshot();
+  const Diff dx = compare(s.position, ref.position), dv = compare(s.velocity, ref.velocity);
+  double moved = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    moved = std::max(moved, std::fabs(s.position[i][2] - p.z[i]));
+  std::printf("2000 steps: max |dx| = %.3g d (largest settling displacement %.3g d), "
+              "max |dv| = %.3g\n", dx.max_diff, moved, dv.max_diff);
+  EXPECT_GT(moved, 1e-4);  // the packing did move under gravity
+  EXPECT_LT(dx.max_diff, 1e-9 * c.particle.diameter);
+}
+
+// The whole protocol in both codes on small boxes, with tolerances loose
+// enough to finish in seconds; both stop at the same check.
+void compare_protocol(const std::string& name, const std::string& toml, int ranks) {
+  const DemConfig c = scene(toml);
+  const Particles p = fcc_packing(c);
+  const auto loaded = loaded_particles(c.box, c.load.particles);
+  const auto dir = fresh_dir(name);
+  LammpsDeckOptions o;
+  o.loaded = loaded;
+  write_lammps_deck(dir, c, p, o);
+  ASSERT_EQ(run_lammps(dir, ranks), 0) << "lmp failed in " << dir;
+  const Snapshot ref0 = read_lammps_stage(dir, "initial"), ref1 = read_lammps_stage(dir, "final");
+
+  Engine e(c, p, 2);
+  const ProtocolResult r = run_protocol(e, c, loaded, {});
+  EXPECT_EQ(r.initial.step, ref0.step);
+  EXPECT_EQ(r.final_state.step, ref1.step);
+  const double d = c.particle.diameter;
+  const Diff x0 = compare(r.initial.position, ref0.position);
+  const Diff x1 = compare(r.final_state.position, ref1.position);
+  const double b0 = wall_force_z(r.initial, 0), b0_ref = wall_force_z(ref0, 0);
+  const double b1 = wall_force_z(r.final_state, 0), b1_ref = wall_force_z(ref1, 0);
+  std::printf("%s: settled at step %lld, relaxed at %lld; |dx| %.3g d and %.3g d; base force "
+              "%.12g vs %.12g (rel %.3g), %.12g vs %.12g (rel %.3g)\n",
+              name.c_str(), static_cast<long long>(r.initial.step),
+              static_cast<long long>(r.final_state.step), x0.max_diff, x1.max_diff, b0, b0_ref,
+              std::fabs(b0 - b0_ref) / b0_ref, b1, b1_ref, std::fabs(b1 - b1_ref) / b1_ref);
+  EXPECT_LT(x0.max_diff, 1e-8 * d);
+  EXPECT_LT(x1.max_diff, 1e-8 * d);
+  EXPECT_LT(std::fabs(b0 - b0_ref), 1e-8 * std::fabs(b0_ref));
+  EXPECT_LT(std::fabs(b1 - b1_ref), 1e-8 * std::fabs(b1_ref));
+}
+
+const char* small_protocol = R"(
+[box]
+n = 3
+layers = 4
+[load]
+force = 5
+[dem]
+settle_ke_tol = 1e-10
+relax_ke_tol = 1e-10
+force_tol = 1e-3
+check_every = 500
+max_steps = 100000
+)";
+
+TEST(LammpsCompare, SettledAndRelaxedStatesFrictional) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  compare_protocol("mu1", std::string(small_protocol) + "[contact]\nmu = 1\n", 1);
+}
+
+TEST(LammpsCompare, SettledAndRelaxedStatesFrictionlessUnderMpirun) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  compare_protocol("mu0", std::string(small_protocol) + "[contact]\nmu = 0\n", 2);
+}
+
+}  // namespace
+}  // namespace cvd::dem

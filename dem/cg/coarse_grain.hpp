@@ -1,0 +1,53 @@
+#pragma once
+// Coarse-grained fields of one snapshot at a set of sample points
+// (physics.md §6). Compression positive, mg/d^2.
+//
+//   contact stress   sigma_ab(r) = sum_c f_a b_b psi_c(r)       (kernel.hpp line term)
+//   density          rho(r)      = sum_i m_i phi(r - x_i)
+//   kinetic stress   sigma^k_ab  = sum_i m_i v_a v_b phi - p_a p_b / rho,  p = sum_i m_i v_i phi
+//
+// The contact stress is kept as the full tensor: its symmetric part is the
+// reported stress, its antisymmetric part a diagnostic (zero when every
+// particle is in torque balance and the contacts are central).
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "dem/cg/samples.hpp"
+#include "dem/cg/sources.hpp"
+#include "dem/snapshot.hpp"
+
+namespace cvd::cg {
+
+using Sym6 = std::array<double, 6>;  // xx, yy, zz, xy, xz, yz
+
+struct CgOptions {
+  double omega = 1;
+  double cutoff = 3;
+  bool kinetic = false;
+  bool density = false;
+  bool wall_contacts = true;
+  int threads = 0;  // 0 = all cores
+};
+
+struct Fields {
+  std::size_t n = 0;
+  std::vector<double> contact;  // 9 per point, row-major (a, b)
+  std::vector<double> kinetic;  // 6 per point (Sym6 order), empty unless asked
+  std::vector<double> density;  // 1 per point, empty unless asked
+
+  // Reported stress: symmetric part of the contact stress plus the kinetic term.
+  Sym6 stress(std::size_t i) const;
+  // (sigma - sigma^T)/2: the yz, xz, xy components (the axial vector's order).
+  std::array<double, 3> antisymmetric(std::size_t i) const;
+};
+
+Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<ParticleSource>& particles,
+                    const Samples& samples, const CgOptions& opt);
+
+Fields coarse_grain(const dem::Snapshot& snapshot, const Samples& samples, const CgOptions& opt);
+
+// final - initial, for every array both hold (physics.md §5).
+Fields response(const Fields& final_state, const Fields& initial_state);
+
+}  // namespace cvd::cg

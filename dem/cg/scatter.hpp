@@ -1,0 +1,187 @@
+#pragma once
+// The evaluation loop shared by every field: each source (a contact segment
+// or a particle) visits only the sample points within the kernel radius of
+// its support, and adds weight * values to them.
+//
+// Parallel and deterministic: the points are split into tiles (slabs of a
+// lattice, cells of a point list); one thread owns a tile and adds the
+// sources overlapping it in their input order, so every point sums the same
+// terms in the same order whatever the thread count.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "dem/cg/samples.hpp"
+
+namespace cvd::cg::detail {
+
+inline double dot3(const Point& a, const Point& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+inline int thread_count(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
+
+// Compressed lists: for tile t, items[offset[t] .. offset[t+1]).
+struct TileLists {
+  std::vector<std::int64_t> offset;
+  std::vector<std::int32_t> items;
+};
+
+// Bins item ids into tiles given each item's tile range [first, last]
+// (first > last: none), keeping the item order within each tile.
+template <class RangeFn>
+TileLists bin_into_tiles(std::size_t items, std::size_t tiles, RangeFn range) {
+  TileLists t;
+  t.offset.assign(tiles + 1, 0);
+  for (std::size_t s = 0; s < items; ++s) {
+    const auto [a, b] = range(s);
+    for (long k = a; k <= b; ++k) ++t.offset[static_cast<std::size_t>(k) + 1];
+  }
+  for (std::size_t k = 0; k < tiles; ++k) t.offset[k + 1] += t.offset[k];
+  t.items.resize(static_cast<std::size_t>(t.offset[tiles]));
+  std::vector<std::int64_t> fill(t.offset.begin(), t.offset.end() - 1);
+  for (std::size_t s = 0; s < items; ++s) {
+    const auto [a, b] = range(s);
+    for (long k = a; k <= b; ++k) t.items[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] =
+        static_cast<std::int32_t>(s);
+  }
+  return t;
+}
+
+// Src must provide start (Point), end (Point; = start for a point source)
+// and values (array of nv doubles). weight(src, p) with p = x - src.start.
+// out has nv entries per sample point and is added to.
+template <class Src, class WeightFn>
+void scatter(const Samples& samples, const std::vector<Src>& sources, double radius, WeightFn weight,
+             std::size_t nv, std::vector<double>& out, int threads) {
+  const int nt = thread_count(threads);
+  if (samples.structured) {
+    const Lattice& L = samples.lattice;
+    std::array<Point, 3> unit{};
+    std::array<double, 3> step{};
+    for (int a = 0; a < 3; ++a) {
+      step[a] = std::sqrt(dot3(L.axis[a], L.axis[a]));
+      for (int c = 0; c < 3; ++c) unit[a][c] = L.axis[a][c] / step[a];
+    }
+    // Index box of each source: points whose projection on every axis lies
+    // within radius of the support's projection (exact for orthogonal axes).
+    std::vector<std::array<int, 6>> box(sources.size());
+    for (std::size_t s = 0; s < sources.size(); ++s) {
+      const Point& p0 = sources[s].start;
+      const Point p1 = sources[s].end;
+      auto& bx = box[s];
+      for (int a = 0; a < 3; ++a) {
+        const double t0 = dot3({p0[0] - L.origin[0], p0[1] - L.origin[1], p0[2] - L.origin[2]}, unit[a]);
+        const double t1 = dot3({p1[0] - L.origin[0], p1[1] - L.origin[1], p1[2] - L.origin[2]}, unit[a]);
+        const double lo = (std::min(t0, t1) - radius) / step[a], hi = (std::max(t0, t1) + radius) / step[a];
+        bx[2 * a] = static_cast<int>(std::max(0.0, std::ceil(lo)));
+        bx[2 * a + 1] = static_cast<int>(std::min(static_cast<double>(L.n[a] - 1), std::floor(hi)));
+      }
+    }
+    // Tiles: slabs along the longest axis, about one kernel radius thick.
+    int ta = 0;
+    for (int a = 1; a < 3; ++a)
+      if (L.n[a] > L.n[ta]) ta = a;
+    const int width = std::max(1, static_cast<int>(std::lround(radius / step[ta])));
+    const std::size_t tiles = static_cast<std::size_t>((L.n[ta] + width - 1) / width);
+    auto empty = [&](const std::array<int, 6>& bx) {
+      return bx[0] > bx[1] || bx[2] > bx[3] || bx[4] > bx[5];
+    };
+    const TileLists lists = bin_into_tiles(sources.size(), tiles, [&](std::size_t s) -> std::pair<long, long> {
+      const auto& bx = box[s];
+      if (empty(bx)) return {1, 0};
+      return {bx[2 * ta] / width, bx[2 * ta + 1] / width};
+    });
+    const std::size_t n0 = static_cast<std::size_t>(L.n[0]), n01 = n0 * static_cast<std::size_t>(L.n[1]);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
+    for (long t = 0; t < static_cast<long>(tiles); ++t) {
+      const int tlo = static_cast<int>(t) * width, thi = std::min(tlo + width, L.n[ta]) - 1;
+      for (auto q = lists.offset[static_cast<std::size_t>(t)]; q < lists.offset[static_cast<std::size_t>(t) + 1]; ++q) {
+        const Src& src = sources[static_cast<std::size_t>(lists.items[static_cast<std::size_t>(q)])];
+        std::array<int, 6> bx = box[static_cast<std::size_t>(lists.items[static_cast<std::size_t>(q)])];
+        bx[2 * ta] = std::max(bx[2 * ta], tlo);
+        bx[2 * ta + 1] = std::min(bx[2 * ta + 1], thi);
+        const Point base{L.origin[0] - src.start[0], L.origin[1] - src.start[1], L.origin[2] - src.start[2]};
+        for (int k = bx[4]; k <= bx[5]; ++k)
+          for (int j = bx[2]; j <= bx[3]; ++j) {
+            const Point row{base[0] + j * L.axis[1][0] + k * L.axis[2][0],
+                            base[1] + j * L.axis[1][1] + k * L.axis[2][1],
+                            base[2] + j * L.axis[1][2] + k * L.axis[2][2]};
+            double* o = out.data() + (static_cast<std::size_t>(k) * n01 + static_cast<std::size_t>(j) * n0) * nv;
+            for (int i = bx[0]; i <= bx[1]; ++i) {
+              const Point p{row[0] + i * L.axis[0][0], row[1] + i * L.axis[0][1], row[2] + i * L.axis[0][2]};
+              const double w = weight(src, p);
+              if (w == 0.0) continue;
+              double* oi = o + static_cast<std::size_t>(i) * nv;
+              for (std::size_t v = 0; v < nv; ++v) oi[v] += w * src.values[v];
+            }
+          }
+      }
+    }
+    return;
+  }
+  // Point list: cubic cells of side >= radius over the points' bounding box.
+  const auto& P = samples.points;
+  if (P.empty()) return;
+  Point lo = P[0], hi = P[0];
+  for (const auto& p : P)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+  std::array<long, 3> nc{};
+  double cell = radius;
+  for (int a = 0; a < 3; ++a) cell = std::max(cell, (hi[a] - lo[a]) / 256.0);  // bound the cell count
+  for (int a = 0; a < 3; ++a) nc[a] = std::max(1L, static_cast<long>(std::floor((hi[a] - lo[a]) / cell)) + 1);
+  auto cell_of = [&](const Point& p, int a) {
+    return std::clamp(static_cast<long>(std::floor((p[a] - lo[a]) / cell)), 0L, nc[a] - 1);
+  };
+  const std::size_t cells = static_cast<std::size_t>(nc[0] * nc[1] * nc[2]);
+  const TileLists points_in = bin_into_tiles(P.size(), cells, [&](std::size_t i) -> std::pair<long, long> {
+    const long c = cell_of(P[i], 0) + nc[0] * (cell_of(P[i], 1) + nc[1] * cell_of(P[i], 2));
+    return {c, c};
+  });
+  // Sources per cell (a source overlapping a block of cells is listed in each).
+  std::vector<std::array<long, 6>> cbox(sources.size());
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    const Point& p0 = sources[s].start;
+    const Point p1 = sources[s].end;
+    for (int a = 0; a < 3; ++a) {
+      const double l = std::min(p0[a], p1[a]) - radius, h = std::max(p0[a], p1[a]) + radius;
+      cbox[s][2 * a] = std::max(0L, static_cast<long>(std::floor((l - lo[a]) / cell)));
+      cbox[s][2 * a + 1] = std::min(nc[a] - 1, static_cast<long>(std::floor((h - lo[a]) / cell)));
+    }
+  }
+  std::vector<std::int32_t> cell_items;  // flattened per-cell source lists
+  std::vector<std::int64_t> cell_offset(cells + 1, 0);
+  {
+    std::vector<std::vector<std::int32_t>> per(cells);
+    for (std::size_t s = 0; s < sources.size(); ++s) {
+      const auto& b = cbox[s];
+      for (long z = b[4]; z <= b[5]; ++z)
+        for (long y = b[2]; y <= b[3]; ++y)
+          for (long x = b[0]; x <= b[1]; ++x) {
+            const std::size_t c = static_cast<std::size_t>(x + nc[0] * (y + nc[1] * z));
+            if (points_in.offset[c + 1] > points_in.offset[c]) per[c].push_back(static_cast<std::int32_t>(s));
+          }
+    }
+    for (std::size_t c = 0; c < cells; ++c) cell_offset[c + 1] = cell_offset[c] + static_cast<std::int64_t>(per[c].size());
+    cell_items.reserve(static_cast<std::size_t>(cell_offset[cells]));
+    for (auto& v : per) cell_items.insert(cell_items.end(), v.begin(), v.end());
+  }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
+  for (long c = 0; c < static_cast<long>(cells); ++c) {
+    const std::size_t cu = static_cast<std::size_t>(c);
+    for (auto q = cell_offset[cu]; q < cell_offset[cu + 1]; ++q) {
+      const Src& src = sources[static_cast<std::size_t>(cell_items[static_cast<std::size_t>(q)])];
+      for (auto r = points_in.offset[cu]; r < points_in.offset[cu + 1]; ++r) {
+        const std::size_t i = static_cast<std::size_t>(points_in.items[static_cast<std::size_t>(r)]);
+        const Point p{P[i][0] - src.start[0], P[i][1] - src.start[1], P[i][2] - src.start[2]};
+        const double w = weight(src, p);
+        if (w == 0.0) continue;
+        double* oi = out.data() + i * nv;
+        for (std::size_t v = 0; v < nv; ++v) oi[v] += w * src.values[v];
+      }
+    }
+  }
+}
+
+}  // namespace cvd::cg::detail

@@ -5,6 +5,7 @@ add_library(cvd_cg STATIC
   samples.cpp
   sources.cpp
   coarse_grain.cpp
+  wall_force.cpp
 )
 target_include_directories(cvd_cg PUBLIC ${CVD_INCLUDE_ROOT})
 target_link_libraries(cvd_cg PUBLIC cvd_dem OpenMP::OpenMP_CXX PRIVATE cvd_warnings)

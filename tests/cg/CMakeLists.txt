@@ -1,6 +1,7 @@
 add_executable(cvd_cg_tests
   kernel_test.cpp
   balance_test.cpp
+  wall_force_test.cpp
 )
 target_include_directories(cvd_cg_tests PRIVATE ${CVD_INCLUDE_ROOT})
 target_link_libraries(cvd_cg_tests PRIVATE cvd_cg GTest::gtest_main cvd_warnings)

@@ -136,7 +136,7 @@ TEST(PlaneIntegral, EqualsForceCarriedAcrossPlane) {
     const double carried = nx * ny * (layers - below) + load;
     std::cout.precision(12);
     std::cout << "[ measured ] plane z = " << z << ": integral " << integral << " carried " << carried << "\n";
-    EXPECT_NEAR(integral, carried, 2e-4 * carried) << "plane z = " << z;
+    EXPECT_NEAR(integral, carried, 1e-5 * carried) << "plane z = " << z;
   }
 }
 

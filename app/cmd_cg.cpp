@@ -1,0 +1,145 @@
+// `cvd cg DIR`: coarse-grain the two recorded states of a run (physics.md §6)
+// and write the response fields and wall maps to DIR/cg/.
+//
+// Inputs: DIR/dem/initial.snap and DIR/dem/final.snap (a native run), or the
+// dumps of a LAMMPS run of a `cvd lammps` deck in DIR (initial_*.dump,
+// final_*.dump). The scene is DIR/scene.resolved.toml, or --scene.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "app/command_registry.hpp"
+#include "app/errors.hpp"
+#include "app/scene.hpp"
+#include "dem/cg/cg_output.hpp"
+#include "dem/cg/cg_stage.hpp"
+#include "dem/cg/samples.hpp"
+#include "dem/snapshot_io.hpp"
+#if __has_include("dem/lammps_dump.hpp")
+#include "dem/lammps_dump.hpp"
+#define CVD_HAVE_LAMMPS_IMPORT 1
+#endif
+
+namespace cvd::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct States {
+  dem::Snapshot initial, final_state;
+  std::string source;
+};
+
+States read_states(const fs::path& dir) {
+  const fs::path ini = dir / "dem" / "initial.snap", fin = dir / "dem" / "final.snap";
+  if (fs::exists(ini) || fs::exists(fin)) {
+    try {
+      return {dem::read_snapshot(ini.string()), dem::read_snapshot(fin.string()), "native"};
+    } catch (const dem::SnapshotReadError& e) {
+      throw UsageError(e.what());
+    }
+  }
+#ifdef CVD_HAVE_LAMMPS_IMPORT
+  if (fs::exists(dir / "initial_atoms.dump") || fs::exists(dir / "final_atoms.dump")) {
+    try {
+      return {dem::read_lammps_stage(dir.string(), "initial"), dem::read_lammps_stage(dir.string(), "final"),
+              "LAMMPS"};
+    } catch (const std::exception& e) {
+      throw UsageError(std::string("reading the LAMMPS dumps: ") + e.what());
+    }
+  }
+  throw UsageError(fmt::format("{}: no snapshots (dem/initial.snap, dem/final.snap) and no LAMMPS dumps "
+                               "(initial_atoms.dump, ...)", dir.string()));
+#else
+  throw UsageError(fmt::format("{}: no snapshots (dem/initial.snap, dem/final.snap)", dir.string()));
+#endif
+}
+
+// A field that is not finite is a numerical failure, never written as a result.
+void check_finite(const cg::Fields& f, const std::string& what) {
+  for (double v : f.contact)
+    if (!std::isfinite(v)) throw RunFailure(what + ": the coarse-grained stress is not finite (corrupt contact data?)");
+}
+
+int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::vector<double>& sweep,
+           int threads) {
+  const fs::path dir(dir_arg);
+  if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
+  const fs::path scene_path = scene_arg.empty() ? dir / "scene.resolved.toml" : fs::path(scene_arg);
+  if (!fs::exists(scene_path))
+    throw UsageError(fmt::format("{}: no scene (give --scene SCENE for a directory without scene.resolved.toml)",
+                                 scene_path.string()));
+  Scene scene = parse_scene_file(scene_path.string());
+  if (!sweep.empty()) scene.cg.omega_sweep = sweep;
+  if (threads > 0) scene.cg.threads = threads;
+  const States s = read_states(dir);
+  if (s.initial.size() != s.final_state.size())
+    throw UsageError("initial and final states hold different particle counts");
+
+  const bool tty = isatty(STDERR_FILENO);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto progress = [&](const std::string& what) {
+    if (tty)
+      std::cerr << fmt::format("cg [{:6.1f} s] {}\n",
+                               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), what);
+  };
+  const cg::StageResult r = cg::run_stage(s.initial, s.final_state, scene.cg, scene.dem, progress);
+
+  const fs::path out = dir / "cg";
+  fs::create_directories(out);
+  int files = 0;
+  for (const auto& g : r.grids) {
+    check_finite(g.initial, g.grid.name);
+    check_finite(g.final_state, g.grid.name);
+    cg::write_field_csv((out / (g.grid.name + ".csv")).string(), g.grid, cg::response(g.final_state, g.initial));
+    ++files;
+    if (scene.output.vtk) {
+      cg::write_field_vti((out / (g.grid.name + ".vti")).string(), cg::lattice_of(g.grid), g.initial, g.final_state);
+      ++files;
+    }
+  }
+  for (const auto& w : r.walls) {
+    const std::string stem = w.final_state.wall == 0 ? "base" : w.final_state.grid.name;
+    cg::write_wall_csv((out / (stem + "_force.csv")).string(), cg::response(w.final_state, w.initial));
+    ++files;
+    if (scene.output.vtk) {
+      cg::write_wall_vti((out / (stem + "_force.vti")).string(), w.initial, w.final_state);
+      ++files;
+    }
+  }
+  if (!r.sweep.empty()) {
+    cg::write_omega_sweep_csv((out / "omega_sweep.csv").string(), r.sweep);
+    ++files;
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  fmt::print("cg: {} states, {} particles, {} + {} contacts; wrote {} files to {} in {:.2f} s\n", s.source,
+             s.final_state.size(), s.final_state.contacts.size(), s.final_state.wall_contacts.size(), files,
+             out.string(), secs);
+  return 0;
+}
+
+bool registered = register_command(
+    {"cg", "Coarse-grain a run's initial and final states into stress fields and wall maps", 30,
+     [](CLI::App& sub) -> std::function<int()> {
+       auto dir = std::make_shared<std::string>();
+       auto scene = std::make_shared<std::string>();
+       auto sweep = std::make_shared<std::vector<double>>();
+       auto threads = std::make_shared<int>(0);
+       sub.add_option("dir", *dir, "Run directory (DIR/dem/*.snap) or LAMMPS run of a `cvd lammps` deck")
+           ->required();
+       sub.add_option("--scene", *scene, "Scene file (default DIR/scene.resolved.toml)");
+       sub.add_option("--omega-sweep", *sweep,
+                      "Kernel widths [d] for the plateau check (overrides cg.omega_sweep); writes omega_sweep.csv")
+           ->delimiter(',')
+           ->check(CLI::PositiveNumber);
+       sub.add_option("--threads", *threads, "OpenMP threads (default: cg.threads, 0 = all cores)")
+           ->check(CLI::NonNegativeNumber);
+       return [=] { return run_cg(*dir, *scene, *sweep, *threads); };
+     }});
+
+}  // namespace
+}  // namespace cvd::app

@@ -34,6 +34,12 @@ Lattice lattice_of(const Grid& g) {
   Point normal = cross(g.du, g.dv);
   const double nn = std::sqrt(dot(normal, normal));
   if (nn > 0) normal = {normal[0] / nn, normal[1] / nn, normal[2] / nn};
+  // Either sense serves; the one pointing up its largest coordinate keeps
+  // axis-aligned planes axis-aligned with positive axes (for .vti output).
+  int big = 0;
+  for (int c = 1; c < 3; ++c)
+    if (std::abs(normal[c]) > std::abs(normal[big])) big = c;
+  if (normal[big] < 0) normal = {-normal[0], -normal[1], -normal[2]};
   l.axis[2] = normal;
   l.n = {g.nu, g.nv, 1};
   const double su = std::sqrt(dot(g.du, g.du)), sv = std::sqrt(dot(g.dv, g.dv));

@@ -158,7 +158,9 @@ TEST_F(CgCommand, WritesTheRunDirectoryContract) {
   EXPECT_GT(sw[0][1], sw[2][1]);  // narrower kernel, higher peak
   for (const auto& row : sw) {
     EXPECT_GT(row[2], 0.0);
-    EXPECT_NEAR(row[3], 0.5, 1e-4) << "omega " << row[0];
+    // At omega = 2 the kernel (radius 6 d) reaches past the side walls of the
+    // 10.19 d box, outside the integrated base: a few 1e-4 are lost.
+    EXPECT_NEAR(row[3], 0.5, row[0] <= 1.0 ? 1e-4 : 1e-3) << "omega " << row[0];
   }
 }
 

@@ -8,7 +8,11 @@
 // integrates to one. The point term (mass, kinetic) and the line term
 // (contact stress) use the same truncated kernel: the line integral covers
 // exactly the part of the branch that lies inside the cutoff sphere.
+#include <algorithm>
 #include <array>
+#include <cmath>
+
+#include "dem/cg/erfc_table.hpp"
 
 namespace cvd::cg {
 
@@ -19,6 +23,7 @@ struct Kernel {
   double cutoff = 3;  // c = cutoff * w
   double radius = 3;  // c [d]
   double radius2 = 9;
+  double inv_w = 1;             // 1 / w
   double inv_w2 = 1;            // 1 / w^2
   double point_norm = 0;        // 1 / (pi^(3/2) w^3 M)
   double line_norm = 0;         // 1 / (2 pi w^2 M)
@@ -45,5 +50,77 @@ double point_weight(const Kernel& k, const Vec3& R);
 // of the erf difference about the midpoint, whose leading term is the point
 // limit (s_b - s_a) phi_c(p + s_m b).
 double line_weight(const Kernel& k, const Vec3& p, const Vec3& b);
+
+// A branch with what the line integral needs of it, computed once per contact.
+struct Branch {
+  Branch() = default;
+  explicit Branch(const Vec3& v)
+      : b(v), A(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), L(std::sqrt(A)), inv_L(L > 0 ? 1.0 / L : 0.0),
+        inv_A(A > 0 ? 1.0 / A : 0.0) {}
+  Vec3 b{};
+  double A = 0;      // |b|^2
+  double L = 0;      // |b|
+  double inv_L = 0;  // 1/|b| (0 for a zero branch)
+  double inv_A = 0;  // 1/|b|^2
+};
+
+inline Branch make_branch(const Vec3& b) { return Branch(b); }
+
+namespace detail {
+
+// erf(ub) - erf(ua), ua < ub, from erfc only: no cancellation of two erf's
+// near +-1 when both arguments have one sign (the far field).
+inline double erf_difference(double ua, double ub) {
+  const ErfcTable& erfc = erfc_table();
+  if (ua >= 0) return erfc(ua) - erfc(ub);
+  if (ub <= 0) return erfc(-ub) - erfc(-ua);
+  return 2.0 - erfc(-ua) - erfc(ub);
+}
+
+// Below this |b|(s_b - s_a)/w the erf difference is taken from its series.
+inline constexpr double short_interval = 1e-3;
+
+}  // namespace detail
+
+// The line term for a precomputed branch (the evaluation loops' form).
+inline double line_weight(const Kernel& k, const Vec3& p, const Branch& br) {
+  const Vec3& b = br.b;
+  const double A = br.A;
+  const double B = p[0] * b[0] + p[1] * b[1] + p[2] * b[2];
+  const double C = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+  const double c2 = k.radius2;
+  // Part of s in [0,1] with A s^2 + 2 B s + C < c^2. The ball is convex, so
+  // both ends inside means the whole segment is inside.
+  double sa = 0, sb = 1;
+  if (!(C < c2 && C + 2 * B + A < c2)) {
+    const double disc = B * B - A * (C - c2);
+    if (A <= 0 || disc <= 0) return 0.0;
+    const double q = -(B + std::copysign(std::sqrt(disc), B));  // roots q/A and (C-c^2)/q
+    if (q == 0) return 0.0;
+    const double r1 = q / A, r2 = (C - c2) / q;
+    sa = std::max(0.0, std::min(r1, r2));
+    sb = std::min(1.0, std::max(r1, r2));
+    if (!(sb > sa)) return 0.0;
+  }
+  const double inv_w = k.inv_w;
+  const double delta = br.L * (sb - sa) * inv_w;  // u_b - u_a
+  if (delta < detail::short_interval) {
+    // erf(m + d/2) - erf(m - d/2) = (2/sqrt pi) e^{-m^2} d
+    //   [1 + (4m^2 - 2) d^2/24 + (16m^4 - 48m^2 + 12) d^4/1920 + O(d^6)]
+    const double sm = 0.5 * (sa + sb);
+    const Vec3 R{p[0] + sm * b[0], p[1] + sm * b[1], p[2] + sm * b[2]};
+    const double m = (A * sm + B) * br.inv_L * inv_w;
+    const double m2 = m * m, d2 = delta * delta;
+    const double series =
+        1.0 + (4 * m2 - 2) * d2 / 24.0 + (16 * m2 * m2 - 48 * m2 + 12) * d2 * d2 / 1920.0;
+    return (sb - sa) * k.point_norm * std::exp(-(R[0] * R[0] + R[1] * R[1] + R[2] * R[2]) * k.inv_w2) * series;
+  }
+  const double scale = br.inv_L * inv_w;
+  const double ua = (A * sa + B) * scale, ub = (A * sb + B) * scale;
+  // Squared distance to the line, h^2 = C - B^2/A: its rounding (eps C) is
+  // an absolute error of exp(-h^2/w^2) of the same order, harmless.
+  const double h2 = std::max(0.0, C - B * B * br.inv_A);
+  return k.line_norm * std::exp(-h2 * k.inv_w2) * detail::erf_difference(ua, ub) * br.inv_L;
+}
 
 }  // namespace cvd::cg

@@ -103,13 +103,28 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
         bx[2 * ta] = std::max(bx[2 * ta], tlo);
         bx[2 * ta + 1] = std::min(bx[2 * ta + 1], thi);
         const Point base{L.origin[0] - src.start[0], L.origin[1] - src.start[1], L.origin[2] - src.start[2]};
-        for (int k = bx[4]; k <= bx[5]; ++k)
+        // Every point within radius of the segment lies within radius + half
+        // its length of its midpoint: that sphere bounds each row's i range.
+        Point mid{}, seg{};
+        for (int c = 0; c < 3; ++c) mid[c] = 0.5 * (src.start[c] + src.end[c]) - L.origin[c], seg[c] = src.end[c] - src.start[c];
+        const double reach = radius + 0.5 * std::sqrt(dot3(seg, seg));
+        const double reach2 = reach * reach;
+        const double m0 = dot3(mid, unit[0]), m1 = dot3(mid, unit[1]), m2 = dot3(mid, unit[2]);
+        for (int k = bx[4]; k <= bx[5]; ++k) {
+          const double d2 = k * step[2] - m2, rest_k = reach2 - d2 * d2;
+          if (rest_k <= 0) continue;
           for (int j = bx[2]; j <= bx[3]; ++j) {
+            const double d1 = j * step[1] - m1, rest = rest_k - d1 * d1;
+            if (rest <= 0) continue;
+            const double half = std::sqrt(rest);
+            const int ilo = std::max(bx[0], static_cast<int>(std::ceil((m0 - half) / step[0])));
+            const int ihi = std::min(bx[1], static_cast<int>(std::floor((m0 + half) / step[0])));
+            if (ilo > ihi) continue;
             const Point row{base[0] + j * L.axis[1][0] + k * L.axis[2][0],
                             base[1] + j * L.axis[1][1] + k * L.axis[2][1],
                             base[2] + j * L.axis[1][2] + k * L.axis[2][2]};
             double* o = out.data() + (static_cast<std::size_t>(k) * n01 + static_cast<std::size_t>(j) * n0) * nv;
-            for (int i = bx[0]; i <= bx[1]; ++i) {
+            for (int i = ilo; i <= ihi; ++i) {
               const Point p{row[0] + i * L.axis[0][0], row[1] + i * L.axis[0][1], row[2] + i * L.axis[0][2]};
               const double w = weight(src, p);
               if (w == 0.0) continue;
@@ -117,6 +132,7 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
               for (std::size_t v = 0; v < nv; ++v) oi[v] += w * src.values[v];
             }
           }
+        }
       }
     }
     return;

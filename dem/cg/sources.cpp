@@ -6,7 +6,7 @@ namespace {
 Segment make_segment(const Vec3& start, const Vec3& branch, const Vec3& force) {
   Segment g;
   g.start = start;
-  g.branch = branch;
+  g.branch = make_branch(branch);
   g.end = {start[0] - branch[0], start[1] - branch[1], start[2] - branch[2]};
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) g.values[3 * a + b] = force[a] * branch[b];

@@ -14,7 +14,7 @@ namespace cvd::cg {
 struct Segment {
   Vec3 start{};                   // x_i
   Vec3 end{};                     // start - branch (x_j, or the wall contact point)
-  Vec3 branch{};
+  Branch branch{};                 // b with |b|, 1/|b| (kernel.hpp)
   std::array<double, 9> values{};  // the dyad f_a b_b, row-major (a, b)
 };
 

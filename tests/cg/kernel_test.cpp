@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 #include <vector>
 
@@ -126,6 +127,17 @@ TEST(LineIntegral, RandomCasesAgainstQuadrature) {
     const Vec3 p{3.5 * w * u(rng), 3.5 * w * u(rng), 3.5 * w * u(rng)};
     expect_match({"random", p, b, w, 3.0});
   }
+}
+
+TEST(Kernel, ErfcTableMatchesTheLibrary) {
+  const ErfcTable& t = erfc_table();
+  double worst = 0;
+  for (int i = 0; i <= 200000; ++i) {
+    const double u = 5.0 * i / 200000.0;
+    worst = std::max(worst, std::abs(t(u) - std::erfc(u)) / std::erfc(u));
+  }
+  std::cout << "[ measured ] erfc table, worst relative error on [0, 5]: " << worst << "\n";
+  EXPECT_LT(worst, 1e-14);
 }
 
 TEST(Kernel, TruncatedKernelHasUnitMass) {

@@ -1,0 +1,62 @@
+#pragma once
+// erfc(u) for u >= 0 at the cost of one polynomial: Taylor polynomials of
+// degree 8 about the centres of cells 1/64 wide on [0, 4.5), built once
+// from the exact derivatives
+//   erfc^(n)(x) = (2/sqrt pi) (-1)^n H_{n-1}(x) exp(-x^2)   (H: Hermite, physicists'),
+// relative error below 1e-16 + rounding (the remainder term is
+// 2x H_8(x) t^9 / 9!, |t| <= 1/128: at most 5e-17 at x = 4.5); std::erfc
+// beyond. Checked against std::erfc in tests/cg/kernel_test.cpp.
+#include <array>
+#include <cmath>
+
+namespace cvd::cg {
+
+class ErfcTable {
+ public:
+  static constexpr int cells_per_unit = 64;
+  static constexpr double u_max = 4.5;
+  static constexpr int degree = 8;
+  static constexpr int cells = static_cast<int>(u_max * cells_per_unit);
+
+  ErfcTable() {
+    constexpr double two_over_sqrt_pi = 1.12837916709551257390;
+    for (int c = 0; c < cells; ++c) {
+      const double x = (c + 0.5) / cells_per_unit;
+      const double g = two_over_sqrt_pi * std::exp(-x * x);
+      std::array<double, degree + 1> h{};  // H_0 .. H_degree at x
+      h[0] = 1;
+      h[1] = 2 * x;
+      for (int n = 1; n < degree; ++n) h[n + 1] = 2 * x * h[n] - 2 * n * h[n - 1];
+      double* k = coef_.data() + c * (degree + 1);
+      k[0] = std::erfc(x);
+      double factorial = 1;
+      for (int n = 1; n <= degree; ++n) {
+        factorial *= n;
+        k[n] = ((n % 2) ? -1.0 : 1.0) * g * h[n - 1] / factorial;
+      }
+    }
+  }
+
+  // erfc(u), u >= 0.
+  double operator()(double u) const {
+    if (!(u < u_max)) return std::erfc(u);
+    const int c = static_cast<int>(u * cells_per_unit);
+    const double t = u - (c + 0.5) * (1.0 / cells_per_unit);
+    const double* k = coef_.data() + c * (degree + 1);
+    // Estrin's scheme: shorter dependency chains than Horner.
+    const double t2 = t * t, t4 = t2 * t2;
+    const double p01 = k[0] + k[1] * t, p23 = k[2] + k[3] * t, p45 = k[4] + k[5] * t, p67 = k[6] + k[7] * t;
+    return (p01 + p23 * t2) + (p45 + p67 * t2) * t4 + k[8] * (t4 * t4);
+  }
+
+ private:
+  std::array<double, cells*(degree + 1)> coef_{};
+};
+
+// The one table (built at first use; thread-safe static initialisation).
+inline const ErfcTable& erfc_table() {
+  static const ErfcTable table;
+  return table;
+}
+
+}  // namespace cvd::cg

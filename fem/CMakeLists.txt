@@ -1,3 +1,32 @@
-# Finite-element elastic box (deal.II). Only its typed config so far.
-add_library(cvd_fem INTERFACE)
-target_include_directories(cvd_fem INTERFACE ${CVD_INCLUDE_ROOT})
+# Finite-element elastic box (deal.II, p4est, Trilinos). The deal.II-heavy
+# code is kept to a few translation units (elastic_box, mesh, solution_vtu);
+# the physics of the materials and the mesh grading compile without it.
+# deal.II's imported library targets (with the Trilinos/p4est/TBB link
+# interface) are not defined by find_package itself; made global so the
+# executables linking cvd_fem resolve them too.
+if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
+  include(${DEAL_II_TARGET_CONFIG})
+  set_target_properties(${DEAL_II_TARGET_RELEASE} PROPERTIES IMPORTED_GLOBAL TRUE)
+endif()
+
+add_library(cvd_fem STATIC
+  materials.cpp
+  box_problem.cpp
+  grading.cpp
+  gmsh_mesh.cpp
+  output.cpp
+  mpi_session.cpp
+  elastic_box.cpp
+  mesh.cpp
+  solution_vtu.cpp
+)
+target_include_directories(cvd_fem PUBLIC ${CVD_INCLUDE_ROOT})
+# deal.II's include list holds /usr/include itself, which must not become -isystem.
+set(CVD_DEAL_II_INCLUDES ${DEAL_II_INCLUDE_DIRS})
+list(REMOVE_ITEM CVD_DEAL_II_INCLUDES /usr/include)
+target_include_directories(cvd_fem SYSTEM PRIVATE ${CVD_DEAL_II_INCLUDES})
+# deal.II's release library and its flags (only on the files that need them).
+target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE ${DEAL_II_TARGET_RELEASE} fmt::fmt
+                      nlohmann_json::nlohmann_json cvd_warnings)
+set_source_files_properties(elastic_box.cpp mesh.cpp solution_vtu.cpp mpi_session.cpp
+                            PROPERTIES COMPILE_OPTIONS "-Wno-shadow")

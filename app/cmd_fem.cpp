@@ -1,0 +1,180 @@
+// `cvd fem SCENE -o DIR`: the finite-element stage (physics.md §7). Meshes
+// the scene's box (gmsh on meshes/box.geo, or deal.II's generator), solves
+// the elastic problem (MPI through deal.II when started under mpirun) and
+// writes DIR/fem/: the stress on the CG grids (<grid>.csv), the slice
+// displacement, the base traction map, solution.pvtu and summary.json.
+#include <fmt/format.h>
+#include <mpi.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "app/command_registry.hpp"
+#include "app/errors.hpp"
+#include "app/scene.hpp"
+#include "build_info.hpp"
+#include "dem/cg/grid.hpp"
+#include "fem/box_problem.hpp"
+#include "fem/gmsh_mesh.hpp"
+#include "fem/grading.hpp"
+#include "fem/mpi_session.hpp"
+#include "fem/output.hpp"
+
+namespace cvd::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+const char* face_name(fem::FaceCondition c) {
+  switch (c) {
+    case fem::FaceCondition::free: return "free";
+    case fem::FaceCondition::bonded: return "bonded";
+    case fem::FaceCondition::sliding: return "sliding";
+    case fem::FaceCondition::prescribed: return "prescribed";
+  }
+  return "?";
+}
+
+// meshes/box.geo of the source tree, or $CVD_MESH_DIR/box.geo.
+std::string box_geo() {
+  if (const char* dir = std::getenv("CVD_MESH_DIR")) return std::string(dir) + "/box.geo";
+  return std::string(build::source_dir) + "/meshes/box.geo";
+}
+
+// Rank 0 runs gmsh; every rank learns whether it worked (no rank waits forever).
+void make_gmsh_mesh(const Scene& scene, const fem::BoxSize& box, const std::string& msh, int rank) {
+  std::string error;
+  if (rank == 0) {
+    fem::GmshBoxParameters g;
+    g.lx = box.lx;
+    g.ly = box.ly;
+    g.height = box.height;
+    g.load_element_size = scene.fem.load_element_size;
+    g.element_size = scene.fem.element_size;
+    g.fine_zone = 1.5 * scene.fem.load_radius;
+    g.grading = fem::grading_ratio;
+    try {
+      fem::run_gmsh_box(build::gmsh, box_geo(), g, msh);
+    } catch (const fem::GmshError& e) {
+      error = e.what();
+    }
+  }
+  int failed = error.empty() ? 0 : 1;
+  MPI_Bcast(&failed, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (failed) throw RunFailure(rank == 0 ? error : "gmsh failed on rank 0");
+}
+
+int run_fem(const std::string& scene_path, const std::string& out_dir) {
+  const Scene scene = parse_scene_file(scene_path);
+  fem::MpiSession mpi;
+  const int rank = mpi.rank();
+  const bool terminal = rank == 0 && isatty(STDERR_FILENO);
+  auto progress = [terminal](const std::string& m) {
+    if (terminal) std::cerr << "fem: " << m << "\n";
+  };
+  if (rank == 0)
+    for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+
+  const fs::path dir = fs::path(out_dir) / "fem";
+  if (rank == 0) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw UsageError(fmt::format("cannot create {}: {}", dir.string(), ec.message()));
+    const fs::path resolved = fs::path(out_dir) / "scene.resolved.toml";
+    if (!fs::exists(resolved)) std::ofstream(resolved) << resolved_scene_toml(scene) << "\n";
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+
+  const fem::BoxSize box = fem::box_of(scene.dem);
+  const std::string msh = (dir / "box.msh").string();
+  if (scene.fem.mesh == fem::MeshSource::gmsh) make_gmsh_mesh(scene, box, msh, rank);
+
+  std::vector<std::string> warnings = scene.warnings;
+  fem::ElasticProblem problem;
+  try {
+    problem = fem::box_problem(scene.dem, scene.fem, msh, warnings);
+  } catch (const fem::MaterialError& e) {
+    throw SceneError(scene.source, 0, "fem.material", e.what());
+  }
+  if (rank == 0 && warnings.size() > scene.warnings.size())
+    for (std::size_t k = scene.warnings.size(); k < warnings.size(); ++k)
+      std::cerr << "warning: " << warnings[k] << "\n";
+
+  fem::ElasticBox solver(problem, progress);
+  try {
+    solver.run();
+  } catch (const fem::SolverFailure& e) {
+    throw RunFailure(e.what());
+  }
+
+  // Stresses at exactly the CG grid points (dem/cg/grid.hpp). Rank 0 asks for
+  // all points; the evaluation finds them on whichever rank owns them.
+  auto t0 = std::chrono::steady_clock::now();
+  for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
+    std::vector<fem::Vec3> points;
+    if (rank == 0) points = grid.points();
+    std::vector<fem::Stress6> stress;
+    try {
+      stress = solver.stress_at(points);
+    } catch (const fem::SolverFailure& e) {
+      throw RunFailure(fmt::format("grid {}: {}", grid.name, e.what()));
+    }
+    if (rank == 0) fem::write_stress_csv((dir / (grid.name + ".csv")).string(), points, stress);
+    if (grid.name == "slice_y0") {
+      const auto u = solver.displacement_at(points);
+      if (rank == 0) fem::write_displacement_csv((dir / "slice_y0_displacement.csv").string(), points, u);
+    }
+  }
+  const auto traction = solver.base_traction();
+  if (rank == 0) fem::write_base_traction_csv((dir / "base_traction.csv").string(), traction);
+  const double sampling_seconds = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  if (scene.output.vtk) solver.write_vtu(dir.string(), "solution");
+  const double output_seconds = seconds_since(t0);
+
+  if (rank == 0) {
+    fem::SummaryInfo info;
+    info.material = scene.fem.material == fem::Material::isotropic ? "isotropic"
+                    : scene.fem.material == fem::Material::cubic   ? "cubic" : "lattice";
+    info.constants = {problem.stiffness[0][0], problem.stiffness[0][1], problem.stiffness[3][3]};
+    info.degree = problem.degree;
+    info.mesh = scene.fem.mesh == fem::MeshSource::gmsh ? "gmsh" : "dealii";
+    info.box = box;
+    info.load_force = problem.load_force;
+    info.load_radius = problem.load_radius;
+    for (unsigned id = fem::BoundaryId::base; id <= fem::BoundaryId::top; ++id)
+      info.faces[id] = face_name(problem.faces[id]);
+    info.warnings = warnings;
+    info.sampling_seconds = sampling_seconds;
+    info.output_seconds = output_seconds;
+    fem::write_summary_json((dir / "summary.json").string(), solver.report(), info);
+    const auto& r = solver.report();
+    const auto& last = r.cycles.back();
+    fmt::print("fem: {} cells, {} DOFs, {} ({} iterations, residual {:.2e}) on {} rank(s), {:.2f} s; "
+               "reactions sum to {:.10g} of F_app = {:.6g}\n",
+               last.cells, last.dofs, r.solver, last.iterations, last.residual, r.ranks,
+               r.total_seconds, r.total_reaction[2], problem.load_force);
+  }
+  return 0;
+}
+
+bool registered = register_command(
+    {"fem", "Finite-element solution of the scene's box (deal.II; MPI under mpirun)", 40,
+     [](CLI::App& sub) -> std::function<int()> {
+       auto scene = std::make_shared<std::string>();
+       auto out = std::make_shared<std::string>("run");
+       sub.add_option("scene", *scene, "Scene file (TOML)")->required();
+       sub.add_option("-o,--output", *out, "Run directory (writes DIR/fem/)");
+       return [scene, out] { return run_fem(*scene, *out); };
+     }});
+
+}  // namespace
+}  // namespace cvd::app

@@ -1,0 +1,34 @@
+#include "fem/grading.hpp"
+
+#include <algorithm>
+
+namespace cvd::fem {
+
+std::vector<double> graded_half_steps(double length, double h0, double h1, double w, double q) {
+  std::vector<double> steps;
+  double pos = 0, h = h0;
+  const double eps = 1e-9 * length;
+  while (pos < length - eps) {
+    double step = pos < w - eps ? h0 : std::min(h * q, h1);
+    if (pos >= w - eps) h = step;
+    // The last step takes whatever is left (between 0.5 and 1.5 steps).
+    if (length - pos < 1.5 * step) step = length - pos;
+    steps.push_back(step);
+    pos += step;
+  }
+  return steps;
+}
+
+std::vector<double> graded_side_steps(double side, double h0, double h1, double w, double q) {
+  const auto half = graded_half_steps(side / 2, h0, h1, w, q);
+  std::vector<double> steps(half.rbegin(), half.rend());
+  steps.insert(steps.end(), half.begin(), half.end());
+  return steps;
+}
+
+std::vector<double> graded_height_steps(double height, double h0, double h1, double w, double q) {
+  const auto down = graded_half_steps(height, h0, h1, w, q);
+  return std::vector<double>(down.rbegin(), down.rend());
+}
+
+}  // namespace cvd::fem

@@ -1,0 +1,26 @@
+#pragma once
+// Element sizes graded toward the load axis, the same rule meshes/box.geo
+// applies (keep the two in step): a uniform fine zone of half-width w with
+// steps h0 around the axis (or under the top), then steps growing by the
+// ratio q up to h1, then uniform h1 to the wall. A last step shorter than
+// half a step is merged into its neighbour.
+#include <vector>
+
+namespace cvd::fem {
+
+inline constexpr double grading_ratio = 1.3;
+
+// Steps from the axis (index 0) out to the distance `length`.
+std::vector<double> graded_half_steps(double length, double h0, double h1, double w,
+                                      double q = grading_ratio);
+
+// Steps over a whole side of length L centred on the axis: the mirrored half
+// steps, so that a node lies on the axis.
+std::vector<double> graded_side_steps(double side, double h0, double h1, double w,
+                                      double q = grading_ratio);
+
+// Steps from the base (z = 0) to the top (z = H), finest under the top.
+std::vector<double> graded_height_steps(double height, double h0, double h1, double w,
+                                        double q = grading_ratio);
+
+}  // namespace cvd::fem

@@ -1,0 +1,101 @@
+#include "fem/output.hpp"
+
+#include <fmt/format.h>
+#include <fmt/os.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace cvd::fem {
+namespace {
+
+// Write through a temporary name, then rename: a reader never sees half a file.
+template <typename WriteBody>
+void write_atomically(const std::string& path, WriteBody&& body) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    body(f);
+    if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp);
+}
+
+}  // namespace
+
+void write_stress_csv(const std::string& path, const std::vector<Vec3>& points,
+                      const std::vector<Stress6>& stress) {
+  write_atomically(path, [&](std::FILE* f) {
+    fmt::print(f, "x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz\n");
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const auto& p = points[k];
+      const auto& s = stress[k];
+      fmt::print(f, "{:.10g},{:.10g},{:.10g},{:.15g},{:.15g},{:.15g},{:.15g},{:.15g},{:.15g}\n", p[0],
+                 p[1], p[2], s[0], s[1], s[2], s[3], s[4], s[5]);
+    }
+  });
+}
+
+void write_displacement_csv(const std::string& path, const std::vector<Vec3>& points,
+                            const std::vector<Vec3>& u) {
+  write_atomically(path, [&](std::FILE* f) {
+    fmt::print(f, "x,y,z,u_x,u_y,u_z\n");
+    for (std::size_t k = 0; k < points.size(); ++k)
+      fmt::print(f, "{:.10g},{:.10g},{:.10g},{:.15g},{:.15g},{:.15g}\n", points[k][0], points[k][1],
+                 points[k][2], u[k][0], u[k][1], u[k][2]);
+  });
+}
+
+void write_base_traction_csv(const std::string& path, const std::vector<BaseTraction>& nodes) {
+  write_atomically(path, [&](std::FILE* f) {
+    fmt::print(f, "x,y,t_z\n");
+    for (const auto& n : nodes) fmt::print(f, "{:.10g},{:.10g},{:.15g}\n", n.x, n.y, n.t_z());
+  });
+}
+
+void write_summary_json(const std::string& path, const SolveReport& r, const SummaryInfo& info) {
+  using nlohmann::json;
+  auto vec = [](const Vec3& v) { return json::array({v[0], v[1], v[2]}); };
+  json cycles = json::array();
+  for (const auto& c : r.cycles)
+    cycles.push_back({{"cells", c.cells}, {"dofs", c.dofs}, {"iterations", c.iterations},
+                      {"relative_residual", c.residual}, {"setup_seconds", c.setup_seconds},
+                      {"assemble_seconds", c.assemble_seconds}, {"solve_seconds", c.solve_seconds}});
+  json reactions = json::object();
+  for (const unsigned id : support_boundaries) reactions[boundary_names[id]] = vec(r.reaction[id]);
+  json faces = json::object();
+  for (unsigned id = BoundaryId::base; id <= BoundaryId::top; ++id) faces[boundary_names[id]] = info.faces[id];
+  const auto& last = r.cycles.back();
+  // Force balance: the supports' vertical reactions carry F_app.
+  const double balance = std::abs(r.total_reaction[2] - info.load_force) / info.load_force;
+  json j = {
+      {"material", info.material},
+      {"C11", info.constants.c11}, {"C12", info.constants.c12}, {"C44", info.constants.c44},
+      {"degree", info.degree},
+      {"mesh", info.mesh},
+      {"box", {{"lx", info.box.lx}, {"ly", info.box.ly}, {"height", info.box.height},
+               {"height_is", "height of the DEM load point (top particle centres) above the base"}}},
+      {"load", {{"force", info.load_force}, {"radius", info.load_radius}, {"disc_area", r.load_area},
+                {"applied", vec(r.applied_load)}}},
+      {"faces", faces},
+      {"ranks", r.ranks},
+      {"solver", r.solver},
+      {"cells", last.cells}, {"dofs", last.dofs}, {"iterations", last.iterations},
+      {"relative_residual", last.residual},
+      {"cycles", cycles},
+      {"reaction_force", reactions},
+      {"total_reaction_force", vec(r.total_reaction)},
+      {"reaction_balance_relative_error", balance},
+      {"sign_convention", "stresses and t_z compression positive; reactions are forces of the supports on the solid"},
+      {"times_seconds", {{"mesh", r.mesh_seconds}, {"solve_total", r.total_seconds},
+                         {"sampling", info.sampling_seconds}, {"output", info.output_seconds}}},
+      {"warnings", info.warnings},
+  };
+  write_atomically(path, [&](std::FILE* f) { fmt::print(f, "{}\n", j.dump(2)); });
+}
+
+}  // namespace cvd::fem

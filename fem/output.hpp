@@ -1,0 +1,35 @@
+#pragma once
+// The FEM's text outputs in the run directory (design.md): sampled stress
+// on the CG grids, the slice displacement, the base traction map and
+// fem/summary.json. Each file is written under a temporary name and renamed.
+#include <string>
+#include <vector>
+
+#include "fem/elastic_box.hpp"
+
+namespace cvd::fem {
+
+// x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz (compression positive).
+void write_stress_csv(const std::string& path, const std::vector<Vec3>& points,
+                      const std::vector<Stress6>& stress);
+// x,y,z,u_x,u_y,u_z.
+void write_displacement_csv(const std::string& path, const std::vector<Vec3>& points,
+                            const std::vector<Vec3>& displacement);
+// x,y,t_z (force per area on the base, compression positive).
+void write_base_traction_csv(const std::string& path, const std::vector<BaseTraction>& nodes);
+
+// What the summary records besides the solver report.
+struct SummaryInfo {
+  std::string material;        // isotropic, cubic, lattice
+  CubicConstants constants;    // C11, C12, C44 used [mg/d^2]
+  int degree = 1;
+  std::string mesh;            // gmsh or dealii
+  BoxSize box;
+  double load_force = 0, load_radius = 0;
+  std::array<std::string, 7> faces;  // condition per BoundaryId
+  std::vector<std::string> warnings;
+  double sampling_seconds = 0, output_seconds = 0;
+};
+void write_summary_json(const std::string& path, const SolveReport& report, const SummaryInfo& info);
+
+}  // namespace cvd::fem

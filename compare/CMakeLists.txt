@@ -1,3 +1,11 @@
-# Analytic references, metrics, comparison and report. Only its typed config so far.
-add_library(cvd_compare INTERFACE)
-target_include_directories(cvd_compare INTERFACE ${CVD_INCLUDE_ROOT})
+# Analytic references (Boussinesq, layer, coarse-grained Boussinesq), profile
+# metrics and fits, run-directory readers/writers and the report.
+add_library(cvd_compare STATIC
+  bessel.cpp
+  boussinesq.cpp
+  quadrature.cpp
+  layer.cpp
+  smoothed.cpp
+)
+target_include_directories(cvd_compare PUBLIC ${CVD_INCLUDE_ROOT})
+target_link_libraries(cvd_compare PUBLIC Eigen3::Eigen PRIVATE cvd_warnings)

@@ -1,0 +1,9 @@
+add_executable(cvd_compare_tests
+  bessel_test.cpp
+  boussinesq_test.cpp
+  layer_test.cpp
+  smoothed_test.cpp
+)
+target_link_libraries(cvd_compare_tests PRIVATE cvd_compare GTest::gtest_main cvd_warnings)
+target_compile_definitions(cvd_compare_tests PRIVATE ${CVD_TEST_DEFINITIONS})
+gtest_discover_tests(cvd_compare_tests DISCOVERY_TIMEOUT 60)

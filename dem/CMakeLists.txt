@@ -8,6 +8,8 @@ add_library(cvd_dem STATIC
   lammps_deck.cpp
   lammps_dump.cpp
   protocol.cpp
+  snapshot_io.cpp
+  cg/grid.cpp
 )
 target_include_directories(cvd_dem PUBLIC ${CVD_INCLUDE_ROOT})
 target_link_libraries(cvd_dem PUBLIC OpenMP::OpenMP_CXX fmt::fmt PRIVATE cvd_warnings)

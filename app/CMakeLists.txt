@@ -15,7 +15,7 @@ file(GLOB CVD_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_
 add_executable(cvd main.cpp command_registry.cpp ${CVD_COMMAND_SOURCES})
 target_link_libraries(cvd PRIVATE cvd_scene CLI11::CLI11 fmt::fmt cvd_warnings)
 # Every module library that exists is linked into the executable.
-foreach(lib cvd_dem cvd_cg cvd_fem cvd_compare)
+foreach(lib cvd_dem cvd_cg cvd_static cvd_fem cvd_compare)
   if(TARGET ${lib})
     target_link_libraries(cvd PRIVATE ${lib})
   endif()

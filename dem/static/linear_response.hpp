@@ -1,0 +1,41 @@
+#pragma once
+// The linear-response route (issue 7): the static response of a settled
+// packing to a small extra load, from the stiffness of its contact network
+// instead of damped dynamics. The stiffness is the linearised contact law
+// of dem/contact_stiffness.hpp over every pair and wall contact of the
+// settled snapshot, in translations and rotations; the symmetric part is
+// factorised (CHOLMOD) and the small non-symmetric geometric terms are
+// taken in by defect correction.
+#include <string>
+#include <vector>
+
+#include "dem/config.hpp"
+#include "dem/snapshot.hpp"
+
+namespace cvd::dem {
+
+struct LinearResponse {
+  std::vector<Vec3> displacement, rotation;  // per particle [d], [rad]
+  // The increments of every contact force of the settled snapshot (same
+  // order, same branches and points, force = change of f_ij).
+  std::vector<PairContact> contacts;
+  std::vector<WallContact> wall_contacts;
+  long dofs = 0;             // unknowns solved for
+  long sticking = 0, sliding = 0;  // pair + wall contacts with and without tangential stiffness
+  long rattlers = 0;         // particles without contacts (held fixed)
+  int corrections = 0;       // defect-correction sweeps
+  double residual = 0;       // |K u - f| / |f| of the full system
+  std::string factorisation; // which solver factorised the symmetric part
+};
+
+// Solves K u = f for the extra external forces `load` (one per particle,
+// [mg]) about the state `settled`. Throws std::runtime_error with the
+// reason when the network is singular or the correction does not converge.
+LinearResponse linear_response(const Snapshot& settled, const DemConfig& config,
+                               const std::vector<Vec3>& load);
+
+// The state reached by adding the response to the settled one: positions
+// moved, contact forces incremented (the first-order final state).
+Snapshot apply_response(const Snapshot& settled, const LinearResponse& response);
+
+}  // namespace cvd::dem

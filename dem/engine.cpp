@@ -8,6 +8,12 @@
 
 namespace cvd::dem {
 
+int effective_threads(int requested, std::size_t particles) {
+  const int wanted = requested > 0 ? requested : omp_get_max_threads();
+  const int useful = static_cast<int>(std::max<std::size_t>(1, particles / 2000));
+  return std::max(1, std::min(wanted, useful));
+}
+
 Engine::Engine(const DemConfig& c, Particles initial, int threads)
     : config_(c),
       dt_(c.protocol.dt),
@@ -21,12 +27,114 @@ Engine::Engine(const DemConfig& c, Particles initial, int threads)
 
 void Engine::setup() { stats_ = compute_forces(p_, nl_, ff_, false, scratch_); }
 
-void Engine::step() {
-  initial_integrate(p_, dt_, threads_);
-  if (nl_.needs_rebuild(p_)) nl_.build(p_, ff_.planes);
-  stats_ = compute_forces(p_, nl_, ff_, true, scratch_);
-  final_integrate(p_, dt_, threads_);
-  ++step_;
+void Engine::run(std::int64_t steps) {
+  if (steps <= 0) return;
+  if (threads_ == 1)
+    run_serial(steps);
+  else
+    run_threaded(steps);
+}
+
+void Engine::run_serial(std::int64_t steps) {
+  double overlap = 0;
+  for (std::int64_t s = 0; s < steps; ++s) {
+    initial_integrate(p_, dt_, 1);
+    if (nl_.needs_rebuild(p_)) nl_.build(p_, ff_.planes);
+    overlap = std::max(overlap, compute_forces(p_, nl_, ff_, true, scratch_).max_overlap);
+    final_integrate(p_, dt_, 1);
+    ++step_;
+  }
+  stats_.max_overlap = overlap;
+}
+
+void Engine::run_threaded(std::int64_t steps) {
+  const int np = static_cast<int>(p_.size());
+  const int nt = threads_;
+  const std::size_t n6 = 6 * static_cast<std::size_t>(np);
+  if (static_cast<int>(scratch_.buf.size()) != nt || scratch_.buf[0].size() != n6)
+    scratch_.buf.assign(static_cast<std::size_t>(nt), std::vector<double>(n6));
+  std::vector<int> moved(static_cast<std::size_t>(nt), 0);
+  std::vector<double> overlap(static_cast<std::size_t>(nt), 0.0);
+  const double dtv = dt_, dtf = 0.5 * dt_, dtfrotate = dtf / sphere_inertia_factor;
+  const double trigger = 0.25 * nl_.skin() * nl_.skin();
+  Particles& p = p_;
+
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    const int begin = static_cast<int>(static_cast<long>(np) * t / nt);
+    const int end = static_cast<int>(static_cast<long>(np) * (t + 1) / nt);
+    double* b = scratch_.buf[static_cast<std::size_t>(t)].data();
+    for (std::int64_t s = 0; s < steps; ++s) {
+      // Initial integrate (fix nve/sphere) of my block and the displacement check.
+      int my_moved = 0;
+      {
+        const std::vector<double>& x0 = nl_.state_x0();
+        const std::vector<double>& y0 = nl_.state_y0();
+        const std::vector<double>& z0 = nl_.state_z0();
+        for (int i = begin; i < end; ++i) {
+          const double dtfm = dtf / p.mass[i];
+          p.vx[i] += dtfm * p.fx[i];
+          p.vy[i] += dtfm * p.fy[i];
+          p.vz[i] += dtfm * p.fz[i];
+          p.x[i] += dtv * p.vx[i];
+          p.y[i] += dtv * p.vy[i];
+          p.z[i] += dtv * p.vz[i];
+          const double dtirotate = dtfrotate / (p.radius[i] * p.radius[i] * p.mass[i]);
+          p.wx[i] += dtirotate * p.tx[i];
+          p.wy[i] += dtirotate * p.ty[i];
+          p.wz[i] += dtirotate * p.tz[i];
+          const double dx = p.x[i] - x0[i], dy = p.y[i] - y0[i], dz = p.z[i] - z0[i];
+          if (!(dx * dx + dy * dy + dz * dz <= trigger)) my_moved = 1;
+        }
+      }
+      moved[static_cast<std::size_t>(t)] = my_moved;
+#pragma omp barrier
+      bool rebuild = false;
+      for (int u = 0; u < nt; ++u) rebuild = rebuild || moved[static_cast<std::size_t>(u)] != 0;
+      if (rebuild) {
+#pragma omp barrier
+#pragma omp single
+        nl_.build(p, ff_.planes);
+      }
+      // Pair forces of my block into my buffer.
+      std::fill(b, b + n6, 0.0);
+      overlap[static_cast<std::size_t>(t)] = std::max(
+          overlap[static_cast<std::size_t>(t)],
+          pair_forces(p, nl_.pairs(), ff_.pair, true, begin, end, b, b + np, b + 2 * np,
+                      b + 3 * np, b + 4 * np, b + 5 * np));
+#pragma omp barrier
+      // Sum the buffers in thread order, add walls, gravity and load, and
+      // finish the step for my block.
+      for (int i = begin; i < end; ++i) {
+        double f[6] = {0, 0, 0, 0, 0, 0};
+        for (int u = 0; u < nt; ++u) {
+          const double* q = scratch_.buf[static_cast<std::size_t>(u)].data();
+          for (int c = 0; c < 6; ++c) f[c] += q[static_cast<std::size_t>(c) * np + i];
+        }
+        p.fx[i] = f[0];
+        p.fy[i] = f[1];
+        p.fz[i] = f[2];
+        p.tx[i] = f[3];
+        p.ty[i] = f[4];
+        p.tz[i] = f[5];
+        overlap[static_cast<std::size_t>(t)] =
+            std::max(overlap[static_cast<std::size_t>(t)], body_forces(p, nl_, ff_, true, i));
+        const double dtfm = dtf / p.mass[i];
+        p.vx[i] += dtfm * p.fx[i];
+        p.vy[i] += dtfm * p.fy[i];
+        p.vz[i] += dtfm * p.fz[i];
+        const double dtirotate = dtfrotate / (p.radius[i] * p.radius[i] * p.mass[i]);
+        p.wx[i] += dtirotate * p.tx[i];
+        p.wy[i] += dtirotate * p.ty[i];
+        p.wz[i] += dtirotate * p.tz[i];
+      }
+      // No barrier here: the next initial integrate of my block needs only
+      // my block's forces, and barrier one separates it from the pair loop.
+    }
+  }
+  step_ += steps;
+  stats_.max_overlap = *std::max_element(overlap.begin(), overlap.end());
 }
 
 Energies Engine::kinetic_energy() const {

@@ -17,6 +17,12 @@ struct Energies {
   double total() const { return translational + rotational; }
 };
 
+// Threads worth using for n particles: below about 2000 particles per
+// thread the two barriers per step cost more than the work they split
+// (measured on 2 shared cores), so small runs use fewer threads. requested
+// <= 0 means all cores.
+int effective_threads(int requested, std::size_t particles);
+
 class Engine {
  public:
   // threads <= 0: all cores (omp_get_max_threads).
@@ -25,13 +31,16 @@ class Engine {
   // LAMMPS `run` setup: forces of the current state without advancing the
   // histories. Call before stepping and whenever an external force changes.
   void setup();
-  void step();
-  void run(std::int64_t steps) {
-    for (std::int64_t s = 0; s < steps; ++s) step();
-  }
+  void step() { run(1); }
+  // `steps` velocity-Verlet steps. With several threads all steps run in one
+  // parallel region with two barriers per step (positions, then forces);
+  // each thread owns a fixed block of particles, so the result is the same
+  // bit for bit from run to run for a given thread count.
+  void run(std::int64_t steps);
 
   Energies kinetic_energy() const;
   double max_force() const;        // largest |f_i| of the last force call [mg]
+  // Largest overlap seen during the last run() call [d].
   double max_overlap() const { return stats_.max_overlap; }
 
   // Full state with every pair and wall contact (forces re-evaluated from the
@@ -58,6 +67,8 @@ class Engine {
   ForceScratch scratch_;
   ForceStats stats_;
   std::int64_t step_ = 0;
+  void run_serial(std::int64_t steps);
+  void run_threaded(std::int64_t steps);
 };
 
 }  // namespace cvd::dem

@@ -17,27 +17,33 @@ ForceField make_force_field(const DemConfig& c, double dt) {
   return ff;
 }
 
-namespace {
-
-// Pair contacts of particles [begin, end) into the given arrays.
 double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool update,
                    int begin, int end, double* fx, double* fy, double* fz, double* tx,
                    double* ty, double* tz) {
   double max_overlap = 0;
-  const double* x = p.x.data();
-  const double* y = p.y.data();
-  const double* z = p.z.data();
-  const double* rad = p.radius.data();
-  const double* m = p.mass.data();
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict rad = p.radius.data();
+  const double* __restrict m = p.mass.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const int* __restrict off = pl.offset.data();
+  const int* __restrict nbr = pl.j.data();
+  double* __restrict shear = pl.shear.data();
   for (int i = begin; i < end; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i], radi = rad[i];
     double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
-    for (int e = pl.offset[i]; e < pl.offset[i + 1]; ++e) {
-      const int j = pl.j[e];
+    for (int e = off[i]; e < off[i + 1]; ++e) {
+      const int j = nbr[e];
       const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
       const double rsq = dx * dx + dy * dy + dz * dz;
       const double radj = rad[j], radsum = radi + radj;
-      double* s = &pl.shear[3 * static_cast<std::size_t>(e)];
+      double* s = shear + 3 * static_cast<std::size_t>(e);
       if (rsq >= radsum * radsum) {
         s[0] = s[1] = s[2] = 0.0;
         continue;
@@ -47,12 +53,11 @@ double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool
       g.rinv = 1.0 / g.r;
       g.rsqinv = 1.0 / rsq;
       max_overlap = std::max(max_overlap, radsum - g.r);
-      const law::Vec wr = law::rotation_rate(radi, p.wx[i], p.wy[i], p.wz[i], radj, p.wx[j],
-                                             p.wy[j], p.wz[j], g);
+      const law::Vec wr =
+          law::rotation_rate(radi, wx[i], wy[i], wz[i], radj, wx[j], wy[j], wz[j], g);
       const double meff = law::effective_mass(m[i], m[j]);
-      const law::Result r =
-          law::evaluate(lp, g, radsum, meff, p.vx[i] - p.vx[j], p.vy[i] - p.vy[j],
-                        p.vz[i] - p.vz[j], wr.x, wr.y, wr.z, s, update);
+      const law::Result r = law::evaluate(lp, g, radsum, meff, vx[i] - vx[j], vy[i] - vy[j],
+                                          vz[i] - vz[j], wr.x, wr.y, wr.z, s, update);
       fxi += r.fx;
       fyi += r.fy;
       fzi += r.fz;
@@ -76,78 +81,25 @@ double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool
   return max_overlap;
 }
 
-}  // namespace
-
-ForceStats compute_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update,
-                          ForceScratch& scratch) {
-  const int np = static_cast<int>(p.size());
-  const int nt = std::max(1, scratch.threads);
-  ForceStats stats;
-  PairList& pl = nl.pairs();
-
-  if (nt == 1) {
-    std::fill(p.fx.begin(), p.fx.end(), 0.0);
-    std::fill(p.fy.begin(), p.fy.end(), 0.0);
-    std::fill(p.fz.begin(), p.fz.end(), 0.0);
-    std::fill(p.tx.begin(), p.tx.end(), 0.0);
-    std::fill(p.ty.begin(), p.ty.end(), 0.0);
-    std::fill(p.tz.begin(), p.tz.end(), 0.0);
-    stats.max_overlap = pair_forces(p, pl, ff.pair, update, 0, np, p.fx.data(), p.fy.data(),
-                                    p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data());
-  } else {
-    if (static_cast<int>(scratch.buf.size()) != nt ||
-        scratch.buf[0].size() != 6 * static_cast<std::size_t>(np))
-      scratch.buf.assign(static_cast<std::size_t>(nt),
-                         std::vector<double>(6 * static_cast<std::size_t>(np)));
-    // Contacts split into equal blocks of i; each thread's block writes only
-    // its own buffer (j may belong to another block).
-    std::vector<double> overlap(static_cast<std::size_t>(nt), 0.0);
-#pragma omp parallel num_threads(nt)
-    {
-      const int t = omp_get_thread_num();
-      double* b = scratch.buf[t].data();
-      std::fill(b, b + 6 * static_cast<std::size_t>(np), 0.0);
-      const int begin = static_cast<int>(static_cast<long>(np) * t / nt);
-      const int end = static_cast<int>(static_cast<long>(np) * (t + 1) / nt);
-      overlap[t] = pair_forces(p, pl, ff.pair, update, begin, end, b, b + np, b + 2 * np,
-                               b + 3 * np, b + 4 * np, b + 5 * np);
-#pragma omp barrier
-#pragma omp for schedule(static)
-      for (int i = 0; i < np; ++i) {
-        double s[6] = {0, 0, 0, 0, 0, 0};
-        for (int u = 0; u < nt; ++u) {
-          const double* q = scratch.buf[u].data();
-          for (int c = 0; c < 6; ++c) s[c] += q[c * np + i];
-        }
-        p.fx[i] = s[0];
-        p.fy[i] = s[1];
-        p.fz[i] = s[2];
-        p.tx[i] = s[3];
-        p.ty[i] = s[4];
-        p.tz[i] = s[5];
-      }
-    }
-    for (double o : overlap) stats.max_overlap = std::max(stats.max_overlap, o);
-  }
-
-  // Walls (few particles; serial, in wall order as the LAMMPS fixes run).
-  for (int w = 0; w < wall_count; ++w) {
-    WallList& wl = nl.walls()[w];
-    const law::Params& lp = ff.wall[w];
-    for (int i : wl.near) {
+double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update, int i) {
+  double max_overlap = 0;
+  const unsigned mask = nl.wall_mask()[static_cast<std::size_t>(i)];
+  if (mask) {
+    const double radi = p.radius[i];
+    for (int w = 0; w < wall_count; ++w) {
+      if (!(mask & (1u << w))) continue;
       const auto d = wall_offset(ff.planes[w], p.x[i], p.y[i], p.z[i]);
       const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      const double radi = p.radius[i];
-      double* s = &wl.shear[3 * static_cast<std::size_t>(i)];
+      double* s = &nl.walls()[w].shear[3 * static_cast<std::size_t>(i)];
       if (rsq > radi * radi) {
         s[0] = s[1] = s[2] = 0.0;
         continue;
       }
       const law::Geometry g = law::make_geometry(d[0], d[1], d[2]);
-      stats.max_overlap = std::max(stats.max_overlap, radi - g.r);
+      max_overlap = std::max(max_overlap, radi - g.r);
       const law::Vec wr = law::rotation_rate_wall(radi, p.wx[i], p.wy[i], p.wz[i], g);
-      const law::Result r = law::evaluate(lp, g, radi, p.mass[i], p.vx[i], p.vy[i], p.vz[i],
-                                          wr.x, wr.y, wr.z, s, update);
+      const law::Result r = law::evaluate(ff.wall[w], g, radi, p.mass[i], p.vx[i], p.vy[i],
+                                          p.vz[i], wr.x, wr.y, wr.z, s, update);
       p.fx[i] += r.fx;
       p.fy[i] += r.fy;
       p.fz[i] += r.fz;
@@ -156,14 +108,24 @@ ForceStats compute_forces(Particles& p, NeighbourList& nl, const ForceField& ff,
       p.tz[i] -= radi * r.tor3;
     }
   }
-
   // Gravity (LAMMPS fix gravity: f_z += m * (-g)), then the load (fix addforce).
-  const double zacc = -ff.gravity;
-#pragma omp parallel for schedule(static) num_threads(nt)
-  for (int i = 0; i < np; ++i) {
-    p.fz[i] += p.mass[i] * zacc;
-    if (p.fext_z[i] != 0.0) p.fz[i] += p.fext_z[i];
-  }
+  p.fz[i] += p.mass[i] * -ff.gravity;
+  if (p.fext_z[i] != 0.0) p.fz[i] += p.fext_z[i];
+  return max_overlap;
+}
+
+ForceStats compute_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update,
+                          ForceScratch&) {
+  // The serial path (setup calls and one thread); Engine::run has the
+  // threaded one, which adds the same terms per particle in the same order.
+  const int np = static_cast<int>(p.size());
+  ForceStats stats;
+  for (auto* v : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) std::fill(v->begin(), v->end(), 0.0);
+  stats.max_overlap = pair_forces(p, nl.pairs(), ff.pair, update, 0, np, p.fx.data(),
+                                  p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
+                                  p.tz.data());
+  for (int i = 0; i < np; ++i)
+    stats.max_overlap = std::max(stats.max_overlap, body_forces(p, nl, ff, update, i));
   return stats;
 }
 

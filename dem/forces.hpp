@@ -33,10 +33,20 @@ struct ForceStats {
   double max_overlap = 0;  // largest overlap of any contact [d]
 };
 
-// Fills p.f and p.t. update = false is LAMMPS' setup call: histories are not
-// advanced (the Coulomb cap may still rescale them).
+// Fills p.f and p.t, serially. update = false is LAMMPS' setup call:
+// histories are not advanced (the Coulomb cap may still rescale them).
 ForceStats compute_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update,
                           ForceScratch& scratch);
+
+// Pair contacts of particles i in [begin, end) (each pair once, i < j),
+// added into the given arrays; returns the largest overlap.
+double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool update,
+                   int begin, int end, double* fx, double* fy, double* fz, double* tx,
+                   double* ty, double* tz);
+
+// Walls (in wall order), gravity and the load on particle i, added to p.f
+// and p.t after its pair forces; returns the largest wall overlap.
+double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update, int i);
 
 // The signed distance vector from wall w's plane to particle i's centre
 // (LAMMPS fix wall/gran dx, dy, dz), zero off the wall's axis.

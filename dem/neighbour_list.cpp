@@ -129,6 +129,13 @@ void NeighbourList::build(const Particles& p, const std::array<WallPlane, wall_c
   y0_ = p.y;
   z0_ = p.z;
   ++builds_;
+  update_wall_mask(p.size());
+}
+
+void NeighbourList::update_wall_mask(std::size_t n) {
+  wall_mask_.assign(n, 0);
+  for (int w = 0; w < wall_count; ++w)
+    for (int i : walls_[w].near) wall_mask_[static_cast<std::size_t>(i)] |= 1u << w;
 }
 
 bool NeighbourList::needs_rebuild(const Particles& p) const {

@@ -43,6 +43,32 @@ class NeighbourList {
   std::array<WallList, wall_count>& walls() { return walls_; }
   const std::array<WallList, wall_count>& walls() const { return walls_; }
   long builds() const { return builds_; }
+  // Positions at the last build.
+  const std::vector<double>& state_x0() const { return x0_; }
+  const std::vector<double>& state_y0() const { return y0_; }
+  const std::vector<double>& state_z0() const { return z0_; }
+  // Bit w set: particle i is listed near wall w.
+  const std::vector<unsigned char>& wall_mask() const { return wall_mask_; }
+
+  // Everything the list's future depends on, for checkpoints: the lists with
+  // their histories and the positions of the last build (which decide when
+  // the next rebuild happens).
+  struct State {
+    PairList pairs;
+    std::array<WallList, wall_count> walls;
+    std::vector<double> x0, y0, z0;
+    long builds = 0;
+  };
+  State state() const { return {pairs_, walls_, x0_, y0_, z0_, builds_}; }
+  void restore(State s) {
+    pairs_ = std::move(s.pairs);
+    walls_ = std::move(s.walls);
+    x0_ = std::move(s.x0);
+    y0_ = std::move(s.y0);
+    z0_ = std::move(s.z0);
+    builds_ = s.builds;
+    update_wall_mask(x0_.size());
+  }
   double skin() const { return skin_; }
 
  private:
@@ -52,6 +78,8 @@ class NeighbourList {
   PairList pairs_;
   std::array<WallList, wall_count> walls_;
   std::vector<double> x0_, y0_, z0_;  // positions at the last build
+  std::vector<unsigned char> wall_mask_;
+  void update_wall_mask(std::size_t n);
 };
 
 }  // namespace cvd::dem

@@ -55,18 +55,22 @@ void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loade
 
 namespace {
 
+// `start` is the global step the stage began at (the settle starts at 0,
+// the relax where the settle ended), so a resumed stage counts the same.
 StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
                        double energy_bound, const ProtocolHooks& hooks,
-                       const StageSummary& settle) {
+                       const StageSummary& settle, std::int64_t start) {
   const auto& pr = c.protocol;
   const double n = static_cast<double>(e.particles().size());
   const std::int64_t every = std::max(1, pr.check_every);
   StageSummary s;
-  const std::int64_t start = e.step_count();
-  double overlap_seen = 0;
   for (;;) {
-    e.step();
-    overlap_seen = std::max(overlap_seen, e.max_overlap());
+    // Up to the next check (a multiple of check_every in the global count).
+    const std::int64_t to_check = every - e.step_count() % every;
+    const std::int64_t left = pr.max_steps - (e.step_count() - start);
+    const std::int64_t chunk = std::min(to_check, std::max<std::int64_t>(left, 1));
+    e.run(chunk);
+    const double overlap_seen = e.max_overlap();
     if (!(overlap_seen <= blowup_overlap * c.particle.diameter))
       check_stability(e, overlap_seen, e.kinetic_energy().total(), energy_bound);
     if (e.step_count() % every != 0) {
@@ -75,7 +79,6 @@ StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol
     }
     const double ke = e.kinetic_energy().total();
     check_stability(e, overlap_seen, ke, energy_bound);
-    overlap_seen = 0;
     s.steps = e.step_count() - start;
     s.end_step = e.step_count();
     s.ke_per_particle = ke / n;
@@ -95,11 +98,12 @@ StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol
 }  // namespace
 
 ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
-                            const ProtocolHooks& hooks, Stage from, ProtocolResult r) {
+                            const ProtocolHooks& hooks, Stage from, ProtocolResult r,
+                            bool resuming) {
   const double bound = kinetic_energy_bound(c, e.particles());
   if (from == Stage::settle) {
-    e.setup();
-    r.settle = run_stage(e, c, Stage::settle, c.protocol.settle_ke_tol, bound, hooks, {});
+    if (!resuming) e.setup();
+    r.settle = run_stage(e, c, Stage::settle, c.protocol.settle_ke_tol, bound, hooks, {}, 0);
     // Forces of the recorded state at its full-step velocities, as the
     // deck's zero-step dump run computes them.
     e.setup();
@@ -108,7 +112,8 @@ ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<lon
     apply_load(e.particles(), c, loaded);
     e.setup();
   }
-  r.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle);
+  r.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle,
+                      r.settle.end_step);
   e.setup();
   r.final_state = e.snapshot();
   return r;

@@ -64,12 +64,14 @@ struct ProtocolResult {
   StageSummary settle, relax;
 };
 
-// Runs the protocol on `e` from stage `from` (settle for a fresh run; relax
-// when resuming a checkpoint taken after the settle, with `initial` and
-// `settle` restored by the caller).
+// Runs the protocol on `e`. A fresh run starts with the setup force call at
+// the beginning of the settle. Resuming from a checkpoint (resuming = true)
+// continues stage `from` where the restored engine stands, without a setup
+// call, so that the steps are the same as the uninterrupted run's; for
+// from == relax the caller restores `resumed.initial` and `resumed.settle`.
 ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
                             const ProtocolHooks& hooks, Stage from = Stage::settle,
-                            ProtocolResult resumed = {});
+                            ProtocolResult resumed = {}, bool resuming = false);
 
 // Puts the load F_app / count on the loaded particles (fext_z).
 void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loaded);

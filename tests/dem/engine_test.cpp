@@ -102,7 +102,7 @@ relax_ke_tol = 1e-18
 force_tol = 1e-9
 check_every = 500
 )");
-  Engine e(c, fcc_packing(c), 2);
+  Engine e(c, fcc_packing(c), 1);
   const auto loaded = loaded_particles(c.box, c.load.particles);
   const ProtocolResult r = run_protocol(e, c, loaded, {});
   auto vertical = [](const Snapshot& s) {

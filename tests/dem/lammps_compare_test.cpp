@@ -179,7 +179,7 @@ TEST(LammpsCompare, TrajectoryOf2000StepsFromTheLattice) {
 
 // The whole protocol in both codes on small boxes, with tolerances loose
 // enough to finish in seconds; both stop at the same check.
-void compare_protocol(const std::string& name, const std::string& toml, int ranks) {
+void compare_protocol(const std::string& name, const std::string& toml, int ranks, int threads) {
   const DemConfig c = scene(toml);
   const Particles p = fcc_packing(c);
   const auto loaded = loaded_particles(c.box, c.load.particles);
@@ -190,7 +190,7 @@ void compare_protocol(const std::string& name, const std::string& toml, int rank
   ASSERT_EQ(run_lammps(dir, ranks), 0) << "lmp failed in " << dir;
   const Snapshot ref0 = read_lammps_stage(dir, "initial"), ref1 = read_lammps_stage(dir, "final");
 
-  Engine e(c, p, 2);
+  Engine e(c, p, threads);
   const ProtocolResult r = run_protocol(e, c, loaded, {});
   EXPECT_EQ(r.initial.step, ref0.step);
   EXPECT_EQ(r.final_state.step, ref1.step);
@@ -226,12 +226,12 @@ max_steps = 100000
 
 TEST(LammpsCompare, SettledAndRelaxedStatesFrictional) {
   if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
-  compare_protocol("mu1", std::string(small_protocol) + "[contact]\nmu = 1\n", 1);
+  compare_protocol("mu1", std::string(small_protocol) + "[contact]\nmu = 1\n", 1, 2);
 }
 
 TEST(LammpsCompare, SettledAndRelaxedStatesFrictionlessUnderMpirun) {
   if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
-  compare_protocol("mu0", std::string(small_protocol) + "[contact]\nmu = 0\n", 2);
+  compare_protocol("mu0", std::string(small_protocol) + "[contact]\nmu = 0\n", 2, 1);
 }
 
 }  // namespace

@@ -1,0 +1,228 @@
+// `cvd dem SCENE -o DIR`: the DEM stage. Builds the FCC packing, settles it,
+// records DIR/dem/initial.snap, loads the top particle(s) nearest the axis,
+// relaxes, records DIR/dem/final.snap, and writes ParaView files and
+// DIR/dem/summary.json. With dem.checkpoint_every > 0 it writes
+// DIR/dem/checkpoint.bin as it goes; started again with the same command
+// after being killed, it resumes from there and ends in the same state bit
+// for bit.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "app/command_registry.hpp"
+#include "app/errors.hpp"
+#include "app/scene.hpp"
+#include "dem/checkpoint.hpp"
+#include "dem/dem_output.hpp"
+#include "dem/derived.hpp"
+#include "dem/engine.hpp"
+#include "dem/packing.hpp"
+#include "dem/protocol.hpp"
+#include "dem/snapshot_io.hpp"
+
+namespace cvd::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+void write_text_atomic(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f || !(f << text) || !f.flush()) throw RunFailure("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+// Progress on a terminal: stage, step, kinetic energy per particle and the
+// time left, estimated from the recent decay rate of the kinetic energy.
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool on) : on_(on), t0_(Clock::now()) {}
+  void operator()(const dem::Progress& p) {
+    if (!on_) return;
+    const double now = std::chrono::duration<double>(Clock::now() - t0_).count();
+    std::string eta = "?";
+    if (p.stage == last_stage_ && p.ke_per_particle > 0 && last_ke_ > 0 && p.step > last_step_) {
+      const double rate = (std::log(last_ke_) - std::log(p.ke_per_particle)) / double(p.step - last_step_);
+      const double sec_per_step = (now - last_time_) / double(p.step - last_step_);
+      if (rate > 0) {
+        const double left = std::max(0.0, std::log(p.ke_per_particle / p.ke_tol) / rate);
+        eta = fmt::format("{:.0f} s", left * sec_per_step);
+      }
+    }
+    std::cerr << fmt::format("\rdem {:6s} step {:>10d}  KE/particle {:9.3e} mgd  max|F| {:9.3e} mg  left ~{:>8s}   ",
+                             dem::stage_name(p.stage), p.step, p.ke_per_particle, p.max_force, eta)
+              << std::flush;
+    last_stage_ = p.stage;
+    last_ke_ = p.ke_per_particle;
+    last_step_ = p.step;
+    last_time_ = now;
+  }
+  void finish() {
+    if (on_) std::cerr << "\n";
+  }
+
+ private:
+  bool on_;
+  Clock::time_point t0_;
+  dem::Stage last_stage_ = dem::Stage::done;
+  double last_ke_ = 0, last_time_ = 0;
+  std::int64_t last_step_ = 0;
+};
+
+dem::StageNumbers numbers(const dem::StageSummary& s) {
+  return {s.steps, s.end_step, s.ke_per_particle, s.max_force};
+}
+
+int run_dem(const std::string& scene_path, const std::string& out_dir, int threads_arg) {
+  const Scene scene = parse_scene_file(scene_path);
+  for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+  const dem::DemConfig& c = scene.dem;
+  const std::string resolved = resolved_scene_toml(scene);
+  const fs::path dir(out_dir), dem_dir = dir / "dem";
+  const fs::path checkpoint_path = dem_dir / "checkpoint.bin";
+  fs::create_directories(dem_dir);
+  write_text_atomic(dir / "scene.resolved.toml", resolved);
+
+  const int threads = threads_arg > 0 ? threads_arg : c.protocol.threads;
+  dem::Particles packing = dem::fcc_packing(c);
+  dem::Engine engine(c, packing, dem::effective_threads(threads, packing.size()));
+  const auto loaded = dem::loaded_particles(c.box, c.load.particles);
+
+  // Resume from a checkpoint of the same scene.
+  dem::Stage from = dem::Stage::settle;
+  dem::ProtocolResult resumed;
+  bool resuming = false;
+  if (fs::exists(checkpoint_path)) {
+    dem::Checkpoint ck;
+    try {
+      ck = dem::read_checkpoint(checkpoint_path.string());
+    } catch (const std::exception& e) {
+      throw UsageError(std::string(e.what()) + " (delete it to start afresh)");
+    }
+    if (ck.scene != resolved)
+      throw UsageError(checkpoint_path.string() +
+                       " belongs to another scene; delete it or use another -o DIR");
+    dem::restore_checkpoint(engine, ck);
+    from = ck.stage;
+    resumed.settle = ck.settle;
+    if (from == dem::Stage::relax) {
+      try {
+        resumed.initial = dem::read_snapshot((dem_dir / "initial.snap").string());
+      } catch (const std::exception& e) {
+        throw UsageError(std::string("resuming the relax stage: ") + e.what());
+      }
+    }
+    resuming = true;
+    std::cerr << fmt::format("dem: resuming {} at step {} from {}\n", dem::stage_name(from), ck.step,
+                             checkpoint_path.string());
+  }
+
+  const auto d = dem::derive(c);
+  if (!resuming)
+    fmt::print("dem: {} particles, dt = {:.6g} (t_c/dt = {:.3g}), {} thread(s)\n", d.particles, d.dt,
+               d.t_c_pair / d.dt, engine.threads());
+
+  ProgressLine progress(isatty(STDERR_FILENO) != 0);
+  dem::ProtocolHooks hooks;
+  hooks.progress = [&](const dem::Progress& p) { progress(p); };
+  std::int64_t last_checkpoint = engine.step_count();
+  hooks.at_check = [&](const dem::Engine& e, dem::Stage stage, const dem::StageSummary& settle) {
+    const auto every = c.protocol.checkpoint_every;
+    if (every <= 0 || e.step_count() - last_checkpoint < every) return;
+    dem::write_checkpoint(checkpoint_path.string(), dem::capture_checkpoint(e, resolved, stage, settle));
+    last_checkpoint = e.step_count();
+  };
+  // A checkpoint taken in the relax stage relies on initial.snap, written here.
+  hooks.initial_recorded = [&](const dem::Snapshot& s, const dem::StageSummary&) {
+    dem::write_snapshot((dem_dir / "initial.snap").string(), s);
+  };
+
+  const auto t0 = Clock::now();
+  dem::ProtocolResult r;
+  try {
+    r = dem::run_protocol(engine, c, loaded, hooks, from, resumed, resuming);
+  } catch (const dem::SimulationFailure& e) {
+    progress.finish();
+    throw RunFailure(std::string("dem: ") + e.what() + "; no result written");
+  }
+  progress.finish();
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+
+  dem::write_snapshot((dem_dir / "final.snap").string(), r.final_state);
+  int files = 3;
+  if (scene.output.vtk) {
+    dem::write_particles_vtp((dem_dir / "particles_initial.vtp").string(), r.initial, r.initial);
+    dem::write_particles_vtp((dem_dir / "particles_final.vtp").string(), r.final_state, r.initial);
+    dem::write_pvd((dem_dir / "particles.pvd").string(),
+                   {{0.0, "particles_initial.vtp"}, {1.0, "particles_final.vtp"}});
+    files += 3;
+    if (scene.output.contact_network) {
+      dem::write_contacts_vtp((dem_dir / "contacts_initial.vtp").string(), r.initial);
+      dem::write_contacts_vtp((dem_dir / "contacts_final.vtp").string(), r.final_state);
+      dem::write_pvd((dem_dir / "contacts.pvd").string(),
+                     {{0.0, "contacts_initial.vtp"}, {1.0, "contacts_final.vtp"}});
+      files += 3;
+    }
+  }
+  dem::DemSummary s;
+  s.particles = static_cast<long>(r.final_state.size());
+  s.threads = engine.threads();
+  s.dt = c.protocol.dt;
+  s.settle = numbers(r.settle);
+  s.relax = numbers(r.relax);
+  s.wall_seconds = seconds;
+  s.final_ke_per_particle = r.relax.ke_per_particle;
+  for (const auto& f : r.final_state.force)
+    s.max_residual_force = std::max(s.max_residual_force, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
+  s.wall_force_initial = dem::wall_forces(r.initial);
+  s.wall_force_final = dem::wall_forces(r.final_state);
+  s.loaded = loaded;
+  s.load = c.load.force;
+  s.pair_contacts_final = static_cast<long>(r.final_state.contacts.size());
+  s.wall_contacts_final = static_cast<long>(r.final_state.wall_contacts.size());
+  s.resumed = resuming;
+  dem::write_summary_json((dem_dir / "summary.json").string(), s);
+  fs::remove(checkpoint_path);
+
+  const double steps = static_cast<double>(r.relax.end_step);
+  fmt::print("dem: settled in {} steps, relaxed in {} more; final KE/particle {:.3g} mgd, largest residual "
+             "force {:.3g} mg; base carries {:.9g} mg; {:.3g} s ({:.3g} particle-steps/s); wrote {} files to {}\n",
+             r.settle.steps, r.relax.steps, s.final_ke_per_particle, s.max_residual_force,
+             -s.wall_force_final[0][2], seconds, s.particles * steps / std::max(seconds, 1e-9), files + 1,
+             dem_dir.string());
+  return 0;
+}
+
+bool registered = register_command(
+    {"dem", "Run the DEM stage: settle, perturb, relax; snapshots, ParaView files, summary", 20,
+     [](CLI::App& sub) -> std::function<int()> {
+       auto scene_path = std::make_shared<std::string>();
+       auto out = std::make_shared<std::string>();
+       auto threads = std::make_shared<int>(0);
+       sub.add_option("scene", *scene_path, "Scene file (TOML)")->required();
+       sub.add_option("-o,--output", *out, "Run directory")->required();
+       sub.add_option("-j,--threads", *threads, "OpenMP threads (default: dem.threads, 0 = all cores)");
+       return [scene_path, out, threads] {
+         try {
+           return run_dem(*scene_path, *out, *threads);
+         } catch (const dem::SnapshotReadError& e) {
+           throw UsageError(e.what());
+         } catch (const std::runtime_error& e) {
+           if (dynamic_cast<const SceneError*>(&e) || dynamic_cast<const UsageError*>(&e) ||
+               dynamic_cast<const RunFailure*>(&e))
+             throw;
+           throw RunFailure(std::string("dem: ") + e.what());
+         }
+       };
+     }});
+
+}  // namespace
+}  // namespace cvd::app

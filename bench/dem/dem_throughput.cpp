@@ -1,0 +1,40 @@
+// Throughput of the DEM engine: a square box of N lattice constants, L
+// layers, friction mu, S steps from rest on the lattice (the LAMMPS
+// comparison scene), T threads. Prints particle-steps per second and the
+// peak memory.
+//   dem_throughput N LAYERS MU STEPS THREADS
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "app/scene.hpp"
+#include "dem/engine.hpp"
+#include "dem/packing.hpp"
+
+int main(int argc, char** argv) {
+  if (argc != 6) {
+    std::fprintf(stderr, "usage: %s N LAYERS MU STEPS THREADS\n", argv[0]);
+    return 2;
+  }
+  const std::string toml = std::string("[box]\nn = ") + argv[1] + "\nlayers = " + argv[2] +
+                           "\n[contact]\nmu = " + argv[3] + "\n";
+  const auto scene = cvd::app::parse_scene_string(toml, "<bench>");
+  const long steps = std::atol(argv[4]);
+  const int threads = std::atoi(argv[5]);
+  cvd::dem::Engine e(scene.dem, cvd::dem::fcc_packing(scene.dem), threads);
+  e.setup();
+  const auto t0 = std::chrono::steady_clock::now();
+  e.run(steps);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double n = static_cast<double>(e.particles().size());
+  std::printf("cvd: %.0f particles, %ld steps, %d threads: %.3f s, %.4g particle-steps/s, "
+              "%ld list builds, peak memory %.1f MiB\n",
+              n, steps, e.threads(), s, n * static_cast<double>(steps) / s, e.neighbours().builds(),
+              static_cast<double>(ru.ru_maxrss) / 1024.0);
+  return 0;
+}

@@ -1,0 +1,191 @@
+#include "dem/dem_output.hpp"
+
+#include <fmt/format.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace cvd::dem {
+
+namespace {
+
+void rename_into_place(const std::string& tmp, const std::string& path) {
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  }
+}
+
+void write_polydata(const std::string& path, vtkPolyData* data) {
+  const std::string tmp = path + ".tmp";
+  vtkNew<vtkXMLPolyDataWriter> w;
+  w->SetFileName(tmp.c_str());
+  w->SetInputData(data);
+  w->SetDataModeToAppended();
+  if (w->Write() != 1) throw std::runtime_error("cannot write " + tmp);
+  rename_into_place(tmp, path);
+}
+
+vtkNew<vtkDoubleArray> vectors(const char* name, vtkIdType n) {
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name);
+  a->SetNumberOfComponents(3);
+  a->SetNumberOfTuples(n);
+  return a;
+}
+
+}  // namespace
+
+void write_particles_vtp(const std::string& path, const Snapshot& s, const Snapshot& reference) {
+  const auto n = static_cast<vtkIdType>(s.size());
+  vtkNew<vtkPoints> pts;
+  pts->SetDataTypeToDouble();
+  pts->SetNumberOfPoints(n);
+  vtkNew<vtkCellArray> verts;
+  vtkNew<vtkDoubleArray> radius;
+  radius->SetName("radius");
+  radius->SetNumberOfTuples(n);
+  auto vel = vectors("velocity", n), disp = vectors("displacement", n), force = vectors("force", n),
+       torque = vectors("torque", n), omega = vectors("angular_velocity", n);
+  for (vtkIdType i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    pts->SetPoint(i, s.position[k].data());
+    verts->InsertNextCell(1, &i);
+    radius->SetValue(i, s.radius[k]);
+    vel->SetTuple(i, s.velocity[k].data());
+    const Vec3 u = {s.position[k][0] - reference.position[k][0],
+                    s.position[k][1] - reference.position[k][1],
+                    s.position[k][2] - reference.position[k][2]};
+    disp->SetTuple(i, u.data());
+    force->SetTuple(i, s.force[k].data());
+    torque->SetTuple(i, s.torque[k].data());
+    omega->SetTuple(i, s.omega[k].data());
+  }
+  vtkNew<vtkPolyData> pd;
+  pd->SetPoints(pts);
+  pd->SetVerts(verts);
+  pd->GetPointData()->AddArray(radius);
+  pd->GetPointData()->SetScalars(radius);
+  pd->GetPointData()->AddArray(vel);
+  pd->GetPointData()->AddArray(disp);
+  pd->GetPointData()->AddArray(force);
+  pd->GetPointData()->AddArray(torque);
+  pd->GetPointData()->AddArray(omega);
+  write_polydata(path, pd);
+}
+
+void write_contacts_vtp(const std::string& path, const Snapshot& s) {
+  vtkNew<vtkPoints> pts;
+  pts->SetDataTypeToDouble();
+  for (const auto& x : s.position) pts->InsertNextPoint(x.data());
+  vtkNew<vtkCellArray> lines;
+  const auto nc = static_cast<vtkIdType>(s.contacts.size() + s.wall_contacts.size());
+  auto force = vectors("force", nc);
+  vtkNew<vtkDoubleArray> magnitude, normal;
+  magnitude->SetName("force_magnitude");
+  magnitude->SetNumberOfTuples(nc);
+  normal->SetName("normal_force");
+  normal->SetNumberOfTuples(nc);
+  vtkNew<vtkIntArray> sliding, kind;
+  sliding->SetName("sliding");
+  sliding->SetNumberOfTuples(nc);
+  kind->SetName("kind");
+  kind->SetNumberOfTuples(nc);
+  vtkIdType cell = 0;
+  auto add = [&](vtkIdType a, vtkIdType b, const Vec3& f, const Vec3& branch, bool slide, int k) {
+    const vtkIdType ids[2] = {a, b};
+    lines->InsertNextCell(2, ids);
+    force->SetTuple(cell, f.data());
+    magnitude->SetValue(cell, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
+    const double bl = std::sqrt(branch[0] * branch[0] + branch[1] * branch[1] + branch[2] * branch[2]);
+    normal->SetValue(cell, bl > 0 ? (f[0] * branch[0] + f[1] * branch[1] + f[2] * branch[2]) / bl : 0);
+    sliding->SetValue(cell, slide ? 1 : 0);
+    kind->SetValue(cell, k);
+    ++cell;
+  };
+  for (const auto& c : s.contacts) add(c.i, c.j, c.force, c.branch, c.sliding, 0);
+  for (const auto& c : s.wall_contacts) {
+    const vtkIdType p = pts->InsertNextPoint(c.point.data());
+    add(c.i, p, c.force, c.branch, c.sliding, 1 + c.wall);
+  }
+  vtkNew<vtkPolyData> pd;
+  pd->SetPoints(pts);
+  pd->SetLines(lines);
+  pd->GetCellData()->AddArray(force);
+  pd->GetCellData()->AddArray(magnitude);
+  pd->GetCellData()->SetScalars(magnitude);
+  pd->GetCellData()->AddArray(normal);
+  pd->GetCellData()->AddArray(sliding);
+  pd->GetCellData()->AddArray(kind);
+  write_polydata(path, pd);
+}
+
+void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& files) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+    for (const auto& [t, name] : files)
+      f << fmt::format("    <DataSet timestep=\"{:.17g}\" part=\"0\" file=\"{}\"/>\n", t, name);
+    f << "  </Collection>\n</VTKFile>\n";
+    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
+  }
+  rename_into_place(tmp, path);
+}
+
+std::array<Vec3, wall_count> wall_forces(const Snapshot& s) {
+  std::array<Vec3, wall_count> f{};
+  for (const auto& c : s.wall_contacts)
+    for (int k = 0; k < 3; ++k) f[c.wall][k] -= c.force[k];
+  return f;
+}
+
+void write_summary_json(const std::string& path, const DemSummary& s) {
+  using nlohmann::json;
+  auto stage = [](const StageNumbers& n) {
+    return json{{"steps", n.steps}, {"end_step", n.end_step},
+                {"ke_per_particle", n.ke_per_particle}, {"max_force", n.max_force}};
+  };
+  json walls = json::object();
+  for (int w = 0; w < wall_count; ++w)
+    walls[wall_names[w]] = {{"initial", s.wall_force_initial[w]}, {"final", s.wall_force_final[w]}};
+  const json j = {
+      {"particles", s.particles},
+      {"threads", s.threads},
+      {"dt", s.dt},
+      {"steps", s.relax.end_step},
+      {"settle", stage(s.settle)},
+      {"relax", stage(s.relax)},
+      {"wall_time_s", s.wall_seconds},
+      {"final_ke_per_particle", s.final_ke_per_particle},
+      {"max_residual_force", s.max_residual_force},
+      {"wall_forces", walls},
+      {"wall_forces_note", "force each wall receives from the particles [mg]"},
+      {"load", {{"force", s.load}, {"particles", s.loaded}}},
+      {"contacts_final", {{"pairs", s.pair_contacts_final}, {"walls", s.wall_contacts_final}}},
+      {"resumed_from_checkpoint", s.resumed},
+      {"reference", "LAMMPS 29 Sep 2021 pair gran/hooke/history, fix wall/gran, fix nve/sphere"}};
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f << j.dump(2) << "\n";
+    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
+  }
+  rename_into_place(tmp, path);
+}
+
+}  // namespace cvd::dem

@@ -1,0 +1,52 @@
+#pragma once
+// The DEM stage's files for people: ParaView (.vtp particles with radius,
+// velocity, displacement from the initial state, force and torque; a .pvd
+// series; the contact network as lines carrying the force) and
+// dem/summary.json. Every file is written to a temporary name and renamed.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "dem/config.hpp"
+#include "dem/snapshot.hpp"
+
+namespace cvd::dem {
+
+// Particles of `s`, displacement measured from `reference` (same order).
+void write_particles_vtp(const std::string& path, const Snapshot& s, const Snapshot& reference);
+
+// Pair contacts as lines between the centres, wall contacts as lines from the
+// contact point to the centre; cell data: force (vector), |force|, normal
+// force magnitude, sliding flag, kind (0 pair, 1 + wall index for walls).
+void write_contacts_vtp(const std::string& path, const Snapshot& s);
+
+// A ParaView collection of (time, file) entries.
+void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& files);
+
+struct StageNumbers {
+  std::int64_t steps = 0, end_step = 0;
+  double ke_per_particle = 0, max_force = 0;
+};
+
+struct DemSummary {
+  long particles = 0;
+  int threads = 0;
+  double dt = 0;
+  StageNumbers settle, relax;
+  double wall_seconds = 0;
+  double final_ke_per_particle = 0;
+  double max_residual_force = 0;  // largest |net force| on a particle, final state
+  std::array<Vec3, wall_count> wall_force_initial{}, wall_force_final{};
+  std::vector<long> loaded;
+  double load = 0;
+  long pair_contacts_final = 0, wall_contacts_final = 0;
+  bool resumed = false;
+};
+
+// Total force each wall receives from the particles (minus the sum of the
+// wall-contact forces on the particles).
+std::array<Vec3, wall_count> wall_forces(const Snapshot& s);
+
+void write_summary_json(const std::string& path, const DemSummary& s);
+
+}  // namespace cvd::dem

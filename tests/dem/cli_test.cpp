@@ -1,0 +1,153 @@
+// `cvd dem` and `cvd lammps` end to end: the run directory, exit statuses,
+// and checkpoints that survive SIGKILL and resume to the same bits.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "dem/snapshot_io.hpp"
+#include "dem/lammps_dump.hpp"
+#include "lammps_support.hpp"
+
+namespace cvd::dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string write_scene(const std::string& dir, const std::string& text) {
+  const std::string path = dir + "/scene.toml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+int run_cvd(const std::string& args) {
+  const std::string cmd = std::string(CVD_BINARY) + " " + args + " > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string bytes(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+const char* small = R"(
+[box]
+n = 3
+layers = 3
+[load]
+force = 2
+[dem]
+settle_ke_tol = 1e-12
+relax_ke_tol = 1e-12
+force_tol = 1e-4
+check_every = 200
+checkpoint_every = 200
+)";
+
+TEST(DemCli, WritesTheRunDirectory) {
+  const auto dir = testing::fresh_dir("cli_run");
+  const auto scene = write_scene(dir, small);
+  ASSERT_EQ(run_cvd("dem " + scene + " -o " + dir + "/run"), 0);
+  for (const char* f : {"scene.resolved.toml", "dem/initial.snap", "dem/final.snap",
+                        "dem/summary.json", "dem/particles.pvd", "dem/particles_initial.vtp",
+                        "dem/particles_final.vtp", "dem/contacts_final.vtp"})
+    EXPECT_TRUE(fs::exists(fs::path(dir) / "run" / f)) << f;
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/checkpoint.bin"));
+  const auto fin = read_snapshot(dir + "/run/dem/final.snap");
+  EXPECT_EQ(fin.size(), 54u);
+  EXPECT_GT(fin.contacts.size(), 100u);
+  const auto j = nlohmann::json::parse(std::ifstream(dir + "/run/dem/summary.json"));
+  EXPECT_EQ(j["particles"], 54);
+  // The base receives the weight and the load: 54 + 2 mg, downwards.
+  // The walls together receive the weight and the load, 54 + 2 mg, downwards.
+  double fz = 0;
+  for (const char* w : {"base", "xlo", "xhi", "ylo", "yhi"})
+    fz += j["wall_forces"][w]["final"][2].get<double>();
+  EXPECT_NEAR(fz, -56.0, 1e-2);
+  EXPECT_LT(j["max_residual_force"].get<double>(), 2e-4);
+}
+
+TEST(DemCli, BlowUpExitsWithStatusOneAndWritesNoResult) {
+  const auto dir = testing::fresh_dir("cli_blowup");
+  // Contacts far too soft for the load: the loaded particles sink by more
+  // than 5% of d.
+  const auto scene = write_scene(dir, "[box]\nn = 3\nlayers = 3\n[load]\nforce = 500\n"
+                                      "[contact]\nkn = 2000\nkt = 2000\ngamma_n = 5\n"
+                                      "[dem]\nsettle_ke_tol = 1e-8\nforce_tol = 1e-2\n");
+  EXPECT_EQ(run_cvd("dem " + scene + " -o " + dir + "/run"), 1);
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/final.snap"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/summary.json"));
+}
+
+TEST(DemCli, TimeStepAboveTheBoundIsRefusedBeforeRunning) {
+  const auto dir = testing::fresh_dir("cli_dt");
+  const auto scene = write_scene(dir, "[dem]\ndt = 0.01\n");
+  EXPECT_EQ(run_cvd("dem " + scene + " -o " + dir + "/run"), 2);
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "run"));
+}
+
+// Starts `cvd dem`, waits until `ready` holds, kills it with SIGKILL.
+void kill_when(const std::string& scene, const std::string& out, const std::function<bool()>& ready) {
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(CVD_BINARY, CVD_BINARY, "dem", scene.c_str(), "-o", out.c_str(), "-j", "2",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!ready() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+}
+
+TEST(DemCli, KilledRunResumesToTheSameFinalStateBitForBit) {
+  const auto dir = testing::fresh_dir("cli_resume");
+  const auto scene = write_scene(dir, small);
+  ASSERT_EQ(run_cvd("dem " + scene + " -o " + dir + "/whole -j 2"), 0);
+
+  const fs::path cut = fs::path(dir) / "cut";
+  const fs::path ck = cut / "dem/checkpoint.bin";
+  // Killed once while settling (after a checkpoint), once while relaxing.
+  kill_when(scene, cut.string(), [&] { return fs::exists(ck); });
+  EXPECT_FALSE(fs::exists(cut / "dem/final.snap"));
+  kill_when(scene, cut.string(), [&] {
+    return fs::exists(cut / "dem/initial.snap") && fs::exists(ck) &&
+           fs::last_write_time(ck) > fs::last_write_time(cut / "dem/initial.snap");
+  });
+  ASSERT_EQ(run_cvd("dem " + scene + " -o " + cut.string() + " -j 2"), 0);
+  EXPECT_EQ(bytes(cut / "dem/final.snap"), bytes(fs::path(dir) / "whole/dem/final.snap"));
+  EXPECT_EQ(bytes(cut / "dem/initial.snap"), bytes(fs::path(dir) / "whole/dem/initial.snap"));
+  const auto j = nlohmann::json::parse(std::ifstream(cut / "dem/summary.json"));
+  EXPECT_TRUE(j["resumed_from_checkpoint"].get<bool>());
+}
+
+TEST(LammpsCli, DeckRunsUnderMpirunAndMatchesCvd) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  const auto dir = testing::fresh_dir("cli_lammps");
+  const auto scene = write_scene(dir, small);
+  ASSERT_EQ(run_cvd("lammps " + scene + " -o " + dir + "/deck"), 0);
+  ASSERT_EQ(testing::run_lammps(dir + "/deck", 2), 0);
+  ASSERT_EQ(run_cvd("dem " + scene + " -o " + dir + "/run -j 1"), 0);
+  const auto ours = read_snapshot(dir + "/run/dem/final.snap");
+  const auto theirs = read_lammps_stage(dir + "/deck", "final");
+  ASSERT_EQ(ours.size(), theirs.size());
+  EXPECT_EQ(ours.step, theirs.step);
+  double dmax = 0;
+  for (std::size_t i = 0; i < ours.size(); ++i)
+    for (int k = 0; k < 3; ++k) dmax = std::max(dmax, std::fabs(ours.position[i][k] - theirs.position[i][k]));
+  EXPECT_LT(dmax, 1e-8);
+}
+
+}  // namespace
+}  // namespace cvd::dem

@@ -20,13 +20,18 @@ bool registered = register_command(
      [](CLI::App& sub) -> std::function<int()> {
        auto scene_path = std::make_shared<std::string>();
        auto out = std::make_shared<std::string>();
+       auto steps = std::make_shared<long long>(0);
        sub.add_option("scene", *scene_path, "Scene file (TOML)")->required();
+       sub.add_option("--steps", *steps,
+                      "Instead of the protocol: run this many steps from rest and dump the final state "
+                      "(benchmarks, trajectory checks)");
        sub.add_option("-o,--output", *out, "Directory for in.cvd and data.cvd")->required();
-       return [scene_path, out] {
+       return [scene_path, out, steps] {
          const Scene scene = parse_scene_file(*scene_path);
          for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
          dem::LammpsDeckOptions o;
-         o.kind = dem::LammpsDeckOptions::Kind::protocol;
+         o.kind = *steps > 0 ? dem::LammpsDeckOptions::Kind::steps : dem::LammpsDeckOptions::Kind::protocol;
+         o.steps = *steps;
          o.loaded = dem::loaded_particles(scene.dem.box, scene.dem.load.particles);
          try {
            dem::write_lammps_deck(*out, scene.dem, dem::fcc_packing(scene.dem), o);

@@ -73,8 +73,9 @@ inline Vec tangential_velocity(const Geometry& g, double vr1, double vr2, double
           vt3 - (g.dy * wr1 - g.dx * wr2)};
 }
 
-// Shear history step: s += v_t dt, then s -= (s.d) d / r^2. Returns |s|
-// after the increment and before the projection (used only as a zero test).
+// Shear history step: s += v_t dt, then s -= (s.d) d / r^2. Returns |s|^2
+// after the increment and before the projection: LAMMPS takes its square
+// root (shrmag) only to test it against zero, which |s|^2 decides alike.
 inline double advance_history(double* s, const Vec& vt, double dt, const Geometry& g,
                               bool update) {
   if (update) {
@@ -82,7 +83,7 @@ inline double advance_history(double* s, const Vec& vt, double dt, const Geometr
     s[1] += vt.y * dt;
     s[2] += vt.z * dt;
   }
-  const double shrmag = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  const double shrmag_sq = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
   double rsht = s[0] * g.dx + s[1] * g.dy + s[2] * g.dz;
   rsht *= g.rsqinv;
   if (update) {
@@ -90,7 +91,7 @@ inline double advance_history(double* s, const Vec& vt, double dt, const Geometr
     s[1] -= rsht * g.dy;
     s[2] -= rsht * g.dz;
   }
-  return shrmag;
+  return shrmag_sq;
 }
 
 // Tangential spring and dashpot: F_t = -(k_t s + m_eff gamma_t v_t).
@@ -102,13 +103,16 @@ inline Vec tangential_force(double kt, double meff, double gamma_t, const double
 
 // Coulomb cap: if |F_t| > mu |ccel r| scale F_t to that length and reset s so
 // that the spring and dashpot give the capped force. Returns true when the
-// contact slides.
+// contact slides. |F_t| is only square-rooted near or beyond the limit; the
+// decision itself is LAMMPS' test on the rooted values.
 inline bool coulomb_cap(double mu, double ccel, const Geometry& g, double kt, double meff,
-                        double gamma_t, double shrmag, double* s, const Vec& vt, Vec& fs) {
-  const double fsmag = std::sqrt(fs.x * fs.x + fs.y * fs.y + fs.z * fs.z);
+                        double gamma_t, double shrmag_sq, double* s, const Vec& vt, Vec& fs) {
+  const double fs_sq = fs.x * fs.x + fs.y * fs.y + fs.z * fs.z;
   const double fn = mu * std::fabs(ccel * g.r);
+  if (fs_sq < fn * fn * (1.0 - 1e-12)) return false;  // clearly below the limit
+  const double fsmag = std::sqrt(fs_sq);
   if (!(fsmag > fn)) return false;
-  if (shrmag != 0.0) {
+  if (shrmag_sq != 0.0) {
     const double c = meff * gamma_t;
     s[0] = (fn / fsmag) * (s[0] + c * vt.x / kt) - c * vt.x / kt;
     s[1] = (fn / fsmag) * (s[1] + c * vt.y / kt) - c * vt.y / kt;
@@ -144,9 +148,10 @@ inline Result evaluate(const Params& p, const Geometry& g, double radsum, double
   const double damp = normal_damping(meff, p.gamma_n, vnnr, g);
   const double ccel = normal_spring(p.kn, radsum, g) - damp;
   const Vec vt = tangential_velocity(g, vr1, vr2, vr3, vnnr, wr1, wr2, wr3);
-  const double shrmag = advance_history(shear, vt, p.dt, g, update);
+  const double shrmag_sq = advance_history(shear, vt, p.dt, g, update);
   Vec fs = tangential_force(p.kt, meff, p.gamma_t, shear, vt);
-  const bool sliding = coulomb_cap(p.mu, ccel, g, p.kt, meff, p.gamma_t, shrmag, shear, vt, fs);
+  const bool sliding =
+      coulomb_cap(p.mu, ccel, g, p.kt, meff, p.gamma_t, shrmag_sq, shear, vt, fs);
   Result res;
   res.fnx = g.dx * ccel;
   res.fny = g.dy * ccel;

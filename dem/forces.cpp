@@ -35,6 +35,12 @@ double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool
   const int* __restrict off = pl.offset.data();
   const int* __restrict nbr = pl.j.data();
   double* __restrict shear = pl.shear.data();
+  // Equal masses (the reference scenes): m_eff once, by the same formula.
+  bool uniform = true;
+  for (int i = begin; i < end && uniform; ++i) uniform = m[i] == m[begin];
+  for (int e = begin < end ? off[begin] : 0; uniform && e < (begin < end ? off[end] : 0); ++e)
+    uniform = m[nbr[e]] == m[begin];
+  const double meff_uniform = begin < end ? law::effective_mass(m[begin], m[begin]) : 0;
   for (int i = begin; i < end; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i], radi = rad[i];
     double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
@@ -55,7 +61,7 @@ double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool
       max_overlap = std::max(max_overlap, radsum - g.r);
       const law::Vec wr =
           law::rotation_rate(radi, wx[i], wy[i], wz[i], radj, wx[j], wy[j], wz[j], g);
-      const double meff = law::effective_mass(m[i], m[j]);
+      const double meff = uniform ? meff_uniform : law::effective_mass(m[i], m[j]);
       const law::Result r = law::evaluate(lp, g, radsum, meff, vx[i] - vx[j], vy[i] - vy[j],
                                           vz[i] - vz[j], wr.x, wr.y, wr.z, s, update);
       fxi += r.fx;

@@ -4,13 +4,18 @@
 // Inputs: DIR/dem/initial.snap and DIR/dem/final.snap (a native run), or the
 // dumps of a LAMMPS run of a `cvd lammps` deck in DIR (initial_*.dump,
 // final_*.dump). The scene is DIR/scene.resolved.toml, or --scene.
+// Besides the scene's grids: --points FILE (a CSV with header x,y,z) writes
+// DIR/cg/points.csv, --box x0,y0,z0,x1,y1,z1 writes DIR/cg/box.csv and .vti
+// (3D, at the scene's spacing).
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
@@ -59,14 +64,41 @@ States read_states(const fs::path& dir) {
 #endif
 }
 
+// x,y,z per line after a header line naming them.
+std::vector<cg::Point> read_points_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError(path + ": cannot open the point list");
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("x,y,z", 0) != 0) throw UsageError(path + ":1: the header must start with x,y,z");
+  std::vector<cg::Point> pts;
+  for (int n = 2; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    std::stringstream ss(line);
+    cg::Point p{};
+    char c1 = 0, c2 = 0;
+    if (!(ss >> p[0] >> c1 >> p[1] >> c2 >> p[2]) || c1 != ',' || c2 != ',' || !std::isfinite(p[0]) ||
+        !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw UsageError(fmt::format("{}:{}: expected three numbers x,y,z", path, n));
+    pts.push_back(p);
+  }
+  if (pts.empty()) throw UsageError(path + ": no points");
+  return pts;
+}
+
 // A field that is not finite is a numerical failure, never written as a result.
 void check_finite(const cg::Fields& f, const std::string& what) {
   for (double v : f.contact)
     if (!std::isfinite(v)) throw RunFailure(what + ": the coarse-grained stress is not finite (corrupt contact data?)");
 }
 
+struct Extras {
+  std::string points_file;
+  std::vector<double> box;  // x0,y0,z0,x1,y1,z1 or empty
+};
+
 int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::vector<double>& sweep,
-           int threads) {
+           int threads, const Extras& extra) {
   const fs::path dir(dir_arg);
   if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
   const fs::path scene_path = scene_arg.empty() ? dir / "scene.resolved.toml" : fs::path(scene_arg);
@@ -76,6 +108,13 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
   Scene scene = parse_scene_file(scene_path.string());
   if (!sweep.empty()) scene.cg.omega_sweep = sweep;
   if (threads > 0) scene.cg.threads = threads;
+  std::vector<cg::Point> points;
+  if (!extra.points_file.empty()) points = read_points_csv(extra.points_file);
+  if (!extra.box.empty()) {
+    if (extra.box.size() != 6) throw UsageError("--box takes six numbers x0,y0,z0,x1,y1,z1");
+    for (int a = 0; a < 3; ++a)
+      if (!(extra.box[3 + a] >= extra.box[a])) throw UsageError("--box: need x1 >= x0, y1 >= y0, z1 >= z0");
+  }
   const States s = read_states(dir);
   if (s.initial.size() != s.final_state.size())
     throw UsageError("initial and final states hold different particle counts");
@@ -111,6 +150,31 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
       ++files;
     }
   }
+  const cg::CgOptions opt = cg::options_of(scene.cg);
+  if (!points.empty()) {
+    progress("point list (" + std::to_string(points.size()) + " points)");
+    const auto samples = cg::Samples::of(points);
+    const cg::Fields ini = cg::coarse_grain(s.initial, samples, opt), fin = cg::coarse_grain(s.final_state, samples, opt);
+    check_finite(fin, "points");
+    cg::write_field_csv((out / "points.csv").string(), points, cg::response(fin, ini));
+    ++files;
+  }
+  if (!extra.box.empty()) {
+    const cg::Lattice box = cg::box_lattice({extra.box[0], extra.box[1], extra.box[2]},
+                                            {extra.box[3], extra.box[4], extra.box[5]}, scene.cg.spacing);
+    progress("box (" + std::to_string(box.size()) + " points)");
+    const auto samples = cg::Samples::of(box);
+    const cg::Fields ini = cg::coarse_grain(s.initial, samples, opt), fin = cg::coarse_grain(s.final_state, samples, opt);
+    check_finite(fin, "box");
+    std::vector<cg::Point> pts(box.size());
+    for (std::size_t k = 0; k < box.size(); ++k) pts[k] = box.point(k);
+    cg::write_field_csv((out / "box.csv").string(), pts, cg::response(fin, ini));
+    ++files;
+    if (scene.output.vtk) {
+      cg::write_field_vti((out / "box.vti").string(), box, ini, fin);
+      ++files;
+    }
+  }
   if (!r.sweep.empty()) {
     cg::write_omega_sweep_csv((out / "omega_sweep.csv").string(), r.sweep);
     ++files;
@@ -129,6 +193,7 @@ bool registered = register_command(
        auto scene = std::make_shared<std::string>();
        auto sweep = std::make_shared<std::vector<double>>();
        auto threads = std::make_shared<int>(0);
+       auto extra = std::make_shared<Extras>();
        sub.add_option("dir", *dir, "Run directory (DIR/dem/*.snap) or LAMMPS run of a `cvd lammps` deck")
            ->required();
        sub.add_option("--scene", *scene, "Scene file (default DIR/scene.resolved.toml)");
@@ -138,7 +203,11 @@ bool registered = register_command(
            ->check(CLI::PositiveNumber);
        sub.add_option("--threads", *threads, "OpenMP threads (default: cg.threads, 0 = all cores)")
            ->check(CLI::NonNegativeNumber);
-       return [=] { return run_cg(*dir, *scene, *sweep, *threads); };
+       sub.add_option("--points", extra->points_file, "Also evaluate at these points (CSV x,y,z); writes points.csv");
+       sub.add_option("--box", extra->box, "Also evaluate on the 3D box x0,y0,z0,x1,y1,z1; writes box.csv, box.vti")
+           ->delimiter(',')
+           ->expected(6);
+       return [=] { return run_cg(*dir, *scene, *sweep, *threads, *extra); };
      }});
 
 }  // namespace

@@ -103,19 +103,21 @@ void write_image(const std::string& path, vtkImageData* image) {
 
 }  // namespace
 
-void write_field_csv(const std::string& path, const Grid& grid, const Fields& r) {
-  if (r.n != grid.size()) throw std::invalid_argument("write_field_csv: field and grid sizes differ");
+void write_field_csv(const std::string& path, const std::vector<Point>& points, const Fields& r) {
+  if (r.n != points.size()) throw std::invalid_argument("write_field_csv: field and point counts differ");
   std::string text = "x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz\n";
   text.reserve(text.size() + r.n * 120);
-  std::size_t k = 0;
-  for (int j = 0; j < grid.nv; ++j)
-    for (int i = 0; i < grid.nu; ++i, ++k) {
-      const Point p = grid.point(i, j);
-      const Sym6 s = r.stress(k);
-      fmt::format_to(std::back_inserter(text), "{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n",
-                     p[0], p[1], p[2], s[0], s[1], s[2], s[3], s[4], s[5]);
-    }
+  for (std::size_t k = 0; k < r.n; ++k) {
+    const Point& p = points[k];
+    const Sym6 s = r.stress(k);
+    fmt::format_to(std::back_inserter(text), "{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n",
+                   p[0], p[1], p[2], s[0], s[1], s[2], s[3], s[4], s[5]);
+  }
   write_text(path, text);
+}
+
+void write_field_csv(const std::string& path, const Grid& grid, const Fields& r) {
+  write_field_csv(path, grid.points(), r);
 }
 
 void write_field_vti(const std::string& path, const Lattice& L, const Fields& ini, const Fields& fin) {

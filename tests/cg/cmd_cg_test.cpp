@@ -164,6 +164,36 @@ TEST_F(CgCommand, WritesTheRunDirectoryContract) {
   }
 }
 
+// Arbitrary points and a 3D box: the same numbers as the module at those points.
+TEST_F(CgCommand, PointListsAndBoxes) {
+  const std::vector<Point> pts = {{0, 0, 0}, {0.3, -1.2, 2.5}, {4.9, 4.9, 9.0}, {-2.0, 1.0, 5.5}};
+  {
+    std::ofstream f(dir / "pts.csv");
+    f << "x,y,z\n";
+    for (const auto& p : pts) f << p[0] << "," << p[1] << "," << p[2] << "\n";
+  }
+  ASSERT_EQ(run("cg " + dir.string() + " --points " + (dir / "pts.csv").string() + " --box -1,-1,1,1,1,3"), 0);
+  const CgOptions opt = options_of(scene.cg);
+  const Fields ref = response(coarse_grain(final_state, Samples::of(pts), opt), coarse_grain(initial, Samples::of(pts), opt));
+  const auto rows = read_csv(dir / "cg" / "points.csv");
+  ASSERT_EQ(rows.size(), pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k)
+    for (int c = 0; c < 6; ++c) EXPECT_NEAR(rows[k][3 + c], ref.stress(k)[c], 1e-9 * (1 + std::abs(ref.stress(k)[c])));
+  EXPECT_GT(ref.stress(1)[2], 0.0);
+  vtkNew<vtkXMLImageDataReader> reader;
+  reader->SetFileName((dir / "cg" / "box.vti").string().c_str());
+  reader->Update();
+  int dims[3];
+  reader->GetOutput()->GetDimensions(dims);
+  EXPECT_EQ(dims[0], 11);  // 2 d at 0.2 d
+  EXPECT_EQ(dims[1], 11);
+  EXPECT_EQ(dims[2], 11);
+  EXPECT_EQ(read_csv(dir / "cg" / "box.csv").size(), 1331u);
+  // A malformed point list is bad input.
+  std::ofstream(dir / "bad.csv") << "x,y,z\n1,2\n";
+  EXPECT_EQ(run("cg " + dir.string() + " --points " + (dir / "bad.csv").string()), 2);
+}
+
 TEST_F(CgCommand, RefusesBadInputWithStatus2) {
   EXPECT_EQ(run("cg " + (dir / "nowhere").string()), 2);
   {  // a truncated snapshot

@@ -28,13 +28,17 @@ Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<Part
   f.contact.assign(9 * f.n, 0.0);
   detail::scatter(
       samples, contacts, k.radius,
-      [&k](const Segment& s, const Point& p) { return line_weight(k, p, s.branch); }, 9, f.contact,
+      [&k](const Segment& s, const Point& p0, const Point& step, int count, double* w) {
+        line_weights_row(k, p0, step, count, s.branch, w);
+      },
+      9, f.contact,
       opt.threads);
   if (opt.kinetic || opt.density) {
     std::vector<double> q(10 * f.n, 0.0);
     detail::scatter(
         samples, particles, k.radius,
-        [&k](const ParticleSource&, const Point& p) { return point_weight(k, p); }, 10, q, opt.threads);
+        detail::per_point([&k](const ParticleSource&, const Point& p) { return point_weight(k, p); }), 10, q,
+        opt.threads);
     if (opt.density) {
       f.density.resize(f.n);
       for (std::size_t i = 0; i < f.n; ++i) f.density[i] = q[10 * i];

@@ -82,12 +82,16 @@ inline constexpr double short_interval = 1e-3;
 
 }  // namespace detail
 
-// The line term for a precomputed branch (the evaluation loops' form).
-inline double line_weight(const Kernel& k, const Vec3& p, const Branch& br) {
+namespace detail {
+
+// The line term given B = p.b, C = |p|^2 and, for the long-interval case,
+// E = exp(-h^2/w^2) with h the distance from the point to the branch's line
+// (a callable, so that a caller who has it cheaper can hand it in).
+template <class ExpFactor>
+inline double line_weight_core(const Kernel& k, const Vec3& p, const Branch& br, double B, double C,
+                               ExpFactor&& exp_h2) {
   const Vec3& b = br.b;
   const double A = br.A;
-  const double B = p[0] * b[0] + p[1] * b[1] + p[2] * b[2];
-  const double C = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
   const double c2 = k.radius2;
   // Part of s in [0,1] with A s^2 + 2 B s + C < c^2. The ball is convex, so
   // both ends inside means the whole segment is inside.
@@ -104,7 +108,7 @@ inline double line_weight(const Kernel& k, const Vec3& p, const Branch& br) {
   }
   const double inv_w = k.inv_w;
   const double delta = br.L * (sb - sa) * inv_w;  // u_b - u_a
-  if (delta < detail::short_interval) {
+  if (delta < short_interval) {
     // erf(m + d/2) - erf(m - d/2) = (2/sqrt pi) e^{-m^2} d
     //   [1 + (4m^2 - 2) d^2/24 + (16m^4 - 48m^2 + 12) d^4/1920 + O(d^6)]
     const double sm = 0.5 * (sa + sb);
@@ -117,10 +121,55 @@ inline double line_weight(const Kernel& k, const Vec3& p, const Branch& br) {
   }
   const double scale = br.inv_L * inv_w;
   const double ua = (A * sa + B) * scale, ub = (A * sb + B) * scale;
+  return k.line_norm * exp_h2() * erf_difference(ua, ub) * br.inv_L;
+}
+
+}  // namespace detail
+
+// The line term for a precomputed branch (the evaluation loops' form).
+inline double line_weight(const Kernel& k, const Vec3& p, const Branch& br) {
+  const Vec3& b = br.b;
+  const double B = p[0] * b[0] + p[1] * b[1] + p[2] * b[2];
+  const double C = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
   // Squared distance to the line, h^2 = C - B^2/A: its rounding (eps C) is
   // an absolute error of exp(-h^2/w^2) of the same order, harmless.
-  const double h2 = std::max(0.0, C - B * B * br.inv_A);
-  return k.line_norm * std::exp(-h2 * k.inv_w2) * detail::erf_difference(ua, ub) * br.inv_L;
+  return detail::line_weight_core(k, p, br, B, C, [&] {
+    return std::exp(-std::max(0.0, C - B * B * br.inv_A) * k.inv_w2);
+  });
+}
+
+// The line term at the points p0 + i step, i in [0, count), into w[i]: the
+// numbers of line_weight to a few 1e-14, with exp(-h^2/w^2) advanced along
+// the row as a Gaussian in i (h_i^2 = h_0^2 + beta i + alpha i^2, so
+// E_{i+1} = E_i G_i, G_{i+1} = G_i exp(-2 alpha/w^2)): two products per
+// point instead of an exp, reseeded every 64 points to bound the rounding
+// (rows are meant to start within reach of the branch, as the scatter's do).
+inline void line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
+                             double* w) {
+  const Vec3& b = br.b;
+  const double B0 = p0[0] * b[0] + p0[1] * b[1] + p0[2] * b[2];
+  const double dB = step[0] * b[0] + step[1] * b[1] + step[2] * b[2];
+  const double C0 = p0[0] * p0[0] + p0[1] * p0[1] + p0[2] * p0[2];
+  const double dC = 2 * (p0[0] * step[0] + p0[1] * step[1] + p0[2] * step[2]);
+  const double s2 = step[0] * step[0] + step[1] * step[1] + step[2] * step[2];
+  const double alpha = s2 - dB * dB * br.inv_A;             // |step_perp|^2
+  const double beta = dC - 2 * B0 * dB * br.inv_A;          // 2 p0_perp . step_perp
+  const double h2_0 = C0 - B0 * B0 * br.inv_A;
+  const double Q = std::exp(-2 * alpha * k.inv_w2);
+  double E = 0, G = 0;
+  for (int i = 0; i < count; ++i) {
+    const double di = i;
+    if ((i & 63) == 0 || E < 1e-200) {  // reseed; also where E lost its precision
+      E = std::exp(-std::max(0.0, h2_0 + di * (beta + di * alpha)) * k.inv_w2);
+      G = std::exp(-(beta + alpha * (2 * di + 1)) * k.inv_w2);
+    }
+    const Vec3 p{p0[0] + di * step[0], p0[1] + di * step[1], p0[2] + di * step[2]};
+    const double B = B0 + di * dB, C = C0 + di * (dC + di * s2);
+    const double e = E;
+    w[i] = detail::line_weight_core(k, p, br, B, C, [e] { return e; });
+    E *= G;
+    G *= Q;
+  }
 }
 
 }  // namespace cvd::cg

@@ -3,7 +3,7 @@
 // or a particle) visits only the sample points within the kernel radius of
 // its support, and adds weight * values to them.
 //
-// Parallel and deterministic: the points are split into tiles (slabs of a
+// Parallel and deterministic: the points are split into tiles (blocks of a
 // lattice, cells of a point list); one thread owns a tile and adds the
 // sources overlapping it in their input order, so every point sums the same
 // terms in the same order whatever the thread count.
@@ -49,11 +49,21 @@ TileLists bin_into_tiles(std::size_t items, std::size_t tiles, RangeFn range) {
   return t;
 }
 
+// A row callback from a per-point weight(src, p).
+template <class WeightFn>
+auto per_point(WeightFn weight) {
+  return [weight](const auto& src, const Point& p0, const Point& step, int count, double* w) {
+    for (int i = 0; i < count; ++i)
+      w[i] = weight(src, Point{p0[0] + i * step[0], p0[1] + i * step[1], p0[2] + i * step[2]});
+  };
+}
+
 // Src must provide start (Point), end (Point; = start for a point source)
-// and values (array of nv doubles). weight(src, p) with p = x - src.start.
+// and values (array of nv doubles). row(src, p0, step, count, w) writes the
+// weights at p0 + i step (relative to src.start), i < count, into w.
 // out has nv entries per sample point and is added to.
-template <class Src, class WeightFn>
-void scatter(const Samples& samples, const std::vector<Src>& sources, double radius, WeightFn weight,
+template <class Src, class RowFn>
+void scatter(const Samples& samples, const std::vector<Src>& sources, double radius, RowFn row_weights,
              std::size_t nv, std::vector<double>& out, int threads) {
   const int nt = thread_count(threads);
   if (samples.structured) {
@@ -79,29 +89,54 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
         bx[2 * a + 1] = static_cast<int>(std::min(static_cast<double>(L.n[a] - 1), std::floor(hi)));
       }
     }
-    // Tiles: slabs along the longest axis, about one kernel radius thick.
-    int ta = 0;
-    for (int a = 1; a < 3; ++a)
-      if (L.n[a] > L.n[ta]) ta = a;
-    const int width = std::max(1, static_cast<int>(std::lround(radius / step[ta])));
-    const std::size_t tiles = static_cast<std::size_t>((L.n[ta] + width - 1) / width);
+    // Tiles: blocks about one kernel radius on a side, so that one tile's
+    // output stays in cache while its sources are added.
+    std::array<int, 3> width{}, nt_axis{};
+    for (int a = 0; a < 3; ++a) {
+      width[a] = L.n[a] > 1 ? std::max(1, static_cast<int>(std::lround(radius / step[a]))) : 1;
+      nt_axis[a] = (L.n[a] + width[a] - 1) / width[a];
+    }
+    const std::size_t tiles = static_cast<std::size_t>(nt_axis[0]) * nt_axis[1] * nt_axis[2];
     auto empty = [&](const std::array<int, 6>& bx) {
       return bx[0] > bx[1] || bx[2] > bx[3] || bx[4] > bx[5];
     };
-    const TileLists lists = bin_into_tiles(sources.size(), tiles, [&](std::size_t s) -> std::pair<long, long> {
-      const auto& bx = box[s];
-      if (empty(bx)) return {1, 0};
-      return {bx[2 * ta] / width, bx[2 * ta + 1] / width};
-    });
+    // Compressed tile lists, sources kept in input order within each tile.
+    TileLists lists;
+    lists.offset.assign(tiles + 1, 0);
+    auto for_tiles = [&](const std::array<int, 6>& bx, auto&& visit) {
+      for (int c = bx[4] / width[2]; c <= bx[5] / width[2]; ++c)
+        for (int b = bx[2] / width[1]; b <= bx[3] / width[1]; ++b)
+          for (int a = bx[0] / width[0]; a <= bx[1] / width[0]; ++a)
+            visit(static_cast<std::size_t>(a + nt_axis[0] * (b + static_cast<long>(nt_axis[1]) * c)));
+    };
+    for (std::size_t s = 0; s < sources.size(); ++s)
+      if (!empty(box[s])) for_tiles(box[s], [&](std::size_t t) { ++lists.offset[t + 1]; });
+    for (std::size_t t = 0; t < tiles; ++t) lists.offset[t + 1] += lists.offset[t];
+    lists.items.resize(static_cast<std::size_t>(lists.offset[tiles]));
+    {
+      std::vector<std::int64_t> fill(lists.offset.begin(), lists.offset.end() - 1);
+      for (std::size_t s = 0; s < sources.size(); ++s)
+        if (!empty(box[s]))
+          for_tiles(box[s], [&](std::size_t t) {
+            lists.items[static_cast<std::size_t>(fill[t]++)] = static_cast<std::int32_t>(s);
+          });
+    }
     const std::size_t n0 = static_cast<std::size_t>(L.n[0]), n01 = n0 * static_cast<std::size_t>(L.n[1]);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
+#pragma omp parallel num_threads(nt)
+    {
+    std::vector<double> wrow(static_cast<std::size_t>(L.n[0]));
+#pragma omp for schedule(dynamic, 1)
     for (long t = 0; t < static_cast<long>(tiles); ++t) {
-      const int tlo = static_cast<int>(t) * width, thi = std::min(tlo + width, L.n[ta]) - 1;
+      const long ta0 = t % nt_axis[0], ta1 = (t / nt_axis[0]) % nt_axis[1], ta2 = t / (static_cast<long>(nt_axis[0]) * nt_axis[1]);
+      const long tile_index[3] = {ta0, ta1, ta2};
       for (auto q = lists.offset[static_cast<std::size_t>(t)]; q < lists.offset[static_cast<std::size_t>(t) + 1]; ++q) {
         const Src& src = sources[static_cast<std::size_t>(lists.items[static_cast<std::size_t>(q)])];
         std::array<int, 6> bx = box[static_cast<std::size_t>(lists.items[static_cast<std::size_t>(q)])];
-        bx[2 * ta] = std::max(bx[2 * ta], tlo);
-        bx[2 * ta + 1] = std::min(bx[2 * ta + 1], thi);
+        for (int a = 0; a < 3; ++a) {
+          const int lo = static_cast<int>(tile_index[a]) * width[a];
+          bx[2 * a] = std::max(bx[2 * a], lo);
+          bx[2 * a + 1] = std::min(bx[2 * a + 1], std::min(lo + width[a], L.n[a]) - 1);
+        }
         const Point base{L.origin[0] - src.start[0], L.origin[1] - src.start[1], L.origin[2] - src.start[2]};
         // Every point within radius of the segment lies within radius + half
         // its length of its midpoint: that sphere bounds each row's i range.
@@ -124,16 +159,19 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
                             base[1] + j * L.axis[1][1] + k * L.axis[2][1],
                             base[2] + j * L.axis[1][2] + k * L.axis[2][2]};
             double* o = out.data() + (static_cast<std::size_t>(k) * n01 + static_cast<std::size_t>(j) * n0) * nv;
-            for (int i = ilo; i <= ihi; ++i) {
-              const Point p{row[0] + i * L.axis[0][0], row[1] + i * L.axis[0][1], row[2] + i * L.axis[0][2]};
-              const double w = weight(src, p);
+            const Point first{row[0] + ilo * L.axis[0][0], row[1] + ilo * L.axis[0][1], row[2] + ilo * L.axis[0][2]};
+            const int count = ihi - ilo + 1;
+            row_weights(src, first, L.axis[0], count, wrow.data());
+            for (int i = 0; i < count; ++i) {
+              const double w = wrow[static_cast<std::size_t>(i)];
               if (w == 0.0) continue;
-              double* oi = o + static_cast<std::size_t>(i) * nv;
+              double* oi = o + static_cast<std::size_t>(ilo + i) * nv;
               for (std::size_t v = 0; v < nv; ++v) oi[v] += w * src.values[v];
             }
           }
         }
       }
+    }
     }
     return;
   }
@@ -191,7 +229,8 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
       for (auto r = points_in.offset[cu]; r < points_in.offset[cu + 1]; ++r) {
         const std::size_t i = static_cast<std::size_t>(points_in.items[static_cast<std::size_t>(r)]);
         const Point p{P[i][0] - src.start[0], P[i][1] - src.start[1], P[i][2] - src.start[2]};
-        const double w = weight(src, p);
+        double w = 0;
+        row_weights(src, p, Point{0, 0, 0}, 1, &w);
         if (w == 0.0) continue;
         double* oi = out.data() + i * nv;
         for (std::size_t v = 0; v < nv; ++v) oi[v] += w * src.values[v];

@@ -129,6 +129,48 @@ TEST(LineIntegral, RandomCasesAgainstQuadrature) {
   }
 }
 
+// The row form (exp advanced by recurrence) against the point form, on long
+// rows that cross the cutoff sphere and pass the reseeding points.
+TEST(LineIntegral, RowFormMatchesPointForm) {
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0;
+  for (int t = 0; t < 200; ++t) {
+    const double w = 0.5 + u(rng) * 0.3, len = std::pow(10.0, 1.5 * u(rng) - 0.5);
+    const Kernel k = make_kernel(w, 3.0);
+    Vec3 b{u(rng), u(rng), u(rng)};
+    const double nb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+    for (auto& x : b) x *= len / nb;
+    const Branch br(b);
+    const double h = 0.005 + 0.05 * (u(rng) + 1);
+    Vec3 step{u(rng), u(rng), u(rng)};
+    const double ns = std::sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
+    for (auto& x : step) x *= h / ns;
+    // A row through a point near the branch, spanning the sphere of radius
+    // cutoff + |b|/2 about its midpoint (as the scatter's rows do).
+    const double reach = k.radius + 0.5 * len;
+    const int count = static_cast<int>(2 * reach / h) + 1;
+    const Vec3 q{-0.5 * b[0] + k.radius * 0.5 * u(rng), -0.5 * b[1] + k.radius * 0.5 * u(rng),
+                 -0.5 * b[2] + k.radius * 0.5 * u(rng)};
+    const Vec3 p0{q[0] - reach * step[0] / h, q[1] - reach * step[1] / h, q[2] - reach * step[2] / h};
+    std::vector<double> row(count), ref(count);
+    line_weights_row(k, p0, step, count, br, row.data());
+    double peak = 0;
+    for (int i = 0; i < count; ++i) {
+      const Vec3 p{p0[0] + i * step[0], p0[1] + i * step[1], p0[2] + i * step[2]};
+      ref[static_cast<std::size_t>(i)] = line_weight(k, p, br);
+      peak = std::max(peak, ref[static_cast<std::size_t>(i)]);
+    }
+    // Relative to the row's largest weight: near tangency to the cutoff
+    // sphere the interval ends are ill-conditioned in either form, where the
+    // weight is tiny.
+    for (int i = 0; i < count; ++i)
+      if (peak > 0) worst = std::max(worst, std::abs(row[static_cast<std::size_t>(i)] - ref[static_cast<std::size_t>(i)]) / peak);
+  }
+  std::cout << "[ measured ] row form vs point form, worst difference / row peak: " << worst << "\n";
+  EXPECT_LT(worst, 1e-12);
+}
+
 TEST(Kernel, ErfcTableMatchesTheLibrary) {
   const ErfcTable& t = erfc_table();
   double worst = 0;

@@ -26,18 +26,18 @@ Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<Part
   Fields f;
   f.n = samples.size();
   f.contact.assign(9 * f.n, 0.0);
-  detail::scatter(
+  detail::scatter<9>(
       samples, contacts, k.radius,
       [&k](const Segment& s, const Point& p0, const Point& step, int count, double* w) {
         line_weights_row(k, p0, step, count, s.branch, w);
       },
-      9, f.contact,
+      f.contact,
       opt.threads);
   if (opt.kinetic || opt.density) {
     std::vector<double> q(10 * f.n, 0.0);
-    detail::scatter(
+    detail::scatter<10>(
         samples, particles, k.radius,
-        detail::per_point([&k](const ParticleSource&, const Point& p) { return point_weight(k, p); }), 10, q,
+        detail::per_point([&k](const ParticleSource&, const Point& p) { return point_weight(k, p); }), q,
         opt.threads);
     if (opt.density) {
       f.density.resize(f.n);

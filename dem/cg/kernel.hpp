@@ -96,7 +96,11 @@ inline double line_weight_core(const Kernel& k, const Vec3& p, const Branch& br,
   // Part of s in [0,1] with A s^2 + 2 B s + C < c^2. The ball is convex, so
   // both ends inside means the whole segment is inside.
   double sa = 0, sb = 1;
-  if (!(C < c2 && C + 2 * B + A < c2)) {
+  const double C1 = C + 2 * B + A;  // |p + b|^2
+  if (!(C < c2 && C1 < c2)) {
+    // Both ends outside and the closest point of the line beyond an end
+    // (B >= 0: before s = 0; B + A <= 0: after s = 1): nothing inside.
+    if (C >= c2 && C1 >= c2 && (B >= 0 || B + A <= 0)) return 0.0;
     const double disc = B * B - A * (C - c2);
     if (A <= 0 || disc <= 0) return 0.0;
     const double q = -(B + std::copysign(std::sqrt(disc), B));  // roots q/A and (C-c^2)/q

@@ -61,10 +61,11 @@ auto per_point(WeightFn weight) {
 // Src must provide start (Point), end (Point; = start for a point source)
 // and values (array of nv doubles). row(src, p0, step, count, w) writes the
 // weights at p0 + i step (relative to src.start), i < count, into w.
-// out has nv entries per sample point and is added to.
-template <class Src, class RowFn>
+// out has nv entries per sample point (a compile-time count, so that the
+// accumulation unrolls) and is added to.
+template <std::size_t nv, class Src, class RowFn>
 void scatter(const Samples& samples, const std::vector<Src>& sources, double radius, RowFn row_weights,
-             std::size_t nv, std::vector<double>& out, int threads) {
+             std::vector<double>& out, int threads) {
   const int nt = thread_count(threads);
   if (samples.structured) {
     const Lattice& L = samples.lattice;

@@ -86,13 +86,13 @@ WallMap wall_force_map(const dem::Snapshot& s, int wall, const Grid& plane, doub
   const double norm = 1.0 / (pi * omega * omega * (1.0 - std::exp(-cutoff * cutoff)));
   const double r2max = radius * radius;
   std::vector<double> out(3 * n, 0.0);
-  detail::scatter(
+  detail::scatter<3>(
       Samples::of(lattice_of(plane)), sources, radius,
       detail::per_point([&](const PlaneSource&, const Point& p) {
         const double r2 = dot(p, p);
         return r2 < r2max ? norm * std::exp(-r2 * inv_w2) : 0.0;
       }),
-      3, out, threads);
+      out, threads);
   for (std::size_t k = 0; k < n; ++k) m.smoothed[k] = {out[3 * k], out[3 * k + 1], out[3 * k + 2]};
   return m;
 }

@@ -11,4 +11,4 @@ target_link_libraries(cvd_cg_tests PRIVATE cvd_cg cvd_scene VTK::CommonCore VTK:
                       GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_cg_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 add_dependencies(cvd_cg_tests cvd)
-gtest_discover_tests(cvd_cg_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(cvd_cg_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cg)

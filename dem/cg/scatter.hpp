@@ -10,8 +10,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "dem/cg/samples.hpp"
@@ -184,7 +186,8 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
   std::array<long, 3> nc{};
   double cell = radius;
-  for (int a = 0; a < 3; ++a) cell = std::max(cell, (hi[a] - lo[a]) / 256.0);  // bound the cell count
+  // At most 128 cells per axis: memory stays bounded for sparse clouds.
+  for (int a = 0; a < 3; ++a) cell = std::max(cell, (hi[a] - lo[a]) / 128.0);
   for (int a = 0; a < 3; ++a) nc[a] = std::max(1L, static_cast<long>(std::floor((hi[a] - lo[a]) / cell)) + 1);
   auto cell_of = [&](const Point& p, int a) {
     return std::clamp(static_cast<long>(std::floor((p[a] - lo[a]) / cell)), 0L, nc[a] - 1);

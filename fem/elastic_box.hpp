@@ -48,7 +48,7 @@ struct SolverOptions {
   Solver kind = Solver::automatic;  // automatic: direct up to direct_dof_limit DOFs
   double tolerance = 1e-10;         // relative residual ||K u - f|| / ||f||
   int max_iterations = 10000;
-  long direct_dof_limit = 30000;
+  long direct_dof_limit = 8000;  // KLU fill grows fast in 3D
 };
 
 // Everything that defines one elastic solve; independent of the scene format.

@@ -1,0 +1,102 @@
+// `cvd fem` end to end: two MPI ranks give the same sampled stresses,
+// displacements and base tractions as one rank (to 1e-8 of each file's
+// largest value); the run directory holds the contract's files; a solver
+// that does not converge is a failure (exit 1), not a result.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string scene_file(const std::string& name, const std::string& extra) {
+  const std::string path = ::testing::TempDir() + "/" + name + ".toml";
+  std::ofstream(path) << "[box]\nn = 3\nlayers = 6\n[load]\nforce = 3\n"
+                         "[cg]\nspacing = 0.2\nside_walls = true\nlayers = [2]\n"
+                         "[fem]\nsolver = \"cg-amg\"\ntolerance = 1e-12\n"
+                      << extra;
+  return path;
+}
+
+int run(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::vector<std::vector<double>> read_csv(const fs::path& p, std::string* header) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  if (header) *header = line;
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(CvdFem, TwoRanksMatchOneRank) {
+  const std::string scene = scene_file("mpi_scene", "");
+  const std::string one = ::testing::TempDir() + "/fem_one", two = ::testing::TempDir() + "/fem_two";
+  fs::remove_all(one);
+  fs::remove_all(two);
+  ASSERT_EQ(run(std::string(CVD_BINARY) + " fem " + scene + " -o " + one + " > /dev/null"), 0);
+  ASSERT_EQ(run("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(CVD_MPIEXEC) +
+                " --oversubscribe -np 2 " + CVD_BINARY + " fem " + scene + " -o " + two + " > /dev/null"),
+            0);
+  for (const char* f : {"base.csv", "layer_2.csv", "side_xlo.csv", "side_yhi.csv", "slice_y0.csv",
+                        "slice_y0_displacement.csv", "base_traction.csv"}) {
+    SCOPED_TRACE(f);
+    std::string h1, h2;
+    const auto a = read_csv(fs::path(one) / "fem" / f, &h1);
+    const auto b = read_csv(fs::path(two) / "fem" / f, &h2);
+    EXPECT_EQ(h1, h2);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_GT(a.size(), 10u);
+    const std::size_t first_value = std::string(f) == "base_traction.csv" ? 2 : 3;
+    double scale = 0, diff = 0;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      for (std::size_t c = 0; c < a[k].size(); ++c) {
+        if (c < first_value) {
+          EXPECT_NEAR(a[k][c], b[k][c], 1e-9);  // the same points
+        } else {
+          scale = std::max(scale, std::abs(a[k][c]));
+          diff = std::max(diff, std::abs(a[k][c] - b[k][c]));
+        }
+      }
+    EXPECT_GT(scale, 0);
+    EXPECT_LE(diff, 1e-8 * scale);
+  }
+  EXPECT_EQ(read_csv(fs::path(one) / "fem" / "base.csv", nullptr).size(),
+            read_csv(fs::path(two) / "fem" / "base.csv", nullptr).size());
+  std::string header;
+  read_csv(fs::path(one) / "fem" / "base.csv", &header);
+  EXPECT_EQ(header, "x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz");
+  for (const char* f : {"summary.json", "solution.pvtu", "solution_0.vtu"})
+    EXPECT_TRUE(fs::exists(fs::path(one) / "fem" / f)) << f;
+  EXPECT_TRUE(fs::exists(fs::path(two) / "fem" / "solution_1.vtu"));
+}
+
+TEST(CvdFem, NonConvergenceIsAFailure) {
+  const std::string scene = scene_file("no_convergence", "max_iterations = 2\n");
+  const std::string dir = ::testing::TempDir() + "/fem_fail";
+  fs::remove_all(dir);
+  EXPECT_EQ(run(std::string(CVD_BINARY) + " fem " + scene + " -o " + dir + " 2> " + dir + ".err > /dev/null"), 1);
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "fem" / "summary.json"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "fem" / "base.csv"));
+  std::ifstream err(dir + ".err");
+  std::stringstream ss;
+  ss << err.rdbuf();
+  EXPECT_NE(ss.str().find("did not converge"), std::string::npos) << ss.str();
+}
+
+}  // namespace

@@ -114,23 +114,22 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     throw RunFailure(e.what());
   }
 
-  // Stresses at exactly the CG grid points (dem/cg/grid.hpp). Rank 0 asks for
-  // all points; the evaluation finds them on whichever rank owns them.
+  // Stresses at exactly the CG grid points (dem/cg/grid.hpp), gathered on rank 0.
   auto t0 = std::chrono::steady_clock::now();
   for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
-    std::vector<fem::Vec3> points;
-    if (rank == 0) points = grid.points();
-    std::vector<fem::Stress6> stress;
+    const fem::PlanarGrid planar{grid.origin, grid.du, grid.dv, grid.nu, grid.nv};
+    fem::GridSample sample;
     try {
-      stress = solver.stress_at(points);
+      sample = solver.sample_grid(planar);
     } catch (const fem::SolverFailure& e) {
       throw RunFailure(fmt::format("grid {}: {}", grid.name, e.what()));
     }
-    if (rank == 0) fem::write_stress_csv((dir / (grid.name + ".csv")).string(), points, stress);
-    if (grid.name == "slice_y0") {
-      const auto u = solver.displacement_at(points);
-      if (rank == 0) fem::write_displacement_csv((dir / "slice_y0_displacement.csv").string(), points, u);
-    }
+    if (rank != 0) continue;
+    const std::vector<fem::Vec3> points = grid.points();
+    fem::write_stress_csv((dir / (grid.name + ".csv")).string(), points, sample.stress);
+    if (grid.name == "slice_y0")
+      fem::write_displacement_csv((dir / "slice_y0_displacement.csv").string(), points,
+                                  sample.displacement);
   }
   const auto traction = solver.base_traction();
   if (rank == 0) fem::write_base_traction_csv((dir / "base_traction.csv").string(), traction);

@@ -1,5 +1,5 @@
 # Finite-element elastic box (deal.II, p4est, Trilinos). The deal.II-heavy
-# code is kept to a few translation units (elastic_box, mesh, solution_vtu);
+# code is kept to a few translation units (elastic_box, mesh, solution_vtu, grid_sampling);
 # the physics of the materials and the mesh grading compile without it.
 # deal.II's imported library targets (with the Trilinos/p4est/TBB link
 # interface) are not defined by find_package itself; made global so the
@@ -19,6 +19,7 @@ add_library(cvd_fem STATIC
   elastic_box.cpp
   mesh.cpp
   solution_vtu.cpp
+  grid_sampling.cpp
 )
 target_include_directories(cvd_fem PUBLIC ${CVD_INCLUDE_ROOT})
 # deal.II's include list holds /usr/include itself, which must not become -isystem.
@@ -28,5 +29,5 @@ target_include_directories(cvd_fem SYSTEM PRIVATE ${CVD_DEAL_II_INCLUDES})
 # deal.II's release library and its flags (only on the files that need them).
 target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE ${DEAL_II_TARGET_RELEASE} fmt::fmt
                       nlohmann_json::nlohmann_json cvd_warnings)
-set_source_files_properties(elastic_box.cpp mesh.cpp solution_vtu.cpp mpi_session.cpp
+set_source_files_properties(elastic_box.cpp mesh.cpp solution_vtu.cpp grid_sampling.cpp mpi_session.cpp
                             PROPERTIES COMPILE_OPTIONS "-Wno-shadow")

@@ -102,6 +102,19 @@ struct BaseTraction {
   double t_z() const { return force_z / area; }  // compression positive
 };
 
+// A structured planar grid (the CG grids of dem/cg/grid.hpp):
+// node (i, j) = origin + i du + j dv, 0 <= i < nu, 0 <= j < nv, stored at i + nu j.
+struct PlanarGrid {
+  Vec3 origin{}, du{}, dv{};
+  int nu = 1, nv = 1;
+};
+
+// Stress (compression positive) and displacement at every grid node.
+struct GridSample {
+  std::vector<Stress6> stress;
+  std::vector<Vec3> displacement;
+};
+
 class SolverFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -128,6 +141,13 @@ class ElasticBox {
   // outside the box.
   std::vector<Stress6> stress_at(const std::vector<Vec3>& points) const;
   std::vector<Vec3> displacement_at(const std::vector<Vec3>& points) const;
+
+  // Collective; complete on rank 0, empty elsewhere. The same averaging as
+  // stress_at, but cell-driven: each locally owned cell finds the grid nodes
+  // inside it by the grid's arithmetic, so a million-point plane costs a
+  // pass over the cells instead of a million point searches. Throws
+  // SolverFailure (on every rank) if a node lies in no cell.
+  GridSample sample_grid(const PlanarGrid& grid) const;
 
   // Collective; the base nodes sorted by (y, x), complete on rank 0, empty elsewhere.
   std::vector<BaseTraction> base_traction() const;

@@ -45,7 +45,9 @@ ElasticProblem homogeneous_problem(const Voigt& stiffness, int degree) {
   p.mesh.element_size = 0.7;
   p.mesh.load_element_size = 0.2;
   p.mesh.fine_zone_radius = 0.3;
-  p.solver.kind = Solver::direct;
+  // Direct for Q1; CG + AMG to 1e-13 for Q2, whose direct factorisation is slow.
+  p.solver.kind = degree == 1 ? Solver::direct : Solver::cg_amg;
+  p.solver.tolerance = 1e-13;
   return p;
 }
 
@@ -92,6 +94,7 @@ TEST(Homogeneous, Q1AndQ2ReproduceUniformStress) {
       ElasticBox box(homogeneous_problem(m.stiffness, degree));
       box.run();
       EXPECT_LT(box.report().cycles.back().residual, 1e-12);
+      EXPECT_EQ(box.report().solver, degree == 1 ? "direct" : "cg-amg");
       expect_uniform_stress(box, m.stiffness);
     }
 }

@@ -160,7 +160,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   TomlSection fem(file, root["fem"].as_table(), "fem",
                   {"enabled", "material", "E", "nu", "C11", "C12", "C44", "degree", "mesh",
                    "element_size", "load_element_size", "global_refinements",
-                   "adaptive_cycles", "load_radius", "base", "sides", "solver", "tolerance",
+                   "adaptive_cycles", "load_refinements", "load_radius", "base", "sides", "solver", "tolerance",
                    "max_iterations"});
   fem.reject_unknown_keys();
   auto& f = scene.fem;
@@ -207,6 +207,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
     fem.fail("load_element_size", fmt::format("must not exceed fem.element_size = {}", f.element_size));
   f.global_refinements = static_cast<int>(fem.integer("global_refinements", 0, 0));
   f.adaptive_cycles = static_cast<int>(fem.integer("adaptive_cycles", 0, 0));
+  f.load_refinements = static_cast<int>(fem.integer("load_refinements", 0, 0));
   f.load_radius = fem.number("load_radius", 0.5 * scene.dem.particle.diameter, Range::positive);
   const auto derived = dem::derive(scene.dem);
   if (2 * f.load_radius >= std::min(derived.lx, derived.ly))

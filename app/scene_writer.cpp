@@ -71,6 +71,7 @@ std::string resolved_scene_toml(const Scene& s) {
                   {"load_element_size", f.load_element_size},
                   {"global_refinements", f.global_refinements},
                   {"adaptive_cycles", f.adaptive_cycles},
+                  {"load_refinements", f.load_refinements},
                   {"load_radius", f.load_radius},
                   {"base", wall_condition_name(f.base)},
                   {"sides", wall_condition_name(f.sides)},

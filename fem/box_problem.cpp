@@ -40,7 +40,7 @@ ElasticProblem box_problem(const dem::DemConfig& dem, const FemConfig& config,
   p.mesh.load_element_size = config.load_element_size;
   p.mesh.fine_zone_radius = 1.5 * config.load_radius;
   p.mesh.global_refinements = config.global_refinements;
-  p.mesh.load_refinements = 0;
+  p.mesh.load_refinements = config.load_refinements;
   p.mesh.adaptive_cycles = config.adaptive_cycles;
   p.solver.kind = config.solver;
   p.solver.tolerance = config.tolerance;

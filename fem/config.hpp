@@ -21,6 +21,7 @@ struct FemConfig {
   double load_element_size = 0.25;  // near the load axis [d]
   int global_refinements = 0;
   int adaptive_cycles = 0;      // Kelly-based refinement cycles, 0 = off
+  int load_refinements = 0;     // extra refinements of the cells under the load disc
   double load_radius = 0.5;     // traction disc radius [d]
   WallCondition base = WallCondition::automatic;   // automatic: bonded iff wall mu > 0
   WallCondition sides = WallCondition::automatic;

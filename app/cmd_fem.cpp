@@ -7,6 +7,7 @@
 #include <mpi.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,10 @@ void make_gmsh_mesh(const Scene& scene, const fem::BoxSize& box, const std::stri
 
 int run_fem(const std::string& scene_path, const std::string& out_dir) {
   const Scene scene = parse_scene_file(scene_path);
+  if (!scene.fem.enabled) {
+    std::cerr << "fem: disabled by fem.enabled = false; nothing written\n";
+    return 0;
+  }
   fem::MpiSession mpi;
   const int rank = mpi.rank();
   const bool terminal = rank == 0 && isatty(STDERR_FILENO);
@@ -103,9 +108,15 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
   } catch (const fem::MaterialError& e) {
     throw SceneError(scene.source, 0, "fem.material", e.what());
   }
-  if (rank == 0 && warnings.size() > scene.warnings.size())
-    for (std::size_t k = scene.warnings.size(); k < warnings.size(); ++k)
-      std::cerr << "warning: " << warnings[k] << "\n";
+  // The material's own warnings, unless the scene already said the same (locking).
+  if (rank == 0)
+    for (std::size_t k = scene.warnings.size(); k < warnings.size(); ++k) {
+      const bool said = warnings[k].find("lock") != std::string::npos &&
+                        std::any_of(scene.warnings.begin(), scene.warnings.end(), [](const std::string& w) {
+                          return w.find("lock") != std::string::npos;
+                        });
+      if (!said) std::cerr << "warning: " << warnings[k] << "\n";
+    }
 
   fem::ElasticBox solver(problem, progress);
   try {

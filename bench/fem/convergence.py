@@ -27,12 +27,12 @@ import sys
 import time
 
 
-def scene_text(n, degree, level, nu, h_far, h_load, solver):
+def scene_text(n, degree, level, nu, h_far, h_load, solver, mu=1):
     return f"""name = "bench_fem_n{n}"
 [box]
 n = {n}
 [contact]
-mu = 1
+mu = {mu}
 [fem]
 mesh = "dealii"
 degree = {degree}
@@ -49,25 +49,47 @@ vtk = false
 """
 
 
-def run_case(args, n, degree, level, nu, ranks=1):
-    tag = f"n{n}_q{degree}_l{level}_nu{nu}_r{ranks}"
+def run_case(args, n, degree, level, nu, ranks=1, mu=1):
+    tag = f"n{n}_q{degree}_l{level}_nu{nu}_r{ranks}_mu{mu}"
     d = os.path.join(args.out, tag)
     os.makedirs(d, exist_ok=True)
     scene = os.path.join(d, "scene.toml")
     with open(scene, "w") as f:
-        f.write(scene_text(n, degree, level, nu, args.h_far, args.h_load, "cg-amg"))
+        f.write(scene_text(n, degree, level, nu, args.h_far, args.h_load, "cg-amg", mu))
     cmd = [args.cvd, "fem", scene, "-o", d]
     if ranks > 1:
         cmd = [args.mpiexec, "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
-    t0 = time.monotonic()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    wall = time.monotonic() - t0
+    wall_file = os.path.join(d, "wall_seconds")
+    if os.path.exists(wall_file) and os.path.exists(os.path.join(d, "fem", "summary.json")):
+        wall = float(open(wall_file).read())  # same case already run in this OUT
+    else:
+        t0 = time.monotonic()
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        wall = time.monotonic() - t0
+        open(wall_file, "w").write(f"{wall}\n")
     summary = json.load(open(os.path.join(d, "fem", "summary.json")))
     with open(os.path.join(d, "fem", "base.csv")) as f:
-        szz = [float(r["s_zz"]) for r in csv.DictReader(f)]
-    return {"tag": tag, "n": n, "degree": degree, "level": level, "nu": nu, "ranks": ranks,
+        base = [(float(r["x"]), float(r["y"]), float(r["s_zz"])) for r in csv.DictReader(f)]
+    szz = [b[2] for b in base]
+    return {"tag": tag, "base": base, "height": summary["box"]["height"], "n": n, "degree": degree, "level": level, "nu": nu, "ranks": ranks,
             "dofs": summary["dofs"], "iterations": summary["iterations"], "wall": wall,
             "solve_total": summary["times_seconds"]["solve_total"], "szz": szz}
+
+
+def layer_sigma_zz(r, H, F=1.0):
+    """Point force F on an elastic layer of thickness H on a smooth rigid base
+    (physics.md section 7): sigma_zz(r) = F/(2 pi) int xi K(xi H) J0(xi r) dxi,
+    K(s) = 2 (sinh s + s cosh s) / (sinh 2s + 2s); compression positive."""
+    import numpy as np
+    from scipy import integrate, special
+
+    def K(s):
+        if s > 300:  # the ratio without overflow
+            return 2 * (1 + s) * np.exp(-s)
+        return 2 * (np.sinh(s) + s * np.cosh(s)) / (np.sinh(2 * s) + 2 * s)
+
+    val, _ = integrate.quad(lambda s: s * K(s) * special.j0(s * r / H), 0, 80, limit=800)
+    return F / (2 * math.pi) * val / H ** 2
 
 
 def errors(run, ref):
@@ -88,6 +110,8 @@ def main():
     p.add_argument("--h-load", type=float, default=0.5)
     p.add_argument("--nu-sweep", default="0.3,0.45,0.49,0.499")
     p.add_argument("--mpi", action="store_true", help="also time 2 ranks against 1 on the largest box")
+    p.add_argument("--layer", action="store_true",
+                   help="frictionless largest box (sliding walls), Q2 at each level, against the smooth-base layer solution")
     args = p.parse_args()
     os.makedirs(args.out, exist_ok=True)
     rows = []
@@ -123,6 +147,22 @@ def main():
         m = max(abs(a - b) for a, b in zip(one["szz"], two["szz"])) / max(abs(v) for v in one["szz"])
         print(f"MPI difference of base s_zz: {m:.2e} (relative to the peak)")
 
+    if args.layer:
+        n = sizes[-1]
+        for level in range(args.levels + 1):
+            run = run_case(args, n, 2, level, 0.3, mu=0)
+            H = run["height"]
+            near = [b for b in run["base"] if math.hypot(b[0], b[1]) <= 1.5 * H and abs(b[1]) < 1e-9]
+            worst, peak = 0.0, layer_sigma_zz(0.0, H)
+            for x, y, szz in near:
+                worst = max(worst, abs(szz - layer_sigma_zz(math.hypot(x, y), H)) / peak)
+            axis = min(run["base"], key=lambda b: math.hypot(b[0], b[1]))
+            print(f"layer    n={n} Q2 L{level} dofs={run['dofs']:9d} wall={run['wall']:7.2f}s "
+                  f"axis s_zz={axis[2]:.6g} layer={peak:.6g} (rel {axis[2] / peak - 1:+.3e}); "
+                  f"max |diff| on y=0, r<1.5H: {worst:.3e} of the peak", flush=True)
+
+    if not rows:
+        return 0
     with open(os.path.join(args.out, "convergence.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         w.writeheader()

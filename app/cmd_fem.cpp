@@ -7,6 +7,7 @@
 #include <mpi.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,10 @@ void make_gmsh_mesh(const Scene& scene, const fem::BoxSize& box, const std::stri
 
 int run_fem(const std::string& scene_path, const std::string& out_dir) {
   const Scene scene = parse_scene_file(scene_path);
+  if (!scene.fem.enabled) {
+    std::cerr << "fem: disabled by fem.enabled = false; nothing written\n";
+    return 0;
+  }
   fem::MpiSession mpi;
   const int rank = mpi.rank();
   const bool terminal = rank == 0 && isatty(STDERR_FILENO);
@@ -103,9 +108,15 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
   } catch (const fem::MaterialError& e) {
     throw SceneError(scene.source, 0, "fem.material", e.what());
   }
-  if (rank == 0 && warnings.size() > scene.warnings.size())
-    for (std::size_t k = scene.warnings.size(); k < warnings.size(); ++k)
-      std::cerr << "warning: " << warnings[k] << "\n";
+  // The material's own warnings, unless the scene already said the same (locking).
+  if (rank == 0)
+    for (std::size_t k = scene.warnings.size(); k < warnings.size(); ++k) {
+      const bool said = warnings[k].find("lock") != std::string::npos &&
+                        std::any_of(scene.warnings.begin(), scene.warnings.end(), [](const std::string& w) {
+                          return w.find("lock") != std::string::npos;
+                        });
+      if (!said) std::cerr << "warning: " << warnings[k] << "\n";
+    }
 
   fem::ElasticBox solver(problem, progress);
   try {
@@ -114,23 +125,22 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     throw RunFailure(e.what());
   }
 
-  // Stresses at exactly the CG grid points (dem/cg/grid.hpp). Rank 0 asks for
-  // all points; the evaluation finds them on whichever rank owns them.
+  // Stresses at exactly the CG grid points (dem/cg/grid.hpp), gathered on rank 0.
   auto t0 = std::chrono::steady_clock::now();
   for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
-    std::vector<fem::Vec3> points;
-    if (rank == 0) points = grid.points();
-    std::vector<fem::Stress6> stress;
+    const fem::PlanarGrid planar{grid.origin, grid.du, grid.dv, grid.nu, grid.nv};
+    fem::GridSample sample;
     try {
-      stress = solver.stress_at(points);
+      sample = solver.sample_grid(planar);
     } catch (const fem::SolverFailure& e) {
       throw RunFailure(fmt::format("grid {}: {}", grid.name, e.what()));
     }
-    if (rank == 0) fem::write_stress_csv((dir / (grid.name + ".csv")).string(), points, stress);
-    if (grid.name == "slice_y0") {
-      const auto u = solver.displacement_at(points);
-      if (rank == 0) fem::write_displacement_csv((dir / "slice_y0_displacement.csv").string(), points, u);
-    }
+    if (rank != 0) continue;
+    const std::vector<fem::Vec3> points = grid.points();
+    fem::write_stress_csv((dir / (grid.name + ".csv")).string(), points, sample.stress);
+    if (grid.name == "slice_y0")
+      fem::write_displacement_csv((dir / "slice_y0_displacement.csv").string(), points,
+                                  sample.displacement);
   }
   const auto traction = solver.base_traction();
   if (rank == 0) fem::write_base_traction_csv((dir / "base_traction.csv").string(), traction);

@@ -9,6 +9,15 @@ add_library(cvd_compare STATIC
   radial_table.cpp
   profile.cpp
   fit.cpp
+  map_smoothing.cpp
+  comparison.cpp
+  run_dir_io.cpp
+  run_dir_reader.cpp
 )
 target_include_directories(cvd_compare PUBLIC ${CVD_INCLUDE_ROOT})
-target_link_libraries(cvd_compare PUBLIC Eigen3::Eigen PRIVATE cvd_warnings)
+target_link_libraries(cvd_compare PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt cvd_warnings)
+
+# The report script, embedded in the binary (compare/report_script.hpp).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report.py CVD_REPORT_SCRIPT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report.py)
+configure_file(report_script.hpp.in ${PROJECT_BINARY_DIR}/generated/report_script.hpp @ONLY)

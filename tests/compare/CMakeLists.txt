@@ -8,3 +8,14 @@ add_executable(cvd_compare_tests
 target_link_libraries(cvd_compare_tests PRIVATE cvd_compare GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_compare_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 gtest_discover_tests(cvd_compare_tests DISCOVERY_TIMEOUT 60)
+
+# The command line on run directories (cvd compare, cvd report, headless Chromium).
+add_executable(cvd_compare_cli_tests
+  run_dir_test.cpp
+  synthetic_run.cpp
+)
+target_link_libraries(cvd_compare_cli_tests PRIVATE cvd_compare cvd_scene fmt::fmt nlohmann_json::nlohmann_json
+                      GTest::gtest_main cvd_warnings)
+target_compile_definitions(cvd_compare_cli_tests PRIVATE ${CVD_TEST_DEFINITIONS})
+add_dependencies(cvd_compare_cli_tests cvd)
+gtest_discover_tests(cvd_compare_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,153 @@
+// `cvd compare DIR`: set the run's DEM and FEM fields beside each other and
+// beside the analytic references (physics.md §7-§8); writes DIR/compare/.
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "app/command_registry.hpp"
+#include "app/compare_stages.hpp"
+#include "app/errors.hpp"
+#include "app/scene.hpp"
+#include "build_info.hpp"
+#include "compare/comparison.hpp"
+#include "compare/run_dir_io.hpp"
+#include "compare/run_dir_reader.hpp"
+#include "dem/derived.hpp"
+
+namespace cvd::app {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string plane_grid(const std::string& plane) {
+  return plane == "base" ? "base" : "layer_" + plane.substr(6);  // "layer:K" -> "layer_K"
+}
+
+compare::BaseCondition layer_base(const Scene& s) {
+  switch (s.fem.base) {
+    case fem::WallCondition::bonded: return compare::BaseCondition::bonded;
+    case fem::WallCondition::sliding: return compare::BaseCondition::smooth;
+    default:
+      return s.dem.wall[static_cast<int>(dem::Wall::base)].mu > 0 ? compare::BaseCondition::bonded
+                                                                  : compare::BaseCondition::smooth;
+  }
+}
+
+// Seconds a stage summary reports: "wall_seconds" / "wall_time_s", or the sum
+// of its "times_seconds" object. Absent summaries give nothing.
+std::optional<double> summary_seconds(const json& j) {
+  for (const char* k : {"wall_seconds", "wall_time_s", "wall_time", "seconds"})
+    if (j.contains(k) && j[k].is_number()) return j[k].get<double>();
+  if (j.contains("times_seconds") && j["times_seconds"].is_object()) {
+    double s = 0;
+    for (const auto& v : j["times_seconds"]) if (v.is_number()) s += v.get<double>();
+    return s;
+  }
+  return std::nullopt;
+}
+
+// Every string or number under a key naming a version, from a stage summary.
+void collect_versions(const json& j, const std::string& prefix, json& out) {
+  if (!j.is_object()) return;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (it.key().find("version") != std::string::npos && (it.value().is_string() || it.value().is_number()))
+      out[prefix + "." + it.key()] = it.value();
+    else if (it.value().is_object() && it.key().find("version") != std::string::npos)
+      for (auto v = it.value().begin(); v != it.value().end(); ++v) out[prefix + "." + v.key()] = v.value();
+  }
+}
+
+}  // namespace
+
+void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path dir(dir_arg);
+  if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
+  const fs::path scene_path = dir / "scene.resolved.toml";
+  if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
+  const Scene scene = parse_scene_file(scene_path.string());
+  const dem::DerivedNumbers d = dem::derive(scene.dem);
+
+  compare::ComparisonSettings s;
+  s.force = scene.dem.load.force;
+  s.z_load = d.top_height;
+  s.lx = d.lx;
+  s.ly = d.ly;
+  s.nu = scene.fem.poisson_ratio;
+  s.omega = scene.cg.omega;
+  s.base = layer_base(scene);
+  s.config = scene.compare;
+
+  compare::RunDirLayout layout{dir.string(), plane_grid(scene.compare.plane), scene.fem.enabled,
+                               scene.cg.side_walls};
+  json timings = json::object(), versions = json::object(), labels = json::object();
+  compare::ComparisonInput input;
+  try {
+    input = compare::read_comparison_input(layout, s);
+    for (const std::string& stage : {std::string("dem"), std::string("cg"), std::string("fem"),
+                                     std::string("fem_lattice"), std::string("fem_fitted")}) {
+      const fs::path summary = dir / stage / "summary.json";
+      if (!fs::exists(summary)) continue;
+      const json j = compare::read_json(summary.string());
+      if (auto secs = summary_seconds(j)) timings[stage] = *secs;
+      collect_versions(j, stage, versions);
+      if (j.contains("material") && j["material"].is_string()) labels[stage] = j["material"];
+    }
+  } catch (const compare::InputFileError& e) {
+    throw UsageError(e.what());
+  }
+  for (const auto& [stage, secs] : times) timings[stage] = secs;
+
+  compare::ComparisonResult result;
+  try {
+    result = compare::run_comparison(input);
+  } catch (const std::invalid_argument& e) {
+    throw RunFailure(std::string("comparison: ") + e.what());
+  }
+  versions["cvd"] = build::version;
+  versions["compiler"] = __VERSION__;
+  versions["nlohmann_json"] = fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
+                                          NLOHMANN_JSON_VERSION_PATCH);
+  timings["compare"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  json scene_info = {{"name", scene.name},
+                     {"source", scene.source},
+                     {"particles", d.particles},
+                     {"box", {{"nx", scene.dem.box.nx}, {"ny", scene.dem.box.ny}, {"layers", scene.dem.box.layers},
+                              {"lx", d.lx}, {"ly", d.ly}}},
+                     {"top_centre_height", d.top_height},
+                     {"load_force", scene.dem.load.force},
+                     {"load_particles", scene.dem.load.particles},
+                     {"mu", scene.dem.contact.mu},
+                     {"mu_base", scene.dem.wall[0].mu},
+                     {"kn", scene.dem.contact.kn},
+                     {"kt", scene.dem.contact.kt},
+                     {"t_c_pair", d.t_c_pair},
+                     {"restitution_pair", d.e_pair},
+                     {"dt", d.dt},
+                     {"fem_nu", scene.fem.poisson_ratio},
+                     {"cg_omega", scene.cg.omega}};
+  if (result.fitted_nu) scene_info["fitted_nu"] = *result.fitted_nu;
+  json extra = {{"scene", scene_info}, {"timings_seconds", timings}, {"versions", versions},
+                {"fem_labels", labels}};
+  compare::write_comparison(dir.string(), result, extra);
+}
+
+namespace {
+bool registered = register_command(
+    {"compare", "Compare a run's DEM and FEM fields with each other and with Boussinesq/layer", 50,
+     [](CLI::App& sub) -> std::function<int()> {
+       auto dir = std::make_shared<std::string>();
+       sub.add_option("dir", *dir, "Run directory (scene.resolved.toml, cg/, fem/)")->required();
+       return [dir] {
+         run_compare_stage(*dir);
+         fmt::print("compare: wrote {}\n", (fs::path(*dir) / "compare" / "metrics.json").string());
+         return 0;
+       };
+     }});
+}  // namespace
+
+}  // namespace cvd::app

@@ -1,0 +1,336 @@
+#include "compare/comparison.hpp"
+
+#include <cmath>
+#include <map>
+#include <algorithm>
+#include <numeric>
+
+#include "compare/boussinesq.hpp"
+#include "compare/map_smoothing.hpp"
+#include "compare/radial_table.hpp"
+#include "compare/smoothed.hpp"
+
+namespace cvd::compare {
+namespace {
+using nlohmann::json;
+
+double inscribed_radius(const ComparisonSettings& s) { return 0.5 * std::min(s.lx, s.ly); }
+
+// JSON null for an undefined number (a width that is never reached).
+json number_or_null(double v) { return v > 0 && std::isfinite(v) ? json(v) : json(nullptr); }
+
+// Linear interpolation of profile b at radius r (inside its range).
+std::optional<double> profile_at(const Profile& b, double r) {
+  if (b.size() == 0 || r < b.r.front() || r > b.r.back()) return std::nullopt;
+  for (std::size_t k = 0; k + 1 < b.size(); ++k)
+    if (r <= b.r[k + 1]) {
+      const double t = (r - b.r[k]) / (b.r[k + 1] - b.r[k]);
+      return (1 - t) * b.value[k] + t * b.value[k + 1];
+    }
+  return b.value.back();
+}
+
+// Misfit of profile a against profile b on a's radii within b's range.
+json profile_misfit(const Profile& a, const Profile& b) {
+  std::vector<double> va, vb;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (auto v = profile_at(b, a.r[k])) va.push_back(a.value[k]), vb.push_back(*v);
+  if (va.empty()) return nullptr;
+  const Misfit m = misfit(va, vb);
+  return {{"relative_l2", m.relative_l2}, {"relative_max", m.relative_max}};
+}
+
+json misfit_json(const Misfit& m) { return {{"relative_l2", m.relative_l2}, {"relative_max", m.relative_max}}; }
+
+json shape_json(const Shape& s) {
+  return {{"class", to_string(s.shape)}, {"axis", s.axis}, {"peak", s.peak}, {"peak_radius", s.peak_radius},
+          {"dip", s.dip}};
+}
+
+// The references of sigma_zz at one depth, for unit force.
+struct References {
+  RadialModel point, smoothed, layer;
+};
+
+References references(const ComparisonSettings& s, double layer_thickness) {
+  References r;
+  r.point = [](double rad, double depth) { return boussinesq_szz(1.0, rad, depth); };
+  const SmoothedBoussinesq sb{1.0, s.nu, s.omega};
+  r.smoothed = [sb](double rad, double depth) { return smoothed_szz(sb, rad, depth); };
+  const Layer L{layer_thickness, s.nu, s.base, 1.0, 1.0};
+  r.layer = [L](double rad, double depth) {
+    return depth >= L.thickness - 1e-12 ? layer_base_szz(L, rad) : layer_field(L, rad, depth).szz;
+  };
+  return r;
+}
+
+// Everything measured on one map against its like reference.
+json analyse(const ScalarMap& map, const RadialModel& like, const std::string& like_name, double depth,
+             const ComparisonSettings& s, Profile* profile_out) {
+  const double bin = s.config.profile_bin, rmax = inscribed_radius(s);
+  const Profile p = circular_profile(map, bin, rmax);
+  const Profile ref = model_profile(map, bin, rmax, like, depth);
+  if (profile_out) *profile_out = p;
+  const double w = fwhm(p), w_ref = fwhm(ref), w_formula = boussinesq_fwhm(depth);
+  const ForceFit fit = fit_force(p, ref);
+  json j = {
+      {"reference", like_name},
+      {"shape", shape_json(classify_shape(p))},
+      {"fwhm", number_or_null(w)},
+      {"fwhm_reference", number_or_null(w_ref)},
+      {"width_ratio", w > 0 && w_ref > 0 ? json(w / w_ref) : json(nullptr)},
+      {"fwhm_boussinesq_formula", w_formula},
+      {"width_ratio_formula", w > 0 ? json(w / w_formula) : json(nullptr)},
+      {"fitted_force", fit.force},
+      {"fitted_force_over_applied", fit.force / s.force},
+      {"fit_relative_residual", fit.relative_residual},
+      {"fit_depth", depth},
+  };
+  if (s.config.fit_depth == FitDepth::free) {
+    const ForceFit f = fit_force_free_depth(map, bin, rmax, like, 0.25 * depth, 3.0 * depth);
+    j["free_depth_fit"] = {{"depth", f.depth}, {"fitted_force", f.force},
+                           {"fitted_force_over_applied", f.force / s.force},
+                           {"relative_residual", f.relative_residual}};
+  }
+  return j;
+}
+
+OutputTable profile_table(const std::string& name, const Profile& p) {
+  return {name, {"r", "value", "count"}, {p.r, p.value, std::vector<double>(p.count.begin(), p.count.end())}};
+}
+
+// Reference maps on the points of a map: point Boussinesq, coarse-grained
+// Boussinesq, layer; each scaled to F_app.
+OutputTable reference_map(const std::string& name, const ScalarMap& points, const References& refs, double depth,
+                          const ComparisonSettings& s, bool with_smoothed) {
+  double reach = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) reach = std::max(reach, std::hypot(points.x[i], points.y[i]));
+  const double h = 0.025;
+  OutputTable t{name, {"x", "y", "boussinesq", "layer"}, {points.x, points.y}};
+  auto column = [&](const RadialModel& m) {
+    const RadialTable table([&](double r) { return s.force * m(r, depth); }, reach, h);
+    return sample_radial(points, [&](double r) { return table(r); }).value;
+  };
+  t.data.push_back(column(refs.point));
+  t.data.push_back(column(refs.layer));
+  if (with_smoothed) {
+    t.columns.push_back("boussinesq_cg");
+    t.data.push_back(column(refs.smoothed));
+  }
+  return t;
+}
+
+json analyse_plane(const ComparisonInput& in, ComparisonResult& out) {
+  const ComparisonSettings& s = in.settings;
+  const PlaneMaps& pm = in.plane;
+  const double depth = s.z_load - pm.z;
+  const References refs = references(s, s.z_load);
+  json j = {{"plane", pm.plane}, {"z", pm.z}, {"depth", depth}, {"fwhm_boussinesq_formula", boussinesq_fwhm(depth)}};
+  const ScalarMap* points = pm.dem ? &*pm.dem : (pm.fem.empty() ? nullptr : &pm.fem.begin()->second);
+  if (!points) return j;
+  const double bin = s.config.profile_bin, rmax = inscribed_radius(s);
+
+  // The references themselves, profiled on the same points.
+  json jr;
+  for (auto [name, model] : {std::pair{"boussinesq", refs.point}, std::pair{"boussinesq_cg", refs.smoothed},
+                             std::pair{"layer", refs.layer}}) {
+    const Profile p = model_profile(*points, bin, rmax, model, depth);
+    Profile scaled = p;
+    for (double& v : scaled.value) v *= s.force;
+    out.tables.push_back(profile_table("profile_" + pm.plane + "_" + name, scaled));
+    jr[name] = {{"fwhm", number_or_null(fwhm(p))}, {"shape", shape_json(classify_shape(scaled))}};
+  }
+  j["references"] = jr;
+  const OutputTable ref_map = reference_map("reference_" + pm.plane, *points, refs, depth, s, true);
+  out.tables.push_back(ref_map);
+  auto ref_column = [&](const std::string& c) {
+    for (std::size_t i = 0; i < ref_map.columns.size(); ++i)
+      if (ref_map.columns[i] == c) return with_values(*points, ref_map.data[i]);
+    return *points;
+  };
+
+  json sources;
+  Profile dem_profile;
+  if (pm.dem) {
+    json d = analyse(*pm.dem, refs.smoothed, "boussinesq_cg", depth, s, &dem_profile);
+    d["misfit"] = {{"boussinesq_cg", misfit_json(misfit(*pm.dem, ref_column("boussinesq_cg")))},
+                   {"boussinesq", misfit_json(misfit(*pm.dem, ref_column("boussinesq")))},
+                   {"layer", misfit_json(misfit(*pm.dem, ref_column("layer")))}};
+    // Against the point Boussinesq too (not like with like: for scale only).
+    d["point_reference_fit"] = analyse(*pm.dem, refs.point, "boussinesq", depth, s, nullptr)["fitted_force"];
+    sources["dem"] = d;
+    out.tables.push_back(profile_table("profile_" + pm.plane + "_dem", dem_profile));
+  }
+  for (const auto& [name, map] : pm.fem) {
+    Profile p;
+    json f = analyse(map, refs.point, "boussinesq", depth, s, &p);
+    if (map.size() == points->size()) {
+      f["misfit"] = {{"boussinesq", misfit_json(misfit(map, ref_column("boussinesq")))},
+                     {"layer", misfit_json(misfit(map, ref_column("layer")))}};
+    }
+    // DEM beside this FEM map smoothed in the plane with the CG kernel's marginal.
+    if (pm.dem) {
+      if (auto smooth = smooth_in_plane(map, s.omega)) {
+        Profile ps = circular_profile(*smooth, bin, rmax);
+        f["smoothed_in_plane"] = {{"fwhm", number_or_null(fwhm(ps))},
+                                  {"shape", shape_json(classify_shape(ps))},
+                                  {"dem_misfit", smooth->size() == pm.dem->size()
+                                                     ? misfit_json(misfit(*pm.dem, *smooth)) : json(nullptr)}};
+        out.tables.push_back(profile_table("profile_" + pm.plane + "_" + name + "_smoothed", ps));
+      }
+      f["dem_profile_misfit"] = profile_misfit(dem_profile, p);
+    }
+    sources[name] = f;
+    out.tables.push_back(profile_table("profile_" + pm.plane + "_" + name, p));
+  }
+  j["sources"] = sources;
+  return j;
+}
+
+// Integral of a map over its structured grid (trapezoid via cell areas of the nearest spacing).
+double map_integral(const ScalarMap& m) {
+  std::vector<double> xs = m.x, ys = m.y;
+  std::sort(xs.begin(), xs.end());
+  std::sort(ys.begin(), ys.end());
+  xs.erase(std::unique(xs.begin(), xs.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }), xs.end());
+  ys.erase(std::unique(ys.begin(), ys.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }), ys.end());
+  auto weight = [](const std::vector<double>& axis, double v) {
+    const auto it = std::lower_bound(axis.begin(), axis.end(), v - 1e-9);
+    const std::size_t a = static_cast<std::size_t>(it - axis.begin());
+    const std::size_t n = axis.size();
+    if (n < 2) return 1.0;
+    return 0.5 * ((a + 1 < n ? axis[a + 1] - axis[a] : 0) + (a > 0 ? axis[a] - axis[a - 1] : 0));
+  };
+  double s = 0;
+  for (std::size_t i = 0; i < m.size(); ++i) s += m.value[i] * weight(xs, m.x[i]) * weight(ys, m.y[i]);
+  return s;
+}
+
+json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
+  const ComparisonSettings& s = in.settings;
+  const BaseForceMaps& b = in.base_force;
+  const References refs = references(s, s.z_load);
+  const double depth = s.z_load;
+  json j = {{"depth", depth}};
+  const ScalarMap* points = b.dem ? &*b.dem : (b.fem.empty() ? nullptr : &b.fem.begin()->second);
+  if (!points) return j;
+  const OutputTable ref_map = reference_map("reference_base_force", *points, refs, depth, s, false);
+  out.tables.push_back(ref_map);
+  const double bin = s.config.profile_bin, rmax = inscribed_radius(s);
+  const Profile layer_profile = model_profile(*points, bin, rmax, refs.layer, depth);
+  Profile layer_scaled = layer_profile;
+  for (double& v : layer_scaled.value) v *= s.force;
+  out.tables.push_back(profile_table("profile_base_force_layer", layer_scaled));
+  json sources;
+  auto one = [&](const std::string& name, const ScalarMap& m) {
+    Profile p;
+    json r = analyse(m, refs.point, "boussinesq", depth, s, &p);
+    const double total = map_integral(m);
+    r["integral"] = total;
+    r["integral_over_applied"] = total / s.force;
+    r["layer_fit"] = fit_force(p, layer_profile).force;
+    r["layer_profile_misfit"] = profile_misfit(p, layer_scaled);
+    out.tables.push_back(profile_table("profile_base_force_" + name, p));
+    sources[name] = r;
+    return p;
+  };
+  Profile dem_p;
+  if (b.dem) dem_p = one("dem", *b.dem);
+  for (const auto& [name, m] : b.fem) {
+    const Profile p = one(name, m);
+    if (b.dem) sources[name]["dem_profile_misfit"] = profile_misfit(dem_p, p);
+  }
+  j["sources"] = sources;
+  return j;
+}
+
+json analyse_sides(const ComparisonInput& in, ComparisonResult& out) {
+  const ComparisonSettings& s = in.settings;
+  json j = json::object();
+  const HalfSpace h{s.force, s.nu, 1.0};
+  for (const SideMaps& side : in.sides) {
+    std::vector<double> ref(side.z.size());
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      const Stress st = boussinesq_stress(h, side.px[i], side.py[i], s.z_load - side.z[i]);
+      ref[i] = 0.5 * (st.xx + st.yy);
+    }
+    out.tables.push_back({"reference_" + side.name, {"a", "z", "boussinesq"}, {side.a, side.z, ref}});
+    json js;
+    if (side.dem) {
+      js["dem"] = {{"mean", std::accumulate(side.dem->begin(), side.dem->end(), 0.0) / side.dem->size()},
+                   {"misfit_boussinesq", misfit_json(misfit(*side.dem, ref))}};
+    }
+    for (const auto& [name, v] : side.fem) {
+      js[name] = {{"mean", std::accumulate(v.begin(), v.end(), 0.0) / v.size()},
+                  {"misfit_boussinesq", misfit_json(misfit(v, ref))}};
+      if (side.dem && side.dem->size() == v.size()) js[name]["dem_misfit"] = misfit_json(misfit(*side.dem, v));
+    }
+    j[side.name] = js;
+  }
+  return j;
+}
+
+json analyse_displacement(const ComparisonInput& in, ComparisonResult& out) {
+  const ComparisonSettings& s = in.settings;
+  json j = json::object();
+  const double exclude = 1.0;  // d: the load is spread over a particle
+  std::optional<ElasticFit> for_arrows;
+  const DisplacementSamples* arrow_points = nullptr;
+  for (const auto& [name, u] : in.slice_displacement) {
+    try {
+      const ElasticFit f = fit_poisson_and_shear(u, s.force, s.z_load, exclude, false);
+      const ElasticFit fo = fit_poisson_and_shear(u, s.force, s.z_load, exclude, true);
+      j[name] = {{"nu", f.nu}, {"shear_modulus", f.shear_modulus}, {"relative_residual", f.relative_residual},
+                 {"points", f.points}, {"exclude_radius", exclude},
+                 {"with_rigid_offset", {{"nu", fo.nu}, {"shear_modulus", fo.shear_modulus},
+                                        {"offset_z", fo.offset_z}, {"relative_residual", fo.relative_residual}}}};
+      if (name == "dem" || !for_arrows) {
+        for_arrows = f;
+        arrow_points = &u;
+        if (name == "dem") out.fitted_nu = f.nu;
+        else if (!out.fitted_nu) out.fitted_nu = f.nu;
+      }
+    } catch (const std::runtime_error& e) {
+      j[name] = {{"error", e.what()}};
+    }
+  }
+  if (for_arrows && arrow_points) {
+    const HalfSpace h{s.force, for_arrows->nu, for_arrows->shear_modulus};
+    const DisplacementSamples& p = *arrow_points;
+    std::vector<double> ux(p.size()), uy(p.size()), uz(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double zeta = s.z_load - p.z[i];
+      const double rho = std::sqrt(p.x[i] * p.x[i] + p.y[i] * p.y[i] + zeta * zeta);
+      if (rho < 0.5 || zeta < 0) continue;  // singular at the load point
+      const Displacement d = boussinesq_displacement(h, p.x[i], p.y[i], zeta);
+      ux[i] = d.x, uy[i] = d.y, uz[i] = d.z;
+    }
+    out.tables.push_back({"slice_y0_boussinesq_displacement", {"x", "y", "z", "u_x", "u_y", "u_z"},
+                          {p.x, p.y, p.z, ux, uy, uz}});
+    j["boussinesq_arrows_from"] = {{"nu", for_arrows->nu}, {"shear_modulus", for_arrows->shear_modulus}};
+  }
+  return j;
+}
+}  // namespace
+
+ComparisonResult run_comparison(const ComparisonInput& in) {
+  ComparisonResult out;
+  const ComparisonSettings& s = in.settings;
+  json m;
+  m["settings"] = {{"force", s.force}, {"z_load", s.z_load}, {"lx", s.lx}, {"ly", s.ly}, {"nu", s.nu},
+                   {"omega", s.omega}, {"profile_bin", s.config.profile_bin},
+                   {"profile_range", inscribed_radius(s)},
+                   {"fit_depth", s.config.fit_depth == FitDepth::geometry ? "geometry" : "free"},
+                   {"layer_base", s.base == BaseCondition::bonded ? "bonded" : "smooth"},
+                   {"convention", "compression positive; depth = z_load - z; F_B fitted to the like reference "
+                                  "(coarse-grained Boussinesq for the DEM, point Boussinesq for the FEM) "
+                                  "profiled on the same points"}};
+  m["plane"] = analyse_plane(in, out);
+  m["base_force"] = analyse_base_force(in, out);
+  m["side_walls"] = analyse_sides(in, out);
+  m["displacement"] = analyse_displacement(in, out);
+  out.metrics = m;
+  return out;
+}
+
+}  // namespace cvd::compare

@@ -1,0 +1,75 @@
+#pragma once
+// The comparison of one run (physics.md §8): every measured map set beside
+// its references, like with like, and every number of compare/metrics.json.
+// Typed inputs (the app layer reads the files), results as a JSON value plus
+// the reference fields the report draws.
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "compare/config.hpp"
+#include "compare/fit.hpp"
+#include "compare/layer.hpp"
+#include "compare/profile.hpp"
+
+namespace cvd::compare {
+
+struct ComparisonSettings {
+  double force = 1;     // F_app [mg]
+  double z_load = 1;    // height of the load point (top particle centres) [d]
+  double lx = 1, ly = 1;  // inner box sides [d]
+  double nu = 0.25;     // Poisson ratio of the isotropic references (the scene's FEM nu)
+  double omega = 1;     // CG kernel width [d]
+  BaseCondition base = BaseCondition::bonded;  // the layer reference's base
+  CompareConfig config;
+};
+
+// A measured map on a horizontal plane at height z.
+struct PlaneMaps {
+  std::string plane;  // grid name: base, layer_K
+  double z = 0;
+  std::optional<ScalarMap> dem;             // coarse-grained DEM sigma_zz
+  std::map<std::string, ScalarMap> fem;     // FEM variant -> sigma_zz (fem, fem_lattice, fem_fitted)
+};
+
+struct BaseForceMaps {
+  std::optional<ScalarMap> dem;             // cg/base_force.csv f_z
+  std::map<std::string, ScalarMap> fem;     // fem*/base_traction.csv t_z
+};
+
+// Side-wall normal stress (sigma_xx + sigma_yy)/2 on a vertical wall plane.
+struct SideMaps {
+  std::string name;  // side_xlo ...
+  std::vector<double> a, z;                 // in-plane coordinate (y or x) and height
+  std::vector<double> px, py;               // the points' x, y
+  std::optional<std::vector<double>> dem;
+  std::map<std::string, std::vector<double>> fem;
+};
+
+struct ComparisonInput {
+  ComparisonSettings settings;
+  PlaneMaps plane;
+  BaseForceMaps base_force;
+  std::vector<SideMaps> sides;
+  std::map<std::string, DisplacementSamples> slice_displacement;  // source -> samples on y = 0
+};
+
+// A table the report draws, written as compare/<name>.csv.
+struct OutputTable {
+  std::string name;
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> data;
+};
+
+struct ComparisonResult {
+  nlohmann::json metrics;
+  std::vector<OutputTable> tables;
+  std::optional<double> fitted_nu;  // from the DEM displacements, else from the FEM
+};
+
+ComparisonResult run_comparison(const ComparisonInput& input);
+
+}  // namespace cvd::compare

@@ -1,0 +1,304 @@
+"""cvd report: DIR/compare/metrics.json and the run's maps -> DIR/report.html.
+
+One self-contained page: every chart is a PNG embedded as base64, no
+scripts, fonts or styles from the network. Run as `python3 report.py DIR`
+by `cvd report`, which has already checked that the inputs exist and parse.
+"""
+import base64
+import html
+import io
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+RUN = sys.argv[1]
+OUT = sys.argv[2] if len(sys.argv) > 2 else os.path.join(RUN, "report.html")
+M = json.load(open(os.path.join(RUN, "compare", "metrics.json")))
+LABELS = {"dem": "DEM (coarse-grained)", "fem": "FEM", "fem_lattice": "FEM cubic (lattice)",
+          "fem_fitted": "FEM isotropic (fitted nu)"}
+for k, v in M.get("fem_labels", {}).items():
+    if k == "fem":
+        LABELS[k] = "FEM " + ("isotropic" if v == "isotropic" else v)
+
+
+def read_csv(rel):
+    path = os.path.join(RUN, rel)
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def png(fig):
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    plt.close(fig)
+    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def grid_of(a, b, v):
+    """Reshape scattered values on a structured grid; None when not structured."""
+    ua, ub = np.unique(np.round(a, 9)), np.unique(np.round(b, 9))
+    if ua.size * ub.size != v.size:
+        return None
+    img = np.full((ub.size, ua.size), np.nan)
+    ia = np.searchsorted(ua, np.round(a, 9))
+    ib = np.searchsorted(ub, np.round(b, 9))
+    img[ib, ia] = v
+    return ua, ub, img
+
+
+def draw_map(ax, a, b, v, vmin, vmax, title, cmap="viridis"):
+    g = grid_of(a, b, v)
+    if g is not None:
+        ua, ub, img = g
+        im = ax.imshow(img, origin="lower", extent=[ua[0], ua[-1], ub[0], ub[-1]], vmin=vmin, vmax=vmax,
+                       cmap=cmap, aspect="equal")
+    else:
+        im = ax.tripcolor(a, b, v, vmin=vmin, vmax=vmax, cmap=cmap, shading="gouraud")
+        ax.set_aspect("equal")
+    ax.set_title(title, fontsize=9)
+    return im
+
+
+def map_row(panels, label, unit="mg/d²"):
+    """panels: list of (title, a, b, values); one colour scale for the row."""
+    panels = [p for p in panels if p is not None]
+    if not panels:
+        return None
+    allv = np.concatenate([p[3] for p in panels])
+    vmin, vmax = float(np.nanmin(allv)), float(np.nanmax(allv))
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels) + 0.8, 3.3), squeeze=False)
+    im = None
+    for ax, (title, a, b, v) in zip(axes[0], panels):
+        im = draw_map(ax, a, b, v, vmin, vmax, title)
+        ax.set_xlabel("x [d]", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0][0].set_ylabel("y [d]", fontsize=8)
+    cb = fig.colorbar(im, ax=list(axes[0]), shrink=0.85)
+    cb.set_label(f"{label} [{unit}]", fontsize=8)
+    return png(fig)
+
+
+def fmt(v, digits=4):
+    if v is None:
+        return "–"
+    if isinstance(v, (int, float)):
+        return f"{v:.{digits}g}"
+    return html.escape(str(v))
+
+
+sections = []
+scene = M.get("scene", {})
+plane = M.get("plane", {})
+pname = plane.get("plane", "base")
+files = M.get("files", {})
+
+# ---- scene and derived numbers --------------------------------------------
+rows = [("name", scene.get("name")), ("scene file", scene.get("source")), ("particles", scene.get("particles")),
+        ("box", "{} x {} lattice constants, {} layers: {} d x {} d".format(
+            scene.get("box", {}).get("nx"), scene.get("box", {}).get("ny"), scene.get("box", {}).get("layers"),
+            fmt(scene.get("box", {}).get("lx")), fmt(scene.get("box", {}).get("ly")))),
+        ("load", "{} mg on {} top particle(s)".format(fmt(scene.get("load_force")), scene.get("load_particles"))),
+        ("load height (top centres)", fmt(scene.get("top_centre_height")) + " d"),
+        ("friction mu (particles / base)", "{} / {}".format(fmt(scene.get("mu")), fmt(scene.get("mu_base")))),
+        ("k_n, k_t", "{} / {} mg/d".format(fmt(scene.get("kn")), fmt(scene.get("kt")))),
+        ("t_c (pair), e (pair), dt", "{} / {} / {}".format(fmt(scene.get("t_c_pair")), fmt(scene.get("restitution_pair")),
+                                                          fmt(scene.get("dt")))),
+        ("CG kernel omega", fmt(scene.get("cg_omega")) + " d"),
+        ("FEM nu (scene) / fitted nu", "{} / {}".format(fmt(scene.get("fem_nu")), fmt(scene.get("fitted_nu")))),
+        ("map plane, depth below the load", "{} at z = {} d, depth {} d".format(pname, fmt(plane.get("z")),
+                                                                            fmt(plane.get("depth")))),
+        ("Boussinesq FWHM at that depth", fmt(plane.get("fwhm_boussinesq_formula")) + " d")]
+sections.append("<h2>Scene</h2><table>" + "".join(
+    f"<tr><th>{html.escape(k)}</th><td>{v if isinstance(v, str) else fmt(v)}</td></tr>" for k, v in rows) + "</table>")
+
+# ---- sigma_zz maps ----------------------------------------------------------
+def stress_panel(rel, title, column="s_zz"):
+    t = read_csv(rel)
+    return None if t is None else (title, t["x"], t["y"], t[column])
+
+
+ref = read_csv(f"compare/reference_{pname}.csv")
+panels = [stress_panel(f"cg/{pname}.csv", LABELS["dem"])]
+for v in ("fem", "fem_lattice", "fem_fitted"):
+    panels.append(stress_panel(f"{v}/{pname}.csv", LABELS[v]))
+if ref is not None:
+    panels.append(("Boussinesq, coarse-grained", ref["x"], ref["y"], ref["boussinesq_cg"]))
+    panels.append(("Boussinesq (point)", ref["x"], ref["y"], ref["boussinesq"]))
+img = map_row(panels, "σ_zz response")
+html_maps = f'<h2>σ_zz on the {html.escape(pname)} plane</h2><p>One colour scale for all panels.</p><img alt="maps" src="{img}">' if img else ""
+
+bf = read_csv("cg/base_force.csv")
+bref = read_csv("compare/reference_base_force.csv")
+panels = [None if bf is None else ("DEM base force / area", bf["x"], bf["y"], bf["f_z"])]
+for v in ("fem", "fem_lattice", "fem_fitted"):
+    t = read_csv(f"{v}/base_traction.csv")
+    panels.append(None if t is None else (LABELS[v] + " base traction", t["x"], t["y"], t["t_z"]))
+if bref is not None:
+    panels.append(("Boussinesq at the base", bref["x"], bref["y"], bref["boussinesq"]))
+    panels.append(("Layer on rigid base", bref["x"], bref["y"], bref["layer"]))
+img = map_row(panels, "base normal stress")
+if img:
+    html_maps += f'<h2>Base force maps</h2><p>One colour scale for all panels.</p><img alt="base maps" src="{img}">'
+sections.append(html_maps)
+
+# ---- profiles -----------------------------------------------------------------
+def profile_plot(prefix, names, title):
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    styles = {"dem": dict(marker="o", ms=3, lw=0, color="k"), "boussinesq": dict(ls="--", color="tab:red"),
+              "boussinesq_cg": dict(ls="-", color="tab:red"), "layer": dict(ls=":", color="tab:purple")}
+    any_line = False
+    for key, label in names:
+        t = read_csv(f"compare/{prefix}_{key}.csv")
+        if t is None:
+            continue
+        any_line = True
+        ax.plot(t["r"], t["value"], label=label, **styles.get(key, {}))
+    if not any_line:
+        plt.close(fig)
+        return None
+    ax.set_xlabel("r [d]")
+    ax.set_ylabel("circular average [mg/d²]")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return png(fig)
+
+
+names = [("dem", LABELS["dem"])] + [(v, LABELS[v]) for v in ("fem", "fem_lattice", "fem_fitted")] + \
+        [(v + "_smoothed", LABELS[v] + ", smoothed in plane") for v in ("fem", "fem_lattice", "fem_fitted")] + \
+        [("boussinesq_cg", "Boussinesq, coarse-grained"), ("boussinesq", "Boussinesq (point)"),
+         ("layer", "layer on rigid base (" + M.get("settings", {}).get("layer_base", "") + ")")]
+img1 = profile_plot(f"profile_{pname}", names, f"σ_zz profiles, {pname} plane")
+names_b = [("dem", "DEM base force / area")] + [(v, LABELS[v] + " base traction") for v in ("fem", "fem_lattice", "fem_fitted")] + \
+          [("layer", "layer on rigid base")]
+img2 = profile_plot("profile_base_force", names_b, "base force profiles")
+sections.append("<h2>Profiles</h2>" + "".join(f'<img alt="profiles" src="{i}">' for i in (img1, img2) if i))
+
+# ---- table of widths, forces, misfits ------------------------------------------
+def row(label, d):
+    mis = d.get("misfit", {})
+    like = mis.get(d.get("reference"), {}) if isinstance(mis, dict) else {}
+    return ("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>".format(
+        html.escape(label), html.escape(d.get("reference", "")), fmt(d.get("fwhm")), fmt(d.get("fwhm_reference")),
+        fmt(d.get("width_ratio")), fmt(d.get("fitted_force")), fmt(d.get("fitted_force_over_applied")),
+        html.escape(d.get("shape", {}).get("class", "")) + (" (dip {})".format(fmt(d["shape"]["dip"], 3)) if d.get("shape", {}).get("dip") else ""),
+        "{} / {}".format(fmt(like.get("relative_l2"), 3), fmt(like.get("relative_max"), 3)) if like else "–"))
+
+
+head = ("<tr><th>field</th><th>like reference</th><th>FWHM [d]</th><th>reference FWHM [d]</th><th>width ratio</th>"
+        "<th>F_B [mg]</th><th>F_B / F_app</th><th>shape</th><th>misfit L2 / max</th></tr>")
+body = "".join(row(LABELS.get(k, k) + f" ({pname})", v) for k, v in plane.get("sources", {}).items())
+body += "".join(row(LABELS.get(k, k) + " (base force)", v) for k, v in M.get("base_force", {}).get("sources", {}).items())
+extra = ""
+for k, v in plane.get("sources", {}).items():
+    if "dem_profile_misfit" in v and v["dem_profile_misfit"]:
+        extra += "<tr><td>DEM vs {}</td><td>{} / {}</td></tr>".format(
+            html.escape(LABELS.get(k, k)), fmt(v["dem_profile_misfit"]["relative_l2"], 3),
+            fmt(v["dem_profile_misfit"]["relative_max"], 3))
+    sm = v.get("smoothed_in_plane", {})
+    if sm and sm.get("dem_misfit"):
+        extra += "<tr><td>DEM vs {} smoothed in plane (map)</td><td>{} / {}</td></tr>".format(
+            html.escape(LABELS.get(k, k)), fmt(sm["dem_misfit"]["relative_l2"], 3), fmt(sm["dem_misfit"]["relative_max"], 3))
+disp = "".join("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>".format(
+    html.escape(LABELS.get(k, k)), fmt(v.get("nu")), fmt(v.get("shear_modulus")), fmt(v.get("relative_residual"), 3))
+    for k, v in M.get("displacement", {}).items() if isinstance(v, dict) and "nu" in v and "shear_modulus" in v
+    and k != "boussinesq_arrows_from")
+sections.append("<h2>Widths, fitted forces, misfits</h2><table>" + head + body + "</table>" +
+                ("<h3>DEM against FEM (profiles / maps)</h3><table><tr><th>pair</th><th>misfit L2 / max</th></tr>" + extra + "</table>" if extra else "") +
+                ("<h3>Effective elastic constants fitted to the central-slice displacements</h3><table><tr><th>field</th><th>nu</th><th>G [mg/d²]</th><th>relative residual</th></tr>" + disp + "</table>" if disp else ""))
+
+# ---- displacement field of the central slice ----------------------------------
+def arrows(ax, t, title):
+    """Quiver of (u_x, u_z) on about 20 x 20 points; arrows longer than the
+    90th percentile (next to the load point) are drawn at that length."""
+    x, z, ux, uz = t["x"], t["z"], t["u_x"], t["u_z"]
+    ux_unique, z_unique = np.unique(np.round(x, 9)), np.unique(np.round(z, 9))
+    sx = max(1, ux_unique.size // 20)
+    sz = max(1, z_unique.size // 20)
+    keep_x = set(ux_unique[::sx])
+    keep_z = set(z_unique[::sz])
+    sel = np.array([(round(a, 9) in keep_x) and (round(b, 9) in keep_z) for a, b in zip(x, z)])
+    if not sel.any():
+        sel[:] = True
+    mag = np.hypot(ux, uz)
+    cap = np.nanpercentile(mag[sel], 90) if sel.any() else 1.0
+    cap = cap if cap > 0 else 1.0
+    f = np.where(mag > cap, cap / np.maximum(mag, 1e-300), 1.0)
+    spacing = max(np.ptp(x) / max(1, len(keep_x)), 1e-9)
+    q = ax.quiver(x[sel], z[sel], (ux * f)[sel], (uz * f)[sel], mag[sel], angles="xy", scale_units="xy",
+                  scale=cap / (0.9 * spacing), cmap="viridis", width=0.004)
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("x [d]", fontsize=8)
+    ax.set_ylabel("z [d]", fontsize=8)
+    return q
+
+
+panels = []
+for key, rel, label in (("dem", "cg/slice_y0_displacement.csv", "DEM"), ("fem", "fem/slice_y0_displacement.csv", LABELS["fem"]),
+                        ("fem_lattice", "fem_lattice/slice_y0_displacement.csv", LABELS["fem_lattice"]),
+                        ("bous", "compare/slice_y0_boussinesq_displacement.csv", "Boussinesq (fitted nu, G)")):
+    t = read_csv(rel)
+    if t is not None:
+        panels.append((label, t))
+if panels:
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.0 * len(panels), 3.6), squeeze=False)
+    for ax, (label, t) in zip(axes[0], panels):
+        arrows(ax, t, label)
+    sections.append('<h2>Displacement on the central slice y = 0</h2><img alt="displacement" src="{}">'.format(png(fig)))
+
+# ---- side walls ----------------------------------------------------------------
+side_imgs = []
+for side in ("side_xlo", "side_xhi", "side_ylo", "side_yhi"):
+    panels = []
+    for key, rel in (("dem", f"cg/{side}.csv"), ("fem", f"fem/{side}.csv"), ("fem_lattice", f"fem_lattice/{side}.csv")):
+        t = read_csv(rel)
+        if t is not None:
+            a = t["y"] if side in ("side_xlo", "side_xhi") else t["x"]
+            panels.append((LABELS[key], a, t["z"], 0.5 * (t["s_xx"] + t["s_yy"])))
+    r = read_csv(f"compare/reference_{side}.csv")
+    if r is not None:
+        panels.append(("Boussinesq (point)", r["a"], r["z"], r["boussinesq"]))
+    if len(panels) > 1:
+        img = map_row(panels, f"(σ_xx+σ_yy)/2 on {side}")
+        if img:
+            side_imgs.append(f'<h3>{side}</h3><img alt="{side}" src="{img}">')
+if side_imgs:
+    sections.append("<h2>Side-wall normal stress</h2>" + "".join(side_imgs))
+
+# ---- times and versions ---------------------------------------------------------
+t = M.get("timings_seconds", {})
+sections.append("<h2>Time of each stage</h2><table>" + "".join(
+    f"<tr><th>{html.escape(k)}</th><td>{fmt(v)} s</td></tr>" for k, v in t.items()) + "</table>")
+versions = dict(M.get("versions", {}))
+versions["python"] = sys.version.split()[0]
+versions["matplotlib"] = matplotlib.__version__
+versions["numpy"] = np.__version__
+sections.append("<h2>Versions</h2><table>" + "".join(
+    f"<tr><th>{html.escape(k)}</th><td>{html.escape(str(v))}</td></tr>" for k, v in versions.items()) + "</table>")
+
+STYLE = ("body{font-family:sans-serif;max-width:1400px;margin:1em auto;padding:0 1em;color:#222}"
+         "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #bbb;padding:2px 8px;font-size:13px;text-align:left}"
+         "img{max-width:100%;display:block;margin:.5em 0}h2{border-bottom:1px solid #ccc}")
+page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd report: {}</title><style>{}</style></head>"
+        "<body data-images-loaded='pending'><h1>cvd report: {}</h1><p>Continuum (FEM, Boussinesq, layer) against discrete (DEM) response. "
+        "Stresses compression positive, in mg/d²; lengths in d.</p>{}"
+        # For headless checks: records whether every embedded image decoded.
+        "<script>window.addEventListener('load',function(){{var ok=Array.prototype.every.call(document.images,"
+        "function(i){{return i.complete&&i.naturalWidth>0;}});document.body.setAttribute('data-images-loaded',"
+        "ok?'all':'missing');}});</script></body></html>").format(
+    html.escape(str(scene.get("name", ""))), STYLE, html.escape(str(scene.get("name", ""))), "".join(sections))
+tmp = OUT + ".tmp"
+with open(tmp, "w", encoding="utf-8") as f:
+    f.write(page)
+os.replace(tmp, OUT)

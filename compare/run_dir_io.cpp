@@ -1,0 +1,128 @@
+#include "compare/run_dir_io.hpp"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace cvd::compare {
+
+const std::vector<std::string> stress_columns = {"x", "y", "z", "s_xx", "s_yy", "s_zz", "s_xy", "s_xz", "s_yz"};
+const std::vector<std::string> displacement_columns = {"x", "y", "z", "u_x", "u_y", "u_z"};
+
+const std::vector<double>& Table::column(const std::string& name) const {
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] == name) return data[i];
+  throw InputFileError(fmt::format("{}: no column '{}'", path, name));
+}
+
+namespace {
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream s(line);
+  while (std::getline(s, cell, ',')) {
+    while (!cell.empty() && (cell.back() == ' ' || cell.back() == '\r')) cell.pop_back();
+    std::size_t b = 0;
+    while (b < cell.size() && cell[b] == ' ') ++b;
+    out.push_back(cell.substr(b));
+  }
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
+  return s;
+}
+}  // namespace
+
+Table read_table(const std::string& path, const std::vector<std::string>& expected) {
+  std::ifstream in(path);
+  if (!in) throw InputFileError(fmt::format("{}: missing or unreadable", path));
+  Table t;
+  t.path = path;
+  std::string line;
+  if (!std::getline(in, line)) throw InputFileError(fmt::format("{}: empty file (expected header {})", path, join(expected)));
+  t.columns = split(line);
+  if (t.columns != expected)
+    throw InputFileError(fmt::format("{}:1: header '{}' is not the expected '{}'", path, line, join(expected)));
+  t.data.assign(expected.size(), {});
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r") continue;
+    const auto cells = split(line);
+    if (cells.size() != expected.size())
+      throw InputFileError(fmt::format("{}:{}: expected {} values, found {}", path, lineno, expected.size(), cells.size()));
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const char* s = cells[c].c_str();
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(s, &end);
+      if (cells[c].empty() || end == s || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+        throw InputFileError(fmt::format("{}:{}: column '{}': '{}' is not a finite number", path, lineno, expected[c], cells[c]));
+      t.data[c].push_back(v);
+    }
+  }
+  if (t.rows() == 0) throw InputFileError(fmt::format("{}: no data rows", path));
+  return t;
+}
+
+ScalarMap stress_map(const Table& t, const std::string& column, double* z) {
+  ScalarMap m{t.column("x"), t.column("y"), t.column(column)};
+  if (z) {
+    const auto& zs = t.column("z");
+    for (double v : zs)
+      if (std::abs(v - zs[0]) > 1e-6)
+        throw InputFileError(fmt::format("{}: not a horizontal plane (z from {} to {})", t.path, zs[0], v));
+    *z = zs[0];
+  }
+  return m;
+}
+
+DisplacementSamples displacements(const Table& t) {
+  return {t.column("x"), t.column("y"), t.column("z"), t.column("u_x"), t.column("u_y"), t.column("u_z")};
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputFileError(fmt::format("{}: missing or unreadable", path));
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputFileError(fmt::format("{}: not valid JSON ({})", path, e.what()));
+  }
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(fmt::format("{}: cannot write", tmp));
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+void write_table(const std::string& path, const std::vector<std::string>& columns,
+                 const std::vector<std::vector<double>>& data) {
+  std::string text = join(columns) + "\n";
+  const std::size_t rows = data.empty() ? 0 : data[0].size();
+  for (const auto& c : data)
+    if (c.size() != rows) throw std::invalid_argument("write_table: columns of different lengths");
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < data.size(); ++c) text += fmt::format(c ? ",{:.12g}" : "{:.12g}", data[c][r]);
+    text += "\n";
+  }
+  write_text_atomically(path, text);
+}
+
+}  // namespace cvd::compare

@@ -1,0 +1,54 @@
+#pragma once
+// Reading and writing the comparison's files in the run directory (the
+// contract in design.md / COMMON.md). The only files of compare/ that touch
+// the file system. A missing, empty or corrupt file raises InputFileError
+// naming the file (and the line), which the command line turns into exit 2.
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "compare/fit.hpp"
+#include "compare/profile.hpp"
+
+namespace cvd::compare {
+
+class InputFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A CSV file with a header line naming its columns and one row of numbers
+// per line (the stage files: x,y,z,s_xx,...; x,y,f_z; x,y,z,u_x,u_y,u_z).
+struct Table {
+  std::string path;
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> data;  // data[column][row]
+  std::size_t rows() const { return data.empty() ? 0 : data[0].size(); }
+  const std::vector<double>& column(const std::string& name) const;  // throws InputFileError
+};
+
+// Reads PATH and checks that its header is exactly `expected` (in order).
+// Every value must be a finite number; at least one row.
+Table read_table(const std::string& path, const std::vector<std::string>& expected);
+
+extern const std::vector<std::string> stress_columns;        // x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz
+extern const std::vector<std::string> displacement_columns;  // x,y,z,u_x,u_y,u_z
+
+// The map of one column of a stress table on its points (x, y); for a
+// horizontal plane all z agree (checked, 1e-6 d) and are returned in z.
+ScalarMap stress_map(const Table& t, const std::string& column, double* z = nullptr);
+DisplacementSamples displacements(const Table& t);
+
+// A JSON file (stage summaries). Throws InputFileError when unreadable.
+nlohmann::json read_json(const std::string& path);
+
+// Writes under PATH.tmp and renames, so PATH is absent or complete.
+void write_text_atomically(const std::string& path, const std::string& text);
+// CSV with a header; all columns the same length.
+void write_table(const std::string& path, const std::vector<std::string>& columns,
+                 const std::vector<std::vector<double>>& data);
+
+}  // namespace cvd::compare

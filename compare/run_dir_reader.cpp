@@ -1,0 +1,105 @@
+#include "compare/run_dir_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "compare/run_dir_io.hpp"
+
+namespace cvd::compare {
+namespace fs = std::filesystem;
+
+const std::vector<std::string> fem_variants = {"fem", "fem_lattice", "fem_fitted"};
+
+namespace {
+const char* side_names[] = {"side_xlo", "side_xhi", "side_ylo", "side_yhi"};
+
+// (sigma_xx + sigma_yy)/2 of a stress table, with the wall's in-plane coordinate.
+void side_values(const Table& t, const std::string& name, std::vector<double>* a, std::vector<double>* z,
+                 std::vector<double>* px, std::vector<double>* py, std::vector<double>& v) {
+  const auto &x = t.column("x"), &y = t.column("y"), &zz = t.column("z");
+  const auto &sxx = t.column("s_xx"), &syy = t.column("s_yy");
+  v.resize(t.rows());
+  for (std::size_t i = 0; i < t.rows(); ++i) v[i] = 0.5 * (sxx[i] + syy[i]);
+  if (a) {
+    const bool x_wall = name == "side_xlo" || name == "side_xhi";
+    *a = x_wall ? y : x;
+    *z = zz;
+    *px = x;
+    *py = y;
+  }
+}
+}  // namespace
+
+ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSettings& settings) {
+  ComparisonInput in;
+  in.settings = settings;
+  const fs::path dir(L.dir);
+  in.plane.plane = L.plane_grid;
+
+  // The DEM side (coarse-grained).
+  {
+    const Table t = read_table((dir / "cg" / (L.plane_grid + ".csv")).string(), stress_columns);
+    in.plane.dem = stress_map(t, "s_zz", &in.plane.z);
+  }
+  {
+    const Table t = read_table((dir / "cg" / "base_force.csv").string(), {"x", "y", "f_z"});
+    in.base_force.dem = ScalarMap{t.column("x"), t.column("y"), t.column("f_z")};
+  }
+  if (L.side_walls)
+    for (const char* s : side_names) {
+      SideMaps side;
+      side.name = s;
+      const Table t = read_table((dir / "cg" / (std::string(s) + ".csv")).string(), stress_columns);
+      std::vector<double> v;
+      side_values(t, s, &side.a, &side.z, &side.px, &side.py, v);
+      side.dem = v;
+      in.sides.push_back(side);
+    }
+  const fs::path dem_u = dir / "cg" / "slice_y0_displacement.csv";
+  if (fs::exists(dem_u)) in.slice_displacement["dem"] = displacements(read_table(dem_u.string(), displacement_columns));
+
+  // The FEM variants present.
+  if (L.fem_required && !fs::is_directory(dir / "fem"))
+    throw InputFileError(fmt::format("{}: missing (the scene has fem.enabled = true; run `cvd fem`)",
+                                     (dir / "fem" / (L.plane_grid + ".csv")).string()));
+  for (const std::string& v : fem_variants) {
+    const fs::path fd = dir / v;
+    if (!fs::is_directory(fd)) continue;
+    double z = 0;
+    in.plane.fem[v] = stress_map(read_table((fd / (L.plane_grid + ".csv")).string(), stress_columns), "s_zz", &z);
+    if (std::abs(z - in.plane.z) > 1e-6)
+      throw InputFileError(fmt::format("{}: plane at z = {} but the CG plane is at z = {}",
+                                       (fd / (L.plane_grid + ".csv")).string(), z, in.plane.z));
+    const Table bt = read_table((fd / "base_traction.csv").string(), {"x", "y", "t_z"});
+    in.base_force.fem[v] = ScalarMap{bt.column("x"), bt.column("y"), bt.column("t_z")};
+    in.slice_displacement[v] =
+        displacements(read_table((fd / "slice_y0_displacement.csv").string(), displacement_columns));
+    if (L.side_walls)
+      for (SideMaps& side : in.sides) {
+        const Table t = read_table((fd / (side.name + ".csv")).string(), stress_columns);
+        std::vector<double> vals;
+        side_values(t, side.name, nullptr, nullptr, nullptr, nullptr, vals);
+        if (vals.size() != side.z.size())
+          throw InputFileError(fmt::format("{}: {} points, the CG wall map has {}", t.path, vals.size(), side.z.size()));
+        side.fem[v] = vals;
+      }
+  }
+  return in;
+}
+
+void write_comparison(const std::string& dir, const ComparisonResult& r, const nlohmann::json& extra) {
+  const fs::path out = fs::path(dir) / "compare";
+  fs::create_directories(out);
+  nlohmann::json files = nlohmann::json::object();
+  for (const OutputTable& t : r.tables) {
+    write_table((out / (t.name + ".csv")).string(), t.columns, t.data);
+    files[t.name] = {{"path", "compare/" + t.name + ".csv"}, {"columns", t.columns}};
+  }
+  nlohmann::json m = r.metrics;
+  for (auto it = extra.begin(); it != extra.end(); ++it) m[it.key()] = it.value();
+  m["files"] = files;
+  write_text_atomically((out / "metrics.json").string(), m.dump(2) + "\n");
+}
+
+}  // namespace cvd::compare

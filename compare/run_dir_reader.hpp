@@ -1,0 +1,32 @@
+#pragma once
+// Gathers a comparison's inputs from a run directory (design.md contract):
+// cg/<plane>.csv, cg/base_force.csv, cg/side_*.csv, and for each FEM variant
+// directory present (fem, fem_lattice, fem_fitted) its <plane>.csv,
+// base_traction.csv, side_*.csv and slice_y0_displacement.csv. A file that
+// is required and missing, or present and corrupt, raises InputFileError
+// naming it.
+#include <string>
+#include <vector>
+
+#include "compare/comparison.hpp"
+
+namespace cvd::compare {
+
+struct RunDirLayout {
+  std::string dir;
+  std::string plane_grid = "base";  // base or layer_K
+  bool fem_required = true;         // fem.enabled: DIR/fem/ must exist
+  bool side_walls = false;          // cg.side_walls: side_*.csv must exist
+};
+
+// The FEM variants looked for, in this order.
+extern const std::vector<std::string> fem_variants;  // fem, fem_lattice, fem_fitted
+
+// Reads everything; settings are copied into the result's settings.
+ComparisonInput read_comparison_input(const RunDirLayout& layout, const ComparisonSettings& settings);
+
+// Writes DIR/compare/<table>.csv for every table and DIR/compare/metrics.json
+// (each under a temporary name, then renamed; metrics last).
+void write_comparison(const std::string& dir, const ComparisonResult& result, const nlohmann::json& extra);
+
+}  // namespace cvd::compare

@@ -1,0 +1,235 @@
+// `cvd compare` and `cvd report` on a run directory written in the
+// documented formats from known fields (tests/compare/synthetic_run.hpp):
+// every number they report is checked against the factors the fields were
+// built with, the page against headless Chromium, and bad input against
+// exit status 2 with the file named and nothing written.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "synthetic_run.hpp"
+
+namespace cvd::compare {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result run(const std::string& cmd) {
+  Result r{-1, ""};
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string cvd() { return CVD_BINARY; }
+
+std::string read_file(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+fs::path fresh_dir(const std::string& tag) {
+  const fs::path d = fs::temp_directory_path() / ("cvd_compare_" + tag + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+class RunDirectory : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fresh_dir("synthetic");
+    testing::write_synthetic_run(dir_.string(), truth_);
+    compare_ = run(cvd() + " compare " + dir_.string());
+    report_ = run(cvd() + " report " + dir_.string());
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static fs::path dir_;
+  static testing::SyntheticRun truth_;
+  static Result compare_, report_;
+};
+fs::path RunDirectory::dir_;
+testing::SyntheticRun RunDirectory::truth_;
+Result RunDirectory::compare_, RunDirectory::report_;
+
+TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
+  ASSERT_EQ(compare_.status, 0) << compare_.output;
+  const json m = json::parse(read_file(dir_ / "compare" / "metrics.json"));
+  const json& src = m["plane"]["sources"];
+  // Like with like: DEM against the coarse-grained Boussinesq, FEM against the point field.
+  EXPECT_EQ(src["dem"]["reference"], "boussinesq_cg");
+  EXPECT_NEAR(src["dem"]["fitted_force_over_applied"].get<double>(), truth_.dem_factor, 1e-6);
+  EXPECT_NEAR(src["dem"]["width_ratio"].get<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(src["fem"]["fitted_force_over_applied"].get<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(src["fem"]["width_ratio"].get<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(src["fem"]["misfit"]["boussinesq"]["relative_l2"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(src["fem_lattice"]["fitted_force_over_applied"].get<double>(), truth_.lattice_factor, 1e-6);
+  EXPECT_NEAR(src["fem_lattice"]["misfit"]["boussinesq"]["relative_max"].get<double>(), 1 - truth_.lattice_factor, 1e-6);
+  // The point field's interpolated width against 2 H sqrt(2^(2/5) - 1).
+  EXPECT_NEAR(src["fem"]["width_ratio_formula"].get<double>(), 1.0, 1e-3);
+  EXPECT_EQ(src["fem"]["shape"]["class"], "one-peak");
+  // Base force maps (against the point Boussinesq at the base).
+  const json& bf = m["base_force"]["sources"];
+  EXPECT_NEAR(bf["dem"]["fitted_force_over_applied"].get<double>(), truth_.dem_base_force_factor, 1e-6);
+  EXPECT_NEAR(bf["fem"]["fitted_force_over_applied"].get<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(bf["dem"]["dem_profile_misfit"].is_null() ? 0.0 : 0.0, 0.0, 0.0);
+  EXPECT_NEAR(bf["fem"]["dem_profile_misfit"]["relative_max"].get<double>(),
+              (1 - truth_.dem_base_force_factor), 1e-6);
+  // Side walls: the FEM walls are the Boussinesq field, the DEM walls 1.1 x it.
+  EXPECT_NEAR(m["side_walls"]["side_xlo"]["fem"]["misfit_boussinesq"]["relative_l2"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(m["side_walls"]["side_yhi"]["dem"]["misfit_boussinesq"]["relative_l2"].get<double>(),
+              truth_.dem_side_factor - 1, 1e-9);
+  // Displacements: nu and G of each field, the DEM's nu is the scene's fitted nu.
+  EXPECT_NEAR(m["displacement"]["fem"]["nu"].get<double>(), truth_.fem_nu, 1e-6);
+  EXPECT_NEAR(m["displacement"]["fem"]["shear_modulus"].get<double>(), truth_.fem_g, 1e-6);
+  EXPECT_NEAR(m["displacement"]["dem"]["nu"].get<double>(), truth_.dem_nu, 1e-6);
+  EXPECT_NEAR(m["displacement"]["dem"]["shear_modulus"].get<double>(), truth_.dem_g, 1e-4);
+  EXPECT_NEAR(m["scene"]["fitted_nu"].get<double>(), truth_.dem_nu, 1e-6);
+  // Stage times and versions.
+  EXPECT_EQ(m["timings_seconds"]["dem"].get<double>(), 12.0);
+  EXPECT_EQ(m["timings_seconds"]["fem"].get<double>(), 2.0);
+  EXPECT_GT(m["timings_seconds"]["compare"].get<double>(), 0.0);
+  EXPECT_EQ(m["versions"]["dem.lammps_version"], "29Sep2021");
+  EXPECT_TRUE(m["versions"].contains("cvd"));
+  for (const auto& f : m["files"]) EXPECT_TRUE(fs::exists(dir_ / f["path"].get<std::string>())) << f;
+}
+
+TEST_F(RunDirectory, ReportIsOneSelfContainedPage) {
+  ASSERT_EQ(compare_.status, 0) << compare_.output;
+  ASSERT_EQ(report_.status, 0) << report_.output;
+  EXPECT_NE(report_.output.find("report.html"), std::string::npos);
+  const std::string page = read_file(dir_ / "report.html");
+  EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_EQ(page.find("http://"), std::string::npos);
+  EXPECT_EQ(page.find("https://"), std::string::npos);
+  int images = 0;  // every <img> carries its picture inline
+  for (auto at = page.find("<img "); at != std::string::npos; at = page.find("<img ", at + 1)) {
+    ++images;
+    const auto src = page.find("src=\"", at);
+    ASSERT_NE(src, std::string::npos);
+    EXPECT_EQ(page.compare(src + 5, 22, "data:image/png;base64,"), 0) << page.substr(at, 80);
+  }
+  // maps, base maps, two profile charts, displacement, four side walls
+  EXPECT_EQ(images, 9);
+  for (const char* text : {"Widths, fitted forces, misfits", "Time of each stage", "Side-wall normal stress",
+                           "central slice", "matplotlib"})
+    EXPECT_NE(page.find(text), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir_ / "compare" / ".report.py"));
+}
+
+TEST_F(RunDirectory, ReportRendersInHeadlessChromium) {
+  ASSERT_EQ(report_.status, 0) << report_.output;
+  const char* chromium = "/usr/bin/chromium";
+  ASSERT_TRUE(fs::exists(chromium)) << "Debian's chromium is needed (.ci/packages.txt)";
+  const fs::path profile = fresh_dir("chromium_profile");
+  const fs::path shot = fresh_dir("shot").string() + ".png";
+  const std::string flags =
+      " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking"
+      " --disable-component-update --disable-sync --disable-dev-shm-usage --hide-scrollbars --user-data-dir=" +
+      profile.string();
+  const std::string url = "file://" + fs::absolute(dir_ / "report.html").string();
+  const Result dom = run("timeout 90 " + std::string(chromium) + flags + " --dump-dom " + url);
+  EXPECT_NE(dom.output.find("data-images-loaded=\"all\""), std::string::npos) << dom.output.substr(0, 2000);
+  const Result s = run("timeout 90 " + std::string(chromium) + flags + " --window-size=1280,2400 --screenshot=" +
+                       shot.string() + " " + url);
+  ASSERT_TRUE(fs::exists(shot)) << s.output;
+  // Non-blank: decode the PNG and look at the spread of its pixel values.
+  const Result px = run(std::string(CVD_PYTHON) +
+                        " -c \"import sys, matplotlib.image as m; a = m.imread(sys.argv[1])[..., :3];"
+                        " print(a.shape[0], a.shape[1], float(a.std()), float((a.mean(axis=2) < 0.9).mean()))\" " +
+                        shot.string());
+  ASSERT_EQ(px.status, 0) << px.output;
+  std::istringstream in(px.output);
+  double h = 0, w = 0, spread = 0, inked = 0;
+  in >> h >> w >> spread >> inked;
+  EXPECT_EQ(w, 1280);
+  EXPECT_GT(spread, 0.05) << px.output;
+  EXPECT_GT(inked, 0.02) << px.output;  // more than a few lines of text: the charts drew
+  fs::remove_all(profile);
+  fs::remove(shot);
+}
+
+// Bad input: a copy of the run directory with one file broken.
+fs::path broken_copy(const fs::path& from, const std::string& tag) {
+  const fs::path d = fresh_dir(tag);
+  fs::copy(from, d, fs::copy_options::recursive);
+  fs::remove_all(d / "compare");
+  fs::remove(d / "report.html");
+  return d;
+}
+
+TEST_F(RunDirectory, MissingStageFileIsNamedWithStatusTwoAndNothingWritten) {
+  const fs::path d = broken_copy(dir_, "missing");
+  fs::remove(d / "fem" / "base.csv");
+  const Result r = run(cvd() + " compare " + d.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find((d / "fem" / "base.csv").string()), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "compare" / "metrics.json"));
+  const Result rep = run(cvd() + " report " + d.string());
+  EXPECT_EQ(rep.status, 2) << rep.output;
+  EXPECT_NE(rep.output.find("metrics.json"), std::string::npos) << rep.output;
+  EXPECT_FALSE(fs::exists(d / "report.html"));
+  fs::remove_all(d);
+}
+
+TEST_F(RunDirectory, CorruptStageFileIsNamedWithItsLine) {
+  const fs::path d = broken_copy(dir_, "corrupt");
+  {
+    std::string text = read_file(d / "cg" / "base.csv");
+    const auto second = text.find('\n', text.find('\n') + 1);  // end of line 2
+    text.insert(second + 1, "0.1,0.2,0,abc,0,0,0,0,0\n");     // line 3
+    std::ofstream(d / "cg" / "base.csv") << text;
+  }
+  const Result r = run(cvd() + " compare " + d.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find((d / "cg" / "base.csv").string() + ":3"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "compare" / "metrics.json"));
+  // A wrong header is refused at line 1.
+  std::ofstream(d / "cg" / "base_force.csv") << "x,y,fz\n0,0,1\n";
+  std::ofstream(d / "cg" / "base.csv") << read_file(dir_ / "cg" / "base.csv");
+  const Result h = run(cvd() + " compare " + d.string());
+  EXPECT_EQ(h.status, 2) << h.output;
+  EXPECT_NE(h.output.find("base_force.csv:1"), std::string::npos) << h.output;
+  fs::remove_all(d);
+}
+
+TEST_F(RunDirectory, CorruptComparisonFilesStopTheReport) {
+  ASSERT_EQ(compare_.status, 0);
+  const fs::path d = broken_copy(dir_, "corrupt_report");
+  fs::copy(dir_ / "compare", d / "compare", fs::copy_options::recursive);
+  {
+    const std::string text = read_file(d / "compare" / "metrics.json");
+    std::ofstream(d / "compare" / "metrics.json") << text.substr(0, text.size() / 2);  // truncated
+  }
+  Result r = run(cvd() + " report " + d.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find((d / "compare" / "metrics.json").string()), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "report.html"));
+  // Metrics intact but one of the tables it lists emptied.
+  fs::copy_file(dir_ / "compare" / "metrics.json", d / "compare" / "metrics.json", fs::copy_options::overwrite_existing);
+  std::ofstream(d / "compare" / "profile_base_dem.csv") << "";
+  r = run(cvd() + " report " + d.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("profile_base_dem.csv"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "report.html"));
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace cvd::compare

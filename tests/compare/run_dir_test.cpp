@@ -53,11 +53,17 @@ fs::path fresh_dir(const std::string& tag) {
 
 class RunDirectory : public ::testing::Test {
  protected:
+  // ctest runs each test in its own process: build only what a test needs.
   static void SetUpTestSuite() {
     dir_ = fresh_dir("synthetic");
     testing::write_synthetic_run(dir_.string(), truth_);
-    compare_ = run(cvd() + " compare " + dir_.string());
-    report_ = run(cvd() + " report " + dir_.string());
+  }
+  void SetUp() override {
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    if (name.find("Missing") != std::string::npos || name.find("CorruptStage") != std::string::npos) return;
+    if (compare_.status < 0) compare_ = run(cvd() + " compare " + dir_.string());
+    if (name.find("Report") != std::string::npos && name.find("Corrupt") == std::string::npos && report_.status < 0)
+      report_ = run(cvd() + " report " + dir_.string());
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
   static fs::path dir_;
@@ -66,7 +72,7 @@ class RunDirectory : public ::testing::Test {
 };
 fs::path RunDirectory::dir_;
 testing::SyntheticRun RunDirectory::truth_;
-Result RunDirectory::compare_, RunDirectory::report_;
+Result RunDirectory::compare_{-1, ""}, RunDirectory::report_{-1, ""};
 
 TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
   ASSERT_EQ(compare_.status, 0) << compare_.output;

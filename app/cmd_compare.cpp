@@ -16,6 +16,7 @@
 #include "compare/run_dir_io.hpp"
 #include "compare/run_dir_reader.hpp"
 #include "dem/derived.hpp"
+#include "dem/snapshot_io.hpp"
 
 namespace cvd::app {
 namespace fs = std::filesystem;
@@ -63,6 +64,48 @@ void collect_versions(const json& j, const std::string& prefix, json& out) {
 
 }  // namespace
 
+DemDisplacement dem_slice_displacement(const std::string& dir_arg, const Scene& scene) {
+  const fs::path dir(dir_arg);
+  const fs::path a = dir / "dem" / "initial.snap", b = dir / "dem" / "final.snap";
+  DemDisplacement out;
+  if (!fs::exists(a) || !fs::exists(b)) return out;
+  dem::Snapshot s0, s1;
+  try {
+    s0 = dem::read_snapshot(a.string());
+    s1 = dem::read_snapshot(b.string());
+  } catch (const dem::SnapshotReadError& e) {
+    throw UsageError(e.what());
+  }
+  if (s0.size() != s1.size())
+    throw UsageError(fmt::format("{}: {} particles, but {} holds {}", b.string(), s1.size(), a.string(), s0.size()));
+  // The two (010) lattice planes nearest y = 0 lie at y = +-a/4.
+  const double half = 0.5 * dem::lattice_constant(scene.dem.particle);
+  for (std::size_t i = 0; i < s0.size(); ++i) {
+    const auto& p = s0.position[i];
+    if (std::abs(p[1]) >= half) continue;
+    out.x.push_back(p[0]), out.y.push_back(p[1]), out.z.push_back(p[2]);
+    out.ux.push_back(s1.position[i][0] - p[0]);
+    out.uy.push_back(s1.position[i][1] - p[1]);
+    out.uz.push_back(s1.position[i][2] - p[2]);
+  }
+  out.present = !out.x.empty();
+  return out;
+}
+
+std::optional<double> fitted_dem_nu(const std::string& dir, const Scene& scene, double* shear_modulus) {
+  const DemDisplacement d = dem_slice_displacement(dir, scene);
+  if (!d.present) return std::nullopt;
+  try {
+    const compare::ElasticFit f = compare::fit_poisson_and_shear({d.x, d.y, d.z, d.ux, d.uy, d.uz},
+                                                                 scene.dem.load.force,
+                                                                 dem::derive(scene.dem).top_height, 1.0);
+    if (shear_modulus) *shear_modulus = f.shear_modulus;
+    return f.nu;
+  } catch (const std::runtime_error&) {
+    return std::nullopt;
+  }
+}
+
 void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path dir(dir_arg);
@@ -101,6 +144,16 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
     throw UsageError(e.what());
   }
   for (const auto& [stage, secs] : times) timings[stage] = secs;
+  // The DEM's own displacements: particle centres near the central slice.
+  std::optional<compare::OutputTable> dem_u;
+  if (!input.slice_displacement.count("dem")) {
+    const DemDisplacement u = dem_slice_displacement(dir.string(), scene);
+    if (u.present) {
+      input.slice_displacement["dem"] = {u.x, u.y, u.z, u.ux, u.uy, u.uz};
+      dem_u = compare::OutputTable{"dem_slice_displacement", {"x", "y", "z", "u_x", "u_y", "u_z"},
+                                   {u.x, u.y, u.z, u.ux, u.uy, u.uz}};
+    }
+  }
 
   compare::ComparisonResult result;
   try {
@@ -108,6 +161,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   } catch (const std::invalid_argument& e) {
     throw RunFailure(std::string("comparison: ") + e.what());
   }
+  if (dem_u) result.tables.push_back(*dem_u);
   versions["cvd"] = build::version;
   versions["compiler"] = __VERSION__;
   versions["nlohmann_json"] = fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,

@@ -2,7 +2,9 @@
 // The comparison and report stages as functions, so that `cvd run` and
 // `cvd demo` call the same code as `cvd compare DIR` and `cvd report DIR`.
 #include <map>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace cvd::app {
 
@@ -18,5 +20,36 @@ void run_compare_stage(const std::string& dir, const StageTimes& times = {});
 // returns its path. UsageError for missing/corrupt inputs, RunFailure if the
 // chart script fails.
 std::string run_report_stage(const std::string& dir);
+
+}  // namespace cvd::app
+
+#include "app/scene.hpp"
+
+namespace cvd::app {
+
+struct PipelineOptions {
+  int fem_ranks = 1;        // > 1: the FEM stages run under mpirun with this many ranks
+  bool fem_variants = true; // also the cubic (lattice) and the fitted-nu isotropic FEM
+};
+
+// `cvd run` / `cvd demo`: DEM, coarse-graining, FEM (the scene's material,
+// cubic from the lattice, isotropic with the nu fitted to the DEM
+// displacements), comparison and report into DIR, each stage skipped when
+// its results are already there. Returns the report's path ("" when the
+// scene asks for none).
+std::string run_pipeline(const Scene& scene, const std::string& dir, const PipelineOptions& options);
+
+// The DEM displacement field near the central slice |y| < a/2 from
+// DIR/dem/initial.snap and final.snap (response = final - initial); empty
+// when the snapshots are absent. UsageError when they are corrupt.
+struct DemDisplacement {
+  bool present = false;
+  std::vector<double> x, y, z, ux, uy, uz;
+};
+DemDisplacement dem_slice_displacement(const std::string& dir, const Scene& scene);
+
+// nu fitted to the DEM displacements of DIR (nothing when there are none or
+// no elastic fit exists).
+std::optional<double> fitted_dem_nu(const std::string& dir, const Scene& scene, double* shear_modulus = nullptr);
 
 }  // namespace cvd::app

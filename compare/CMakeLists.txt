@@ -21,3 +21,8 @@ target_link_libraries(cvd_compare PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_j
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report.py CVD_REPORT_SCRIPT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report.py)
 configure_file(report_script.hpp.in ${PROJECT_BINARY_DIR}/generated/report_script.hpp @ONLY)
+
+# The built-in demo scene of `cvd demo`, from scenes/demo.toml (one source).
+file(READ ${PROJECT_SOURCE_DIR}/scenes/demo.toml CVD_DEMO_SCENE)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/demo.toml)
+configure_file(demo_scene.hpp.in ${PROJECT_BINARY_DIR}/generated/demo_scene.hpp @ONLY)

@@ -228,7 +228,9 @@ json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
     const double total = map_integral(m);
     r["integral"] = total;
     r["integral_over_applied"] = total / s.force;
-    r["layer_fit"] = fit_force(p, layer_profile).force;
+    // The layer on this map's own points (the FEM nodes need not be the CG grid).
+    const Profile own_layer = &m == points ? layer_profile : model_profile(m, bin, rmax, refs.layer, depth);
+    r["layer_fit"] = fit_force(p, own_layer).force;
     r["layer_profile_misfit"] = profile_misfit(p, layer_scaled);
     out.tables.push_back(profile_table("profile_base_force_" + name, p));
     sources[name] = r;

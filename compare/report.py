@@ -245,7 +245,10 @@ def arrows(ax, t, title):
 
 
 panels = []
-for key, rel, label in (("dem", "cg/slice_y0_displacement.csv", "DEM"), ("fem", "fem/slice_y0_displacement.csv", LABELS["fem"]),
+dem_rel = "cg/slice_y0_displacement.csv"
+if not os.path.exists(os.path.join(RUN, dem_rel)):
+    dem_rel = "compare/dem_slice_displacement.csv"
+for key, rel, label in (("dem", dem_rel, "DEM (particles, |y| < a/2)"), ("fem", "fem/slice_y0_displacement.csv", LABELS["fem"]),
                         ("fem_lattice", "fem_lattice/slice_y0_displacement.csv", LABELS["fem_lattice"]),
                         ("bous", "compare/slice_y0_boussinesq_displacement.csv", "Boussinesq (fitted nu, G)")):
     t = read_csv(rel)

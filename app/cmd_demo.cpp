@@ -1,0 +1,31 @@
+// `cvd demo [-o DIR]`: the built-in small frictional scene (scenes/demo.toml,
+// 7 x 7 lattice constants, compiled in) end to end: DEM, coarse-graining,
+// FEM, comparison and report. Prints the report's path last.
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "app/command_registry.hpp"
+#include "app/compare_stages.hpp"
+#include "demo_scene.hpp"
+
+namespace cvd::app {
+namespace {
+
+bool registered = register_command(
+    {"demo", "Run the built-in small paired scene end to end; prints the report's path", 1,
+     [](CLI::App& sub) -> std::function<int()> {
+       auto out = std::make_shared<std::string>("cvd_demo");
+       auto np = std::make_shared<int>(1);
+       sub.add_option("-o,--output", *out, "Run directory (default: cvd_demo)");
+       sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
+       return [out, np] {
+         const Scene scene = parse_scene_string(demo_scene_toml, "<builtin:demo>");
+         const std::string report = run_pipeline(scene, *out, {*np, true});
+         fmt::print("{}\n", report);
+         return 0;
+       };
+     }});
+
+}  // namespace
+}  // namespace cvd::app

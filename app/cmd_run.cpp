@@ -1,0 +1,202 @@
+// `cvd run SCENE [-o DIR]`: the whole paired study of one scene. The stages
+// run as the same binary's subcommands (`cvd dem`, `cvd cg`, `cvd fem`), so
+// each stays the one implementation of its stage and the FEM may run under
+// mpirun; a stage whose results are already in DIR is not run again.
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "app/command_registry.hpp"
+#include "app/compare_stages.hpp"
+#include "app/errors.hpp"
+#include "build_info.hpp"
+#include "compare/run_dir_io.hpp"
+
+namespace cvd::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool has_command(const std::string& name) {
+  for (const auto& c : command_registry())
+    if (c.name == name) return true;
+  return false;
+}
+
+std::string self_path() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw RunFailure("cannot locate the cvd executable (/proc/self/exe)");
+  return p.string();
+}
+
+// Runs argv without a shell; 0, or throws: status 2 is the stage's bad
+// input (its message is already printed), anything else a failure.
+void run_stage_process(const std::string& stage, std::vector<std::string> argv) {
+  std::vector<char*> cargs;
+  for (auto& a : argv) cargs.push_back(a.data());
+  cargs.push_back(nullptr);
+  std::cout.flush();
+  const pid_t pid = fork();
+  if (pid < 0) throw RunFailure("cannot start the " + stage + " stage");
+  if (pid == 0) {
+    execv(cargs[0], cargs.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  if (rc == 2) throw UsageError(fmt::format("the {} stage refused its input (see above)", stage));
+  if (rc != 0) throw RunFailure(fmt::format("the {} stage failed (exit {})", stage, rc));
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void say(const std::string& m) {
+  if (isatty(STDERR_FILENO)) std::cerr << "run: " << m << "\n";
+}
+
+std::vector<std::string> fem_command(const PipelineOptions& o, const std::string& self, const std::string& scene,
+                                     const std::string& out) {
+  std::vector<std::string> a;
+  if (o.fem_ranks > 1 && std::string(build::mpiexec).size() > 0)
+    a = {build::mpiexec, "--allow-run-as-root", "--oversubscribe", "-np", std::to_string(o.fem_ranks)};
+  a.insert(a.end(), {self, "fem", scene, "-o", out});
+  return a;
+}
+
+// A FEM variant: the scene with another material, solved in DIR/.stage_<name>
+// and moved to DIR/<name> when complete.
+void run_fem_variant(const std::string& name, Scene variant, const fs::path& dir, const PipelineOptions& o,
+                     const std::string& self) {
+  const fs::path work = dir / (".stage_" + name);
+  fs::remove_all(work);
+  fs::create_directories(work);
+  variant.source = (dir / "scene.resolved.toml").string() + " (" + name + ")";
+  compare::write_text_atomically((work / "scene.resolved.toml").string(), resolved_scene_toml(variant) + "\n");
+  run_stage_process("fem (" + name + ")", fem_command(o, self, (work / "scene.resolved.toml").string(), work.string()));
+  fs::remove_all(dir / name);
+  fs::rename(work / "fem", dir / name);
+  fs::copy_file(work / "scene.resolved.toml", dir / name / "scene.resolved.toml");
+  fs::remove_all(work);
+}
+
+}  // namespace
+
+std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const PipelineOptions& o) {
+  const fs::path dir(dir_arg);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw UsageError(fmt::format("cannot create {}: {}", dir.string(), ec.message()));
+  const std::string resolved = resolved_scene_toml(scene) + "\n";
+  const fs::path scene_file = dir / "scene.resolved.toml";
+  if (fs::exists(scene_file)) {
+    // Results already in DIR are reused only if they belong to the same scene.
+    const Scene there = parse_scene_file(scene_file.string());
+    if (resolved_scene_toml(there) != resolved_scene_toml(parse_scene_string(resolved, scene_file.string())))
+      throw UsageError(fmt::format("{}: DIR holds a run of a different scene; give another -o DIR or remove it",
+                                   scene_file.string()));
+  } else {
+    compare::write_text_atomically(scene_file.string(), resolved);
+  }
+  auto need = [](const char* c) {
+    if (!has_command(c))
+      throw RunFailure(fmt::format("this build of cvd has no `cvd {}` stage, which `cvd run` needs", c));
+  };
+  const std::string self = self_path();
+  StageTimes times;
+  const std::string plane = scene.compare.plane == "base" ? "base" : "layer_" + scene.compare.plane.substr(6);
+
+  if (fs::exists(dir / "dem" / "final.snap") && fs::exists(dir / "dem" / "initial.snap")) {
+    say("dem: reusing " + (dir / "dem").string());
+  } else {
+    need("dem");
+    say("dem ...");
+    const auto t0 = std::chrono::steady_clock::now();
+    run_stage_process("dem", {self, "dem", scene_file.string(), "-o", dir.string()});
+    times["dem"] = seconds_since(t0);
+  }
+  if (fs::exists(dir / "cg" / (plane + ".csv")) && fs::exists(dir / "cg" / "base_force.csv")) {
+    say("cg: reusing " + (dir / "cg").string());
+  } else {
+    need("cg");
+    say("cg ...");
+    const auto t0 = std::chrono::steady_clock::now();
+    run_stage_process("cg", {self, "cg", dir.string()});
+    times["cg"] = seconds_since(t0);
+  }
+  if (scene.fem.enabled) {
+    if (!has_command("fem")) throw RunFailure("this build of cvd has no `cvd fem` stage (fem.enabled = true)");
+    if (fs::exists(dir / "fem" / "summary.json")) {
+      say("fem: reusing " + (dir / "fem").string());
+    } else {
+      say("fem ...");
+      const auto t0 = std::chrono::steady_clock::now();
+      run_stage_process("fem", fem_command(o, self, scene_file.string(), dir.string()));
+      times["fem"] = seconds_since(t0);
+    }
+    if (o.fem_variants && scene.fem.material != fem::Material::lattice) {
+      if (fs::exists(dir / "fem_lattice" / "summary.json")) {
+        say("fem_lattice: reusing");
+      } else {
+        say("fem (cubic, from the lattice) ...");
+        Scene v = scene;
+        v.fem.material = fem::Material::lattice;
+        const auto t0 = std::chrono::steady_clock::now();
+        run_fem_variant("fem_lattice", v, dir, o, self);
+        times["fem_lattice"] = seconds_since(t0);
+      }
+    }
+    double g = 0;
+    const std::optional<double> nu = fitted_dem_nu(dir.string(), scene, &g);
+    if (o.fem_variants && nu && *nu > -0.95 && *nu < 0.495 && !fs::exists(dir / "fem_fitted" / "summary.json")) {
+      say(fmt::format("fem (isotropic, fitted nu = {:.4f}) ...", *nu));
+      Scene v = scene;
+      v.fem.material = fem::Material::isotropic;
+      v.fem.poisson_ratio = *nu;
+      v.fem.youngs_modulus = 2 * g * (1 + *nu);  // E from the fitted G, so displacements compare too
+      const auto t0 = std::chrono::steady_clock::now();
+      run_fem_variant("fem_fitted", v, dir, o, self);
+      times["fem_fitted"] = seconds_since(t0);
+    } else if (o.fem_variants && nu && !fs::exists(dir / "fem_fitted")) {
+      say(fmt::format("fem_fitted: skipped, the fitted nu = {:.4f} is outside the isotropic range", *nu));
+    }
+  }
+  say("compare ...");
+  run_compare_stage(dir.string(), times);
+  if (!scene.compare.report) return "";
+  say("report ...");
+  return run_report_stage(dir.string());
+}
+
+namespace {
+bool registered = register_command(
+    {"run", "DEM + coarse-graining + FEM + comparison + report of one scene, into DIR", 5,
+     [](CLI::App& sub) -> std::function<int()> {
+       auto scene = std::make_shared<std::string>();
+       auto out = std::make_shared<std::string>();
+       auto np = std::make_shared<int>(1);
+       auto no_variants = std::make_shared<bool>(false);
+       sub.add_option("scene", *scene, "Scene file (TOML)")->required();
+       sub.add_option("-o,--output", *out, "Run directory (default: run_<scene name>)");
+       sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
+       sub.add_flag("--no-fem-variants", *no_variants, "Only the scene's FEM material (no cubic, no fitted nu)");
+       return [scene, out, np, no_variants] {
+         const Scene s = parse_scene_file(*scene);
+         for (const auto& w : s.warnings) std::cerr << "warning: " << w << "\n";
+         const std::string dir = out->empty() ? "run_" + s.name : *out;
+         const std::string report = run_pipeline(s, dir, {*np, !*no_variants});
+         fmt::print("{}\n", report.empty() ? (fs::path(dir) / "compare" / "metrics.json").string() : report);
+         return 0;
+       };
+     }});
+}  // namespace
+
+}  // namespace cvd::app

@@ -1,0 +1,2 @@
+add_executable(cvd_compare_bench compare_bench.cpp)
+target_link_libraries(cvd_compare_bench PRIVATE cvd_compare cvd_warnings)

@@ -1,0 +1,106 @@
+// `cvd run` on a tiny scene: every file of the run directory (design.md),
+// reuse of results already there, refusal of a directory holding another
+// scene. In a build without the `cvd dem` subcommand the DEM states are made
+// here with the DEM library (dem::run_protocol) and `cvd run` runs every
+// later stage on them (its reuse path); the DEM's own ParaView files are then
+// not expected.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/scene.hpp"
+#include "dem/engine.hpp"
+#include "dem/packing.hpp"
+#include "dem/protocol.hpp"
+#include "dem/snapshot_io.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result run(const std::string& cmd) {
+  Result r{-1, ""};
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+const char* tiny_scene =
+    "name = \"tiny\"\n"
+    "[box]\nn = 3\nlayers = 4\n"
+    "[dem]\nsettle_ke_tol = 1e-10\nrelax_ke_tol = 1e-12\nforce_tol = 1e-4\nthreads = 2\n"
+    "[cg]\nspacing = 0.25\nside_walls = true\n"
+    "[fem]\nelement_size = 1.0\nload_element_size = 0.5\n";
+
+// The DEM stage through the library: settle, load, relax; both snapshots.
+void make_dem_states(const fs::path& dir) {
+  using namespace cvd;
+  const app::Scene scene = app::parse_scene_string(tiny_scene, "tiny.toml");
+  dem::Engine e(scene.dem, dem::fcc_packing(scene.dem), 1);
+  const auto r = dem::run_protocol(e, scene.dem, dem::loaded_particles(scene.dem.box, scene.dem.load.particles), {});
+  fs::create_directories(dir / "dem");
+  dem::write_snapshot((dir / "dem" / "initial.snap").string(), r.initial);
+  dem::write_snapshot((dir / "dem" / "final.snap").string(), r.final_state);
+  std::ofstream(dir / "dem" / "summary.json") << "{\"steps\": " << r.settle.steps + r.relax.steps << "}\n";
+}
+
+TEST(RunPipeline, TinySceneProducesTheWholeRunDirectory) {
+  const Result help = run(std::string(CVD_BINARY) + " --help");
+  const bool has_dem = help.output.find("\n  dem ") != std::string::npos;
+  const fs::path work = fs::temp_directory_path() / ("cvd_run_test_" + std::to_string(getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  std::ofstream(work / "tiny.toml") << tiny_scene;
+  const fs::path dir = work / "run";
+  if (!has_dem) make_dem_states(dir);
+  const Result r = run("timeout 600 " + std::string(CVD_BINARY) + " run " + (work / "tiny.toml").string() + " -o " +
+                       dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find((dir / "report.html").string()), std::string::npos) << r.output;
+  if (has_dem) {
+    EXPECT_TRUE(fs::exists(dir / "dem" / "particles.pvd"));
+  }
+  for (const char* f : {"scene.resolved.toml", "dem/initial.snap", "dem/final.snap", "dem/summary.json",
+                        "cg/base.csv", "cg/base.vti", "cg/base_force.csv", "cg/slice_y0.csv",
+                        "cg/side_xlo.csv", "fem/base.csv", "fem/slice_y0_displacement.csv", "fem/base_traction.csv",
+                        "fem/summary.json", "fem/solution.pvtu", "fem_lattice/base.csv", "fem_lattice/summary.json",
+                        "compare/metrics.json", "report.html"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "compare" / "metrics.json"));
+  for (const char* stage : {"cg", "fem", "fem_lattice", "compare"})
+    EXPECT_TRUE(m["timings_seconds"].contains(stage)) << stage;
+  if (has_dem) {
+    EXPECT_TRUE(m["timings_seconds"].contains("dem"));
+  }
+  EXPECT_TRUE(m["plane"]["sources"].contains("dem"));
+  EXPECT_TRUE(m["displacement"].contains("dem"));
+
+  // Run again: everything is reused (the snapshots are not rewritten).
+  const auto stamp = fs::last_write_time(dir / "dem" / "final.snap");
+  const Result again = run(std::string(CVD_BINARY) + " run " + (work / "tiny.toml").string() + " -o " + dir.string());
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(fs::last_write_time(dir / "dem" / "final.snap"), stamp);
+
+  // Another scene into the same directory is refused, naming the file.
+  std::ofstream(work / "other.toml") << std::string(tiny_scene) + "[load]\nforce = 2\n";
+  const Result other = run(std::string(CVD_BINARY) + " run " + (work / "other.toml").string() + " -o " + dir.string());
+  EXPECT_EQ(other.status, 2) << other.output;
+  EXPECT_NE(other.output.find("scene.resolved.toml"), std::string::npos) << other.output;
+  fs::remove_all(work);
+}
+
+}  // namespace

@@ -98,7 +98,7 @@ std::optional<double> fitted_dem_nu(const std::string& dir, const Scene& scene, 
   try {
     const compare::ElasticFit f = compare::fit_poisson_and_shear({d.x, d.y, d.z, d.ux, d.uy, d.uz},
                                                                  scene.dem.load.force,
-                                                                 dem::derive(scene.dem).top_height, 1.0);
+                                                                 dem::derive(scene.dem).top_height, 1.0, true);
     if (shear_modulus) *shear_modulus = f.shear_modulus;
     return f.nu;
   } catch (const std::runtime_error&) {

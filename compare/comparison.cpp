@@ -280,12 +280,15 @@ json analyse_displacement(const ComparisonInput& in, ComparisonResult& out) {
   const DisplacementSamples* arrow_points = nullptr;
   for (const auto& [name, u] : in.slice_displacement) {
     try {
-      const ElasticFit f = fit_poisson_and_shear(u, s.force, s.z_load, exclude, false);
-      const ElasticFit fo = fit_poisson_and_shear(u, s.force, s.z_load, exclude, true);
-      j[name] = {{"nu", f.nu}, {"shear_modulus", f.shear_modulus}, {"relative_residual", f.relative_residual},
-                 {"points", f.points}, {"exclude_radius", exclude},
-                 {"with_rigid_offset", {{"nu", fo.nu}, {"shear_modulus", fo.shear_modulus},
-                                        {"offset_z", fo.offset_z}, {"relative_residual", fo.relative_residual}}}};
+      // Primary fit with a rigid vertical offset: the box's base is fixed while
+      // the half-space still moves at that depth; a translation absorbs the
+      // difference (on the FEM box it recovers the FEM's own nu, see notes).
+      const ElasticFit f = fit_poisson_and_shear(u, s.force, s.z_load, exclude, true);
+      const ElasticFit fn = fit_poisson_and_shear(u, s.force, s.z_load, exclude, false);
+      j[name] = {{"nu", f.nu}, {"shear_modulus", f.shear_modulus}, {"offset_z", f.offset_z},
+                 {"relative_residual", f.relative_residual}, {"points", f.points}, {"exclude_radius", exclude},
+                 {"without_offset", {{"nu", fn.nu}, {"shear_modulus", fn.shear_modulus},
+                                     {"relative_residual", fn.relative_residual}}}};
       if (name == "dem" || !for_arrows) {
         for_arrows = f;
         arrow_points = &u;
@@ -305,7 +308,7 @@ json analyse_displacement(const ComparisonInput& in, ComparisonResult& out) {
       const double rho = std::sqrt(p.x[i] * p.x[i] + p.y[i] * p.y[i] + zeta * zeta);
       if (rho < 0.5 || zeta < 0) continue;  // singular at the load point
       const Displacement d = boussinesq_displacement(h, p.x[i], p.y[i], zeta);
-      ux[i] = d.x, uy[i] = d.y, uz[i] = d.z;
+      ux[i] = d.x, uy[i] = d.y, uz[i] = d.z + for_arrows->offset_z;
     }
     out.tables.push_back({"slice_y0_boussinesq_displacement", {"x", "y", "z", "u_x", "u_y", "u_z"},
                           {p.x, p.y, p.z, ux, uy, uz}});

@@ -17,6 +17,10 @@ bool registered = register_command(
      [](CLI::App& sub) -> std::function<int()> {
        auto out = std::make_shared<std::string>("cvd_demo");
        auto np = std::make_shared<int>(1);
+       // Listed by --help only once the build has the DEM stage it drives.
+       bool has_dem = false;
+       for (const auto& c : command_registry()) has_dem = has_dem || c.name == "dem";
+       if (!has_dem) sub.group("");
        sub.add_option("-o,--output", *out, "Run directory (default: cvd_demo)");
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
        return [out, np] {

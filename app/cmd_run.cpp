@@ -184,6 +184,8 @@ bool registered = register_command(
        auto out = std::make_shared<std::string>();
        auto np = std::make_shared<int>(1);
        auto no_variants = std::make_shared<bool>(false);
+       // Listed by --help only once the build has every stage it drives.
+       if (!has_command("dem") || !has_command("cg")) sub.group("");
        sub.add_option("scene", *scene, "Scene file (TOML)")->required();
        sub.add_option("-o,--output", *out, "Run directory (default: run_<scene name>)");
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);

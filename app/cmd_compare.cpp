@@ -191,14 +191,67 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
 }
 
 namespace {
+
+// A force sweep: the runs' fitted forces against their applied forces and
+// the linear regime (physics.md §8), for the DEM and each FEM variant.
+json sweep_summary(const std::vector<std::string>& dirs, double tolerance) {
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> series;
+  json runs = json::array();
+  for (const std::string& d : dirs) {
+    const json m = compare::read_json((fs::path(d) / "compare" / "metrics.json").string());
+    const double applied = m.at("settings").at("force").get<double>();
+    json run = {{"dir", d}, {"force", applied}};
+    for (auto it = m["plane"]["sources"].begin(); it != m["plane"]["sources"].end(); ++it) {
+      const double fb = it.value().at("fitted_force").get<double>();
+      series[it.key()].first.push_back(applied);
+      series[it.key()].second.push_back(fb);
+      run[it.key()] = fb / applied;
+    }
+    runs.push_back(run);
+  }
+  json regimes = json::object();
+  for (const auto& [name, fa] : series) {
+    const compare::LinearRegime lin = compare::linear_regime(fa.first, fa.second, tolerance);
+    regimes[name] = lin.found ? json{{"force_lo", lin.force_lo}, {"force_hi", lin.force_hi},
+                                     {"mean_ratio", lin.mean_ratio}, {"runs", lin.count}}
+                              : json(nullptr);
+  }
+  return {{"runs", runs}, {"tolerance", tolerance}, {"linear_regime", regimes},
+          {"definition", "longest run of consecutive forces whose F_B/F_app agree within a factor 1 + tolerance"}};
+}
+
 bool registered = register_command(
     {"compare", "Compare a run's DEM and FEM fields with each other and with Boussinesq/layer", 50,
      [](CLI::App& sub) -> std::function<int()> {
-       auto dir = std::make_shared<std::string>();
-       sub.add_option("dir", *dir, "Run directory (scene.resolved.toml, cg/, fem/)")->required();
-       return [dir] {
-         run_compare_stage(*dir);
-         fmt::print("compare: wrote {}\n", (fs::path(*dir) / "compare" / "metrics.json").string());
+       auto dirs = std::make_shared<std::vector<std::string>>();
+       auto sweep = std::make_shared<std::string>();
+       auto tolerance = std::make_shared<double>(0.05);
+       sub.add_option("dir", *dirs, "Run directory (scene.resolved.toml, cg/, fem/); several for a force sweep")
+           ->required();
+       sub.add_option("--sweep", *sweep, "With several DIRs: write the force sweep's linear regime to this JSON file");
+       sub.add_option("--tolerance", *tolerance, "Linear regime: largest relative spread of F_B/F_app")
+           ->check(CLI::PositiveNumber);
+       return [dirs, sweep, tolerance] {
+         for (const std::string& d : *dirs) {
+           run_compare_stage(d);
+           fmt::print("compare: wrote {}\n", (fs::path(d) / "compare" / "metrics.json").string());
+         }
+         if (dirs->size() > 1 || !sweep->empty()) {
+           json summary;
+           try {
+             summary = sweep_summary(*dirs, *tolerance);
+           } catch (const compare::InputFileError& e) {
+             throw UsageError(e.what());
+           } catch (const json::exception& e) {
+             throw UsageError(std::string("force sweep: unexpected metrics content (") + e.what() + ")");
+           }
+           if (sweep->empty()) {
+             fmt::print("{}\n", summary.dump(2));
+           } else {
+             compare::write_text_atomically(*sweep, summary.dump(2) + "\n");
+             fmt::print("compare: wrote {}\n", *sweep);
+           }
+         }
          return 0;
        };
      }});

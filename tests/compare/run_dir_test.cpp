@@ -239,3 +239,39 @@ TEST_F(RunDirectory, CorruptComparisonFilesStopTheReport) {
 
 }  // namespace
 }  // namespace cvd::compare
+
+namespace cvd::compare {
+namespace {
+
+TEST(ForceSweep, LinearRegimeOfTheFittedForces) {
+  // DEM F_B/F_app = 1.30, 1.31, 1.29 up to 1 mg, then 1.8 at 10 mg; the FEM stays at 1.
+  const std::vector<std::pair<double, double>> runs = {{0.01, 1.30}, {0.1, 1.31}, {1.0, 1.29}, {10.0, 1.8}};
+  const fs::path root = fresh_dir("sweep");
+  std::string dirs;
+  for (const auto& [force, factor] : runs) {
+    testing::SyntheticRun r;
+    r.force = force;
+    r.dem_factor = factor;
+    const fs::path d = root / ("F" + std::to_string(force));
+    testing::write_synthetic_run(d.string(), r);
+    dirs += " " + d.string();
+  }
+  const Result res = run(cvd() + " compare" + dirs + " --sweep " + (root / "sweep.json").string());
+  ASSERT_EQ(res.status, 0) << res.output;
+  const json s = json::parse(read_file(root / "sweep.json"));
+  const json& dem = s["linear_regime"]["dem"];
+  EXPECT_EQ(dem["force_lo"].get<double>(), 0.01);
+  EXPECT_EQ(dem["force_hi"].get<double>(), 1.0);
+  EXPECT_EQ(dem["runs"].get<int>(), 3);
+  EXPECT_NEAR(dem["mean_ratio"].get<double>(), 1.30, 1e-5);
+  EXPECT_EQ(s["linear_regime"]["fem"]["force_hi"].get<double>(), 10.0);
+  // A sweep over a directory without a comparison names the missing file.
+  fs::remove_all(root / "F10.000000" / "fem");
+  const Result bad = run(cvd() + " compare" + dirs);
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("F10.000000"), std::string::npos) << bad.output;
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace cvd::compare

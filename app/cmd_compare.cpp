@@ -1,0 +1,260 @@
+// `cvd compare DIR`: set the run's DEM and FEM fields beside each other and
+// beside the analytic references (physics.md §7-§8); writes DIR/compare/.
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "app/command_registry.hpp"
+#include "app/compare_stages.hpp"
+#include "app/errors.hpp"
+#include "app/scene.hpp"
+#include "build_info.hpp"
+#include "compare/comparison.hpp"
+#include "compare/run_dir_io.hpp"
+#include "compare/run_dir_reader.hpp"
+#include "dem/derived.hpp"
+#include "dem/snapshot_io.hpp"
+
+namespace cvd::app {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string plane_grid(const std::string& plane) {
+  return plane == "base" ? "base" : "layer_" + plane.substr(6);  // "layer:K" -> "layer_K"
+}
+
+compare::BaseCondition layer_base(const Scene& s) {
+  switch (s.fem.base) {
+    case fem::WallCondition::bonded: return compare::BaseCondition::bonded;
+    case fem::WallCondition::sliding: return compare::BaseCondition::smooth;
+    default:
+      return s.dem.wall[static_cast<int>(dem::Wall::base)].mu > 0 ? compare::BaseCondition::bonded
+                                                                  : compare::BaseCondition::smooth;
+  }
+}
+
+// Seconds a stage summary reports: "wall_seconds" / "wall_time_s", or the sum
+// of its "times_seconds" object. Absent summaries give nothing.
+std::optional<double> summary_seconds(const json& j) {
+  for (const char* k : {"wall_seconds", "wall_time_s", "wall_time", "seconds"})
+    if (j.contains(k) && j[k].is_number()) return j[k].get<double>();
+  if (j.contains("times_seconds") && j["times_seconds"].is_object()) {
+    double s = 0;
+    for (const auto& v : j["times_seconds"]) if (v.is_number()) s += v.get<double>();
+    return s;
+  }
+  return std::nullopt;
+}
+
+// Every string or number under a key naming a version, from a stage summary.
+void collect_versions(const json& j, const std::string& prefix, json& out) {
+  if (!j.is_object()) return;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (it.key().find("version") != std::string::npos && (it.value().is_string() || it.value().is_number()))
+      out[prefix + "." + it.key()] = it.value();
+    else if (it.value().is_object() && it.key().find("version") != std::string::npos)
+      for (auto v = it.value().begin(); v != it.value().end(); ++v) out[prefix + "." + v.key()] = v.value();
+  }
+}
+
+}  // namespace
+
+DemDisplacement dem_slice_displacement(const std::string& dir_arg, const Scene& scene) {
+  const fs::path dir(dir_arg);
+  const fs::path a = dir / "dem" / "initial.snap", b = dir / "dem" / "final.snap";
+  DemDisplacement out;
+  if (!fs::exists(a) || !fs::exists(b)) return out;
+  dem::Snapshot s0, s1;
+  try {
+    s0 = dem::read_snapshot(a.string());
+    s1 = dem::read_snapshot(b.string());
+  } catch (const dem::SnapshotReadError& e) {
+    throw UsageError(e.what());
+  }
+  if (s0.size() != s1.size())
+    throw UsageError(fmt::format("{}: {} particles, but {} holds {}", b.string(), s1.size(), a.string(), s0.size()));
+  // The two (010) lattice planes nearest y = 0 lie at y = +-a/4.
+  const double half = 0.5 * dem::lattice_constant(scene.dem.particle);
+  for (std::size_t i = 0; i < s0.size(); ++i) {
+    const auto& p = s0.position[i];
+    if (std::abs(p[1]) >= half) continue;
+    out.x.push_back(p[0]), out.y.push_back(p[1]), out.z.push_back(p[2]);
+    out.ux.push_back(s1.position[i][0] - p[0]);
+    out.uy.push_back(s1.position[i][1] - p[1]);
+    out.uz.push_back(s1.position[i][2] - p[2]);
+  }
+  out.present = !out.x.empty();
+  return out;
+}
+
+std::optional<double> fitted_dem_nu(const std::string& dir, const Scene& scene, double* shear_modulus) {
+  const DemDisplacement d = dem_slice_displacement(dir, scene);
+  if (!d.present) return std::nullopt;
+  try {
+    const compare::ElasticFit f = compare::fit_poisson_and_shear({d.x, d.y, d.z, d.ux, d.uy, d.uz},
+                                                                 scene.dem.load.force,
+                                                                 dem::derive(scene.dem).top_height, 1.0, true);
+    if (shear_modulus) *shear_modulus = f.shear_modulus;
+    return f.nu;
+  } catch (const std::runtime_error&) {
+    return std::nullopt;
+  }
+}
+
+void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path dir(dir_arg);
+  if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
+  const fs::path scene_path = dir / "scene.resolved.toml";
+  if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
+  const Scene scene = parse_scene_file(scene_path.string());
+  const dem::DerivedNumbers d = dem::derive(scene.dem);
+
+  compare::ComparisonSettings s;
+  s.force = scene.dem.load.force;
+  s.z_load = d.top_height;
+  s.lx = d.lx;
+  s.ly = d.ly;
+  s.nu = scene.fem.poisson_ratio;
+  s.omega = scene.cg.omega;
+  s.base = layer_base(scene);
+  s.config = scene.compare;
+
+  compare::RunDirLayout layout{dir.string(), plane_grid(scene.compare.plane), scene.fem.enabled,
+                               scene.cg.side_walls};
+  json timings = json::object(), versions = json::object(), labels = json::object();
+  compare::ComparisonInput input;
+  try {
+    input = compare::read_comparison_input(layout, s);
+    for (const std::string& stage : {std::string("dem"), std::string("cg"), std::string("fem"),
+                                     std::string("fem_lattice"), std::string("fem_fitted")}) {
+      const fs::path summary = dir / stage / "summary.json";
+      if (!fs::exists(summary)) continue;
+      const json j = compare::read_json(summary.string());
+      if (auto secs = summary_seconds(j)) timings[stage] = *secs;
+      collect_versions(j, stage, versions);
+      if (j.contains("material") && j["material"].is_string()) labels[stage] = j["material"];
+    }
+  } catch (const compare::InputFileError& e) {
+    throw UsageError(e.what());
+  }
+  for (const auto& [stage, secs] : times) timings[stage] = secs;
+  // The DEM's own displacements: particle centres near the central slice.
+  std::optional<compare::OutputTable> dem_u;
+  if (!input.slice_displacement.count("dem")) {
+    const DemDisplacement u = dem_slice_displacement(dir.string(), scene);
+    if (u.present) {
+      input.slice_displacement["dem"] = {u.x, u.y, u.z, u.ux, u.uy, u.uz};
+      dem_u = compare::OutputTable{"dem_slice_displacement", {"x", "y", "z", "u_x", "u_y", "u_z"},
+                                   {u.x, u.y, u.z, u.ux, u.uy, u.uz}};
+    }
+  }
+
+  compare::ComparisonResult result;
+  try {
+    result = compare::run_comparison(input);
+  } catch (const std::invalid_argument& e) {
+    throw RunFailure(std::string("comparison: ") + e.what());
+  }
+  if (dem_u) result.tables.push_back(*dem_u);
+  versions["cvd"] = build::version;
+  versions["compiler"] = __VERSION__;
+  versions["nlohmann_json"] = fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
+                                          NLOHMANN_JSON_VERSION_PATCH);
+  timings["compare"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  json scene_info = {{"name", scene.name},
+                     {"source", scene.source},
+                     {"particles", d.particles},
+                     {"box", {{"nx", scene.dem.box.nx}, {"ny", scene.dem.box.ny}, {"layers", scene.dem.box.layers},
+                              {"lx", d.lx}, {"ly", d.ly}}},
+                     {"top_centre_height", d.top_height},
+                     {"load_force", scene.dem.load.force},
+                     {"load_particles", scene.dem.load.particles},
+                     {"mu", scene.dem.contact.mu},
+                     {"mu_base", scene.dem.wall[0].mu},
+                     {"kn", scene.dem.contact.kn},
+                     {"kt", scene.dem.contact.kt},
+                     {"t_c_pair", d.t_c_pair},
+                     {"restitution_pair", d.e_pair},
+                     {"dt", d.dt},
+                     {"fem_nu", scene.fem.poisson_ratio},
+                     {"cg_omega", scene.cg.omega}};
+  if (result.fitted_nu) scene_info["fitted_nu"] = *result.fitted_nu;
+  json extra = {{"scene", scene_info}, {"timings_seconds", timings}, {"versions", versions},
+                {"fem_labels", labels}};
+  compare::write_comparison(dir.string(), result, extra);
+}
+
+namespace {
+
+// A force sweep: the runs' fitted forces against their applied forces and
+// the linear regime (physics.md §8), for the DEM and each FEM variant.
+json sweep_summary(const std::vector<std::string>& dirs, double tolerance) {
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> series;
+  json runs = json::array();
+  for (const std::string& d : dirs) {
+    const json m = compare::read_json((fs::path(d) / "compare" / "metrics.json").string());
+    const double applied = m.at("settings").at("force").get<double>();
+    json run = {{"dir", d}, {"force", applied}};
+    for (auto it = m["plane"]["sources"].begin(); it != m["plane"]["sources"].end(); ++it) {
+      const double fb = it.value().at("fitted_force").get<double>();
+      series[it.key()].first.push_back(applied);
+      series[it.key()].second.push_back(fb);
+      run[it.key()] = fb / applied;
+    }
+    runs.push_back(run);
+  }
+  json regimes = json::object();
+  for (const auto& [name, fa] : series) {
+    const compare::LinearRegime lin = compare::linear_regime(fa.first, fa.second, tolerance);
+    regimes[name] = lin.found ? json{{"force_lo", lin.force_lo}, {"force_hi", lin.force_hi},
+                                     {"mean_ratio", lin.mean_ratio}, {"runs", lin.count}}
+                              : json(nullptr);
+  }
+  return {{"runs", runs}, {"tolerance", tolerance}, {"linear_regime", regimes},
+          {"definition", "longest run of consecutive forces whose F_B/F_app agree within a factor 1 + tolerance"}};
+}
+
+bool registered = register_command(
+    {"compare", "Compare a run's DEM and FEM fields with each other and with Boussinesq/layer", 50,
+     [](CLI::App& sub) -> std::function<int()> {
+       auto dirs = std::make_shared<std::vector<std::string>>();
+       auto sweep = std::make_shared<std::string>();
+       auto tolerance = std::make_shared<double>(0.05);
+       sub.add_option("dir", *dirs, "Run directory (scene.resolved.toml, cg/, fem/); several for a force sweep")
+           ->required();
+       sub.add_option("--sweep", *sweep, "With several DIRs: write the force sweep's linear regime to this JSON file");
+       sub.add_option("--tolerance", *tolerance, "Linear regime: largest relative spread of F_B/F_app")
+           ->check(CLI::PositiveNumber);
+       return [dirs, sweep, tolerance] {
+         for (const std::string& d : *dirs) {
+           run_compare_stage(d);
+           fmt::print("compare: wrote {}\n", (fs::path(d) / "compare" / "metrics.json").string());
+         }
+         if (dirs->size() > 1 || !sweep->empty()) {
+           json summary;
+           try {
+             summary = sweep_summary(*dirs, *tolerance);
+           } catch (const compare::InputFileError& e) {
+             throw UsageError(e.what());
+           } catch (const json::exception& e) {
+             throw UsageError(std::string("force sweep: unexpected metrics content (") + e.what() + ")");
+           }
+           if (sweep->empty()) {
+             fmt::print("{}\n", summary.dump(2));
+           } else {
+             compare::write_text_atomically(*sweep, summary.dump(2) + "\n");
+             fmt::print("compare: wrote {}\n", *sweep);
+           }
+         }
+         return 0;
+       };
+     }});
+}  // namespace
+
+}  // namespace cvd::app

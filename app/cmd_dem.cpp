@@ -23,6 +23,7 @@
 #include "dem/engine.hpp"
 #include "dem/packing.hpp"
 #include "dem/protocol.hpp"
+#include "dem/static/linear_route.hpp"
 #include "dem/snapshot_io.hpp"
 
 namespace cvd::app {
@@ -147,9 +148,24 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
 
   const auto t0 = Clock::now();
   dem::ProtocolResult r;
+  dem::LinearRouteResult linear;
+  const bool linear_route = c.protocol.route == dem::Route::linear;
   try {
-    r = dem::run_protocol(engine, c, loaded, hooks, from, resumed, resuming);
+    if (linear_route) {
+      if (resuming)
+        throw UsageError(checkpoint_path.string() +
+                         ": the linear route does not resume checkpoints; delete it");
+      linear = dem::run_linear_route(engine, c, loaded, hooks);
+      r = linear.states;
+    } else {
+      r = dem::run_protocol(engine, c, loaded, hooks, from, resumed, resuming);
+    }
   } catch (const dem::SimulationFailure& e) {
+    progress.finish();
+    throw RunFailure(std::string("dem: ") + e.what() + "; no result written");
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::runtime_error& e) {  // the linear solve refused the network
     progress.finish();
     throw RunFailure(std::string("dem: ") + e.what() + "; no result written");
   }
@@ -189,6 +205,12 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   s.pair_contacts_final = static_cast<long>(r.final_state.contacts.size());
   s.wall_contacts_final = static_cast<long>(r.final_state.wall_contacts.size());
   s.resumed = resuming;
+  if (linear_route) {
+    s.route = "linear";
+    s.linear_residual = linear.response.residual;
+    s.linear_seconds = linear.solve_seconds;
+    s.linear_unknowns = linear.response.dofs;
+  }
   dem::write_summary_json((dem_dir / "summary.json").string(), s);
   fs::remove(checkpoint_path);
 

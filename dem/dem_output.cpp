@@ -162,7 +162,7 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
   json walls = json::object();
   for (int w = 0; w < wall_count; ++w)
     walls[wall_names[w]] = {{"initial", s.wall_force_initial[w]}, {"final", s.wall_force_final[w]}};
-  const json j = {
+  json j = {
       {"particles", s.particles},
       {"threads", s.threads},
       {"dt", s.dt},
@@ -177,7 +177,13 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
       {"load", {{"force", s.load}, {"particles", s.loaded}}},
       {"contacts_final", {{"pairs", s.pair_contacts_final}, {"walls", s.wall_contacts_final}}},
       {"resumed_from_checkpoint", s.resumed},
+      {"route", s.route},
       {"reference", "LAMMPS 29 Sep 2021 pair gran/hooke/history, fix wall/gran, fix nve/sphere"}};
+  if (s.route == "linear")
+    j["linear_response"] = {{"unknowns", s.linear_unknowns},
+                            {"relative_residual", s.linear_residual},
+                            {"solve_s", s.linear_seconds},
+                            {"note", "relax stage replaced by one linear solve; final = settled + response"}};
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp);

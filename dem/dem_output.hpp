@@ -41,6 +41,11 @@ struct DemSummary {
   double load = 0;
   long pair_contacts_final = 0, wall_contacts_final = 0;
   bool resumed = false;
+  // How the response was obtained: "dynamics" (perturb and relax) or
+  // "linear" (one solve of the settled contact network, dem/static/).
+  std::string route = "dynamics";
+  double linear_residual = 0, linear_seconds = 0;
+  long linear_unknowns = 0;
 };
 
 // Total force each wall receives from the particles (minus the sum of the

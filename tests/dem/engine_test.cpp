@@ -2,6 +2,8 @@
 // collision, force balance at rest, determinism, history across rebuilds.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
 #include <cmath>
 
 #include "app/scene.hpp"
@@ -123,6 +125,26 @@ TEST(Engine, BlowUpIsDetectedAndExplained) {
   c.protocol.dt = 0.02;
   Engine e(c, fcc_packing(c), 1);
   EXPECT_THROW(run_protocol(e, c, {}, {}), SimulationFailure);
+}
+
+}  // namespace
+}  // namespace cvd::dem
+
+namespace cvd::dem {
+namespace {
+
+TEST(Engine, LargestReferenceBoxFitsInOneGiB) {
+  // 70 x 70 lattice constants, 14 layers: 137200 particles.
+  const DemConfig c = scene("[box]\nn = 70\nlayers = 14\n");
+  Engine e(c, fcc_packing(c), 1);
+  e.setup();
+  e.run(2);
+  EXPECT_EQ(e.particles().size(), 137200u);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double mib = static_cast<double>(ru.ru_maxrss) / 1024.0;  // whole test process
+  std::printf("peak memory of the test process with the 70 x 70 box: %.1f MiB\n", mib);
+  EXPECT_LT(mib, 1024.0);
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ inline int run_lammps(const std::string& dir, int ranks = 1) {
   if (ranks > 1)
     cmd += std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ") +
            CVD_MPIEXEC + " --oversubscribe -np " + std::to_string(ranks) + " ";
-  cmd += std::string(CVD_LAMMPS) +
+  cmd += std::string("timeout 300 ") + CVD_LAMMPS +
          " -in in.cvd -log log.lammps -screen none > lmp.out 2>&1";
   return std::system(cmd.c_str());
 }

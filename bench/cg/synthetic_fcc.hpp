@@ -26,6 +26,9 @@ inline dem::Snapshot synthetic_fcc(int n, int layers, unsigned seed, double nois
         at(i, j, k) = static_cast<int>(s.size());
         s.position.push_back({-0.5 * lx + 0.5 + i * half, -0.5 * lx + 0.5 + j * half, 0.5 + k * half});
         s.velocity.push_back({0, 0, 0});
+        s.omega.push_back({0, 0, 0});
+        s.force.push_back({0, 0, 0});
+        s.torque.push_back({0, 0, 0});
         s.radius.push_back(0.5);
         s.mass.push_back(1.0);
       }

@@ -250,16 +250,32 @@ json analyse_sides(const ComparisonInput& in, ComparisonResult& out) {
   const ComparisonSettings& s = in.settings;
   json j = json::object();
   const HalfSpace h{s.force, s.nu, 1.0};
+  // The coarse-grained (sigma_xx + sigma_yy)/2 on the walls, tabulated once
+  // in (r, depth) over the range the walls span (like with like for the DEM).
+  std::optional<RadialDepthTable> cg_table;
+  if (!in.sides.empty()) {
+    double r_lo = 1e300, r_hi = 0, z_lo = 1e300, z_hi = -1e300;
+    for (const SideMaps& side : in.sides)
+      for (std::size_t i = 0; i < side.z.size(); ++i) {
+        const double r = std::hypot(side.px[i], side.py[i]), zeta = s.z_load - side.z[i];
+        r_lo = std::min(r_lo, r), r_hi = std::max(r_hi, r), z_lo = std::min(z_lo, zeta), z_hi = std::max(z_hi, zeta);
+      }
+    const SmoothedBoussinesq sb{s.force, s.nu, s.omega};
+    cg_table.emplace([&](double r, double zeta) { return 0.5 * smoothed_inplane_trace(sb, r, zeta); }, r_lo,
+                     r_hi, z_lo, z_hi, 0.1);
+  }
   for (const SideMaps& side : in.sides) {
-    std::vector<double> ref(side.z.size());
+    std::vector<double> ref(side.z.size()), ref_cg(side.z.size());
     for (std::size_t i = 0; i < ref.size(); ++i) {
       const Stress st = boussinesq_stress(h, side.px[i], side.py[i], s.z_load - side.z[i]);
       ref[i] = 0.5 * (st.xx + st.yy);
+      ref_cg[i] = (*cg_table)(std::hypot(side.px[i], side.py[i]), s.z_load - side.z[i]);
     }
-    out.tables.push_back({"reference_" + side.name, {"a", "z", "boussinesq"}, {side.a, side.z, ref}});
+    out.tables.push_back({"reference_" + side.name, {"a", "z", "boussinesq", "boussinesq_cg"}, {side.a, side.z, ref, ref_cg}});
     json js;
     if (side.dem) {
       js["dem"] = {{"mean", std::accumulate(side.dem->begin(), side.dem->end(), 0.0) / side.dem->size()},
+                   {"misfit_boussinesq_cg", misfit_json(misfit(*side.dem, ref_cg))},
                    {"misfit_boussinesq", misfit_json(misfit(*side.dem, ref))}};
     }
     for (const auto& [name, v] : side.fem) {

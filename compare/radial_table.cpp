@@ -32,3 +32,45 @@ double RadialTable::operator()(double r) const {
 }
 
 }  // namespace cvd::compare
+
+namespace cvd::compare {
+namespace {
+// Lagrange weights of the 4 nodes s0..s0+3 at position t (in node units).
+void weights4(double t, long s0, double w[4]) {
+  for (int a = 0; a < 4; ++a) {
+    double l = 1;
+    for (int b = 0; b < 4; ++b)
+      if (b != a) l *= (t - static_cast<double>(s0 + b)) / static_cast<double>(a - b);
+    w[a] = l;
+  }
+}
+long stencil_start(double t, long n) { return std::max(0L, std::min(n - 4, static_cast<long>(std::floor(t)) - 1)); }
+}  // namespace
+
+RadialDepthTable::RadialDepthTable(const std::function<double(double, double)>& f, double r_lo, double r_hi,
+                                   double z_lo, double z_hi, double h)
+    : r0_(r_lo), z0_(z_lo), h_(h) {
+  if (!(h > 0) || r_hi < r_lo || z_hi < z_lo) throw std::invalid_argument("RadialDepthTable: bad range");
+  nr_ = std::max(4L, static_cast<long>(std::ceil((r_hi - r_lo) / h)) + 1);
+  nz_ = std::max(4L, static_cast<long>(std::ceil((z_hi - z_lo) / h)) + 1);
+  v_.resize(static_cast<std::size_t>(nr_ * nz_));
+  for (long j = 0; j < nz_; ++j)
+    for (long i = 0; i < nr_; ++i)
+      v_[static_cast<std::size_t>(i + nr_ * j)] = f(r0_ + h * static_cast<double>(i), z0_ + h * static_cast<double>(j));
+}
+
+double RadialDepthTable::operator()(double r, double zeta) const {
+  const double tr = (r - r0_) / h_, tz = (zeta - z0_) / h_;
+  if (tr < -1e-9 || tz < -1e-9 || tr > static_cast<double>(nr_ - 1) + 1e-9 || tz > static_cast<double>(nz_ - 1) + 1e-9)
+    throw std::out_of_range("RadialDepthTable: point outside the table");
+  const long i0 = stencil_start(tr, nr_), j0 = stencil_start(tz, nz_);
+  double wr[4], wz[4];
+  weights4(tr, i0, wr);
+  weights4(tz, j0, wz);
+  double s = 0;
+  for (int b = 0; b < 4; ++b)
+    for (int a = 0; a < 4; ++a) s += wr[a] * wz[b] * v_[static_cast<std::size_t>(i0 + a + nr_ * (j0 + b))];
+  return s;
+}
+
+}  // namespace cvd::compare

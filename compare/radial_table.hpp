@@ -24,3 +24,23 @@ class RadialTable {
 };
 
 }  // namespace cvd::compare
+
+namespace cvd::compare {
+
+// f(r, zeta) tabulated on [r_lo, r_hi] x [z_lo, z_hi] at spacing h in both
+// and interpolated with 4 x 4-point Lagrange polynomials (stencils shifted
+// inwards at the edges): the coarse-grained references on a vertical wall,
+// where every point has its own radius and depth.
+class RadialDepthTable {
+ public:
+  RadialDepthTable(const std::function<double(double, double)>& f, double r_lo, double r_hi, double z_lo,
+                   double z_hi, double h);
+  double operator()(double r, double zeta) const;
+
+ private:
+  double r0_, z0_, h_;
+  long nr_, nz_;
+  std::vector<double> v_;  // v_[i + nr j] = f(r0 + i h, z0 + j h)
+};
+
+}  // namespace cvd::compare

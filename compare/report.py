@@ -271,6 +271,7 @@ for side in ("side_xlo", "side_xhi", "side_ylo", "side_yhi"):
             panels.append((LABELS[key], a, t["z"], 0.5 * (t["s_xx"] + t["s_yy"])))
     r = read_csv(f"compare/reference_{side}.csv")
     if r is not None:
+        panels.append(("Boussinesq, coarse-grained", r["a"], r["z"], r["boussinesq_cg"]))
         panels.append(("Boussinesq (point)", r["a"], r["z"], r["boussinesq"]))
     if len(panels) > 1:
         img = map_row(panels, f"(σ_xx+σ_yy)/2 on {side}")

@@ -171,3 +171,42 @@ TEST(Metrics, LinearRegimeOfAForceSweep) {
 
 }  // namespace
 }  // namespace cvd::compare
+
+#include "compare/radial_table.hpp"
+
+namespace cvd::compare {
+namespace {
+
+TEST(Tables, InterpolationErrorIsFourthOrder) {
+  // 1-D: sigma_zz at depth 2 on [0, 6], spacing h and h/2.
+  auto f = [](double r) { return boussinesq_szz(1.0, r, 2.0); };
+  double previous = 0;
+  for (double h : {0.05, 0.025}) {  // 0.025: the spacing the comparison uses
+    const RadialTable t(f, 6.0, h);
+    double worst = 0;
+    for (double r = 0; r <= 6.0; r += 0.0123) worst = std::max(worst, std::abs(t(r) - f(r)));
+    EXPECT_LT(worst, 2e-6 * f(0));
+    if (previous > 0) {
+      EXPECT_GT(previous / worst, 12.0);  // ~16 for fourth order
+    }
+    previous = worst;
+  }
+  // 2-D: the in-plane trace over a wall's (r, depth) range.
+  const HalfSpace h{1.0, 0.3, 1.0};
+  auto g = [&](double r, double zeta) {
+    const Stress s = boussinesq_stress(h, r, 0, zeta);
+    return 0.5 * (s.xx + s.yy);
+  };
+  const RadialDepthTable t(g, 3.0, 4.5, 0.5, 6.0, 0.05);
+  double worst = 0, scale = 0;
+  for (double r = 3.0; r <= 4.5; r += 0.037)
+    for (double z = 0.5; z <= 6.0; z += 0.041) {
+      worst = std::max(worst, std::abs(t(r, z) - g(r, z)));
+      scale = std::max(scale, std::abs(g(r, z)));
+    }
+  EXPECT_LT(worst, 1e-6 * scale);
+  EXPECT_THROW(t(2.0, 1.0), std::out_of_range);
+}
+
+}  // namespace
+}  // namespace cvd::compare

@@ -99,6 +99,7 @@ TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
               (1 - truth_.dem_base_force_factor), 1e-6);
   // Side walls: the FEM walls are the Boussinesq field, the DEM walls 1.1 x it.
   EXPECT_NEAR(m["side_walls"]["side_xlo"]["fem"]["misfit_boussinesq"]["relative_l2"].get<double>(), 0.0, 1e-9);
+  EXPECT_TRUE(m["side_walls"]["side_xlo"]["dem"].contains("misfit_boussinesq_cg"));
   EXPECT_NEAR(m["side_walls"]["side_yhi"]["dem"]["misfit_boussinesq"]["relative_l2"].get<double>(),
               truth_.dem_side_factor - 1, 1e-9);
   // Displacements: nu and G of each field, the DEM's nu is the scene's fitted nu.

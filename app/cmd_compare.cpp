@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -15,6 +16,7 @@
 #include "compare/comparison.hpp"
 #include "compare/run_dir_io.hpp"
 #include "compare/run_dir_reader.hpp"
+#include "compare_versions.hpp"
 #include "dem/derived.hpp"
 #include "dem/snapshot_io.hpp"
 
@@ -55,7 +57,8 @@ std::optional<double> summary_seconds(const json& j) {
 void collect_versions(const json& j, const std::string& prefix, json& out) {
   if (!j.is_object()) return;
   for (auto it = j.begin(); it != j.end(); ++it) {
-    if (it.key().find("version") != std::string::npos && (it.value().is_string() || it.value().is_number()))
+    const bool named = it.key().find("version") != std::string::npos || it.key() == "reference";
+    if (named && (it.value().is_string() || it.value().is_number()))
       out[prefix + "." + it.key()] = it.value();
     else if (it.value().is_object() && it.key().find("version") != std::string::npos)
       for (auto v = it.value().begin(); v != it.value().end(); ++v) out[prefix + "." + v.key()] = v.value();
@@ -163,6 +166,16 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   }
   if (dem_u) result.tables.push_back(*dem_u);
   versions["cvd"] = build::version;
+  versions["deal.II"] = compare::dealii_version;
+  if (FILE* p = popen((std::string(build::gmsh) + " --version 2>&1").c_str(), "r")) {
+    char buf[128] = {};
+    if (std::fgets(buf, sizeof buf, p)) {
+      std::string v(buf);
+      while (!v.empty() && (v.back() == '\n' || v.back() == '\r')) v.pop_back();
+      versions["gmsh"] = v;
+    }
+    pclose(p);
+  }
   versions["compiler"] = __VERSION__;
   versions["nlohmann_json"] = fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
                                           NLOHMANN_JSON_VERSION_PATCH);

@@ -26,3 +26,6 @@ configure_file(report_script.hpp.in ${PROJECT_BINARY_DIR}/generated/report_scrip
 file(READ ${PROJECT_SOURCE_DIR}/scenes/demo.toml CVD_DEMO_SCENE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/demo.toml)
 configure_file(demo_scene.hpp.in ${PROJECT_BINARY_DIR}/generated/demo_scene.hpp @ONLY)
+
+# Tool versions recorded in compare/metrics.json.
+configure_file(compare_versions.hpp.in ${PROJECT_BINARY_DIR}/generated/compare_versions.hpp @ONLY)

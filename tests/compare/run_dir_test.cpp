@@ -113,7 +113,7 @@ TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
   EXPECT_EQ(m["timings_seconds"]["fem"].get<double>(), 2.0);
   EXPECT_GT(m["timings_seconds"]["compare"].get<double>(), 0.0);
   EXPECT_EQ(m["versions"]["dem.lammps_version"], "29Sep2021");
-  EXPECT_TRUE(m["versions"].contains("cvd"));
+  for (const char* tool : {"cvd", "compiler", "deal.II", "gmsh"}) EXPECT_TRUE(m["versions"].contains(tool)) << tool;
   for (const auto& f : m["files"]) EXPECT_TRUE(fs::exists(dir_ / f["path"].get<std::string>())) << f;
 }
 

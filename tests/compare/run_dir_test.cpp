@@ -99,6 +99,7 @@ TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
               (1 - truth_.dem_base_force_factor), 1e-6);
   // Side walls: the FEM walls are the Boussinesq field, the DEM walls 1.1 x it.
   EXPECT_NEAR(m["side_walls"]["side_xlo"]["fem"]["misfit_boussinesq"]["relative_l2"].get<double>(), 0.0, 1e-9);
+  EXPECT_TRUE(m["side_walls"]["side_xlo"]["dem"].contains("misfit_boussinesq_cg"));
   EXPECT_NEAR(m["side_walls"]["side_yhi"]["dem"]["misfit_boussinesq"]["relative_l2"].get<double>(),
               truth_.dem_side_factor - 1, 1e-9);
   // Displacements: nu and G of each field, the DEM's nu is the scene's fitted nu.
@@ -112,7 +113,7 @@ TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
   EXPECT_EQ(m["timings_seconds"]["fem"].get<double>(), 2.0);
   EXPECT_GT(m["timings_seconds"]["compare"].get<double>(), 0.0);
   EXPECT_EQ(m["versions"]["dem.lammps_version"], "29Sep2021");
-  EXPECT_TRUE(m["versions"].contains("cvd"));
+  for (const char* tool : {"cvd", "compiler", "deal.II", "gmsh"}) EXPECT_TRUE(m["versions"].contains(tool)) << tool;
   for (const auto& f : m["files"]) EXPECT_TRUE(fs::exists(dir_ / f["path"].get<std::string>())) << f;
 }
 

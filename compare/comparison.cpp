@@ -55,7 +55,8 @@ struct References {
 References references(const ComparisonSettings& s, double layer_thickness) {
   References r;
   r.point = [](double rad, double depth) { return boussinesq_szz(1.0, rad, depth); };
-  const SmoothedBoussinesq sb{1.0, s.nu, s.omega};
+  // The packing ends at the base (depth z_load below the load): so does its partner.
+  const SmoothedBoussinesq sb{1.0, s.nu, s.omega, s.z_load};
   r.smoothed = [sb](double rad, double depth) { return smoothed_szz(sb, rad, depth); };
   const Layer L{layer_thickness, s.nu, s.base, 1.0, 1.0};
   r.layer = [L](double rad, double depth) {
@@ -260,7 +261,7 @@ json analyse_sides(const ComparisonInput& in, ComparisonResult& out) {
         const double r = std::hypot(side.px[i], side.py[i]), zeta = s.z_load - side.z[i];
         r_lo = std::min(r_lo, r), r_hi = std::max(r_hi, r), z_lo = std::min(z_lo, zeta), z_hi = std::max(z_hi, zeta);
       }
-    const SmoothedBoussinesq sb{s.force, s.nu, s.omega};
+    const SmoothedBoussinesq sb{s.force, s.nu, s.omega, s.z_load};
     cg_table.emplace([&](double r, double zeta) { return 0.5 * smoothed_inplane_trace(sb, r, zeta); }, r_lo,
                      r_hi, z_lo, z_hi, 0.1);
   }

@@ -22,8 +22,11 @@ HankelOptions options_for(double zeta, double w) {
 double smoothed_hankel(const SmoothedBoussinesq& b, double alpha, double beta, int order, double r,
                        double zeta) {
   const double w = b.omega;
+  const bool slab = std::isfinite(b.slab_depth);
   auto f = [&](double xi) {
-    return xi * std::exp(-0.25 * xi * xi * w * w) * depth_smoothed_transform(alpha, beta, xi, zeta, w);
+    const double depth = slab ? slab_smoothed_transform(alpha, beta, xi, zeta, w, b.slab_depth)
+                              : depth_smoothed_transform(alpha, beta, xi, zeta, w);
+    return xi * std::exp(-0.25 * xi * xi * w * w) * depth;
   };
   return b.force / (2 * pi) * hankel_integral(f, order, r, options_for(zeta, w));
 }
@@ -50,6 +53,11 @@ double depth_smoothed_transform(double alpha, double beta, double xi, double zet
   const double z2 = zeta * zeta / (w * w);
   const double X = a >= 0 ? std::exp(-z2) * erfcx(a) : std::exp(a * a - z2) * std::erfc(a);
   return 0.5 * X * (alpha + beta * xi * m) + beta * xi * w / (2 * sqrt_pi) * std::exp(-z2);
+}
+
+double slab_smoothed_transform(double alpha, double beta, double xi, double zeta, double w, double H) {
+  return depth_smoothed_transform(alpha, beta, xi, zeta, w) -
+         std::exp(-xi * H) * depth_smoothed_transform(alpha + beta * xi * H, beta, xi, zeta - H, w);
 }
 
 double smoothed_szz(const SmoothedBoussinesq& b, double r, double zeta) {

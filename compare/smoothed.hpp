@@ -10,6 +10,8 @@
 // becomes the factor exp(-xi^2 w^2/4); the depth Gaussian, integrated over
 // zeta' > 0 in closed form (erfc, written with erfcx to avoid overflow),
 // leaves one smooth, Gaussian-damped Hankel integral per point.
+#include <cmath>
+
 namespace cvd::compare {
 
 // erfcx(x) = exp(x^2) erfc(x), accurate for all x >= 0 (continued fraction
@@ -20,10 +22,20 @@ double erfcx(double x);
 // g(u) = exp(-u^2/w^2)/(sqrt(pi) w): the 1-D Gaussian of the kernel.
 double depth_smoothed_transform(double alpha, double beta, double xi, double zeta, double w);
 
+// The same over the slab 0 < zeta' < H only (the field also zero below the
+// depth H, where the DEM packing ends at its base):
+//   D(alpha, beta, xi, zeta) - e^{-xi H} D(alpha + beta xi H, beta, xi, zeta - H),
+// from t = H + t' in the tail integral over t > H.
+double slab_smoothed_transform(double alpha, double beta, double xi, double zeta, double w, double H);
+
 struct SmoothedBoussinesq {
   double force = 1.0;
   double nu = 0.25;
   double omega = 1.0;  // kernel width w (standard deviation w/sqrt 2)
+  // Depth below the load where the material ends (the base of the box);
+  // infinite for the half-space. A DEM map coarse-grained on or near the base
+  // sees no particles below it, and its like-with-like partner must not either.
+  double slab_depth = HUGE_VAL;
 };
 
 // Coarse-grained sigma_zz at horizontal distance r and depth zeta (any sign)

@@ -116,5 +116,37 @@ TEST(Smoothed, NarrowKernelApproachesThePointField) {
   }
 }
 
+TEST(Smoothed, SlabTransformMatchesQuadratureOverTheSlab) {
+  const double w = 0.8, H = 5.0;
+  for (double zeta : {0.0, 3.0, 4.6, 5.0, 5.7}) {
+    for (double xi : {0.0, 0.3, 2.0, 15.0}) {
+      for (auto [alpha, beta] : {std::pair{1.0, 1.0}, std::pair{1.6, -1.0}}) {
+        auto f = [&](double t) {
+          return std::exp(-(zeta - t) * (zeta - t) / (w * w)) / (std::sqrt(pi) * w) * (alpha + beta * xi * t) *
+                 std::exp(-xi * t);
+        };
+        double q = 0;
+        for (double a = 0; a < H - 1e-12; a += 0.25 * w) q += integrate_adaptive(f, a, std::min(a + 0.25 * w, H), 1e-16);
+        EXPECT_NEAR(slab_smoothed_transform(alpha, beta, xi, zeta, w, H), q, 1e-12)
+            << zeta << " " << xi << " " << alpha;
+      }
+    }
+  }
+}
+
+TEST(Smoothed, OnTheBaseOfTheSlabANarrowKernelSeesHalfTheField) {
+  // At the depth where the material ends, half the kernel lies in the void:
+  // the coarse-grained value tends to half the point field as w -> 0, as the
+  // DEM's does on its base plane.
+  const double H = 6.0, r = 2.0;
+  const double exact = boussinesq_szz(1.0, r, H);
+  SmoothedBoussinesq sb{1.0, 0.25, 0.05, H};
+  EXPECT_NEAR(smoothed_szz(sb, r, H) / exact, 0.5, 0.01);
+  // Far above the base the slab and the half-space agree.
+  sb.omega = 0.5;
+  SmoothedBoussinesq half{1.0, 0.25, 0.5};
+  EXPECT_NEAR(smoothed_szz(sb, r, 2.0), smoothed_szz(half, r, 2.0), 1e-9 * smoothed_szz(half, r, 2.0));
+}
+
 }  // namespace
 }  // namespace cvd::compare

@@ -68,7 +68,8 @@ void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
   std::vector<P> base;
   for (double y : axis(-0.5 * d.ly, 0.5 * d.ly, h))
     for (double x : axis(-0.5 * d.lx, 0.5 * d.lx, h)) base.push_back({x, y, 0.0});
-  const SmoothedBoussinesq sb{F, scene.fem.poisson_ratio, scene.cg.omega};
+  // The DEM field is built on the partner the comparison uses: the slab ending at the base.
+  const SmoothedBoussinesq sb{F, scene.fem.poisson_ratio, scene.cg.omega, zl};
   std::map<long, double> cg_cache;
   auto cg_szz = [&](double r) {
     const long key = std::lround(r * 1e9);

@@ -26,6 +26,10 @@ std::vector<double> graded_side_steps(double side, double h0, double h1, double 
   return steps;
 }
 
+double vertical_element_size(double element_size, double height) {
+  return std::min(element_size, height / 6);
+}
+
 std::vector<double> graded_height_steps(double height, double h0, double h1, double w, double q) {
   const auto down = graded_half_steps(height, h0, h1, w, q);
   return std::vector<double>(down.rbegin(), down.rend());

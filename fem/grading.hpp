@@ -19,6 +19,12 @@ std::vector<double> graded_half_steps(double length, double h0, double h1, doubl
 std::vector<double> graded_side_steps(double side, double h0, double h1, double w,
                                       double q = grading_ratio);
 
+// The largest element thickness through the height: element_size, but no
+// more than H / 6, so that the base, where the stress is measured, has at
+// least six element layers above it even when element_size is large (big
+// boxes use large lateral elements far from the axis).
+double vertical_element_size(double element_size, double height);
+
 // Steps from the base (z = 0) to the top (z = H), finest under the top.
 std::vector<double> graded_height_steps(double height, double h0, double h1, double w,
                                         double q = grading_ratio);

@@ -8,7 +8,7 @@
 // axis (or from the top, downward) a uniform fine zone of half-width
 // fine_zone with elements h_load, then elements growing by `grading` up to
 // h_far, then uniform h_far to the wall; the last element takes what is left
-// (0.5 to 1.5 elements).
+// (0.5 to 1.5 elements). Vertically the cap is Min(h_far, H/6).
 //
 // Physical surfaces = fem::BoundaryId: 1 base (z = 0), 2 xlo, 3 xhi, 4 ylo,
 // 5 yhi, 6 top (z = H). Physical volume 1 = the solid.
@@ -79,9 +79,14 @@ Call SideLayers;
 oy[] = ones[];
 cy[] = cum[];
 
-// Vertical: finest under the top, from the base upward.
+// Vertical: finest under the top, from the base upward; elements no
+// thicker than H/6 (fem::vertical_element_size), so the base where the
+// stress is measured has at least six layers above it.
 len = H; st_w = fine_zone;
+h_lateral = h_far;
+h_far = Min(h_far, H / 6);
 Call HalfSteps;
+h_far = h_lateral;
 n = #steps[];
 oz[] = {}; cz[] = {}; acc = 0;
 For k In {0:n-1}

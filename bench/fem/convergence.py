@@ -152,13 +152,15 @@ def main():
         for level in range(args.levels + 1):
             run = run_case(args, n, 2, level, 0.3, mu=0)
             H = run["height"]
-            near = [b for b in run["base"] if math.hypot(b[0], b[1]) <= 1.5 * H and abs(b[1]) < 1e-9]
+            y_row = min(abs(b[1]) for b in run["base"])  # the grid row nearest y = 0
+            near = [b for b in run["base"] if math.hypot(b[0], b[1]) <= 1.5 * H and abs(abs(b[1]) - y_row) < 1e-9]
             worst, peak = 0.0, layer_sigma_zz(0.0, H)
             for x, y, szz in near:
                 worst = max(worst, abs(szz - layer_sigma_zz(math.hypot(x, y), H)) / peak)
             axis = min(run["base"], key=lambda b: math.hypot(b[0], b[1]))
+            peak = layer_sigma_zz(math.hypot(axis[0], axis[1]), H)
             print(f"layer    n={n} Q2 L{level} dofs={run['dofs']:9d} wall={run['wall']:7.2f}s "
-                  f"axis s_zz={axis[2]:.6g} layer={peak:.6g} (rel {axis[2] / peak - 1:+.3e}); "
+                  f"s_zz at the node nearest the axis={axis[2]:.6g} layer={peak:.6g} (rel {axis[2] / peak - 1:+.3e}); "
                   f"max |diff| on y=0, r<1.5H: {worst:.3e} of the peak", flush=True)
 
     if not rows:

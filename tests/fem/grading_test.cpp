@@ -29,7 +29,8 @@ TEST(Grading, StepsFillTheSideAndGrowAwayFromTheAxis) {
 }
 
 // gmsh's box.geo follows the same rule: its node x coordinates on the base
-// edge y = -Ly/2, z = 0 are the cumulative sums of graded_side_steps.
+// edge y = -Ly/2, z = 0 are the cumulative sums of graded_side_steps, and
+// its z coordinates on a vertical edge those of graded_height_steps.
 TEST(Grading, GmshBoxHasTheSameNodes) {
   const std::string msh = ::testing::TempDir() + "/grading_box.msh";
   GmshBoxParameters p;
@@ -41,15 +42,27 @@ TEST(Grading, GmshBoxHasTheSameNodes) {
   while (std::getline(in, line) && line != "$Nodes") {}
   std::getline(in, line);
   const int n = std::stoi(line);
-  std::vector<double> xs;
+  std::vector<double> xs, zs;
   for (int k = 0; k < n; ++k) {
     std::getline(in, line);
     std::istringstream ss(line);
     int id; double x, y, z;
     ss >> id >> x >> y >> z;
     if (std::abs(y + p.ly / 2) < 1e-9 && std::abs(z) < 1e-9) xs.push_back(x);
+    if (std::abs(y + p.ly / 2) < 1e-9 && std::abs(x + p.lx / 2) < 1e-9) zs.push_back(z);
   }
   std::sort(xs.begin(), xs.end());
+  std::sort(zs.begin(), zs.end());
+  // Vertically: capped at H/6 (here 0.533 < element_size 1.1).
+  const auto sz = graded_height_steps(p.height, p.load_element_size,
+                                      vertical_element_size(p.element_size, p.height), p.fine_zone);
+  ASSERT_EQ(zs.size(), sz.size() + 1);
+  double z = 0;
+  for (std::size_t k = 0; k < sz.size(); ++k) {
+    EXPECT_NEAR(zs[k], z, 1e-6);
+    EXPECT_LE(sz[k], 1.5 * p.height / 6 + 1e-12);
+    z += sz[k];
+  }
   const auto s = graded_side_steps(p.lx, p.load_element_size, p.element_size, p.fine_zone);
   ASSERT_EQ(xs.size(), s.size() + 1);
   double x = -p.lx / 2;

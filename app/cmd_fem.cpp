@@ -59,6 +59,7 @@ void make_gmsh_mesh(const Scene& scene, const fem::BoxSize& box, const std::stri
     g.height = box.height;
     g.load_element_size = scene.fem.load_element_size;
     g.element_size = scene.fem.element_size;
+    g.vertical_element_size = fem::vertical_element_size(scene.fem.element_size, box.height);
     g.fine_zone = 1.5 * scene.fem.load_radius;
     g.grading = fem::grading_ratio;
     try {

@@ -38,6 +38,7 @@ struct MeshOptions {
   std::string msh_file;           // gmsh: the hexahedral .msh (physical groups = BoundaryId)
   double element_size = 1.0;      // deal.II generator: size far from the load axis [d]
   double load_element_size = 0.25;  // and near it
+  double vertical_element_size = 0;  // cap through the height; 0 = element_size
   double fine_zone_radius = 0.75;   // half-width of the uniform fine zone around the axis [d]
   int global_refinements = 0;
   int load_refinements = 0;       // extra refinements of the cells under the load disc

@@ -32,9 +32,9 @@ void run_gmsh_box(const std::string& gmsh, const std::string& geo_file, const Gm
   const std::string cmd = fmt::format(
       "{} -3 -format msh22 -v 3 -setnumber Lx {:.17g} -setnumber Ly {:.17g} -setnumber H {:.17g} "
       "-setnumber h_load {:.17g} -setnumber h_far {:.17g} -setnumber fine_zone {:.17g} "
-      "-setnumber grading {:.17g} {} -o {} > {} 2>&1",
+      "-setnumber grading {:.17g} -setnumber h_vertical {:.17g} {} -o {} > {} 2>&1",
       quoted(gmsh), p.lx, p.ly, p.height, p.load_element_size, p.element_size, p.fine_zone,
-      p.grading, quoted(geo_file), quoted(msh_file), quoted(log));
+      p.grading, p.vertical_element_size, quoted(geo_file), quoted(msh_file), quoted(log));
   const int rc = std::system(cmd.c_str());
   std::ifstream check(msh_file);
   if (rc != 0 || !check)

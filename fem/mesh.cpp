@@ -55,9 +55,10 @@ void ElasticBox::Impl::build_mesh() {
   } else {
     const double h0 = std::min(m.load_element_size, m.element_size), h1 = m.element_size,
                  w = m.fine_zone_radius;
+    const double hz = m.vertical_element_size > 0 ? m.vertical_element_size : h1;
     const std::vector<std::vector<double>> steps = {graded_side_steps(b.lx, h0, h1, w),
                                                     graded_side_steps(b.ly, h0, h1, w),
-                                                    graded_height_steps(b.height, h0, vertical_element_size(h1, b.height), w)};
+                                                    graded_height_steps(b.height, h0, hz, w)};
     GridGenerator::subdivided_hyper_rectangle(triangulation, steps,
                                               Point<dim>(-b.lx / 2, -b.ly / 2, 0),
                                               Point<dim>(b.lx / 2, b.ly / 2, b.height), true);

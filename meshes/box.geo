@@ -20,7 +20,8 @@ DefineConstant[
   h_load = {0.25, Name "element size at the load axis and under the top [d]"},
   h_far = {1.0, Name "element size far from the load [d]"},
   fine_zone = {0.75, Name "half-width of the uniform fine zone [d], about 1.5 load radii"},
-  grading = {1.3, Name "growth ratio from h_load to h_far"}
+  grading = {1.3, Name "growth ratio from h_load to h_far"},
+  h_vertical = {0, Name "largest element thickness through the height [d]; 0 = Min(h_far, H/6)"}
 ];
 
 // steps[] from 0 to len by the grading rule (inputs len, st_w).
@@ -84,7 +85,11 @@ cy[] = cum[];
 // stress is measured has at least six layers above it.
 len = H; st_w = fine_zone;
 h_lateral = h_far;
-h_far = Min(h_far, H / 6);
+If (h_vertical > 0)
+  h_far = h_vertical;
+Else
+  h_far = Min(h_far, H / 6);
+EndIf
 Call HalfSteps;
 h_far = h_lateral;
 n = #steps[];

@@ -26,8 +26,6 @@ target_include_directories(cvd_fem PUBLIC ${CVD_INCLUDE_ROOT})
 set(CVD_DEAL_II_INCLUDES ${DEAL_II_INCLUDE_DIRS})
 list(REMOVE_ITEM CVD_DEAL_II_INCLUDES /usr/include)
 target_include_directories(cvd_fem SYSTEM PRIVATE ${CVD_DEAL_II_INCLUDES})
-# deal.II's release library and its flags (only on the files that need them).
+# deal.II's release library with its Trilinos, p4est and TBB link interface.
 target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE ${DEAL_II_TARGET_RELEASE} fmt::fmt
                       nlohmann_json::nlohmann_json cvd_warnings)
-set_source_files_properties(elastic_box.cpp mesh.cpp solution_vtu.cpp grid_sampling.cpp mpi_session.cpp
-                            PROPERTIES COMPILE_OPTIONS "-Wno-shadow")

@@ -194,12 +194,13 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   f.poisson_ratio = fem.number("nu", 0.25);
   if (!(f.poisson_ratio > -1.0 && f.poisson_ratio < 0.5))
     fem.fail("nu", fmt::format("must lie in (-1, 0.5) for a positive-definite isotropic solid (got {})", f.poisson_ratio));
-  if (f.poisson_ratio > 0.45)
-    scene.warnings.push_back(fmt::format(
-        "{}:{}: fem.nu = {} is near 0.5: Q1 elements lock; use fem.degree = 2",
-        file, fem.line("nu"), f.poisson_ratio));
   f.degree = static_cast<int>(fem.integer("degree", 1, 1));
   if (f.degree > 2) fem.fail("degree", fmt::format("must be 1 or 2 (got {})", f.degree));
+  if (f.poisson_ratio > 0.45)
+    scene.warnings.push_back(fmt::format(
+        "{}:{}: fem.nu = {} is near 0.5: {}", file, fem.line("nu"), f.poisson_ratio,
+        f.degree == 1 ? "Q1 elements lock; use fem.degree = 2"
+                      : "Q2 locks less than Q1 but still loses accuracy (bench/fem: 8-11% at nu = 0.49)"));
   f.mesh = fem.choice("mesh", "gmsh", {"gmsh", "dealii"}) == "gmsh" ? fem::MeshSource::gmsh
                                                                     : fem::MeshSource::dealii;
   f.element_size = fem.number("element_size", 1.0, Range::positive);

@@ -84,7 +84,10 @@ TEST(SceneParser, ResolvedSceneParsesBackToTheSameSettings) {
 TEST(SceneParser, PoissonRatioNearHalfWarns) {
   const auto s = parse_scene_string("[fem]\nnu = 0.49\n", "n.toml");
   ASSERT_EQ(s.warnings.size(), 1u);
-  EXPECT_NE(s.warnings[0].find("lock"), std::string::npos);
+  EXPECT_NE(s.warnings[0].find("use fem.degree = 2"), std::string::npos);
+  const auto q2 = parse_scene_string("[fem]\nnu = 0.49\ndegree = 2\n", "n2.toml");
+  ASSERT_EQ(q2.warnings.size(), 1u);
+  EXPECT_EQ(q2.warnings[0].find("use fem.degree = 2"), std::string::npos);
 }
 
 TEST(SceneParser, EveryShippedSceneIsValid) {

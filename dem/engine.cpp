@@ -55,7 +55,6 @@ void Engine::run_threaded(std::int64_t steps) {
     scratch_.buf.assign(static_cast<std::size_t>(nt), std::vector<double>(n6));
   std::vector<int> moved(static_cast<std::size_t>(nt), 0);
   std::vector<double> overlap(static_cast<std::size_t>(nt), 0.0);
-  const double dtv = dt_, dtf = 0.5 * dt_, dtfrotate = dtf / sphere_inertia_factor;
   const double trigger = 0.25 * nl_.skin() * nl_.skin();
   Particles& p = p_;
 
@@ -73,17 +72,7 @@ void Engine::run_threaded(std::int64_t steps) {
         const std::vector<double>& y0 = nl_.state_y0();
         const std::vector<double>& z0 = nl_.state_z0();
         for (int i = begin; i < end; ++i) {
-          const double dtfm = dtf / p.mass[i];
-          p.vx[i] += dtfm * p.fx[i];
-          p.vy[i] += dtfm * p.fy[i];
-          p.vz[i] += dtfm * p.fz[i];
-          p.x[i] += dtv * p.vx[i];
-          p.y[i] += dtv * p.vy[i];
-          p.z[i] += dtv * p.vz[i];
-          const double dtirotate = dtfrotate / (p.radius[i] * p.radius[i] * p.mass[i]);
-          p.wx[i] += dtirotate * p.tx[i];
-          p.wy[i] += dtirotate * p.ty[i];
-          p.wz[i] += dtirotate * p.tz[i];
+          initial_integrate_particle(p, i, dt_);
           const double dx = p.x[i] - x0[i], dy = p.y[i] - y0[i], dz = p.z[i] - z0[i];
           if (!(dx * dx + dy * dy + dz * dz <= trigger)) my_moved = 1;
         }
@@ -120,14 +109,7 @@ void Engine::run_threaded(std::int64_t steps) {
         p.tz[i] = f[5];
         overlap[static_cast<std::size_t>(t)] =
             std::max(overlap[static_cast<std::size_t>(t)], body_forces(p, nl_, ff_, true, i));
-        const double dtfm = dtf / p.mass[i];
-        p.vx[i] += dtfm * p.fx[i];
-        p.vy[i] += dtfm * p.fy[i];
-        p.vz[i] += dtfm * p.fz[i];
-        const double dtirotate = dtfrotate / (p.radius[i] * p.radius[i] * p.mass[i]);
-        p.wx[i] += dtirotate * p.tx[i];
-        p.wy[i] += dtirotate * p.ty[i];
-        p.wz[i] += dtirotate * p.tz[i];
+        final_integrate_particle(p, i, dt_);
       }
       // No barrier here: the next initial integrate of my block needs only
       // my block's forces, and barrier one separates it from the pair loop.

@@ -228,13 +228,19 @@ def arrows(ax, t, title):
     keep_x = set(ux_unique[::sx])
     keep_z = set(z_unique[::sz])
     sel = np.array([(round(a, 9) in keep_x) and (round(b, 9) in keep_z) for a, b in zip(x, z)])
-    if not sel.any():
+    # Scattered points (the DEM's particles, whose settled coordinates all
+    # differ) are few enough to draw every one; thinning is for grids.
+    scattered = x.size <= 1000
+    if not sel.any() or scattered:
         sel[:] = True
     mag = np.hypot(ux, uz)
     cap = np.nanpercentile(mag[sel], 90) if sel.any() else 1.0
     cap = cap if cap > 0 else 1.0
     f = np.where(mag > cap, cap / np.maximum(mag, 1e-300), 1.0)
-    spacing = max(np.ptp(x) / max(1, len(keep_x)), 1e-9)
+    if scattered:  # mean distance between the drawn points
+        spacing = max(np.sqrt(np.ptp(x) * np.ptp(z) / max(1, x.size)), 1e-9)
+    else:
+        spacing = max(np.ptp(x) / max(1, len(keep_x)), 1e-9)
     q = ax.quiver(x[sel], z[sel], (ux * f)[sel], (uz * f)[sel], mag[sel], angles="xy", scale_units="xy",
                   scale=cap / (0.9 * spacing), cmap="viridis", width=0.004)
     ax.set_aspect("equal")

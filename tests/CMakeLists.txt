@@ -1,6 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Shared test helpers live in tests/support/ (#include "tests/support/...").
+include_directories(${PROJECT_SOURCE_DIR})
+
 # Test data and tools the suites need, passed as compile definitions.
 set(CVD_TEST_DEFINITIONS
   CVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -21,6 +21,7 @@
 #include "dem/cg/samples.hpp"
 #include "dem/snapshot_io.hpp"
 #include "tests/cg/synthetic.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace cvd::cg {
 namespace {
@@ -32,21 +33,6 @@ int run(const std::string& args) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::vector<std::vector<double>> read_csv(const fs::path& p, std::string* header = nullptr) {
-  std::ifstream in(p);
-  std::string line;
-  std::getline(in, line);
-  if (header) *header = line;
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 const char* scene_text = R"(
 [box]
@@ -92,7 +78,7 @@ TEST_F(CgCommand, WritesTheRunDirectoryContract) {
 
   // The CSV response equals the module's, point by point.
   std::string header;
-  const auto rows = read_csv(dir / "cg" / "base.csv", &header);
+  const auto rows = cvd::testing_support::read_numeric_csv(dir / "cg" / "base.csv", &header);
   EXPECT_EQ(header, "x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz");
   const StageResult r = run_stage(initial, final_state, scene.cg, scene.dem);
   const GridFields& base = r.grids.front();
@@ -136,7 +122,7 @@ TEST_F(CgCommand, WritesTheRunDirectoryContract) {
   EXPECT_GT(peak, 0.1);  // the load shows
 
   // base_force.csv: x,y,f_z, integrating to the 1 mg added to the base.
-  const auto bf = read_csv(dir / "cg" / "base_force.csv", &header);
+  const auto bf = cvd::testing_support::read_numeric_csv(dir / "cg" / "base_force.csv", &header);
   EXPECT_EQ(header, "x,y,f_z");
   const Grid& g = r.walls.front().final_state.grid;
   ASSERT_EQ(bf.size(), g.size());
@@ -151,7 +137,7 @@ TEST_F(CgCommand, WritesTheRunDirectoryContract) {
   // z = 0 sees half of the kernel below the base, where nothing is: for the
   // loaded column (one continuous force path from the base to the top) it is
   // exactly F/2 = 0.5 at every omega, the other half being in base_force.
-  const auto sw = read_csv(dir / "cg" / "omega_sweep.csv", &header);
+  const auto sw = cvd::testing_support::read_numeric_csv(dir / "cg" / "omega_sweep.csv", &header);
   EXPECT_EQ(header, "omega,peak,width,base_integral");
   ASSERT_EQ(sw.size(), 3u);
   EXPECT_DOUBLE_EQ(sw[1][0], 1.0);
@@ -175,7 +161,7 @@ TEST_F(CgCommand, PointListsAndBoxes) {
   ASSERT_EQ(run("cg " + dir.string() + " --points " + (dir / "pts.csv").string() + " --box -1,-1,1,1,1,3"), 0);
   const CgOptions opt = options_of(scene.cg);
   const Fields ref = response(coarse_grain(final_state, Samples::of(pts), opt), coarse_grain(initial, Samples::of(pts), opt));
-  const auto rows = read_csv(dir / "cg" / "points.csv");
+  const auto rows = cvd::testing_support::read_numeric_csv(dir / "cg" / "points.csv");
   ASSERT_EQ(rows.size(), pts.size());
   for (std::size_t k = 0; k < pts.size(); ++k)
     for (int c = 0; c < 6; ++c) EXPECT_NEAR(rows[k][3 + c], ref.stress(k)[c], 1e-9 * (1 + std::abs(ref.stress(k)[c])));
@@ -188,7 +174,7 @@ TEST_F(CgCommand, PointListsAndBoxes) {
   EXPECT_EQ(dims[0], 11);  // 2 d at 0.2 d
   EXPECT_EQ(dims[1], 11);
   EXPECT_EQ(dims[2], 11);
-  EXPECT_EQ(read_csv(dir / "cg" / "box.csv").size(), 1331u);
+  EXPECT_EQ(cvd::testing_support::read_numeric_csv(dir / "cg" / "box.csv").size(), 1331u);
   // A malformed point list is bad input.
   std::ofstream(dir / "bad.csv") << "x,y,z\n1,2\n";
   EXPECT_EQ(run("cg " + dir.string() + " --points " + (dir / "bad.csv").string()), 2);

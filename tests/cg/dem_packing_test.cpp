@@ -27,6 +27,7 @@
 #include <sys/wait.h>
 #include <fstream>
 #include <sstream>
+#include "tests/support/test_support.hpp"
 
 namespace cvd::cg {
 namespace {
@@ -218,20 +219,6 @@ int run_command(const std::string& cmd) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::vector<std::vector<double>> read_csv(const fs::path& p) {
-  std::ifstream in(p);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 // The same scene run natively and by LAMMPS from the deck of `cvd lammps`;
 // `cvd cg` on both run directories gives the same response fields.
@@ -256,7 +243,7 @@ TEST(SettledPacking, NativeAndLammpsRunsGiveTheSameResponse) {
   ASSERT_EQ(run_command(std::string(CVD_BINARY) + " cg " + deck.string() + " --scene " +
                         (native / "scene.resolved.toml").string() + " > /dev/null"), 0);
   for (const char* grid : {"base.csv", "slice_y0.csv", "base_force.csv"}) {
-    const auto a = read_csv(native / "cg" / grid), b = read_csv(deck / "cg" / grid);
+    const auto a = cvd::testing_support::read_numeric_csv(native / "cg" / grid), b = cvd::testing_support::read_numeric_csv(deck / "cg" / grid);
     ASSERT_EQ(a.size(), b.size()) << grid;
     ASSERT_GT(a.size(), 100u);
     double diff = 0, peak = 0;

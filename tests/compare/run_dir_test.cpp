@@ -14,27 +14,15 @@
 #include <sstream>
 
 #include "synthetic_run.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace cvd::compare {
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int status;
-  std::string output;
-};
-
-Result run(const std::string& cmd) {
-  Result r{-1, ""};
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Result = cvd::testing_support::CommandResult;
+constexpr auto& run = cvd::testing_support::run_command;
 
 std::string cvd() { return CVD_BINARY; }
 

@@ -19,25 +19,13 @@
 #include "dem/packing.hpp"
 #include "dem/protocol.hpp"
 #include "dem/snapshot_io.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string output;
-};
-
-Result run(const std::string& cmd) {
-  Result r{-1, ""};
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Result = cvd::testing_support::CommandResult;
+constexpr auto& run = cvd::testing_support::run_command;
 
 const char* tiny_scene =
     "name = \"tiny\"\n"

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include "tests/support/test_support.hpp"
 
 namespace {
 
@@ -28,21 +29,6 @@ int run(const std::string& cmd) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
-std::vector<std::vector<double>> read_csv(const fs::path& p, std::string* header) {
-  std::ifstream in(p);
-  std::string line;
-  std::getline(in, line);
-  if (header) *header = line;
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 TEST(CvdFem, TwoRanksMatchOneRank) {
   const std::string scene = scene_file("mpi_scene", "");
@@ -57,8 +43,8 @@ TEST(CvdFem, TwoRanksMatchOneRank) {
                         "slice_y0_displacement.csv", "base_traction.csv"}) {
     SCOPED_TRACE(f);
     std::string h1, h2;
-    const auto a = read_csv(fs::path(one) / "fem" / f, &h1);
-    const auto b = read_csv(fs::path(two) / "fem" / f, &h2);
+    const auto a = cvd::testing_support::read_numeric_csv(fs::path(one) / "fem" / f, &h1);
+    const auto b = cvd::testing_support::read_numeric_csv(fs::path(two) / "fem" / f, &h2);
     EXPECT_EQ(h1, h2);
     ASSERT_EQ(a.size(), b.size());
     ASSERT_GT(a.size(), 10u);
@@ -76,10 +62,10 @@ TEST(CvdFem, TwoRanksMatchOneRank) {
     EXPECT_GT(scale, 0);
     EXPECT_LE(diff, 1e-8 * scale);
   }
-  EXPECT_EQ(read_csv(fs::path(one) / "fem" / "base.csv", nullptr).size(),
-            read_csv(fs::path(two) / "fem" / "base.csv", nullptr).size());
+  EXPECT_EQ(cvd::testing_support::read_numeric_csv(fs::path(one) / "fem" / "base.csv", nullptr).size(),
+            cvd::testing_support::read_numeric_csv(fs::path(two) / "fem" / "base.csv", nullptr).size());
   std::string header;
-  read_csv(fs::path(one) / "fem" / "base.csv", &header);
+  cvd::testing_support::read_numeric_csv(fs::path(one) / "fem" / "base.csv", &header);
   EXPECT_EQ(header, "x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz");
   for (const char* f : {"summary.json", "solution.pvtu", "solution_0.vtu"})
     EXPECT_TRUE(fs::exists(fs::path(one) / "fem" / f)) << f;

@@ -90,6 +90,11 @@ std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o) {
   line("atom_modify map array");
   line("dimension 3");
   line("boundary f f f");
+  // Split the domain in x and y only: the open space above the packing would
+  // otherwise give the upper ranks of a z split no atoms (measured with
+  // `mpirun -np 2`: one rank held all 5488 atoms of the 14 x 14 x 14 box and
+  // the run was no faster than serial).
+  line("processors * * 1");
   line("comm_modify vel yes");
   line(fmt::format("read_data {}", lammps_data_name));
   line(fmt::format("set type 1 mass {}", g17(c.particle.mass)));

@@ -63,6 +63,19 @@ Fields coarse_grain(const dem::Snapshot& snapshot, const Samples& samples, const
                       samples, opt);
 }
 
+void engine_line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
+                             double* w) {
+  line_weights_row(k, p0, step, count, br, w);
+}
+
+bool engine_row_is_vectorised() {
+#if defined(CVD_CG_AVX512)
+  return true;
+#else
+  return false;
+#endif
+}
+
 Fields response(const Fields& fin, const Fields& ini) {
   if (fin.n != ini.n) throw std::invalid_argument("response: fields on different point sets");
   auto diff = [](const std::vector<double>& a, const std::vector<double>& b) {

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "dem/cg/kernel.hpp"
 #include "dem/cg/samples.hpp"
 #include "dem/cg/sources.hpp"
 #include "dem/snapshot.hpp"
@@ -46,6 +47,14 @@ Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<Part
                     const Samples& samples, const CgOptions& opt);
 
 Fields coarse_grain(const dem::Snapshot& snapshot, const Samples& samples, const CgOptions& opt);
+
+// The engine's row form of the line term (kernel.hpp's line_weights_row as
+// compiled in this library, i.e. the AVX-512 route under CVD_CG_NATIVE on
+// such a CPU), for tests that hold it against the point form.
+void engine_line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
+                             double* w);
+// Whether that is the vector route.
+bool engine_row_is_vectorised();
 
 // final - initial, for every array both hold (physics.md §5).
 Fields response(const Fields& final_state, const Fields& initial_state);

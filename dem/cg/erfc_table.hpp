@@ -6,6 +6,7 @@
 // relative error below 1e-16 + rounding (the remainder term is
 // 2x H_8(x) t^9 / 9!, |t| <= 1/128: at most 5e-17 at x = 4.5); std::erfc
 // beyond. Checked against std::erfc in tests/cg/kernel_test.cpp.
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -40,7 +41,14 @@ class ErfcTable {
   // erfc(u), u >= 0.
   double operator()(double u) const {
     if (!(u < u_max)) return std::erfc(u);
-    const int c = static_cast<int>(u * cells_per_unit);
+    return in_range(u);
+  }
+
+  // erfc(u) for 0 <= u < u_max, branch-free (a vectorising loop's form);
+  // u beyond the table is clamped to its last cell: the caller must take
+  // such points elsewhere (kernel.hpp's row form does).
+  double in_range(double u) const {
+    const int c = std::min(static_cast<int>(u * cells_per_unit), cells - 1);
     const double t = u - (c + 0.5) * (1.0 / cells_per_unit);
     const double* k = coef_.data() + c * (degree + 1);
     // Estrin's scheme: shorter dependency chains than Horner.
@@ -49,6 +57,9 @@ class ErfcTable {
     return (p01 + p23 * t2) + (p45 + p67 * t2) * t4 + k[8] * (t4 * t4);
   }
 
+  // The coefficients, degree + 1 per cell, for loops that inline the lookup.
+  const double* coefficients() const { return coef_.data(); }
+
  private:
   std::array<double, cells*(degree + 1)> coef_{};
 };
@@ -56,6 +67,58 @@ class ErfcTable {
 // The one table (built at first use; thread-safe static initialisation).
 inline const ErfcTable& erfc_table() {
   static const ErfcTable table;
+  return table;
+}
+
+// erfc(u) on [0, 3.5) from 16 cells only, so that a vector loop can pick a
+// cell's coefficients with an in-register permute (16 entries) instead of
+// a gather: Taylor polynomials of degree 17 about the cell centres (cells
+// 7/32 wide), from the same Hermite derivatives as ErfcTable. Remainder
+// relative to erfc about (2 u h/2)^18 / 18! <= 1.3e-18 (u = 3.5, h = 7/32);
+// checked against std::erfc in tests/cg/kernel_test.cpp. Coefficient n of
+// cell c is at coefficients()[16 n + c].
+class ErfcWide {
+ public:
+  static constexpr int cells = 16;
+  static constexpr double u_max = 3.5;
+  static constexpr double width = u_max / cells;
+  static constexpr int degree = 17;
+
+  ErfcWide() {
+    constexpr double two_over_sqrt_pi = 1.12837916709551257390;
+    for (int c = 0; c < cells; ++c) {
+      const double x = (c + 0.5) * width;
+      const double g = two_over_sqrt_pi * std::exp(-x * x);
+      std::array<double, degree + 1> h{};
+      h[0] = 1;
+      h[1] = 2 * x;
+      for (int n = 1; n < degree; ++n) h[n + 1] = 2 * x * h[n] - 2 * n * h[n - 1];
+      coef_[c] = std::erfc(x);
+      double factorial = 1;
+      for (int n = 1; n <= degree; ++n) {
+        factorial *= n;
+        coef_[16 * n + c] = ((n % 2) ? -1.0 : 1.0) * g * h[n - 1] / factorial;
+      }
+    }
+  }
+
+  // erfc(u), 0 <= u < u_max (the scalar form of the vector loop's).
+  double operator()(double u) const {
+    const int c = std::min(static_cast<int>(u * (1.0 / width)), cells - 1);
+    const double t = u - (c + 0.5) * width;
+    double p = coef_[16 * degree + c];
+    for (int n = degree - 1; n >= 0; --n) p = p * t + coef_[16 * n + c];
+    return p;
+  }
+
+  const double* coefficients() const { return coef_.data(); }
+
+ private:
+  std::array<double, 16 * (degree + 1)> coef_{};
+};
+
+inline const ErfcWide& erfc_wide() {
+  static const ErfcWide table;
   return table;
 }
 

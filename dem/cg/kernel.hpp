@@ -14,6 +14,12 @@
 
 #include "dem/cg/erfc_table.hpp"
 
+// The vector route needs AVX-512 F and DQ (64-bit integer conversions).
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+#define CVD_CG_AVX512 1
+#include <immintrin.h>
+#endif
+
 namespace cvd::cg {
 
 using Vec3 = std::array<double, 3>;
@@ -142,12 +148,115 @@ inline double line_weight(const Kernel& k, const Vec3& p, const Branch& br) {
   });
 }
 
+namespace detail {
+
+#if defined(CVD_CG_AVX512)
+// Pass 2 of line_weights_row, eight points at a time (see there). Writes
+// -1 where a point needs the scalar route; returns whether any does.
+// GCC 12's AVX-512 headers trip -Wmaybe-uninitialized on their own
+// _mm512_undefined_pd(): silenced here only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+inline bool row_pass2_avx512(const double* coef, int count, double B0, double dB, double C0, double dC,
+                             double s2, double A, double inv_A, double c2, double scale, double L_inv_w,
+                             double norm, double* w) {
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), two = _mm512_set1_pd(2.0);
+  const __m512d vA = _mm512_set1_pd(A), vinvA = _mm512_set1_pd(inv_A), vc2 = _mm512_set1_pd(c2);
+  const __m512d vB0 = _mm512_set1_pd(B0), vdB = _mm512_set1_pd(dB), vC0 = _mm512_set1_pd(C0);
+  const __m512d vdC = _mm512_set1_pd(dC), vs2 = _mm512_set1_pd(s2), vscale = _mm512_set1_pd(scale);
+  const __m512d vLw = _mm512_set1_pd(L_inv_w), vnorm = _mm512_set1_pd(norm);
+  const __m512d vshort = _mm512_set1_pd(short_interval), vumax = _mm512_set1_pd(ErfcWide::u_max);
+  const __m512d half = _mm512_set1_pd(0.5), minus1 = _mm512_set1_pd(-1.0);
+  const __m512d sign = _mm512_set1_pd(-0.0);
+  const __m512d iota = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
+  __mmask8 special = 0;
+  // erfc of eight arguments in [0, ErfcWide::u_max) (clamped into it: lanes
+  // past the row's end or off the sphere may hold anything, NaN included;
+  // their values are masked off): the cell's coefficients by permutes.
+  const __m512d vinvwidth = _mm512_set1_pd(1.0 / ErfcWide::width), vwidth = _mm512_set1_pd(ErfcWide::width);
+  const __m512i last = _mm512_set1_epi64(ErfcWide::cells - 1), first = _mm512_setzero_si512();
+  auto erfc8 = [&](__m512d x) {
+    const __m512i c = _mm512_max_epi64(_mm512_min_epi64(_mm512_cvttpd_epi64(_mm512_mul_pd(x, vinvwidth)), last), first);
+    const __m512d t = _mm512_sub_pd(x, _mm512_mul_pd(_mm512_add_pd(_mm512_cvtepi64_pd(c), half), vwidth));
+    auto k = [&](int n) {
+      return _mm512_permutex2var_pd(_mm512_loadu_pd(coef + 16 * n), c, _mm512_loadu_pd(coef + 16 * n + 8));
+    };
+    const __m512d t2 = _mm512_mul_pd(t, t), t4 = _mm512_mul_pd(t2, t2), t8 = _mm512_mul_pd(t4, t4);
+    __m512d q[9];
+    for (int j = 0; j < 9; ++j) q[j] = _mm512_fmadd_pd(k(2 * j + 1), t, k(2 * j));
+    const __m512d r0 = _mm512_fmadd_pd(q[1], t2, q[0]), r1 = _mm512_fmadd_pd(q[3], t2, q[2]);
+    const __m512d r2 = _mm512_fmadd_pd(q[5], t2, q[4]), r3 = _mm512_fmadd_pd(q[7], t2, q[6]);
+    const __m512d s0 = _mm512_fmadd_pd(r1, t4, r0), s1 = _mm512_fmadd_pd(r3, t4, r2);
+    return _mm512_fmadd_pd(q[8], _mm512_mul_pd(t8, t8), _mm512_fmadd_pd(s1, t8, s0));
+  };
+  for (int i = 0; i < count; i += 8) {
+    const __mmask8 lanes = count - i >= 8 ? __mmask8(0xff) : __mmask8((1u << (count - i)) - 1);
+    const __m512d di = _mm512_add_pd(_mm512_set1_pd(i), iota);
+    const __m512d B = _mm512_fmadd_pd(di, vdB, vB0);
+    const __m512d C = _mm512_fmadd_pd(di, _mm512_fmadd_pd(di, vs2, vdC), vC0);
+    const __m512d C1 = _mm512_add_pd(_mm512_fmadd_pd(two, B, C), vA);
+    const __m512d Cm = _mm512_sub_pd(C, vc2);
+    const __m512d disc = _mm512_fnmadd_pd(vA, Cm, _mm512_mul_pd(B, B));
+    const __m512d sq = _mm512_sqrt_pd(_mm512_max_pd(disc, zero));
+    const __m512d q = _mm512_xor_pd(_mm512_add_pd(B, _mm512_or_pd(sq, _mm512_and_pd(B, sign))), sign);
+    const __m512d r1 = _mm512_mul_pd(q, vinvA), r2 = _mm512_div_pd(Cm, q);
+    const __m512d rlo = _mm512_min_pd(r1, r2), rhi = _mm512_max_pd(r1, r2);
+    const __mmask8 in0 = _mm512_cmp_pd_mask(C, vc2, _CMP_LT_OQ), in1 = _mm512_cmp_pd_mask(C1, vc2, _CMP_LT_OQ);
+    const __m512d sa = _mm512_mask_blend_pd(in0, _mm512_max_pd(zero, rlo), zero);
+    const __m512d sb = _mm512_mask_blend_pd(in1, _mm512_min_pd(one, rhi), one);
+    const __mmask8 hit =
+        lanes & ((in0 & in1) | (_mm512_cmp_pd_mask(disc, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(q, zero, _CMP_NEQ_OQ) &
+                                _mm512_cmp_pd_mask(sb, sa, _CMP_GT_OQ)));
+    const __m512d ua = _mm512_mul_pd(_mm512_fmadd_pd(vA, sa, B), vscale);
+    const __m512d ub = _mm512_mul_pd(_mm512_fmadd_pd(vA, sb, B), vscale);
+    const __m512d aa = _mm512_andnot_pd(sign, ua), ab = _mm512_andnot_pd(sign, ub);
+    const __mmask8 scalar =
+        hit & (_mm512_cmp_pd_mask(_mm512_mul_pd(vLw, _mm512_sub_pd(sb, sa)), vshort, _CMP_LT_OQ) |
+               _mm512_cmp_pd_mask(_mm512_max_pd(aa, ab), vumax, _CMP_GE_OQ));
+    special |= scalar;
+    const __m512d ea = erfc8(_mm512_min_pd(aa, vumax)), eb = erfc8(_mm512_min_pd(ab, vumax));
+    const __mmask8 ua_pos = _mm512_cmp_pd_mask(ua, zero, _CMP_GE_OQ), ub_neg = _mm512_cmp_pd_mask(ub, zero, _CMP_LE_OQ);
+    __m512d diff = _mm512_sub_pd(_mm512_sub_pd(two, ea), eb);
+    diff = _mm512_mask_blend_pd(ub_neg, diff, _mm512_sub_pd(eb, ea));
+    diff = _mm512_mask_blend_pd(ua_pos, diff, _mm512_sub_pd(ea, eb));
+    const __m512d E = _mm512_maskz_loadu_pd(lanes, w + i);
+    __m512d value = _mm512_maskz_mov_pd(hit, _mm512_mul_pd(_mm512_mul_pd(vnorm, E), diff));
+    value = _mm512_mask_blend_pd(scalar, value, minus1);
+    _mm512_mask_storeu_pd(w + i, lanes, value);
+  }
+  return special != 0;
+}
+#pragma GCC diagnostic pop
+#endif
+
+}  // namespace detail
+
+// The AVX-512 and the portable row form get different names, so that TUs
+// compiled with and without CVD_CG_NATIVE never share one (ODR).
+#if defined(CVD_CG_AVX512)
+inline namespace row_avx512 {
+#else
+inline namespace row_portable {
+#endif
+
 // The line term at the points p0 + i step, i in [0, count), into w[i]: the
-// numbers of line_weight to a few 1e-14, with exp(-h^2/w^2) advanced along
-// the row as a Gaussian in i (h_i^2 = h_0^2 + beta i + alpha i^2, so
-// E_{i+1} = E_i G_i, G_{i+1} = G_i exp(-2 alpha/w^2)): two products per
-// point instead of an exp, reseeded every 64 points to bound the rounding
-// (rows are meant to start within reach of the branch, as the scatter's do).
+// numbers of line_weight to a few 1e-14. Pass 1 always; passes 2 and 3
+// where the build targets AVX-512 (CVD_CG_NATIVE on such a CPU), else the
+// scalar core (line_weight_core) per point with pass 1's E_i:
+//  1. exp(-h^2/w^2) advanced along the row as a Gaussian in i
+//     (h_i^2 = h_0^2 + beta i + alpha i^2, so E_{i+1} = E_i G_i,
+//     G_{i+1} = G_i exp(-2 alpha/w^2)): two products per point instead of an
+//     exp, reseeded every 64 points to bound the rounding (rows are meant to
+//     start within reach of the branch, as the scatter's do);
+//  2. per point, branch-free, eight points at a time: the interval inside the cutoff sphere (an end
+//     inside is taken as is, as in line_weight_core; otherwise the
+//     cancellation-free roots, clipped to [0, 1]), the erf difference from
+//     ErfcWide with the sign cases as selects, and the weight (0 where
+//     the line misses the sphere or the interval is empty);
+//  3. the rare points that need the scalar route (a short interval, whose
+//     erf difference comes from its series, or an argument beyond ErfcWide,
+//     |u| >= 3.5: only with a cutoff above 3.5 omega) are recomputed by
+//     line_weight_core, flagged in pass 2.
 inline void line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
                              double* w) {
   const Vec3& b = br.b;
@@ -156,24 +265,50 @@ inline void line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, 
   const double C0 = p0[0] * p0[0] + p0[1] * p0[1] + p0[2] * p0[2];
   const double dC = 2 * (p0[0] * step[0] + p0[1] * step[1] + p0[2] * step[2]);
   const double s2 = step[0] * step[0] + step[1] * step[1] + step[2] * step[2];
-  const double alpha = s2 - dB * dB * br.inv_A;             // |step_perp|^2
-  const double beta = dC - 2 * B0 * dB * br.inv_A;          // 2 p0_perp . step_perp
-  const double h2_0 = C0 - B0 * B0 * br.inv_A;
+  const double inv_A = br.inv_A;
+  const double alpha = s2 - dB * dB * inv_A;             // |step_perp|^2
+  const double beta = dC - 2 * B0 * dB * inv_A;          // 2 p0_perp . step_perp
+  const double h2_0 = C0 - B0 * B0 * inv_A;
   const double Q = std::exp(-2 * alpha * k.inv_w2);
-  double E = 0, G = 0;
+  // Pass 1: E_i into w.
+  {
+    double E = 0, G = 0;
+    for (int i = 0; i < count; ++i) {
+      const double di = i;
+      if ((i & 63) == 0 || E < 1e-200) {  // reseed; also where E lost its precision
+        E = std::exp(-std::max(0.0, h2_0 + di * (beta + di * alpha)) * k.inv_w2);
+        G = std::exp(-(beta + alpha * (2 * di + 1)) * k.inv_w2);
+      }
+      w[i] = E;
+      E *= G;
+      G *= Q;
+    }
+  }
+#if defined(CVD_CG_AVX512)
+  if (br.A > 0) {
+    // Pass 2, then pass 3 for the flagged points.
+    const double scale = br.inv_L * k.inv_w, L_inv_w = br.L * k.inv_w, norm = k.line_norm * br.inv_L;
+    if (!detail::row_pass2_avx512(erfc_wide().coefficients(), count, B0, dB, C0, dC, s2, br.A, inv_A, k.radius2,
+                                  scale, L_inv_w, norm, w))
+      return;
+    for (int i = 0; i < count; ++i) {
+      if (!(w[i] < 0.0)) continue;
+      const Vec3 p{p0[0] + i * step[0], p0[1] + i * step[1], p0[2] + i * step[2]};
+      w[i] = line_weight(k, p, br);
+    }
+    return;
+  }
+#endif
+  // Portable build (and a zero branch): the scalar core per point, with E_i.
   for (int i = 0; i < count; ++i) {
     const double di = i;
-    if ((i & 63) == 0 || E < 1e-200) {  // reseed; also where E lost its precision
-      E = std::exp(-std::max(0.0, h2_0 + di * (beta + di * alpha)) * k.inv_w2);
-      G = std::exp(-(beta + alpha * (2 * di + 1)) * k.inv_w2);
-    }
     const Vec3 p{p0[0] + di * step[0], p0[1] + di * step[1], p0[2] + di * step[2]};
     const double B = B0 + di * dB, C = C0 + di * (dC + di * s2);
-    const double e = E;
+    const double e = w[i];
     w[i] = detail::line_weight_core(k, p, br, B, C, [e] { return e; });
-    E *= G;
-    G *= Q;
   }
 }
+
+}  // inline namespace
 
 }  // namespace cvd::cg

@@ -9,6 +9,10 @@
 // terms in the same order whatever the thread count.
 #include <omp.h>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -19,6 +23,14 @@
 #include "dem/cg/samples.hpp"
 
 namespace cvd::cg::detail {
+
+// The AVX-512 and the portable build of this loop get different names, so
+// that TUs compiled with and without CVD_CG_NATIVE never share one (ODR).
+#if defined(__AVX512F__)
+inline namespace avx512 {
+#else
+inline namespace portable {
+#endif
 
 inline double dot3(const Point& a, const Point& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
@@ -59,6 +71,44 @@ auto per_point(WeightFn weight) {
       w[i] = weight(src, Point{p0[0] + i * step[0], p0[1] + i * step[1], p0[2] + i * step[2]});
   };
 }
+
+#if defined(__AVX512F__)
+// out[9 i + v] += w[i] values[v], i < count, eight points (nine vectors of
+// the contiguous 9-per-point block) at a time: the scalar loop's FMAs in
+// the same order per point, so the sums are the same numbers.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12's AVX-512 headers, as in kernel.hpp
+inline void accumulate_row9(double* out, const double* w, int count, const double* values) {
+  alignas(64) static constexpr long long point_of[9][8] = {
+      {0, 0, 0, 0, 0, 0, 0, 0}, {0, 1, 1, 1, 1, 1, 1, 1}, {1, 1, 2, 2, 2, 2, 2, 2}, {2, 2, 2, 3, 3, 3, 3, 3},
+      {3, 3, 3, 3, 4, 4, 4, 4}, {4, 4, 4, 4, 4, 5, 5, 5}, {5, 5, 5, 5, 5, 5, 6, 6}, {6, 6, 6, 6, 6, 6, 6, 7},
+      {7, 7, 7, 7, 7, 7, 7, 7}};
+  alignas(64) static constexpr long long component_of[9][8] = {
+      {0, 1, 2, 3, 4, 5, 6, 7}, {8, 0, 1, 2, 3, 4, 5, 6}, {7, 8, 0, 1, 2, 3, 4, 5}, {6, 7, 8, 0, 1, 2, 3, 4},
+      {5, 6, 7, 8, 0, 1, 2, 3}, {4, 5, 6, 7, 8, 0, 1, 2}, {3, 4, 5, 6, 7, 8, 0, 1}, {2, 3, 4, 5, 6, 7, 8, 0},
+      {1, 2, 3, 4, 5, 6, 7, 8}};
+  const __m512d v_lo = _mm512_loadu_pd(values), v_hi = _mm512_set1_pd(values[8]);
+  __m512d pattern[9];
+  __m512i spread[9];
+  for (int c = 0; c < 9; ++c) {
+    pattern[c] = _mm512_permutex2var_pd(v_lo, _mm512_load_si512(component_of[c]), v_hi);
+    spread[c] = _mm512_load_si512(point_of[c]);
+  }
+  for (int i = 0; i < count; i += 8) {
+    const int n = std::min(8, count - i);
+    const __m512d wv = _mm512_maskz_loadu_pd(static_cast<__mmask8>((1u << n) - 1), w + i);
+    double* o = out + 9 * static_cast<std::size_t>(i);
+    const int doubles = 9 * n;
+    for (int c = 0; 8 * c < doubles; ++c) {
+      const int left = doubles - 8 * c;
+      const __mmask8 m = left >= 8 ? static_cast<__mmask8>(0xff) : static_cast<__mmask8>((1u << left) - 1);
+      const __m512d acc = _mm512_maskz_loadu_pd(m, o + 8 * c);
+      _mm512_mask_storeu_pd(o + 8 * c, m, _mm512_fmadd_pd(_mm512_permutexvar_pd(spread[c], wv), pattern[c], acc));
+    }
+  }
+}
+#pragma GCC diagnostic pop
+#endif
 
 // Src must provide start (Point), end (Point; = start for a point source)
 // and values (array of nv doubles). row(src, p0, step, count, w) writes the
@@ -165,6 +215,12 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
             const Point first{row[0] + ilo * L.axis[0][0], row[1] + ilo * L.axis[0][1], row[2] + ilo * L.axis[0][2]};
             const int count = ihi - ilo + 1;
             row_weights(src, first, L.axis[0], count, wrow.data());
+#if defined(__AVX512F__)
+            if constexpr (nv == 9) {
+              accumulate_row9(o + static_cast<std::size_t>(ilo) * nv, wrow.data(), count, src.values.data());
+              continue;
+            }
+#endif
             for (int i = 0; i < count; ++i) {
               const double w = wrow[static_cast<std::size_t>(i)];
               if (w == 0.0) continue;
@@ -243,4 +299,5 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
   }
 }
 
+}  // inline namespace
 }  // namespace cvd::cg::detail

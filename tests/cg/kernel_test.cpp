@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "dem/cg/coarse_grain.hpp"
 #include "dem/cg/kernel.hpp"
 #include "tests/cg/quadrature.hpp"
 
@@ -130,14 +131,17 @@ TEST(LineIntegral, RandomCasesAgainstQuadrature) {
 }
 
 // The row form (exp advanced by recurrence) against the point form, on long
-// rows that cross the cutoff sphere and pass the reseeding points.
-TEST(LineIntegral, RowFormMatchesPointForm) {
-  std::mt19937_64 rng(99);
+// rows that cross the cutoff sphere and pass the reseeding points. `row` is
+// the row form under test: this file's (portable) instantiation, or the
+// engine's as compiled in cvd_cg (the AVX-512 route under CVD_CG_NATIVE).
+template <class RowFn>
+double worst_row_vs_point(RowFn row_form, double cutoff, unsigned seed) {
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   double worst = 0;
   for (int t = 0; t < 200; ++t) {
     const double w = 0.5 + u(rng) * 0.3, len = std::pow(10.0, 1.5 * u(rng) - 0.5);
-    const Kernel k = make_kernel(w, 3.0);
+    const Kernel k = make_kernel(w, cutoff);
     Vec3 b{u(rng), u(rng), u(rng)};
     const double nb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
     for (auto& x : b) x *= len / nb;
@@ -154,7 +158,7 @@ TEST(LineIntegral, RowFormMatchesPointForm) {
                  -0.5 * b[2] + k.radius * 0.5 * u(rng)};
     const Vec3 p0{q[0] - reach * step[0] / h, q[1] - reach * step[1] / h, q[2] - reach * step[2] / h};
     std::vector<double> row(count), ref(count);
-    line_weights_row(k, p0, step, count, br, row.data());
+    row_form(k, p0, step, count, br, row.data());
     double peak = 0;
     for (int i = 0; i < count; ++i) {
       const Vec3 p{p0[0] + i * step[0], p0[1] + i * step[1], p0[2] + i * step[2]};
@@ -167,8 +171,42 @@ TEST(LineIntegral, RowFormMatchesPointForm) {
     for (int i = 0; i < count; ++i)
       if (peak > 0) worst = std::max(worst, std::abs(row[static_cast<std::size_t>(i)] - ref[static_cast<std::size_t>(i)]) / peak);
   }
+  return worst;
+}
+
+TEST(LineIntegral, RowFormMatchesPointForm) {
+  const double worst = worst_row_vs_point(
+      [](const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br, double* w) {
+        line_weights_row(k, p0, step, count, br, w);
+      },
+      3.0, 99);
   std::cout << "[ measured ] row form vs point form, worst difference / row peak: " << worst << "\n";
   EXPECT_LT(worst, 1e-12);
+}
+
+// The engine's row form (vector route when built with CVD_CG_NATIVE on an
+// AVX-512 CPU) at cutoffs that keep every argument in ErfcWide (1.5, 3) and
+// one that sends points to the scalar route (5).
+TEST(LineIntegral, EngineRowFormMatchesPointForm) {
+  std::cout << "[ measured ] engine row form: " << (engine_row_is_vectorised() ? "AVX-512 route" : "portable route")
+            << "\n";
+  for (double cutoff : {1.5, 3.0, 5.0}) {
+    const double worst = worst_row_vs_point(engine_line_weights_row, cutoff, 7);
+    std::cout << "[ measured ] cutoff " << cutoff << ": engine row form vs point form, worst difference / row peak: "
+              << worst << "\n";
+    EXPECT_LT(worst, 1e-12) << "cutoff " << cutoff;
+  }
+}
+
+TEST(Kernel, WideErfcTableMatchesTheLibrary) {
+  const ErfcWide& t = erfc_wide();
+  double worst = 0;
+  for (int i = 0; i < 350000; ++i) {
+    const double u = ErfcWide::u_max * i / 350000.0;
+    worst = std::max(worst, std::abs(t(u) - std::erfc(u)) / std::erfc(u));
+  }
+  std::cout << "[ measured ] 16-cell erfc table, worst relative error on [0, 3.5): " << worst << "\n";
+  EXPECT_LT(worst, 1e-14);
 }
 
 TEST(Kernel, ErfcTableMatchesTheLibrary) {

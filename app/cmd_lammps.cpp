@@ -1,9 +1,12 @@
 // `cvd lammps SCENE -o DIR`: write a LAMMPS input deck of the scene (in.cvd,
 // data.cvd) that runs the same protocol with Debian's lmp:
 //   cd DIR && lmp -in in.cvd     or     mpirun -np 2 lmp -in in.cvd
+// and DIR/scene.resolved.toml (the run directory contract's scene), so that
+// `cvd cg DIR` on the LAMMPS run finds the scene it was made from.
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "app/command_registry.hpp"
@@ -15,6 +18,19 @@
 namespace cvd::app {
 namespace {
 
+namespace fs = std::filesystem;
+
+// Written to NAME.tmp and renamed: a reader never sees half a scene.
+void write_resolved_scene(const fs::path& dir, const Scene& scene) {
+  const fs::path path = dir / "scene.resolved.toml", tmp = dir / "scene.resolved.toml.tmp";
+  {
+    std::ofstream out(tmp);
+    out << resolved_scene_toml(scene);
+    if (!out) throw RunFailure(tmp.string() + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
 bool registered = register_command(
     {"lammps", "Write a LAMMPS input deck of the scene's DEM stage", 31,
      [](CLI::App& sub) -> std::function<int()> {
@@ -25,7 +41,7 @@ bool registered = register_command(
        sub.add_option("--steps", *steps,
                       "Instead of the protocol: run this many steps from rest and dump the final state "
                       "(benchmarks, trajectory checks)");
-       sub.add_option("-o,--output", *out, "Directory for in.cvd and data.cvd")->required();
+       sub.add_option("-o,--output", *out, "Directory for in.cvd, data.cvd and scene.resolved.toml")->required();
        return [scene_path, out, steps] {
          const Scene scene = parse_scene_file(*scene_path);
          for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
@@ -35,12 +51,14 @@ bool registered = register_command(
          o.loaded = dem::loaded_particles(scene.dem.box, scene.dem.load.particles);
          try {
            dem::write_lammps_deck(*out, scene.dem, dem::fcc_packing(scene.dem), o);
+           write_resolved_scene(*out, scene);
+         } catch (const RunFailure&) {
+           throw;
          } catch (const std::exception& e) {
            throw RunFailure(e.what());
          }
-         fmt::print("wrote {}/{} and {}/{}\nrun: cd {} && lmp -in {}\n", *out,
-                    dem::lammps_input_name, *out, dem::lammps_data_name, *out,
-                    dem::lammps_input_name);
+         fmt::print("wrote {}/{}, {}/{} and {}/scene.resolved.toml\nrun: cd {} && lmp -in {}\n", *out,
+                    dem::lammps_input_name, *out, dem::lammps_data_name, *out, *out, dem::lammps_input_name);
          return 0;
        };
      }});

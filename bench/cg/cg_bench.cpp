@@ -5,10 +5,16 @@
 //
 //   cvd_cg_bench                    the scaling tables and the target case
 //   cvd_cg_bench --n 70 --spacing 0.1 --threads 2    one case
+//   ... --dump FILE     also write the response s_zz (raw doubles) to FILE
+// CPU-s is the process CPU time of the timed part (all threads): on a
+// loaded machine the figure to compare; the wall time on two idle cores is
+// about CPU-s / 2 when both threads run. CVD_CG_NATIVE=ON (AVX-512 route)
+// is the configuration the 10 s target is meant for.
 #include <omp.h>
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -24,9 +30,12 @@ using namespace cvd;
 
 struct Timing {
   double seconds = 0;
+  double cpu_seconds = 0;  // all threads: under load the figure to compare
   std::size_t points = 0, particles = 0, contacts = 0;
   double checksum = 0;
 };
+
+std::string dump_path;
 
 Timing base_response(int n, double spacing, int threads) {
   const dem::Snapshot ini = cg::bench::synthetic_fcc(n, 14, 1), fin = cg::bench::synthetic_fcc(n, 14, 2);
@@ -36,9 +45,19 @@ Timing base_response(int n, double spacing, int threads) {
   cg::CgOptions opt;
   opt.threads = threads;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   const cg::Fields r = cg::response(cg::coarse_grain(fin, samples, opt), cg::coarse_grain(ini, samples, opt));
   Timing t;
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t.cpu_seconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
+  if (!dump_path.empty()) {  // s_zz of the response at every point, for comparing builds
+    std::FILE* f = std::fopen(dump_path.c_str(), "wb");
+    for (std::size_t k = 0; k < r.n; ++k) {
+      const double v = r.stress(k)[2];
+      std::fwrite(&v, sizeof v, 1, f);
+    }
+    std::fclose(f);
+  }
   t.points = base.size();
   t.particles = ini.size();
   t.contacts = ini.contacts.size() + ini.wall_contacts.size();
@@ -47,7 +66,8 @@ Timing base_response(int n, double spacing, int threads) {
 }
 
 void row(const char* label, const Timing& t, const Timing* ref) {
-  std::printf("%-22s %9zu particles %9zu points %8.3f s", label, t.particles, t.points, t.seconds);
+  std::printf("%-22s %9zu particles %9zu points %8.3f s (%7.3f CPU-s)", label, t.particles, t.points, t.seconds,
+              t.cpu_seconds);
   if (ref && ref->seconds > 0)
     std::printf("   x%.2f time for x%.2f particles, x%.2f points", t.seconds / ref->seconds,
                 double(t.particles) / double(ref->particles), double(t.points) / double(ref->points));
@@ -64,12 +84,14 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--n")) n = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--spacing")) spacing = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--dump")) dump_path = argv[i + 1];
     else {
-      std::fprintf(stderr, "usage: %s [--n N] [--spacing H] [--threads T]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--n N] [--spacing H] [--threads T] [--dump FILE]\n", argv[0]);
       return 2;
     }
   }
-  std::printf("threads %d (of %d), omega 1, cutoff 3; response = 2 snapshots\n", threads, omp_get_num_procs());
+  std::printf("threads %d (of %d), omega 1, cutoff 3; response = 2 snapshots; row form: %s\n", threads,
+              omp_get_num_procs(), cg::engine_row_is_vectorised() ? "AVX-512 (CVD_CG_NATIVE)" : "portable");
   if (n > 0) {
     row("case", base_response(n, spacing, threads), nullptr);
     return 0;

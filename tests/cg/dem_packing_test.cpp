@@ -221,7 +221,9 @@ int run_command(const std::string& cmd) {
 
 
 // The same scene run natively and by LAMMPS from the deck of `cvd lammps`;
-// `cvd cg` on both run directories gives the same response fields.
+// `cvd cg` on both run directories gives the same response fields. The deck
+// directory holds the scene (`cvd lammps` writes scene.resolved.toml), so
+// `cvd cg` needs no --scene there; --scene still overrides it.
 TEST(SettledPacking, NativeAndLammpsRunsGiveTheSameResponse) {
   const std::string lmp = CVD_LAMMPS;
   if (lmp.empty() || lmp.find("NOTFOUND") != std::string::npos) GTEST_SKIP() << "no lmp";
@@ -239,9 +241,16 @@ TEST(SettledPacking, NativeAndLammpsRunsGiveTheSameResponse) {
                         deck.string() + " > /dev/null"), 0);
   ASSERT_EQ(run_command("cd '" + deck.string() + "' && OMP_NUM_THREADS=1 " + lmp +
                         " -in in.cvd -log log.lammps -screen none > lmp.out 2>&1"), 0);
+  // The scene `cvd lammps` left in the deck is the scene it was given.
+  ASSERT_TRUE(fs::exists(deck / "scene.resolved.toml"));
+  EXPECT_FALSE(fs::exists(deck / "scene.resolved.toml.tmp"));
+  auto settings = [](const app::Scene& sc) {  // the resolved text less its first line (names the source)
+    const std::string t = app::resolved_scene_toml(sc);
+    return t.substr(t.find('\n') + 1);
+  };
+  EXPECT_EQ(settings(app::parse_scene_file((deck / "scene.resolved.toml").string())), settings(scene));
   ASSERT_EQ(run_command(std::string(CVD_BINARY) + " cg " + native.string() + " > /dev/null"), 0);
-  ASSERT_EQ(run_command(std::string(CVD_BINARY) + " cg " + deck.string() + " --scene " +
-                        (native / "scene.resolved.toml").string() + " > /dev/null"), 0);
+  ASSERT_EQ(run_command(std::string(CVD_BINARY) + " cg " + deck.string() + " > /dev/null"), 0);
   for (const char* grid : {"base.csv", "slice_y0.csv", "base_force.csv"}) {
     const auto a = cvd::testing_support::read_numeric_csv(native / "cg" / grid), b = cvd::testing_support::read_numeric_csv(deck / "cg" / grid);
     ASSERT_EQ(a.size(), b.size()) << grid;
@@ -261,6 +270,16 @@ TEST(SettledPacking, NativeAndLammpsRunsGiveTheSameResponse) {
     EXPECT_GT(peak, 0.1);
     EXPECT_LT(diff, 1e-6 * peak) << grid;
   }
+  // --scene overrides the deck's scene: a coarser grid (spacing 0.2 instead
+  // of 0.1) gives about a quarter of the base points.
+  const std::size_t fine_points = cvd::testing_support::read_numeric_csv(deck / "cg" / "base.csv").size();
+  std::ofstream(root / "coarse.toml") << settled_scene << "[cg]\nspacing = 0.2\n";
+  ASSERT_EQ(run_command(std::string(CVD_BINARY) + " cg " + deck.string() + " --scene " + (root / "coarse.toml").string() +
+                        " > /dev/null"), 0);
+  const std::size_t coarse_points = cvd::testing_support::read_numeric_csv(deck / "cg" / "base.csv").size();
+  std::printf("[ measured ] base points: deck scene %zu, --scene with spacing 0.2: %zu\n", fine_points, coarse_points);
+  EXPECT_LT(coarse_points * 3, fine_points);
+  EXPECT_GT(coarse_points * 5, fine_points);
   if (!std::getenv("CVD_KEEP_TEST_DIRS")) fs::remove_all(root);
 }
 

@@ -130,6 +130,36 @@ TEST(SettledPacking, AntisymmetricPartVanishesWithTorqueBalance) {
   }
 }
 
+// The pointwise antisymmetric part is a real property of the contact
+// stress of a frictional packing, not round-off: per particle the torque
+// balance cancels the first moment, A ~ tau d grad(phi) ~ tau (d/omega) phi
+// against sym ~ f d phi, so max|A| / max|sym| falls at least like 1/omega
+// (faster once omega > d: the particles' dipoles also average out).
+// Measured over the packing's volume, final state, omega 0.5, 1, 2.
+TEST(SettledPacking, PointwiseAntisymmetricPartFallsAtLeastLikeOneOverOmega) {
+  const DemRun& r = settled_run();
+  const auto d = dem::derive(r.config);
+  const Lattice inside = box_lattice({-0.5 * d.lx, -0.5 * d.ly, 0.0}, {0.5 * d.lx, 0.5 * d.ly, d.top_height}, 0.1);
+  std::vector<double> ratio;
+  const std::vector<double> omegas{0.5, 1.0, 2.0};
+  for (double w : omegas) {
+    CgOptions o;
+    o.omega = w;
+    const Fields f = coarse_grain(r.result.final_state, Samples::of(inside), o);
+    double anti = 0, sym = 0;
+    for (std::size_t k = 0; k < f.n; ++k) {
+      for (double a : f.antisymmetric(k)) anti = std::max(anti, std::abs(a));
+      for (double v : f.stress(k)) sym = std::max(sym, std::abs(v));
+    }
+    ratio.push_back(anti / sym);
+    std::printf("[ measured ] omega %.1f: pointwise max|A| / max|sym| = %.3g, x omega = %.3g\n", w, anti / sym,
+                anti / sym * w);
+  }
+  EXPECT_GT(ratio[1], 1e-3) << "a field, not round-off";
+  // Each doubling of omega divides the ratio by at least 2 (1/omega).
+  for (std::size_t i = 0; i + 1 < ratio.size(); ++i) EXPECT_GT(ratio[i] / ratio[i + 1], 1.8) << "omega " << omegas[i];
+}
+
 // Central-difference divergence d_b sigma_ab at the middle node of a
 // 3 x 3 x 3 lattice of spacing h.
 std::array<double, 3> divergence_at_centre(const Fields& f, double h) {

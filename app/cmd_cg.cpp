@@ -119,16 +119,37 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
   if (s.initial.size() != s.final_state.size())
     throw UsageError("initial and final states hold different particle counts");
 
+  // Progress on a terminal only (quiet in logs): one line per piece of work,
+  // rewritten in place with the fraction done and the time left for it.
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
-  auto progress = [&](const std::string& what) {
-    if (tty)
-      std::cerr << fmt::format("cg [{:6.1f} s] {}\n",
-                               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), what);
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   };
-  const cg::StageResult r = cg::run_stage(s.initial, s.final_state, scene.cg, scene.dem, progress);
+  std::string piece;
+  auto piece_start = t0, last_shown = t0;
+  bool line_open = false;
+  auto progress = [&](const std::string& what) {
+    if (!tty) return;
+    piece = fmt::format("cg [{:6.1f} s] {}", since(t0), what);
+    piece_start = last_shown = std::chrono::steady_clock::now();
+    std::cerr << (line_open ? "\n" : "") << piece << std::flush;
+    line_open = true;
+  };
+  auto fraction = [&](double f) {
+    if (!tty || !(f > 0) || since(last_shown) < 0.25) return;
+    last_shown = std::chrono::steady_clock::now();
+    const double left = since(piece_start) * (1 - f) / f;
+    std::cerr << fmt::format("\r{}: {:3.0f}%, {:.0f} s left   ", piece, 100 * f, left) << std::flush;
+  };
+  auto end_progress = [&] {
+    if (line_open) std::cerr << "\n" << std::flush;
+    line_open = false;
+  };
+  const cg::StageResult r = cg::run_stage(s.initial, s.final_state, scene.cg, scene.dem, progress, fraction);
 
   const fs::path out = dir / "cg";
+  progress("writing " + out.string());
   fs::create_directories(out);
   int files = 0;
   for (const auto& g : r.grids) {
@@ -150,7 +171,8 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
       ++files;
     }
   }
-  const cg::CgOptions opt = cg::options_of(scene.cg);
+  cg::CgOptions opt = cg::options_of(scene.cg);
+  opt.on_fraction = fraction;
   if (!points.empty()) {
     progress("point list (" + std::to_string(points.size()) + " points)");
     const auto samples = cg::Samples::of(points);
@@ -179,7 +201,8 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
     cg::write_omega_sweep_csv((out / "omega_sweep.csv").string(), r.sweep);
     ++files;
   }
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  end_progress();
+  const double secs = since(t0);
   fmt::print("cg: {} states, {} particles, {} + {} contacts; wrote {} files to {} in {:.2f} s\n", s.source,
              s.final_state.size(), s.final_state.contacts.size(), s.final_state.wall_contacts.size(), files,
              out.string(), secs);

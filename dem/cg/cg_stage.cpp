@@ -32,8 +32,10 @@ std::vector<std::pair<int, Grid>> wall_planes(const CgConfig& cg, const dem::Dem
 }
 
 SweepRow base_response_measure(const dem::Snapshot& initial, const dem::Snapshot& final_state,
-                               const Grid& base, double omega, const CgConfig& cg) {
+                               const Grid& base, double omega, const CgConfig& cg,
+                               const std::function<void(double)>& fraction) {
   CgOptions o = options_of(cg);
+  o.on_fraction = fraction;
   o.omega = omega;
   o.kinetic = o.density = false;
   const Samples samples = Samples::of(lattice_of(base));
@@ -57,18 +59,23 @@ SweepRow base_response_measure(const dem::Snapshot& initial, const dem::Snapshot
 }
 
 StageResult run_stage(const dem::Snapshot& initial, const dem::Snapshot& final_state, const CgConfig& cg,
-                      const dem::DemConfig& dem, const std::function<void(const std::string&)>& progress) {
+                      const dem::DemConfig& dem, const std::function<void(const std::string&)>& progress,
+                      const std::function<void(double)>& fraction) {
   if (initial.size() != final_state.size())
     throw std::invalid_argument("initial and final snapshots hold different particle counts");
   auto say = [&](const std::string& s) {
     if (progress) progress(s);
   };
-  const CgOptions opt = options_of(cg);
+  CgOptions opt = options_of(cg);
+  opt.on_fraction = fraction;
   StageResult out;
   for (const Grid& g : requested_grids(cg, dem)) {
-    say("grid " + g.name + " (" + std::to_string(g.size()) + " points)");
     const Samples samples = Samples::of(lattice_of(g));
-    out.grids.push_back({g, coarse_grain(initial, samples, opt), coarse_grain(final_state, samples, opt)});
+    const std::string points = " (" + std::to_string(g.size()) + " points)";
+    say("grid " + g.name + ", initial state" + points);
+    Fields ini = coarse_grain(initial, samples, opt);
+    say("grid " + g.name + ", final state" + points);
+    out.grids.push_back({g, std::move(ini), coarse_grain(final_state, samples, opt)});
   }
   for (const auto& [wall, plane] : wall_planes(cg, dem)) {
     say("wall map " + plane.name);
@@ -80,7 +87,7 @@ StageResult run_stage(const dem::Snapshot& initial, const dem::Snapshot& final_s
     const Grid base = horizontal_plane("base", 0.0, d.lx, d.ly, cg.spacing);
     for (double w : cg.omega_sweep) {
       say("omega sweep: omega = " + std::to_string(w));
-      out.sweep.push_back(base_response_measure(initial, final_state, base, w, cg));
+      out.sweep.push_back(base_response_measure(initial, final_state, base, w, cg, fraction));
     }
   }
   return out;

@@ -38,11 +38,15 @@ std::vector<std::pair<int, Grid>> wall_planes(const CgConfig& cg, const dem::Dem
 
 // Peak, width and integral of the base sigma_zz response at one omega.
 SweepRow base_response_measure(const dem::Snapshot& initial, const dem::Snapshot& final_state,
-                               const Grid& base, double omega, const CgConfig& cg);
+                               const Grid& base, double omega, const CgConfig& cg,
+                               const std::function<void(double)>& fraction = {});
 
-// progress(what) is called before each piece of work.
+// progress(what) is called before each piece of work; fraction(f), if
+// given, now and then during a grid's coarse-graining with the fraction of
+// that piece done (from one thread).
 StageResult run_stage(const dem::Snapshot& initial, const dem::Snapshot& final_state, const CgConfig& cg,
                       const dem::DemConfig& dem,
-                      const std::function<void(const std::string&)>& progress = {});
+                      const std::function<void(const std::string&)>& progress = {},
+                      const std::function<void(double)>& fraction = {});
 
 }  // namespace cvd::cg

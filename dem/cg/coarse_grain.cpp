@@ -32,7 +32,7 @@ Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<Part
         line_weights_row(k, p0, step, count, s.branch, w);
       },
       f.contact,
-      opt.threads);
+      opt.threads, opt.on_fraction);
   if (opt.kinetic || opt.density) {
     std::vector<double> q(10 * f.n, 0.0);
     detail::scatter<10>(

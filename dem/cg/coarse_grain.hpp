@@ -11,6 +11,7 @@
 // particle is in torque balance and the contacts are central).
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "dem/cg/kernel.hpp"
@@ -29,6 +30,9 @@ struct CgOptions {
   bool density = false;
   bool wall_contacts = true;
   int threads = 0;  // 0 = all cores
+  // Optional: called now and then with the fraction of the contact stress
+  // done (tiles finished / tiles), from one thread only (progress display).
+  std::function<void(double)> on_fraction;
 };
 
 struct Fields {

@@ -15,8 +15,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -115,9 +117,10 @@ inline void accumulate_row9(double* out, const double* w, int count, const doubl
 // weights at p0 + i step (relative to src.start), i < count, into w.
 // out has nv entries per sample point (a compile-time count, so that the
 // accumulation unrolls) and is added to.
+// on_fraction (optional) is called by thread 0 with tiles done / tiles.
 template <std::size_t nv, class Src, class RowFn>
 void scatter(const Samples& samples, const std::vector<Src>& sources, double radius, RowFn row_weights,
-             std::vector<double>& out, int threads) {
+             std::vector<double>& out, int threads, const std::function<void(double)>& on_fraction = {}) {
   const int nt = thread_count(threads);
   if (samples.structured) {
     const Lattice& L = samples.lattice;
@@ -175,6 +178,7 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
           });
     }
     const std::size_t n0 = static_cast<std::size_t>(L.n[0]), n01 = n0 * static_cast<std::size_t>(L.n[1]);
+    std::atomic<long> tiles_done{0};
 #pragma omp parallel num_threads(nt)
     {
     std::vector<double> wrow(static_cast<std::size_t>(L.n[0]));
@@ -230,6 +234,8 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
           }
         }
       }
+      const long done = ++tiles_done;
+      if (on_fraction && omp_get_thread_num() == 0) on_fraction(static_cast<double>(done) / static_cast<double>(tiles));
     }
     }
     return;

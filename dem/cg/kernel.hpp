@@ -151,12 +151,74 @@ inline double line_weight(const Kernel& k, const Vec3& p, const Branch& br) {
 namespace detail {
 
 #if defined(CVD_CG_AVX512)
-// Pass 2 of line_weights_row, eight points at a time (see there). Writes
-// -1 where a point needs the scalar route; returns whether any does.
 // GCC 12's AVX-512 headers trip -Wmaybe-uninitialized on their own
 // _mm512_undefined_pd(): silenced here only.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+// exp(x) of eight arguments, x >= -700 (clamped there: results below
+// 1e-304 are taken as that): x = k ln2 + r, |r| <= ln2/2, Cody-Waite
+// reduction with ln2 in two parts, Taylor polynomial of degree 13
+// (remainder (ln2/2)^14/14! = 4e-18 relative), times 2^k by vscalefpd.
+// Agrees with libm's exp to a few ulp (tests/cg: the row form against the
+// point form, which uses libm).
+inline __m512d exp8(__m512d x) {
+  const __m512d xc = _mm512_max_pd(x, _mm512_set1_pd(-700.0));
+  const __m512d kf = _mm512_roundscale_pd(_mm512_mul_pd(xc, _mm512_set1_pd(1.4426950408889634074)),
+                                          _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m512d r = _mm512_fnmadd_pd(kf, _mm512_set1_pd(6.93147180369123816490e-01), xc);
+  r = _mm512_fnmadd_pd(kf, _mm512_set1_pd(1.90821492927058770002e-10), r);
+  // Horner from 1/13! down to 1.
+  static constexpr double inv_fact[14] = {1.0,
+                                          1.0,
+                                          1.0 / 2,
+                                          1.0 / 6,
+                                          1.0 / 24,
+                                          1.0 / 120,
+                                          1.0 / 720,
+                                          1.0 / 5040,
+                                          1.0 / 40320,
+                                          1.0 / 362880,
+                                          1.0 / 3628800,
+                                          1.0 / 39916800,
+                                          1.0 / 479001600,
+                                          1.0 / 6227020800.0};
+  __m512d p = _mm512_set1_pd(inv_fact[13]);
+  for (int n = 12; n >= 0; --n) p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(inv_fact[n]));
+  return _mm512_scalef_pd(p, kf);
+}
+
+// Pass 1 of line_weights_row, eight lanes: E_i = exp(-h_i^2/w^2),
+// h_i^2 = max(0, h_0^2 + beta i + alpha i^2), for lane j at i = 8m + j
+// advanced block to block as E_{i+8} = E_i R_i, R_{i+8} = R_i exp(-128 alpha/w^2)
+// (R_i = exp(-(8 beta + alpha (16 i + 64))/w^2)); both seeded by exp8 at
+// the row's start and every 64 points.
+inline void row_gaussian_avx512(double h2_0, double beta, double alpha, double inv_w2, int count, double* w) {
+  const __m512d iota = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
+  const __m512d Q8 = _mm512_set1_pd(std::exp(-128 * alpha * inv_w2));
+  const __m512d vbeta = _mm512_set1_pd(beta), valpha = _mm512_set1_pd(alpha), vh2 = _mm512_set1_pd(h2_0);
+  const __m512d vminus_inv_w2 = _mm512_set1_pd(-inv_w2);
+  __m512d E = _mm512_setzero_pd(), R = _mm512_setzero_pd();
+  for (int i = 0; i < count; i += 8) {
+    if ((i & 63) == 0) {
+      const __m512d di = _mm512_add_pd(_mm512_set1_pd(i), iota);
+      const __m512d h2 = _mm512_max_pd(_mm512_setzero_pd(), _mm512_fmadd_pd(di, _mm512_fmadd_pd(di, valpha, vbeta), vh2));
+      E = exp8(_mm512_mul_pd(h2, vminus_inv_w2));
+      // 8 beta + alpha (16 i + 64)
+      const __m512d g = _mm512_fmadd_pd(valpha, _mm512_fmadd_pd(di, _mm512_set1_pd(16.0), _mm512_set1_pd(64.0)),
+                                        _mm512_mul_pd(vbeta, _mm512_set1_pd(8.0)));
+      R = exp8(_mm512_mul_pd(g, vminus_inv_w2));
+    }
+    const int n = count - i;
+    const __mmask8 lanes = n >= 8 ? static_cast<__mmask8>(0xff) : static_cast<__mmask8>((1u << n) - 1);
+    _mm512_mask_storeu_pd(w + i, lanes, E);
+    E = _mm512_mul_pd(E, R);
+    R = _mm512_mul_pd(R, Q8);
+  }
+}
+
+// Pass 2 of line_weights_row, eight points at a time (see there). Writes
+// -1 where a point needs the scalar route; returns whether any does.
 inline bool row_pass2_avx512(const double* coef, int count, double B0, double dB, double C0, double dC,
                              double s2, double A, double inv_A, double c2, double scale, double L_inv_w,
                              double norm, double* w) {
@@ -269,9 +331,12 @@ inline void line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, 
   const double alpha = s2 - dB * dB * inv_A;             // |step_perp|^2
   const double beta = dC - 2 * B0 * dB * inv_A;          // 2 p0_perp . step_perp
   const double h2_0 = C0 - B0 * B0 * inv_A;
-  const double Q = std::exp(-2 * alpha * k.inv_w2);
   // Pass 1: E_i into w.
+#if defined(CVD_CG_AVX512)
+  detail::row_gaussian_avx512(h2_0, beta, alpha, k.inv_w2, count, w);
+#else
   {
+    const double Q = std::exp(-2 * alpha * k.inv_w2);
     double E = 0, G = 0;
     for (int i = 0; i < count; ++i) {
       const double di = i;
@@ -284,6 +349,7 @@ inline void line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, 
       G *= Q;
     }
   }
+#endif
 #if defined(CVD_CG_AVX512)
   if (br.A > 0) {
     // Pass 2, then pass 3 for the flagged points.

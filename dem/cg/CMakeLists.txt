@@ -5,6 +5,7 @@ add_library(cvd_cg STATIC
   samples.cpp
   sources.cpp
   coarse_grain.cpp
+  contact_scatter.cpp
   wall_force.cpp
   cg_output.cpp
   profile.cpp
@@ -14,14 +15,18 @@ target_include_directories(cvd_cg PUBLIC ${CVD_INCLUDE_ROOT})
 target_link_libraries(cvd_cg PUBLIC cvd_dem OpenMP::OpenMP_CXX
                       PRIVATE fmt::fmt VTK::CommonCore VTK::CommonDataModel VTK::IOXML cvd_warnings)
 
-# The hot loop (kernel.hpp's row form, scatter.hpp) is instantiated in
-# coarse_grain.cpp. -fno-math-errno lets its sqrt vectorise (errno is never
-# read). CVD_CG_NATIVE adds -O3 -march=native to this one file only: the
-# binary then runs only on CPUs like the build machine, and no deal.II or
-# Eigen code is compiled with it (their alignment ABI stays the default).
-option(CVD_CG_NATIVE "Compile the coarse-graining hot loop with -O3 -march=native" OFF)
-set(cvd_cg_hot_flags -fno-math-errno)
-if(CVD_CG_NATIVE)
-  list(APPEND cvd_cg_hot_flags -O3 -march=native)
+# The hot loop (kernel.hpp's row form, scatter.hpp) lives in
+# contact_scatter.cpp, built twice: portable, and with AVX-512 flags as
+# contact_scatter_avx512.cpp, which coarse_grain.cpp calls only when the CPU
+# has AVX-512 F and DQ (run-time check): one binary, fast and safe on any
+# x86-64. The flags are explicit (no -march=native: ccache-safe) and apply
+# to these two files only, never to deal.II or Eigen code (alignment ABI).
+# -fno-math-errno lets sqrt vectorise (errno is never read).
+option(CVD_CG_AVX512 "Build the AVX-512 variant of the coarse-graining loop (run-time dispatch)" ON)
+set_source_files_properties(contact_scatter.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+if(CVD_CG_AVX512 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_sources(cvd_cg PRIVATE contact_scatter_avx512.cpp)
+  set_source_files_properties(contact_scatter_avx512.cpp PROPERTIES
+    COMPILE_OPTIONS "-O3;-mavx512f;-mavx512dq;-mavx2;-mfma;-fno-math-errno")
+  target_compile_definitions(cvd_cg PRIVATE CVD_CG_AVX512_VARIANT=1)
 endif()
-set_source_files_properties(coarse_grain.cpp PROPERTIES COMPILE_OPTIONS "${cvd_cg_hot_flags}")

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "dem/cg/kernel.hpp"
+#include "dem/cg/contact_scatter.hpp"
 #include "dem/cg/scatter.hpp"
 
 namespace cvd::cg {
@@ -26,13 +27,12 @@ Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<Part
   Fields f;
   f.n = samples.size();
   f.contact.assign(9 * f.n, 0.0);
-  detail::scatter<9>(
-      samples, contacts, k.radius,
-      [&k](const Segment& s, const Point& p0, const Point& step, int count, double* w) {
-        line_weights_row(k, p0, step, count, s.branch, w);
-      },
-      f.contact,
-      opt.threads, opt.on_fraction);
+#if defined(CVD_CG_AVX512_VARIANT)
+  if (opt.vector_route && detail::avx512_route_available())
+    detail::scatter_contacts_avx512(samples, contacts, k, f.contact, opt.threads, opt.on_fraction);
+  else
+#endif
+    detail::scatter_contacts_portable(samples, contacts, k, f.contact, opt.threads, opt.on_fraction);
   if (opt.kinetic || opt.density) {
     std::vector<double> q(10 * f.n, 0.0);
     detail::scatter<10>(
@@ -64,17 +64,15 @@ Fields coarse_grain(const dem::Snapshot& snapshot, const Samples& samples, const
 }
 
 void engine_line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
-                             double* w) {
-  line_weights_row(k, p0, step, count, br, w);
+                             double* w, bool vector_route) {
+#if defined(CVD_CG_AVX512_VARIANT)
+  if (vector_route && detail::avx512_route_available()) return detail::line_weights_row_avx512(k, p0, step, count, br, w);
+#endif
+  (void)vector_route;
+  detail::line_weights_row_portable(k, p0, step, count, br, w);
 }
 
-bool engine_row_is_vectorised() {
-#if defined(CVD_CG_AVX512)
-  return true;
-#else
-  return false;
-#endif
-}
+bool engine_row_is_vectorised() { return detail::avx512_route_available(); }
 
 Fields response(const Fields& fin, const Fields& ini) {
   if (fin.n != ini.n) throw std::invalid_argument("response: fields on different point sets");

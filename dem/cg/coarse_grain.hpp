@@ -33,6 +33,9 @@ struct CgOptions {
   // Optional: called now and then with the fraction of the contact stress
   // done (tiles finished / tiles), from one thread only (progress display).
   std::function<void(double)> on_fraction;
+  // Use the AVX-512 build of the contact loop when the CPU has it (same
+  // numbers to round-off); false: the portable one (benchmark peer, checks).
+  bool vector_route = true;
 };
 
 struct Fields {
@@ -53,11 +56,11 @@ Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<Part
 Fields coarse_grain(const dem::Snapshot& snapshot, const Samples& samples, const CgOptions& opt);
 
 // The engine's row form of the line term (kernel.hpp's line_weights_row as
-// compiled in this library, i.e. the AVX-512 route under CVD_CG_NATIVE on
-// such a CPU), for tests that hold it against the point form.
+// the contact loop runs it: the AVX-512 build when vector_route and the CPU
+// has it, else the portable one), for tests that hold it against the point form.
 void engine_line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
-                             double* w);
-// Whether that is the vector route.
+                             double* w, bool vector_route = true);
+// Whether the AVX-512 route is built and this CPU runs it.
 bool engine_row_is_vectorised();
 
 // final - initial, for every array both hold (physics.md §5).

@@ -293,8 +293,8 @@ inline bool row_pass2_avx512(const double* coef, int count, double B0, double dB
 
 }  // namespace detail
 
-// The AVX-512 and the portable row form get different names, so that TUs
-// compiled with and without CVD_CG_NATIVE never share one (ODR).
+// The AVX-512 and the portable row form get different names, so that the
+// two builds of contact_scatter.cpp never share one (ODR).
 #if defined(CVD_CG_AVX512)
 inline namespace row_avx512 {
 #else
@@ -303,7 +303,7 @@ inline namespace row_portable {
 
 // The line term at the points p0 + i step, i in [0, count), into w[i]: the
 // numbers of line_weight to a few 1e-14. Pass 1 always; passes 2 and 3
-// where the build targets AVX-512 (CVD_CG_NATIVE on such a CPU), else the
+// where the TU targets AVX-512 (contact_scatter_avx512.cpp), else the
 // scalar core (line_weight_core) per point with pass 1's E_i:
 //  1. exp(-h^2/w^2) advanced along the row as a Gaussian in i
 //     (h_i^2 = h_0^2 + beta i + alpha i^2, so E_{i+1} = E_i G_i,

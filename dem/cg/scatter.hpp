@@ -27,7 +27,7 @@
 namespace cvd::cg::detail {
 
 // The AVX-512 and the portable build of this loop get different names, so
-// that TUs compiled with and without CVD_CG_NATIVE never share one (ODR).
+// that the two builds of contact_scatter.cpp never share one (ODR).
 #if defined(__AVX512F__)
 inline namespace avx512 {
 #else

@@ -160,6 +160,32 @@ TEST(SettledPacking, PointwiseAntisymmetricPartFallsAtLeastLikeOneOverOmega) {
   for (std::size_t i = 0; i + 1 < ratio.size(); ++i) EXPECT_GT(ratio[i] / ratio[i + 1], 1.8) << "omega " << omegas[i];
 }
 
+// The AVX-512 build of the contact loop (taken at run time on CPUs that
+// have it) and the portable one give the same fields to round-off, on every
+// tensor component of a 3D box through the settled frictional packing.
+TEST(SettledPacking, VectorAndPortableRoutesAgree) {
+  if (!engine_row_is_vectorised()) GTEST_SKIP() << "no AVX-512 route on this build/CPU";
+  const DemRun& r = settled_run();
+  const auto d = dem::derive(r.config);
+  const Lattice box = box_lattice({-0.5 * d.lx - 1, -0.5 * d.ly - 1, 0.0}, {0.5 * d.lx + 1, 0.5 * d.ly + 1, d.top_height + 1},
+                                  0.2);
+  CgOptions fast, peer;
+  peer.vector_route = false;
+  for (const dem::Snapshot* s : {&r.result.initial, &r.result.final_state}) {
+    const Fields a = coarse_grain(*s, Samples::of(box), fast), b = coarse_grain(*s, Samples::of(box), peer);
+    ASSERT_EQ(a.contact.size(), b.contact.size());
+    double diff = 0, peak = 0;
+    for (std::size_t k = 0; k < a.contact.size(); ++k) {
+      diff = std::max(diff, std::abs(a.contact[k] - b.contact[k]));
+      peak = std::max(peak, std::abs(b.contact[k]));
+    }
+    std::printf("[ measured ] %zu points: vector vs portable route, max difference / max = %.3g\n", box.size(),
+                diff / peak);
+    EXPECT_GT(peak, 1.0);
+    EXPECT_LT(diff, 1e-12 * peak);
+  }
+}
+
 // Central-difference divergence d_b sigma_ab at the middle node of a
 // 3 x 3 x 3 lattice of spacing h.
 std::array<double, 3> divergence_at_centre(const Fields& f, double h) {

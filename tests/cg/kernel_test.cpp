@@ -133,7 +133,7 @@ TEST(LineIntegral, RandomCasesAgainstQuadrature) {
 // The row form (exp advanced by recurrence) against the point form, on long
 // rows that cross the cutoff sphere and pass the reseeding points. `row` is
 // the row form under test: this file's (portable) instantiation, or the
-// engine's as compiled in cvd_cg (the AVX-512 route under CVD_CG_NATIVE).
+// engine's as compiled in cvd_cg (portable, or its AVX-512 build).
 template <class RowFn>
 double worst_row_vs_point(RowFn row_form, double cutoff, unsigned seed) {
   std::mt19937_64 rng(seed);
@@ -184,17 +184,24 @@ TEST(LineIntegral, RowFormMatchesPointForm) {
   EXPECT_LT(worst, 1e-12);
 }
 
-// The engine's row form (vector route when built with CVD_CG_NATIVE on an
-// AVX-512 CPU) at cutoffs that keep every argument in ErfcWide (1.5, 3) and
-// one that sends points to the scalar route (5).
-TEST(LineIntegral, EngineRowFormMatchesPointForm) {
-  std::cout << "[ measured ] engine row form: " << (engine_row_is_vectorised() ? "AVX-512 route" : "portable route")
+// The engine's row forms, portable and (where the CPU runs it) the AVX-512
+// build, at cutoffs that keep every argument in ErfcWide (1.5, 3) and one
+// that sends points to the scalar route (5).
+TEST(LineIntegral, EngineRowFormsMatchPointForm) {
+  std::cout << "[ measured ] AVX-512 route: " << (engine_row_is_vectorised() ? "built and run" : "not available here")
             << "\n";
-  for (double cutoff : {1.5, 3.0, 5.0}) {
-    const double worst = worst_row_vs_point(engine_line_weights_row, cutoff, 7);
-    std::cout << "[ measured ] cutoff " << cutoff << ": engine row form vs point form, worst difference / row peak: "
-              << worst << "\n";
-    EXPECT_LT(worst, 1e-12) << "cutoff " << cutoff;
+  for (bool vector_route : {false, true}) {
+    if (vector_route && !engine_row_is_vectorised()) continue;
+    for (double cutoff : {1.5, 3.0, 5.0}) {
+      const double worst = worst_row_vs_point(
+          [vector_route](const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br, double* w) {
+            engine_line_weights_row(k, p0, step, count, br, w, vector_route);
+          },
+          cutoff, 7);
+      std::cout << "[ measured ] " << (vector_route ? "AVX-512" : "portable") << " row form, cutoff " << cutoff
+                << ": worst difference from the point form / row peak: " << worst << "\n";
+      EXPECT_LT(worst, 1e-12) << "cutoff " << cutoff;
+    }
   }
 }
 

@@ -1,0 +1,43 @@
+// Compiled twice (see contact_scatter.hpp): here with the project's flags,
+// and included by contact_scatter_avx512.cpp with the AVX-512 flags, where
+// kernel.hpp and scatter.hpp take their vector route.
+#include "dem/cg/contact_scatter.hpp"
+
+#include "dem/cg/scatter.hpp"
+
+#if defined(CVD_CG_AVX512)
+#define CVD_CG_VARIANT(name) name##_avx512
+#else
+#define CVD_CG_VARIANT(name) name##_portable
+#endif
+
+namespace cvd::cg::detail {
+
+void CVD_CG_VARIANT(scatter_contacts)(const Samples& samples, const std::vector<Segment>& contacts, const Kernel& k,
+                                      std::vector<double>& out, int threads,
+                                      const std::function<void(double)>& on_fraction) {
+  scatter<9>(
+      samples, contacts, k.radius,
+      [&k](const Segment& s, const Point& p0, const Point& step, int count, double* w) {
+        line_weights_row(k, p0, step, count, s.branch, w);
+      },
+      out, threads, on_fraction);
+}
+
+void CVD_CG_VARIANT(line_weights_row)(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
+                                      double* w) {
+  line_weights_row(k, p0, step, count, br, w);
+}
+
+#if !defined(CVD_CG_AVX512)
+bool avx512_route_available() {
+#if defined(CVD_CG_AVX512_VARIANT)
+  static const bool cpu = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  return cpu;
+#else
+  return false;
+#endif
+}
+#endif
+
+}  // namespace cvd::cg::detail

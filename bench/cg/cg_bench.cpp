@@ -129,8 +129,10 @@ int main(int argc, char** argv) {
   const bool one_route = route != "both" || !have_vector;
   const bool vector_route = route == "vector" || (route == "both" && have_vector);
   if (n > 0) {
-    if (one_route) row(vector_route ? "vector route" : "portable route", base_response(n, spacing, threads, vector_route), nullptr);
-    else both_routes(n, spacing, threads, n == 70 && spacing == 0.1);
+    if (one_route)
+      row(vector_route ? "vector route" : "portable route", base_response(n, spacing, threads, vector_route), nullptr);
+    else
+      both_routes(n, spacing, threads, n == 70 && spacing == 0.1);
     return 0;
   }
   std::printf("# growth with particles (spacing 0.1 d, the base grid grows with the box), %s route\n",

@@ -66,7 +66,8 @@ Fields coarse_grain(const dem::Snapshot& snapshot, const Samples& samples, const
 void engine_line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
                              double* w, bool vector_route) {
 #if defined(CVD_CG_AVX512_VARIANT)
-  if (vector_route && detail::avx512_route_available()) return detail::line_weights_row_avx512(k, p0, step, count, br, w);
+  if (vector_route && detail::avx512_route_available())
+    return detail::line_weights_row_avx512(k, p0, step, count, br, w);
 #endif
   (void)vector_route;
   detail::line_weights_row_portable(k, p0, step, count, br, w);

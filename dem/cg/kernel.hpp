@@ -202,7 +202,8 @@ inline void row_gaussian_avx512(double h2_0, double beta, double alpha, double i
   for (int i = 0; i < count; i += 8) {
     if ((i & 63) == 0) {
       const __m512d di = _mm512_add_pd(_mm512_set1_pd(i), iota);
-      const __m512d h2 = _mm512_max_pd(_mm512_setzero_pd(), _mm512_fmadd_pd(di, _mm512_fmadd_pd(di, valpha, vbeta), vh2));
+      const __m512d h2 =
+          _mm512_max_pd(_mm512_setzero_pd(), _mm512_fmadd_pd(di, _mm512_fmadd_pd(di, valpha, vbeta), vh2));
       E = exp8(_mm512_mul_pd(h2, vminus_inv_w2));
       // 8 beta + alpha (16 i + 64)
       const __m512d g = _mm512_fmadd_pd(valpha, _mm512_fmadd_pd(di, _mm512_set1_pd(16.0), _mm512_set1_pd(64.0)),
@@ -310,8 +311,9 @@ inline namespace row_portable {
 //     G_{i+1} = G_i exp(-2 alpha/w^2)): two products per point instead of an
 //     exp, reseeded every 64 points to bound the rounding (rows are meant to
 //     start within reach of the branch, as the scatter's do);
-//  2. per point, branch-free, eight points at a time: the interval inside the cutoff sphere (an end
-//     inside is taken as is, as in line_weight_core; otherwise the
+//  2. per point, branch-free, eight points at a time: the interval inside
+//     the cutoff sphere (an end inside is taken as is, as in
+//     line_weight_core; otherwise the
 //     cancellation-free roots, clipped to [0, 1]), the erf difference from
 //     ErfcWide with the sign cases as selects, and the weight (0 where
 //     the line misses the sphere or the interval is empty);

@@ -167,8 +167,8 @@ TEST(SettledPacking, VectorAndPortableRoutesAgree) {
   if (!engine_row_is_vectorised()) GTEST_SKIP() << "no AVX-512 route on this build/CPU";
   const DemRun& r = settled_run();
   const auto d = dem::derive(r.config);
-  const Lattice box = box_lattice({-0.5 * d.lx - 1, -0.5 * d.ly - 1, 0.0}, {0.5 * d.lx + 1, 0.5 * d.ly + 1, d.top_height + 1},
-                                  0.2);
+  const Lattice box =
+      box_lattice({-0.5 * d.lx - 1, -0.5 * d.ly - 1, 0.0}, {0.5 * d.lx + 1, 0.5 * d.ly + 1, d.top_height + 1}, 0.2);
   CgOptions fast, peer;
   peer.vector_route = false;
   for (const dem::Snapshot* s : {&r.result.initial, &r.result.final_state}) {

@@ -94,6 +94,9 @@ void write_image(const std::string& path, vtkImageData* image) {
   w->SetInputData(image);
   w->SetDataModeToAppended();
   w->EncodeAppendedDataOff();
+  // No compression: VTK's default zlib took a third of the CPU of `cvd cg`
+  // on the largest box and saved 6% (double fields hardly compress).
+  w->SetCompressorTypeToNone();
   if (w->Write() != 1) {
     std::remove(tmp.c_str());
     throw std::runtime_error("VTK could not write " + tmp);

@@ -160,7 +160,7 @@ fem::WallCondition wall_condition(const std::string& s) {
 void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   TomlSection fem(file, root["fem"].as_table(), "fem",
                   {"enabled", "material", "E", "nu", "C11", "C12", "C44", "degree", "mesh",
-                   "element_size", "load_element_size", "global_refinements",
+                   "element_size", "load_element_size", "vertical_element_size", "global_refinements",
                    "adaptive_cycles", "load_refinements", "load_radius", "base", "sides", "solver", "tolerance",
                    "max_iterations"});
   fem.reject_unknown_keys();
@@ -207,6 +207,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   f.load_element_size = fem.number("load_element_size", 0.25, Range::positive);
   if (f.load_element_size > f.element_size)
     fem.fail("load_element_size", fmt::format("must not exceed fem.element_size = {}", f.element_size));
+  f.vertical_element_size = fem.number("vertical_element_size", 0.0, Range::non_negative);
   f.global_refinements = static_cast<int>(fem.integer("global_refinements", 0, 0));
   f.adaptive_cycles = static_cast<int>(fem.integer("adaptive_cycles", 0, 0));
   f.load_refinements = static_cast<int>(fem.integer("load_refinements", 0, 0));

@@ -69,6 +69,7 @@ std::string resolved_scene_toml(const Scene& s) {
                   {"mesh", f.mesh == fem::MeshSource::gmsh ? "gmsh" : "dealii"},
                   {"element_size", f.element_size},
                   {"load_element_size", f.load_element_size},
+                  {"vertical_element_size", f.vertical_element_size},
                   {"global_refinements", f.global_refinements},
                   {"adaptive_cycles", f.adaptive_cycles},
                   {"load_refinements", f.load_refinements},

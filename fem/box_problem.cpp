@@ -39,7 +39,8 @@ ElasticProblem box_problem(const dem::DemConfig& dem, const FemConfig& config,
   p.mesh.msh_file = msh_file;
   p.mesh.element_size = config.element_size;
   p.mesh.load_element_size = config.load_element_size;
-  p.mesh.vertical_element_size = vertical_element_size(config.element_size, p.box.height);
+  p.mesh.vertical_element_size = vertical_element_size(config.element_size, p.box.height,
+                                                      config.vertical_element_size);
   p.mesh.fine_zone_radius = 1.5 * config.load_radius;
   p.mesh.global_refinements = config.global_refinements;
   p.mesh.load_refinements = config.load_refinements;

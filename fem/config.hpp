@@ -19,6 +19,7 @@ struct FemConfig {
   MeshSource mesh = MeshSource::gmsh;
   double element_size = 1.0;    // target size far from the load [d]
   double load_element_size = 0.25;  // near the load axis [d]
+  double vertical_element_size = 0;  // largest thickness through the height [d]; 0 = min(element_size, H/12)
   int global_refinements = 0;
   int adaptive_cycles = 0;      // Kelly-based refinement cycles, 0 = off
   int load_refinements = 0;     // extra refinements of the cells under the load disc

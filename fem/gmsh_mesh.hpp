@@ -11,7 +11,7 @@ struct GmshBoxParameters {
   double lx = 10, ly = 10, height = 10;
   double load_element_size = 0.25;  // h0 at the axis and under the top
   double element_size = 1.0;        // h1 far away
-  double vertical_element_size = 0; // cap through the height; 0 = box.geo's Min(h1, H/6)
+  double vertical_element_size = 0; // cap through the height; 0 = box.geo's Min(h1, H/12)
   double fine_zone = 0.75;          // half-width of the uniform fine zone
   double grading = 1.3;             // growth ratio from h0 to h1
 };

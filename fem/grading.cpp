@@ -26,8 +26,9 @@ std::vector<double> graded_side_steps(double side, double h0, double h1, double 
   return steps;
 }
 
-double vertical_element_size(double element_size, double height) {
-  return std::min(element_size, height / 6);
+double vertical_element_size(double element_size, double height, double requested) {
+  if (requested > 0) return requested;
+  return std::min(element_size, height / 12);
 }
 
 std::vector<double> graded_height_steps(double height, double h0, double h1, double w, double q) {

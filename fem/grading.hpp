@@ -19,11 +19,15 @@ std::vector<double> graded_half_steps(double length, double h0, double h1, doubl
 std::vector<double> graded_side_steps(double side, double h0, double h1, double w,
                                       double q = grading_ratio);
 
-// The largest element thickness through the height: element_size, but no
-// more than H / 6, so that the base, where the stress is measured, has at
-// least six element layers above it even when element_size is large (big
-// boxes use large lateral elements far from the axis).
-double vertical_element_size(double element_size, double height);
+// The largest element thickness through the height: `requested` when
+// positive (fem.vertical_element_size), else element_size but no more than
+// H / 12. The base stress is sampled from the displacement gradient at the
+// boundary, whose error goes as the square of the element thickness there:
+// with H/6 (session 1) the 100 d box's base sigma_zz sat 1.8 % (sliding) and
+// 1.1 % (bonded) off the analytic layer near the axis; with H/12, 0.47 % and
+// 0.53 % (bench/fem/convergence.py --layer). The lateral size alone does not
+// refine the base, so convergence studies must refine this one too.
+double vertical_element_size(double element_size, double height, double requested = 0);
 
 // Steps from the base (z = 0) to the top (z = H), finest under the top.
 std::vector<double> graded_height_steps(double height, double h0, double h1, double w,

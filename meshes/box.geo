@@ -8,7 +8,7 @@
 // axis (or from the top, downward) a uniform fine zone of half-width
 // fine_zone with elements h_load, then elements growing by `grading` up to
 // h_far, then uniform h_far to the wall; the last element takes what is left
-// (0.5 to 1.5 elements). Vertically the cap is Min(h_far, H/6).
+// (0.5 to 1.5 elements). Vertically the cap is Min(h_far, H/12).
 //
 // Physical surfaces = fem::BoundaryId: 1 base (z = 0), 2 xlo, 3 xhi, 4 ylo,
 // 5 yhi, 6 top (z = H). Physical volume 1 = the solid.
@@ -21,7 +21,7 @@ DefineConstant[
   h_far = {1.0, Name "element size far from the load [d]"},
   fine_zone = {0.75, Name "half-width of the uniform fine zone [d], about 1.5 load radii"},
   grading = {1.3, Name "growth ratio from h_load to h_far"},
-  h_vertical = {0, Name "largest element thickness through the height [d]; 0 = Min(h_far, H/6)"}
+  h_vertical = {0, Name "largest element thickness through the height [d]; 0 = Min(h_far, H/12)"}
 ];
 
 // steps[] from 0 to len by the grading rule (inputs len, st_w).
@@ -81,14 +81,14 @@ oy[] = ones[];
 cy[] = cum[];
 
 // Vertical: finest under the top, from the base upward; elements no
-// thicker than H/6 (fem::vertical_element_size), so the base where the
-// stress is measured has at least six layers above it.
+// thicker than H/12 (fem::vertical_element_size), so the base where the
+// stress is measured has at least twelve layers above it.
 len = H; st_w = fine_zone;
 h_lateral = h_far;
 If (h_vertical > 0)
   h_far = h_vertical;
 Else
-  h_far = Min(h_far, H / 6);
+  h_far = Min(h_far, H / 12);
 EndIf
 Call HalfSteps;
 h_far = h_lateral;

@@ -1,6 +1,7 @@
 // The mesh grading rule shared by the deal.II generator and meshes/box.geo.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <numeric>
 #include <sstream>
@@ -53,14 +54,15 @@ TEST(Grading, GmshBoxHasTheSameNodes) {
   }
   std::sort(xs.begin(), xs.end());
   std::sort(zs.begin(), zs.end());
-  // Vertically: capped at H/6 (here 0.533 < element_size 1.1).
+  // Vertically: capped at H/12 (here 0.267 < element_size 1.1; the fine
+  // zone under the top keeps load_element_size 0.3).
   const auto sz = graded_height_steps(p.height, p.load_element_size,
                                       vertical_element_size(p.element_size, p.height), p.fine_zone);
   ASSERT_EQ(zs.size(), sz.size() + 1);
   double z = 0;
   for (std::size_t k = 0; k < sz.size(); ++k) {
     EXPECT_NEAR(zs[k], z, 1e-6);
-    EXPECT_LE(sz[k], 1.5 * p.height / 6 + 1e-12);
+    EXPECT_LE(sz[k], 1.5 * std::max(p.load_element_size, p.height / 12) + 1e-12);
     z += sz[k];
   }
   const auto s = graded_side_steps(p.lx, p.load_element_size, p.element_size, p.fine_zone);

@@ -1,6 +1,8 @@
 // ParaView output of the solution: DIR/<name>.pvtu + one .vtu per rank with
-// the displacement, the compression-positive stress tensor (six components)
-// and the von Mises stress. This file's job is writing those files.
+// the displacement (vector), the compression-positive stress as a 3 x 3
+// tensor ("stress", nine components in VTK's row-major order xx xy xz yx yy
+// yz zx zy zz, which ParaView shows as a tensor) and the von Mises stress.
+// This file's job is writing those files.
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/data_postprocessor.h>
 
@@ -15,8 +17,8 @@ using namespace dealii;
 
 namespace {
 
-// Stress from the displacement gradient at the output points:
-// s_xx s_yy s_zz s_xy s_xz s_yz (compression positive) and von Mises
+// Stress from the displacement gradient at the output points: the
+// compression-positive tensor s (nine components, row-major) and von Mises
 // sqrt(3/2 dev(s):dev(s)) (sign free).
 class StressPostprocessor : public DataPostprocessor<dim> {
  public:
@@ -28,18 +30,23 @@ class StressPostprocessor : public DataPostprocessor<dim> {
       Tensor<2, dim> grad_u;
       for (int c = 0; c < dim; ++c) grad_u[c] = in.solution_gradients[q][c];
       const SymmetricTensor<2, dim> s = -stress_from_gradient(C_, grad_u);
-      out[q](0) = s[0][0];
-      out[q](1) = s[1][1];
-      out[q](2) = s[2][2];
-      out[q](3) = s[0][1];
-      out[q](4) = s[0][2];
-      out[q](5) = s[1][2];
+      for (unsigned i = 0; i < dim; ++i)
+        for (unsigned j = 0; j < dim; ++j) out[q](dim * i + j) = s[i][j];
       const SymmetricTensor<2, dim> dev = deviator(s);
-      out[q](6) = std::sqrt(1.5 * scalar_product(dev, dev));
+      out[q](dim * dim) = std::sqrt(1.5 * scalar_product(dev, dev));
     }
   }
   std::vector<std::string> get_names() const override {
-    return {"s_xx", "s_yy", "s_zz", "s_xy", "s_xz", "s_yz", "von_mises"};
+    std::vector<std::string> names(dim * dim, "stress");
+    names.push_back("von_mises");
+    return names;
+  }
+  std::vector<DataComponentInterpretation::DataComponentInterpretation>
+  get_data_component_interpretation() const override {
+    std::vector<DataComponentInterpretation::DataComponentInterpretation> kinds(
+        dim * dim, DataComponentInterpretation::component_is_part_of_tensor);
+    kinds.push_back(DataComponentInterpretation::component_is_scalar);
+    return kinds;
   }
   UpdateFlags get_needed_update_flags() const override { return update_gradients; }
 

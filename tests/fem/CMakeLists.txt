@@ -8,8 +8,10 @@ add_executable(cvd_fem_tests
   homogeneous_test.cpp
   reaction_test.cpp
   boussinesq_convergence_test.cpp
+  vtu_output_test.cpp
 )
-target_link_libraries(cvd_fem_tests PRIVATE cvd_fem cvd_dem GTest::gtest cvd_warnings)
+target_link_libraries(cvd_fem_tests PRIVATE cvd_fem cvd_dem GTest::gtest VTK::CommonCore VTK::CommonDataModel
+                      VTK::IOXML cvd_warnings)
 target_compile_definitions(cvd_fem_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 add_dependencies(cvd_fem_tests cvd)
 gtest_discover_tests(cvd_fem_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fem)

@@ -6,10 +6,45 @@
 // continuum map (FEM) beside a coarse-grained DEM map; it smooths in the
 // plane only, not in depth (the FEM field is sampled on the plane alone).
 #include <optional>
+#include <vector>
 
 #include "compare/profile.hpp"
 
 namespace cvd::compare {
+
+// ---- The full 3-D kernel average (like with like for the DEM) ----------
+// The DEM's coarse-grained field at x is integral phi(x - y) sigma(y) dy over
+// the material, with the CG kernel (dem/cg/kernel.hpp)
+//   phi(R) = exp(-|R|^2/w^2) / (pi^(3/2) w^3 m(c)),  |R| < c w,
+//   m(c) = erf(c) - (2c/sqrt(pi)) e^{-c^2}  (its mass inside the sphere),
+// renormalised once over the whole sphere, so that where the sphere pokes
+// out of the packing (below the base, above the top) that part simply sees
+// no material. A continuum field is averaged the same way: sampled on
+// horizontal planes at Gauss-Legendre depths over the part of
+// [z - c w, z + c w] inside the material [z_lo, z_hi], and on each plane
+// summed over the grid nodes inside the disc of radius sqrt(c^2 w^2 - t^2)
+// with trapezoid weights (the grid runs wall to wall; nothing outside it).
+
+// Gauss-Legendre heights and weights for the depth integral at height z.
+struct DepthNodes {
+  std::vector<double> z, weight;
+};
+DepthNodes kernel_depth_nodes(double z, double omega, double cutoff, double z_lo, double z_hi, int n = 16);
+
+// A uniform horizontal grid: nodes (x0 + i hx, y0 + j hy), i < nx, j < ny,
+// values stored at i + nx j.
+struct UniformGrid {
+  double x0 = 0, y0 = 0, hx = 1, hy = 1;
+  int nx = 1, ny = 1;
+};
+
+// The kernel average at every node of the grid at height z, from the field
+// on the same grid at the heights nodes.z (planes[k] at nodes.z[k]).
+std::vector<double> kernel_average(const UniformGrid& grid, const DepthNodes& nodes,
+                                   const std::vector<std::vector<double>>& planes, double z,
+                                   double omega, double cutoff);
+
+// ---- In-plane only (fallback for run directories without the 3-D maps) --
 
 // nullopt when the points do not form a full structured grid.
 std::optional<ScalarMap> smooth_in_plane(const ScalarMap& m, double omega);

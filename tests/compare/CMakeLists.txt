@@ -3,6 +3,7 @@ add_executable(cvd_compare_tests
   boussinesq_test.cpp
   layer_test.cpp
   smoothed_test.cpp
+  kernel_average_test.cpp
   metrics_test.cpp
 )
 target_link_libraries(cvd_compare_tests PRIVATE cvd_compare GTest::gtest_main cvd_warnings)

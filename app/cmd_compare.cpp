@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -109,6 +110,15 @@ std::optional<double> fitted_dem_nu(const std::string& dir, const Scene& scene, 
   }
 }
 
+std::string fitted_nu_refusal(double nu) {
+  if (!std::isfinite(nu)) return "the fitted nu is not a number";
+  if (nu < 0)
+    return fmt::format("the fitted nu = {:.4f} is negative: an artefact of the half-space fit in the confined "
+                       "box, not passed on to an FEM run", nu);
+  if (nu >= 0.5) return fmt::format("the fitted nu = {:.4f} is not below 0.5 (no compressible solid)", nu);
+  return "";
+}
+
 void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path dir(dir_arg);
@@ -200,6 +210,13 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   if (result.fitted_nu) scene_info["fitted_nu"] = *result.fitted_nu;
   json extra = {{"scene", scene_info}, {"timings_seconds", timings}, {"versions", versions},
                 {"fem_labels", labels}};
+  // Whether the fitted nu made the fem_fitted variant, and why not.
+  if (result.fitted_nu) {
+    const std::string refusal = fitted_nu_refusal(*result.fitted_nu);
+    json f = {{"fitted_nu", *result.fitted_nu}, {"run", fs::exists(dir / "fem_fitted" / "summary.json")}};
+    if (!refusal.empty()) f["skipped_because"] = refusal;
+    extra["fem_fitted"] = f;
+  }
   compare::write_comparison(dir.string(), result, extra);
 }
 

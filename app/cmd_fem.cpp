@@ -2,7 +2,9 @@
 // the scene's box (gmsh on meshes/box.geo, or deal.II's generator), solves
 // the elastic problem (MPI through deal.II when started under mpirun) and
 // writes DIR/fem/: the stress on the CG grids (<grid>.csv), the slice
-// displacement, the base traction map, solution.pvtu and summary.json.
+// displacement, the base traction map, solution.pvtu and summary.json; and
+// for every horizontal grid the same stress averaged with the CG kernel in
+// 3-D (smoothed_<grid>.csv), the like-with-like partner of the DEM's map.
 #include <fmt/format.h>
 #include <mpi.h>
 #include <unistd.h>
@@ -17,6 +19,7 @@
 #include "app/errors.hpp"
 #include "app/scene.hpp"
 #include "build_info.hpp"
+#include "compare/map_smoothing.hpp"
 #include "dem/cg/grid.hpp"
 #include "fem/box_problem.hpp"
 #include "fem/gmsh_mesh.hpp"
@@ -59,7 +62,8 @@ void make_gmsh_mesh(const Scene& scene, const fem::BoxSize& box, const std::stri
     g.height = box.height;
     g.load_element_size = scene.fem.load_element_size;
     g.element_size = scene.fem.element_size;
-    g.vertical_element_size = fem::vertical_element_size(scene.fem.element_size, box.height);
+    g.vertical_element_size =
+        fem::vertical_element_size(scene.fem.element_size, box.height, scene.fem.vertical_element_size);
     g.fine_zone = 1.5 * scene.fem.load_radius;
     g.grading = fem::grading_ratio;
     try {
@@ -143,6 +147,43 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
       fem::write_displacement_csv((dir / "slice_y0_displacement.csv").string(), points,
                                   sample.displacement);
   }
+  // The CG kernel average of the FEM stress on each horizontal grid
+  // (compare/map_smoothing.hpp): the grid sampled again at Gauss-Legendre
+  // heights through the kernel's depth, inside the box 0 <= z <= H only, as
+  // the DEM packing ends at its base.
+  for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
+    if (grid.du[2] != 0 || grid.dv[2] != 0 || grid.du[1] != 0 || grid.dv[0] != 0) continue;
+    const double z = grid.origin[2];
+    const compare::DepthNodes nodes =
+        compare::kernel_depth_nodes(z, scene.cg.omega, scene.cg.cutoff, 0.0, box.height);
+    std::vector<std::array<std::vector<double>, 6>> planes(nodes.z.size());
+    for (std::size_t k = 0; k < nodes.z.size(); ++k) {
+      fem::PlanarGrid planar{grid.origin, grid.du, grid.dv, grid.nu, grid.nv};
+      planar.origin[2] = nodes.z[k];
+      fem::GridSample sample;
+      try {
+        sample = solver.sample_grid(planar);
+      } catch (const fem::SolverFailure& e) {
+        throw RunFailure(fmt::format("grid {} at depth node z = {}: {}", grid.name, nodes.z[k], e.what()));
+      }
+      if (rank != 0) continue;
+      for (int c = 0; c < 6; ++c) {
+        planes[k][c].resize(sample.stress.size());
+        for (std::size_t p = 0; p < sample.stress.size(); ++p) planes[k][c][p] = sample.stress[p][c];
+      }
+    }
+    if (rank != 0) continue;
+    const compare::UniformGrid uniform{grid.origin[0], grid.origin[1], grid.du[0], grid.dv[1], grid.nu, grid.nv};
+    std::vector<fem::Stress6> smoothed(grid.size());
+    for (int c = 0; c < 6; ++c) {
+      std::vector<std::vector<double>> component;
+      for (auto& p : planes) component.push_back(std::move(p[c]));
+      const auto avg = compare::kernel_average(uniform, nodes, component, z, scene.cg.omega, scene.cg.cutoff);
+      for (std::size_t p = 0; p < avg.size(); ++p) smoothed[p][c] = avg[p];
+    }
+    fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), smoothed);
+  }
+
   const auto traction = solver.base_traction();
   if (rank == 0) fem::write_base_traction_csv((dir / "base_traction.csv").string(), traction);
   const double sampling_seconds = seconds_since(t0);

@@ -156,7 +156,8 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
     }
     double g = 0;
     const std::optional<double> nu = fitted_dem_nu(dir.string(), scene, &g);
-    if (o.fem_variants && nu && *nu > -0.95 && *nu < 0.495 && !fs::exists(dir / "fem_fitted" / "summary.json")) {
+    const std::string refusal = nu ? fitted_nu_refusal(*nu) : "";
+    if (o.fem_variants && nu && refusal.empty() && !fs::exists(dir / "fem_fitted" / "summary.json")) {
       say(fmt::format("fem (isotropic, fitted nu = {:.4f}) ...", *nu));
       Scene v = scene;
       v.fem.material = fem::Material::isotropic;
@@ -165,8 +166,8 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
       const auto t0 = std::chrono::steady_clock::now();
       run_fem_variant("fem_fitted", v, dir, o, self);
       times["fem_fitted"] = seconds_since(t0);
-    } else if (o.fem_variants && nu && !fs::exists(dir / "fem_fitted")) {
-      say(fmt::format("fem_fitted: skipped, the fitted nu = {:.4f} is outside the isotropic range", *nu));
+    } else if (o.fem_variants && nu && !refusal.empty()) {
+      say("fem_fitted: skipped, " + refusal);
     }
   }
   say("compare ...");

@@ -52,4 +52,12 @@ DemDisplacement dem_slice_displacement(const std::string& dir, const Scene& scen
 // no elastic fit exists).
 std::optional<double> fitted_dem_nu(const std::string& dir, const Scene& scene, double* shear_modulus = nullptr);
 
+// Why a fitted nu is not passed on to the fem_fitted variant; empty when it
+// is. Only 0 <= nu < 0.5 is used: nu >= 0.5 is no compressible solid, and a
+// negative effective nu from the confined-box offset fit (the demo gives
+// about -0.06) is an artefact of fitting a half-space to a box with a fixed
+// base (the FEM box itself, nu = 0.25, refits to 0.038 from -0.061), not a
+// material worth an FEM run. metrics.json and the report say so.
+std::string fitted_nu_refusal(double nu);
+
 }  // namespace cvd::app

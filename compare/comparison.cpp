@@ -1,5 +1,7 @@
 #include "compare/comparison.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <map>
 #include <algorithm>
@@ -87,6 +89,19 @@ json analyse(const ScalarMap& map, const RadialModel& like, const std::string& l
       {"fit_relative_residual", fit.relative_residual},
       {"fit_depth", depth},
   };
+  // The reference may not fall to half inside the box (on the demo's base,
+  // depth 9.69 d, Boussinesq's half-width 5.5 d exceeds the inscribed radius
+  // 5.1 d). Then the widths are compared at three quarters of the maximum.
+  if (!(w > 0 && w_ref > 0)) {
+    j["width_ratio_null_because"] =
+        fmt::format("the {} profile does not fall to half its maximum within the inscribed radius {:.3g} d",
+                    w_ref > 0 ? "measured" : "reference", rmax);
+    const double fraction = 0.75, w75 = full_width_at(p, fraction), w75_ref = full_width_at(ref, fraction);
+    j["width_at_fraction"] = {{"fraction", fraction},
+                              {"width", number_or_null(w75)},
+                              {"width_reference", number_or_null(w75_ref)},
+                              {"width_ratio", w75 > 0 && w75_ref > 0 ? json(w75 / w75_ref) : json(nullptr)}};
+  }
   if (s.config.fit_depth == FitDepth::free) {
     const ForceFit f = fit_force_free_depth(map, bin, rmax, like, 0.25 * depth, 3.0 * depth);
     j["free_depth_fit"] = {{"depth", f.depth}, {"fitted_force", f.force},
@@ -169,16 +184,28 @@ json analyse_plane(const ComparisonInput& in, ComparisonResult& out) {
       f["misfit"] = {{"boussinesq", misfit_json(misfit(map, ref_column("boussinesq")))},
                      {"layer", misfit_json(misfit(map, ref_column("layer")))}};
     }
-    // DEM beside this FEM map smoothed in the plane with the CG kernel's marginal.
+    // DEM beside this FEM map averaged with the CG kernel: in 3-D (through
+    // depth, nothing below the base) where the FEM stage wrote that map,
+    // else in the plane only with the kernel's marginal (older run directories).
     if (pm.dem) {
-      if (auto smooth = smooth_in_plane(map, s.omega)) {
-        Profile ps = circular_profile(*smooth, bin, rmax);
-        f["smoothed_in_plane"] = {{"fwhm", number_or_null(fwhm(ps))},
-                                  {"shape", shape_json(classify_shape(ps))},
-                                  {"dem_misfit", smooth->size() == pm.dem->size()
-                                                     ? misfit_json(misfit(*pm.dem, *smooth)) : json(nullptr)}};
-        out.tables.push_back(profile_table("profile_" + pm.plane + "_" + name + "_smoothed", ps));
-      }
+      const auto it = pm.fem_smoothed.find(name);
+      std::optional<ScalarMap> smooth;
+      if (it != pm.fem_smoothed.end()) smooth = it->second;
+      const bool in_3d = smooth.has_value();
+      auto in_plane = smooth_in_plane(map, s.omega);
+      auto record = [&](const char* key, const ScalarMap& m, const std::string& table) {
+        Profile ps = circular_profile(m, bin, rmax);
+        f[key] = {{"fwhm", number_or_null(fwhm(ps))},
+                  {"shape", shape_json(classify_shape(ps))},
+                  {"dem_misfit", m.size() == pm.dem->size() ? misfit_json(misfit(*pm.dem, m)) : json(nullptr)},
+                  {"dem_to_fem_ratio", fit_force(dem_profile, ps).force}};
+        out.tables.push_back(profile_table(table, ps));
+      };
+      if (in_3d) record("smoothed_3d", *smooth, "profile_" + pm.plane + "_" + name + "_smoothed");
+      if (in_plane)
+        record("smoothed_in_plane", *in_plane,
+               "profile_" + pm.plane + "_" + name + (in_3d ? "_smoothed_in_plane" : "_smoothed"));
+      f["smoothing"] = in_3d ? "3-D CG kernel (fem/smoothed_<plane>.csv)" : "in-plane only (no 3-D map)";
       f["dem_profile_misfit"] = profile_misfit(dem_profile, p);
     }
     sources[name] = f;

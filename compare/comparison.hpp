@@ -33,6 +33,9 @@ struct PlaneMaps {
   double z = 0;
   std::optional<ScalarMap> dem;             // coarse-grained DEM sigma_zz
   std::map<std::string, ScalarMap> fem;     // FEM variant -> sigma_zz (fem, fem_lattice, fem_fitted)
+  // The same FEM sigma_zz averaged with the CG kernel in 3-D (fem*/smoothed_<plane>.csv),
+  // where the FEM stage wrote it; else the DEM is set beside an in-plane smoothing.
+  std::map<std::string, ScalarMap> fem_smoothed;
 };
 
 struct BaseForceMaps {

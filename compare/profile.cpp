@@ -98,7 +98,9 @@ Profile debiased(const Profile& p) {
 }
 }  // namespace
 
-double fwhm(const Profile& measured) {
+double fwhm(const Profile& measured) { return full_width_at(measured, 0.5); }
+
+double full_width_at(const Profile& measured, double fraction) {
   if (measured.size() < 2) return 0;
   const Profile p = debiased(measured);
   std::size_t kmax = 0;
@@ -106,7 +108,7 @@ double fwhm(const Profile& measured) {
     if (p.value[k] > p.value[kmax]) kmax = k;
   // The peak of a one-peak profile is its axis value, better than the first bin.
   const double peak = kmax == 0 ? std::max(p.value[0], axis_value(p)) : p.value[kmax];
-  const double half = 0.5 * peak;
+  const double half = fraction * peak;
   for (std::size_t k = kmax; k + 1 < p.size(); ++k) {
     if (p.value[k] >= half && p.value[k + 1] < half) {
       double a = p.r[k], b = p.r[k + 1];

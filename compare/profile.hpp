@@ -40,6 +40,9 @@ double axis_value(const Profile& p);
 // takes the width error from O(b^2) to O(b^4). Returns 0 when the profile
 // never falls to half within its range (the width is then undefined).
 double fwhm(const Profile& p);
+// The same at another level: the full width where the profile falls to
+// `fraction` of its largest value (fwhm = full_width_at(p, 0.5)).
+double full_width_at(const Profile& p, double fraction);
 
 enum class ShapeClass { one_peak, two_peak };
 struct Shape {

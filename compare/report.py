@@ -114,7 +114,9 @@ rows = [("name", scene.get("name")), ("scene file", scene.get("source")), ("part
         ("t_c (pair), e (pair), dt", "{} / {} / {}".format(fmt(scene.get("t_c_pair")), fmt(scene.get("restitution_pair")),
                                                           fmt(scene.get("dt")))),
         ("CG kernel omega", fmt(scene.get("cg_omega")) + " d"),
-        ("FEM nu (scene) / fitted nu", "{} / {}".format(fmt(scene.get("fem_nu")), fmt(scene.get("fitted_nu")))),
+        ("FEM nu (scene) / fitted nu", "{} / {}".format(fmt(scene.get("fem_nu")), fmt(scene.get("fitted_nu"))) +
+         ("; FEM with the fitted nu skipped: " + M["fem_fitted"]["skipped_because"]
+          if M.get("fem_fitted", {}).get("skipped_because") else "")),
         ("map plane, depth below the load", "{} at z = {} d, depth {} d".format(pname, fmt(plane.get("z")),
                                                                             fmt(plane.get("depth")))),
         ("Boussinesq FWHM at that depth", fmt(plane.get("fwhm_boussinesq_formula")) + " d")]
@@ -175,7 +177,8 @@ def profile_plot(prefix, names, title):
 
 
 names = [("dem", LABELS["dem"])] + [(v, LABELS[v]) for v in ("fem", "fem_lattice", "fem_fitted")] + \
-        [(v + "_smoothed", LABELS[v] + ", smoothed in plane") for v in ("fem", "fem_lattice", "fem_fitted")] + \
+        [(v + "_smoothed", LABELS[v] + (", CG kernel (3-D)" if "smoothed_3d" in plane.get("sources", {}).get(v, {})
+                                        else ", smoothed in plane")) for v in ("fem", "fem_lattice", "fem_fitted")] + \
         [("boussinesq_cg", "Boussinesq, coarse-grained"), ("boussinesq", "Boussinesq (point)"),
          ("layer", "layer on rigid base (" + M.get("settings", {}).get("layer_base", "") + ")")]
 img1 = profile_plot(f"profile_{pname}", names, f"σ_zz profiles, {pname} plane")
@@ -185,12 +188,26 @@ img2 = profile_plot("profile_base_force", names_b, "base force profiles")
 sections.append("<h2>Profiles</h2>" + "".join(f'<img alt="profiles" src="{i}">' for i in (img1, img2) if i))
 
 # ---- table of widths, forces, misfits ------------------------------------------
+width_notes = set()
+
+
+def width_cell(d):
+    """The width ratio; where it is undefined, the ratio at the lower level
+    the metrics give instead (width_at_fraction) and a footnote why."""
+    if d.get("width_ratio") is not None or "width_at_fraction" not in d:
+        return fmt(d.get("width_ratio"))
+    wf = d["width_at_fraction"]
+    width_notes.add("FWHM ratio undefined where " + d.get("width_ratio_null_because", "") +
+                    "; the ratio of the full widths at {} of the maximum is given instead.".format(fmt(wf.get("fraction"))))
+    return "– ({} at {} max)".format(fmt(wf.get("width_ratio")), fmt(wf.get("fraction")))
+
+
 def row(label, d):
     mis = d.get("misfit", {})
     like = mis.get(d.get("reference"), {}) if isinstance(mis, dict) else {}
     return ("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>".format(
         html.escape(label), html.escape(d.get("reference", "")), fmt(d.get("fwhm")), fmt(d.get("fwhm_reference")),
-        fmt(d.get("width_ratio")), fmt(d.get("fitted_force")), fmt(d.get("fitted_force_over_applied")),
+        width_cell(d), fmt(d.get("fitted_force")), fmt(d.get("fitted_force_over_applied")),
         html.escape(d.get("shape", {}).get("class", "")) + (" (dip {})".format(fmt(d["shape"]["dip"], 3)) if d.get("shape", {}).get("dip") else ""),
         "{} / {}".format(fmt(like.get("relative_l2"), 3), fmt(like.get("relative_max"), 3)) if like else "–"))
 
@@ -205,15 +222,17 @@ for k, v in plane.get("sources", {}).items():
         extra += "<tr><td>DEM vs {}</td><td>{} / {}</td></tr>".format(
             html.escape(LABELS.get(k, k)), fmt(v["dem_profile_misfit"]["relative_l2"], 3),
             fmt(v["dem_profile_misfit"]["relative_max"], 3))
-    sm = v.get("smoothed_in_plane", {})
-    if sm and sm.get("dem_misfit"):
-        extra += "<tr><td>DEM vs {} smoothed in plane (map)</td><td>{} / {}</td></tr>".format(
-            html.escape(LABELS.get(k, k)), fmt(sm["dem_misfit"]["relative_l2"], 3), fmt(sm["dem_misfit"]["relative_max"], 3))
+    for key, how in (("smoothed_3d", "averaged with the CG kernel in 3-D"), ("smoothed_in_plane", "smoothed in plane only")):
+        sm = v.get(key, {})
+        if sm and sm.get("dem_misfit"):
+            extra += "<tr><td>DEM vs {} {} (map)</td><td>{} / {}</td></tr>".format(
+                html.escape(LABELS.get(k, k)), how, fmt(sm["dem_misfit"]["relative_l2"], 3), fmt(sm["dem_misfit"]["relative_max"], 3))
 disp = "".join("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>".format(
     html.escape(LABELS.get(k, k)), fmt(v.get("nu")), fmt(v.get("shear_modulus")), fmt(v.get("relative_residual"), 3))
     for k, v in M.get("displacement", {}).items() if isinstance(v, dict) and "nu" in v and "shear_modulus" in v
     and k != "boussinesq_arrows_from")
 sections.append("<h2>Widths, fitted forces, misfits</h2><table>" + head + body + "</table>" +
+                "".join("<p>" + html.escape(n) + "</p>" for n in sorted(width_notes)) +
                 ("<h3>DEM against FEM (profiles / maps)</h3><table><tr><th>pair</th><th>misfit L2 / max</th></tr>" + extra + "</table>" if extra else "") +
                 ("<h3>Effective elastic constants fitted to the central-slice displacements</h3><table><tr><th>field</th><th>nu</th><th>G [mg/d²]</th><th>relative residual</th></tr>" + disp + "</table>" if disp else ""))
 

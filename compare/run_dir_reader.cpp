@@ -71,6 +71,14 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
     if (std::abs(z - in.plane.z) > 1e-6)
       throw InputFileError(fmt::format("{}: plane at z = {} but the CG plane is at z = {}",
                                        (fd / (L.plane_grid + ".csv")).string(), z, in.plane.z));
+    const fs::path smoothed = fd / ("smoothed_" + L.plane_grid + ".csv");
+    if (fs::exists(smoothed)) {
+      double zs = 0;
+      in.plane.fem_smoothed[v] = stress_map(read_table(smoothed.string(), stress_columns), "s_zz", &zs);
+      if (std::abs(zs - in.plane.z) > 1e-6 || in.plane.fem_smoothed[v].size() != in.plane.fem[v].size())
+        throw InputFileError(fmt::format("{}: not the points of {}", smoothed.string(),
+                                         (fd / (L.plane_grid + ".csv")).string()));
+    }
     const Table bt = read_table((fd / "base_traction.csv").string(), {"x", "y", "t_z"});
     in.base_force.fem[v] = ScalarMap{bt.column("x"), bt.column("y"), bt.column("t_z")};
     in.slice_displacement[v] =

@@ -8,7 +8,7 @@ add_executable(cvd_compare_tests
 )
 target_link_libraries(cvd_compare_tests PRIVATE cvd_compare GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_compare_tests PRIVATE ${CVD_TEST_DEFINITIONS})
-gtest_discover_tests(cvd_compare_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(cvd_compare_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS compare)
 
 # The command line on run directories (cvd compare, cvd report, headless Chromium).
 add_executable(cvd_compare_cli_tests
@@ -19,7 +19,7 @@ target_link_libraries(cvd_compare_cli_tests PRIVATE cvd_compare cvd_scene fmt::f
                       GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_compare_cli_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 add_dependencies(cvd_compare_cli_tests cvd)
-gtest_discover_tests(cvd_compare_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(cvd_compare_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS compare)
 
 # `cvd run` end to end on a tiny scene (needs the DEM, CG and FEM stages).
 add_executable(cvd_compare_pipeline_tests run_pipeline_test.cpp)
@@ -27,4 +27,12 @@ target_link_libraries(cvd_compare_pipeline_tests PRIVATE cvd_scene cvd_dem nlohm
                       cvd_warnings)
 target_compile_definitions(cvd_compare_pipeline_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 add_dependencies(cvd_compare_pipeline_tests cvd)
-gtest_discover_tests(cvd_compare_pipeline_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+gtest_discover_tests(cvd_compare_pipeline_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS compare)
+
+# `cvd demo`: its built-in scene, and the whole demo end to end (about a
+# minute on two cores; label demo, so that `ctest -LE demo` leaves it out).
+add_executable(cvd_compare_demo_tests demo_test.cpp)
+target_link_libraries(cvd_compare_demo_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main cvd_warnings)
+target_compile_definitions(cvd_compare_demo_tests PRIVATE ${CVD_TEST_DEFINITIONS})
+add_dependencies(cvd_compare_demo_tests cvd)
+gtest_discover_tests(cvd_compare_demo_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400 LABELS "compare;demo")

@@ -201,7 +201,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
         "{}:{}: fem.nu = {} is near 0.5: {}", file, fem.line("nu"), f.poisson_ratio,
         f.degree == 1 ? "Q1 elements lock; use fem.degree = 2"
                       : "Q2 locks less than Q1 but still loses accuracy "
-                        "(bench/fem, 100 d box: base stress 3.8% off at nu = 0.45, 20% at 0.49)"));
+                        "(bench/fem, 100 d box: base stress 3.8% off at nu = 0.45, 20% at 0.49, 157% at 0.499)"));
   f.mesh = fem.choice("mesh", "gmsh", {"gmsh", "dealii"}) == "gmsh" ? fem::MeshSource::gmsh
                                                                     : fem::MeshSource::dealii;
   f.element_size = fem.number("element_size", 1.0, Range::positive);

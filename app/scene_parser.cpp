@@ -160,7 +160,7 @@ fem::WallCondition wall_condition(const std::string& s) {
 void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   TomlSection fem(file, root["fem"].as_table(), "fem",
                   {"enabled", "material", "E", "nu", "C11", "C12", "C44", "degree", "mesh",
-                   "element_size", "load_element_size", "global_refinements",
+                   "element_size", "load_element_size", "vertical_element_size", "global_refinements",
                    "adaptive_cycles", "load_refinements", "load_radius", "base", "sides", "solver", "tolerance",
                    "max_iterations"});
   fem.reject_unknown_keys();
@@ -200,13 +200,15 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
     scene.warnings.push_back(fmt::format(
         "{}:{}: fem.nu = {} is near 0.5: {}", file, fem.line("nu"), f.poisson_ratio,
         f.degree == 1 ? "Q1 elements lock; use fem.degree = 2"
-                      : "Q2 locks less than Q1 but still loses accuracy (bench/fem: 8-11% at nu = 0.49)"));
+                      : "Q2 locks less than Q1 but still loses accuracy "
+                        "(bench/fem, 100 d box: base stress 3.8% off at nu = 0.45, 20% at 0.49, 157% at 0.499)"));
   f.mesh = fem.choice("mesh", "gmsh", {"gmsh", "dealii"}) == "gmsh" ? fem::MeshSource::gmsh
                                                                     : fem::MeshSource::dealii;
   f.element_size = fem.number("element_size", 1.0, Range::positive);
   f.load_element_size = fem.number("load_element_size", 0.25, Range::positive);
   if (f.load_element_size > f.element_size)
     fem.fail("load_element_size", fmt::format("must not exceed fem.element_size = {}", f.element_size));
+  f.vertical_element_size = fem.number("vertical_element_size", 0.0, Range::non_negative);
   f.global_refinements = static_cast<int>(fem.integer("global_refinements", 0, 0));
   f.adaptive_cycles = static_cast<int>(fem.integer("adaptive_cycles", 0, 0));
   f.load_refinements = static_cast<int>(fem.integer("load_refinements", 0, 0));

@@ -15,6 +15,11 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(CVD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CVD_BUILD_BENCH "Build the benchmarks" ON)
+# The DEM's hot loops (dem/CMakeLists.txt) are compiled for the building
+# machine's CPU (AVX-512 here); OFF for a binary that runs on any x86-64.
+# Only files that include neither Eigen nor deal.II get the flag (their
+# alignment ABI depends on it).
+option(CVD_NATIVE "Compile the DEM force and integration loops with -march=native" ON)
 option(CVD_WERROR "Treat warnings in the project's own code as errors" OFF)
 
 # ---- dependencies (all Debian packages; .ci/run installs them) -------------

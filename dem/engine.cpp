@@ -50,73 +50,104 @@ void Engine::run_serial(std::int64_t steps) {
 void Engine::run_threaded(std::int64_t steps) {
   const int np = static_cast<int>(p_.size());
   const int nt = threads_;
-  const std::size_t n6 = 6 * static_cast<std::size_t>(np);
-  if (static_cast<int>(scratch_.buf.size()) != nt || scratch_.buf[0].size() != n6)
-    scratch_.buf.assign(static_cast<std::size_t>(nt), std::vector<double>(n6));
-  std::vector<int> moved(static_cast<std::size_t>(nt), 0);
-  std::vector<double> overlap(static_cast<std::size_t>(nt), 0.0);
+  // Thread t owns the particles [first[t], first[t+1]) and their force
+  // arrays. Its pairs (i < j) reach past its block only by the few layers a
+  // half list spans; those forces go to its overflow buffer, which the
+  // owners of the particles add in after the pair loop, in thread order.
+  // So the result is the same bit for bit from run to run for a given
+  // thread count, and no thread zeroes or sums arrays over all particles.
+  std::vector<int> first(static_cast<std::size_t>(nt) + 1);
+  for (int t = 0; t <= nt; ++t) first[t] = static_cast<int>(static_cast<long>(np) * t / nt);
+  std::vector<int> reach(static_cast<std::size_t>(nt));  // one past the largest j of block t
+  if (scratch_.buf.size() != static_cast<std::size_t>(nt)) scratch_.buf.assign(nt, {});
+  // Per-thread flags and maxima, one cache line each (no false sharing).
+  struct alignas(64) PerThread {
+    int moved = 0;
+    double overlap = 0;
+  };
+  std::vector<PerThread> shared(static_cast<std::size_t>(nt));
   const double trigger = 0.25 * nl_.skin() * nl_.skin();
   Particles& p = p_;
+  const ForceArrays f{p.fx.data(), p.fy.data(), p.fz.data(),
+                      p.tx.data(), p.ty.data(), p.tz.data()};
 
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
-    const int begin = static_cast<int>(static_cast<long>(np) * t / nt);
-    const int end = static_cast<int>(static_cast<long>(np) * (t + 1) / nt);
-    double* b = scratch_.buf[static_cast<std::size_t>(t)].data();
+    const int begin = first[t], end = first[t + 1];
+    double my_overlap = 0;
+    // The extent of my overflow; again after every list build.
+    auto measure_reach = [&]() {
+      const PairList& pl = nl_.pairs();
+      int r = end;
+      for (int e = pl.offset[begin]; e < pl.offset[end]; ++e) r = std::max(r, pl.j[e] + 1);
+      reach[t] = r;
+      scratch_.buf[t].assign(6 * static_cast<std::size_t>(r - end), 0.0);
+    };
+    measure_reach();
+#pragma omp barrier
     for (std::int64_t s = 0; s < steps; ++s) {
       // Initial integrate (fix nve/sphere) of my block and the displacement check.
       int my_moved = 0;
       {
-        const std::vector<double>& x0 = nl_.state_x0();
-        const std::vector<double>& y0 = nl_.state_y0();
-        const std::vector<double>& z0 = nl_.state_z0();
+        const double* x0 = nl_.state_x0().data();
+        const double* y0 = nl_.state_y0().data();
+        const double* z0 = nl_.state_z0().data();
         for (int i = begin; i < end; ++i) {
           initial_integrate_particle(p, i, dt_);
           const double dx = p.x[i] - x0[i], dy = p.y[i] - y0[i], dz = p.z[i] - z0[i];
           if (!(dx * dx + dy * dy + dz * dz <= trigger)) my_moved = 1;
         }
       }
-      moved[static_cast<std::size_t>(t)] = my_moved;
+      shared[t].moved = my_moved;
 #pragma omp barrier
       bool rebuild = false;
-      for (int u = 0; u < nt; ++u) rebuild = rebuild || moved[static_cast<std::size_t>(u)] != 0;
+      for (int u = 0; u < nt; ++u) rebuild = rebuild || shared[u].moved != 0;
       if (rebuild) {
 #pragma omp barrier
 #pragma omp single
         nl_.build(p, ff_.planes);
-      }
-      // Pair forces of my block into my buffer.
-      std::fill(b, b + n6, 0.0);
-      overlap[static_cast<std::size_t>(t)] = std::max(
-          overlap[static_cast<std::size_t>(t)],
-          pair_forces(p, nl_.pairs(), ff_.pair, true, begin, end, b, b + np, b + 2 * np,
-                      b + 3 * np, b + 4 * np, b + 5 * np));
+        measure_reach();
 #pragma omp barrier
-      // Sum the buffers in thread order, add walls, gravity and load, and
-      // finish the step for my block.
-      for (int i = begin; i < end; ++i) {
-        double f[6] = {0, 0, 0, 0, 0, 0};
-        for (int u = 0; u < nt; ++u) {
-          const double* q = scratch_.buf[static_cast<std::size_t>(u)].data();
-          for (int c = 0; c < 6; ++c) f[c] += q[static_cast<std::size_t>(c) * np + i];
+      }
+      // Pair forces of my block: my particles' into their arrays, my
+      // neighbours' beyond my block into my overflow.
+      for (double* a : {f.fx, f.fy, f.fz, f.tx, f.ty, f.tz}) std::fill(a + begin, a + end, 0.0);
+      std::vector<double>& ob = scratch_.buf[t];
+      std::fill(ob.begin(), ob.end(), 0.0);
+      const std::size_t span = ob.size() / 6;
+      double* o = ob.data();
+      const ForceArrays over{o, o + span, o + 2 * span, o + 3 * span, o + 4 * span, o + 5 * span};
+      my_overlap =
+          std::max(my_overlap, pair_forces(p, nl_.pairs(), ff_.pair, true, begin, end, f, over, end));
+#pragma omp barrier
+      // Add the overflows of the threads before me that reach my block (in
+      // thread order), then walls, gravity and load, and finish the step.
+      for (int u = 0; u < t; ++u) {
+        const int ue = first[u + 1], ur = reach[u];
+        const int lo = std::max(begin, ue), hi = std::min(end, ur);
+        if (lo >= hi) continue;
+        const std::vector<double>& q = scratch_.buf[u];
+        const std::size_t us = q.size() / 6;
+        double* dst[6] = {f.fx, f.fy, f.fz, f.tx, f.ty, f.tz};
+        for (int c = 0; c < 6; ++c) {
+          const double* src = q.data() + c * us - ue;
+          for (int i = lo; i < hi; ++i) dst[c][i] += src[i];
         }
-        p.fx[i] = f[0];
-        p.fy[i] = f[1];
-        p.fz[i] = f[2];
-        p.tx[i] = f[3];
-        p.ty[i] = f[4];
-        p.tz[i] = f[5];
-        overlap[static_cast<std::size_t>(t)] =
-            std::max(overlap[static_cast<std::size_t>(t)], body_forces(p, nl_, ff_, true, i));
+      }
+      for (int i = begin; i < end; ++i) {
+        my_overlap = std::max(my_overlap, body_forces(p, nl_, ff_, true, i));
         final_integrate_particle(p, i, dt_);
       }
       // No barrier here: the next initial integrate of my block needs only
-      // my block's forces, and barrier one separates it from the pair loop.
+      // my block's forces, and the next pair loop (which reads my positions
+      // and zeroes my overflow) comes after barrier one.
     }
+    shared[t].overlap = my_overlap;
   }
   step_ += steps;
-  stats_.max_overlap = *std::max_element(overlap.begin(), overlap.end());
+  stats_.max_overlap = 0;
+  for (const PerThread& u : shared) stats_.max_overlap = std::max(stats_.max_overlap, u.overlap);
 }
 
 Energies Engine::kinetic_energy() const {

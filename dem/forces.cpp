@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <omp.h>
 
 namespace cvd::dem {
@@ -39,10 +40,14 @@ struct ChunkResults {
 
 template <bool Update, bool Uniform>
 double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp, int begin,
-                        int end, double* __restrict fx, double* __restrict fy,
-                        double* __restrict fz, double* __restrict tx, double* __restrict ty,
-                        double* __restrict tz) {
-  if (begin >= end) return 0;
+                        int end, const ForceArrays& out, const ForceArrays& overflow,
+                        int split) {
+  double* __restrict fx = out.fx;
+  double* __restrict fy = out.fy;
+  double* __restrict fz = out.fz;
+  double* __restrict tx = out.tx;
+  double* __restrict ty = out.ty;
+  double* __restrict tz = out.tz;
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
   const double* __restrict z = p.z.data();
@@ -171,12 +176,22 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
       txi -= radi * c.t1[k];
       tyi -= radi * c.t2[k];
       tzi -= radi * c.t3[k];
-      fx[j] -= c.fx[k];
-      fy[j] -= c.fy[k];
-      fz[j] -= c.fz[k];
-      tx[j] -= radj * c.t1[k];
-      ty[j] -= radj * c.t2[k];
-      tz[j] -= radj * c.t3[k];
+      if (j < split) {
+        fx[j] -= c.fx[k];
+        fy[j] -= c.fy[k];
+        fz[j] -= c.fz[k];
+        tx[j] -= radj * c.t1[k];
+        ty[j] -= radj * c.t2[k];
+        tz[j] -= radj * c.t3[k];
+      } else {
+        const int q = j - split;
+        overflow.fx[q] -= c.fx[k];
+        overflow.fy[q] -= c.fy[k];
+        overflow.fz[q] -= c.fz[k];
+        overflow.tx[q] -= radj * c.t1[k];
+        overflow.ty[q] -= radj * c.t2[k];
+        overflow.tz[q] -= radj * c.t3[k];
+      }
     }
   }
   while (cur < end) close_particle();
@@ -186,19 +201,28 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
 }  // namespace
 
 double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool update,
+                   int begin, int end, const ForceArrays& out, const ForceArrays& overflow,
+                   int split) {
+  if (begin >= end) return 0;
+  // Equal masses everywhere (the reference scenes): m_eff once, by the same
+  // formula, which gives the same value as the per-pair one.
+  const double* m = p.mass.data();
+  const std::size_t np = p.size();
+  bool uniform = true;
+  for (std::size_t i = 0; i < np; ++i) uniform &= m[i] == m[0];
+  if (update)
+    return uniform ? pair_forces_impl<true, true>(p, pl, lp, begin, end, out, overflow, split)
+                   : pair_forces_impl<true, false>(p, pl, lp, begin, end, out, overflow, split);
+  return uniform ? pair_forces_impl<false, true>(p, pl, lp, begin, end, out, overflow, split)
+                 : pair_forces_impl<false, false>(p, pl, lp, begin, end, out, overflow, split);
+}
+
+double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool update,
                    int begin, int end, double* fx, double* fy, double* fz, double* tx,
                    double* ty, double* tz) {
-  if (begin >= end) return 0;
-  const double* m = p.mass.data();
-  bool uniform = true;
-  for (int i = begin; i < end && uniform; ++i) uniform = m[i] == m[begin];
-  for (int e = pl.offset[begin]; uniform && e < pl.offset[end]; ++e)
-    uniform = m[pl.j[e]] == m[begin];
-  if (update)
-    return uniform ? pair_forces_impl<true, true>(p, pl, lp, begin, end, fx, fy, fz, tx, ty, tz)
-                   : pair_forces_impl<true, false>(p, pl, lp, begin, end, fx, fy, fz, tx, ty, tz);
-  return uniform ? pair_forces_impl<false, true>(p, pl, lp, begin, end, fx, fy, fz, tx, ty, tz)
-                 : pair_forces_impl<false, false>(p, pl, lp, begin, end, fx, fy, fz, tx, ty, tz);
+  const ForceArrays out{fx, fy, fz, tx, ty, tz};
+  return pair_forces(p, pl, lp, update, begin, end, out, out,
+                     std::numeric_limits<int>::max());
 }
 
 double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update, int i) {

@@ -69,6 +69,37 @@ TEST(Engine, SameThreadCountGivesTheSameBitsEveryRun) {
   EXPECT_LT(dmax, 1e-12);
 }
 
+TEST(Engine, ThreadedStepsWithRebuildsAgreeWithOneThread) {
+  // A sheared frictional packing with a tiny skin: lists are rebuilt inside
+  // the threaded run, and with 3 and 4 threads on 36 particles per layer the
+  // pairs of one thread's block reach into more than one block beyond it.
+  DemConfig c = scene("[box]\nn = 3\nlayers = 4\n[contact]\nmu = 0.5\n");
+  c.protocol.skin = 0.002;
+  auto run = [&](int threads) {
+    Particles p = fcc_packing(c);
+    for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = 0.2 * std::sin(3.0 * p.z[i]);
+    Engine e(c, p, threads);
+    e.setup();
+    e.run(1500);
+    EXPECT_GT(e.neighbours().builds(), 5);
+    return e.particles();
+  };
+  const Particles one = run(1);
+  for (int threads : {2, 3, 4}) {
+    const Particles a = run(threads), b = run(threads);
+    double dmax = 0;
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      ASSERT_EQ(a.x[i], b.x[i]);
+      ASSERT_EQ(a.wy[i], b.wy[i]);
+      dmax = std::max(dmax, std::fabs(a.x[i] - one.x[i]) + std::fabs(a.z[i] - one.z[i]) +
+                                std::fabs(a.wy[i] - one.wy[i]));
+    }
+    // Summation order only: 1e-16 for 2 and 4 threads, 7e-12 for 3 (the
+    // sliding contacts of this sheared box amplify round-off over 1500 steps).
+    EXPECT_LT(dmax, 1e-10) << threads << " threads";
+  }
+}
+
 TEST(Engine, HistorySurvivesNeighbourListRebuilds) {
   // A sheared, frictional packing with a tiny skin rebuilds often; with the
   // history carried over, the trajectory equals the one with a wide skin.

@@ -29,22 +29,9 @@ void Engine::setup() { stats_ = compute_forces(p_, nl_, ff_, false, scratch_); }
 
 void Engine::run(std::int64_t steps) {
   if (steps <= 0) return;
-  if (threads_ == 1)
-    run_serial(steps);
-  else
-    run_threaded(steps);
-}
-
-void Engine::run_serial(std::int64_t steps) {
-  double overlap = 0;
-  for (std::int64_t s = 0; s < steps; ++s) {
-    initial_integrate(p_, dt_, 1);
-    if (nl_.needs_rebuild(p_)) nl_.build(p_, ff_.planes);
-    overlap = std::max(overlap, compute_forces(p_, nl_, ff_, true, scratch_).max_overlap);
-    final_integrate(p_, dt_, 1);
-    ++step_;
-  }
-  stats_.max_overlap = overlap;
+  // One thread takes the same fused path: per particle the same operations
+  // in the same order as compute_forces + final_integrate + initial_integrate.
+  run_threaded(steps);
 }
 
 void Engine::run_threaded(std::int64_t steps) {
@@ -135,10 +122,8 @@ void Engine::run_threaded(std::int64_t steps) {
           for (int i = lo; i < hi; ++i) dst[c][i] += src[i];
         }
       }
-      for (int i = begin; i < end; ++i) {
-        my_overlap = std::max(my_overlap, body_forces(p, nl_, ff_, true, i));
-        final_integrate_particle(p, i, dt_);
-      }
+      my_overlap = std::max(my_overlap, body_forces(p, nl_, ff_, true, begin, end));
+      for (int i = begin; i < end; ++i) final_integrate_particle(p, i, dt_);
       // No barrier here: the next initial integrate of my block needs only
       // my block's forces, and the next pair loop (which reads my positions
       // and zeroes my overflow) comes after barrier one.

@@ -32,10 +32,11 @@ class Engine {
   // histories. Call before stepping and whenever an external force changes.
   void setup();
   void step() { run(1); }
-  // `steps` velocity-Verlet steps. With several threads all steps run in one
-  // parallel region with two barriers per step (positions, then forces);
-  // each thread owns a fixed block of particles, so the result is the same
-  // bit for bit from run to run for a given thread count.
+  // `steps` velocity-Verlet steps, all in one parallel region with two
+  // barriers per step (positions, then forces); each thread owns a fixed
+  // block of particles and their force arrays (pairs reaching past it go
+  // through a small overflow summed in thread order), so the result is the
+  // same bit for bit from run to run for a given thread count.
   void run(std::int64_t steps);
 
   Energies kinetic_energy() const;
@@ -67,7 +68,6 @@ class Engine {
   ForceScratch scratch_;
   ForceStats stats_;
   std::int64_t step_ = 0;
-  void run_serial(std::int64_t steps);
   void run_threaded(std::int64_t steps);
 };
 

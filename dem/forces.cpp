@@ -63,8 +63,10 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
   const int* __restrict nbr = pl.j.data();
   double* __restrict shear = pl.shear.data();
   const int e_begin = off[begin], e_end = off[end];
-  // Equal masses (Uniform, the reference scenes): m_eff once, by the same formula.
+  // Equal spheres (Uniform, the reference scenes): one radius, and m_eff once
+  // by the same formula (the same value as the per-pair one).
   const double meff_uniform = law::effective_mass(m[begin], m[begin]);
+  const double rad_uniform = rad[begin];
   const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
                dt = lp.dt;
 
@@ -95,7 +97,8 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
       const int e = e0 + k, i = c.owner[k], j = nbr[e];
       const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double radi = rad[i], radj = rad[j], radsum = radi + radj;
+      const double radi = Uniform ? rad_uniform : rad[i], radj = Uniform ? rad_uniform : rad[j];
+      const double radsum = radi + radj;
       const bool touching = rsq < radsum * radsum;
       const double r = std::sqrt(rsq);
       const double rinv = 1.0 / r;
@@ -169,7 +172,7 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
       while (cur < c.owner[k]) close_particle();
       max_overlap = std::max(max_overlap, c.overlap[k]);
       const int j = nbr[e0 + k];
-      const double radi = rad[cur], radj = rad[j];
+      const double radi = Uniform ? rad_uniform : rad[cur], radj = Uniform ? rad_uniform : rad[j];
       fxi += c.fx[k];
       fyi += c.fy[k];
       fzi += c.fz[k];
@@ -204,12 +207,12 @@ double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool
                    int begin, int end, const ForceArrays& out, const ForceArrays& overflow,
                    int split) {
   if (begin >= end) return 0;
-  // Equal masses everywhere (the reference scenes): m_eff once, by the same
-  // formula, which gives the same value as the per-pair one.
+  // Equal spheres everywhere (the reference scenes) take the uniform kernel.
   const double* m = p.mass.data();
+  const double* rad = p.radius.data();
   const std::size_t np = p.size();
   bool uniform = true;
-  for (std::size_t i = 0; i < np; ++i) uniform &= m[i] == m[0];
+  for (std::size_t i = 0; i < np; ++i) uniform &= (m[i] == m[0]) & (rad[i] == rad[0]);
   if (update)
     return uniform ? pair_forces_impl<true, true>(p, pl, lp, begin, end, out, overflow, split)
                    : pair_forces_impl<true, false>(p, pl, lp, begin, end, out, overflow, split);
@@ -225,36 +228,66 @@ double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool
                      std::numeric_limits<int>::max());
 }
 
+namespace {
+
+// Wall w on particle i (listed near it): LAMMPS fix wall/gran, added to p.f
+// and p.t; returns the overlap (0 when not touching, which clears the history).
+double wall_force(Particles& p, WallList& wl, const law::Params& lp, const WallPlane& plane,
+                  bool update, int i) {
+  const double radi = p.radius[i];
+  const auto d = wall_offset(plane, p.x[i], p.y[i], p.z[i]);
+  const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  double* s = &wl.shear[3 * static_cast<std::size_t>(i)];
+  if (rsq > radi * radi) {
+    s[0] = s[1] = s[2] = 0.0;
+    return 0;
+  }
+  const law::Geometry g = law::make_geometry(d[0], d[1], d[2]);
+  const law::Vec wr = law::rotation_rate_wall(radi, p.wx[i], p.wy[i], p.wz[i], g);
+  const law::Result r = law::evaluate(lp, g, radi, p.mass[i], p.vx[i], p.vy[i], p.vz[i], wr.x,
+                                      wr.y, wr.z, s, update);
+  p.fx[i] += r.fx;
+  p.fy[i] += r.fy;
+  p.fz[i] += r.fz;
+  p.tx[i] -= radi * r.tor1;
+  p.ty[i] -= radi * r.tor2;
+  p.tz[i] -= radi * r.tor3;
+  return radi - g.r;
+}
+
+// Gravity (LAMMPS fix gravity: f_z += m * (-g)), then the load (fix addforce).
+inline void gravity_and_load(Particles& p, double gravity, int i) {
+  p.fz[i] += p.mass[i] * -gravity;
+  if (p.fext_z[i] != 0.0) p.fz[i] += p.fext_z[i];
+}
+
+}  // namespace
+
 double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update, int i) {
   double max_overlap = 0;
   const unsigned mask = nl.wall_mask()[static_cast<std::size_t>(i)];
-  if (mask) {
-    const double radi = p.radius[i];
-    for (int w = 0; w < wall_count; ++w) {
-      if (!(mask & (1u << w))) continue;
-      const auto d = wall_offset(ff.planes[w], p.x[i], p.y[i], p.z[i]);
-      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      double* s = &nl.walls()[w].shear[3 * static_cast<std::size_t>(i)];
-      if (rsq > radi * radi) {
-        s[0] = s[1] = s[2] = 0.0;
-        continue;
-      }
-      const law::Geometry g = law::make_geometry(d[0], d[1], d[2]);
-      max_overlap = std::max(max_overlap, radi - g.r);
-      const law::Vec wr = law::rotation_rate_wall(radi, p.wx[i], p.wy[i], p.wz[i], g);
-      const law::Result r = law::evaluate(ff.wall[w], g, radi, p.mass[i], p.vx[i], p.vy[i],
-                                          p.vz[i], wr.x, wr.y, wr.z, s, update);
-      p.fx[i] += r.fx;
-      p.fy[i] += r.fy;
-      p.fz[i] += r.fz;
-      p.tx[i] -= radi * r.tor1;
-      p.ty[i] -= radi * r.tor2;
-      p.tz[i] -= radi * r.tor3;
-    }
+  for (int w = 0; mask && w < wall_count; ++w)
+    if (mask & (1u << w))
+      max_overlap =
+          std::max(max_overlap, wall_force(p, nl.walls()[w], ff.wall[w], ff.planes[w], update, i));
+  gravity_and_load(p, ff.gravity, i);
+  return max_overlap;
+}
+
+double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update,
+                   int begin, int end) {
+  // Per particle the same additions in the same order as body_forces(i):
+  // each wall in wall order, then gravity and the load; but only the
+  // particles listed near a wall visit it.
+  double max_overlap = 0;
+  for (int w = 0; w < wall_count; ++w) {
+    WallList& wl = nl.walls()[w];
+    const auto lo = std::lower_bound(wl.near.begin(), wl.near.end(), begin);
+    const auto hi = std::lower_bound(lo, wl.near.end(), end);
+    for (auto it = lo; it != hi; ++it)
+      max_overlap = std::max(max_overlap, wall_force(p, wl, ff.wall[w], ff.planes[w], update, *it));
   }
-  // Gravity (LAMMPS fix gravity: f_z += m * (-g)), then the load (fix addforce).
-  p.fz[i] += p.mass[i] * -ff.gravity;
-  if (p.fext_z[i] != 0.0) p.fz[i] += p.fext_z[i];
+  for (int i = begin; i < end; ++i) gravity_and_load(p, ff.gravity, i);
   return max_overlap;
 }
 
@@ -268,8 +301,7 @@ ForceStats compute_forces(Particles& p, NeighbourList& nl, const ForceField& ff,
   stats.max_overlap = pair_forces(p, nl.pairs(), ff.pair, update, 0, np, p.fx.data(),
                                   p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                                   p.tz.data());
-  for (int i = 0; i < np; ++i)
-    stats.max_overlap = std::max(stats.max_overlap, body_forces(p, nl, ff, update, i));
+  stats.max_overlap = std::max(stats.max_overlap, body_forces(p, nl, ff, update, 0, np));
   return stats;
 }
 

@@ -61,6 +61,10 @@ double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool
 // Walls (in wall order), gravity and the load on particle i, added to p.f
 // and p.t after its pair forces; returns the largest wall overlap.
 double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update, int i);
+// The same for particles [begin, end): walls over their lists, then gravity
+// and the load (per particle the same operations in the same order).
+double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update,
+                   int begin, int end);
 
 // The signed distance vector from wall w's plane to particle i's centre
 // (LAMMPS fix wall/gran dx, dy, dz), zero off the wall's axis.

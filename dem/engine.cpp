@@ -34,6 +34,30 @@ void Engine::run(std::int64_t steps) {
   run_threaded(steps);
 }
 
+namespace {
+
+// Thread blocks of consecutive particles with about equal work: a particle
+// costs its half-list entries, plus one for its own update, plus three per
+// wall it is listed near (a scalar wall contact). A function of the lists
+// alone, so a run restarted from a checkpoint splits the same way.
+void balance_blocks(const NeighbourList& nl, int np, std::vector<int>& first) {
+  const int nt = static_cast<int>(first.size()) - 1;
+  const std::vector<int>& off = nl.pairs().offset;
+  const std::vector<unsigned char>& mask = nl.wall_mask();
+  std::vector<long> work(static_cast<std::size_t>(np) + 1, 0);
+  for (int i = 0; i < np; ++i)
+    work[i + 1] = work[i] + (off[i + 1] - off[i]) + 1 + 3 * __builtin_popcount(mask[i]);
+  first[0] = 0;
+  for (int t = 1; t < nt; ++t) {
+    const long target = work[np] * t / nt;
+    first[t] = static_cast<int>(std::lower_bound(work.begin(), work.end(), target) - work.begin());
+    first[t] = std::max(first[t], first[t - 1]);
+  }
+  first[nt] = np;
+}
+
+}  // namespace
+
 void Engine::run_threaded(std::int64_t steps) {
   const int np = static_cast<int>(p_.size());
   const int nt = threads_;
@@ -44,7 +68,7 @@ void Engine::run_threaded(std::int64_t steps) {
   // So the result is the same bit for bit from run to run for a given
   // thread count, and no thread zeroes or sums arrays over all particles.
   std::vector<int> first(static_cast<std::size_t>(nt) + 1);
-  for (int t = 0; t <= nt; ++t) first[t] = static_cast<int>(static_cast<long>(np) * t / nt);
+  balance_blocks(nl_, np, first);
   std::vector<int> reach(static_cast<std::size_t>(nt));  // one past the largest j of block t
   if (scratch_.buf.size() != static_cast<std::size_t>(nt)) scratch_.buf.assign(nt, {});
   // Per-thread flags and maxima, one cache line each (no false sharing).
@@ -61,7 +85,7 @@ void Engine::run_threaded(std::int64_t steps) {
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
-    const int begin = first[t], end = first[t + 1];
+    int begin = first[t], end = first[t + 1];
     double my_overlap = 0;
     // The extent of my overflow; again after every list build.
     auto measure_reach = [&]() {
@@ -93,7 +117,12 @@ void Engine::run_threaded(std::int64_t steps) {
       if (rebuild) {
 #pragma omp barrier
 #pragma omp single
-        nl_.build(p, ff_.planes);
+        {
+          nl_.build(p, ff_.planes);
+          balance_blocks(nl_, np, first);
+        }
+        begin = first[t];
+        end = first[t + 1];
         measure_reach();
 #pragma omp barrier
       }

@@ -4,7 +4,8 @@
 # lattice. cvd runs on THREADS OpenMP threads, LAMMPS as `mpirun -np THREADS
 # lmp` (the same deck `cvd lammps --steps` writes). Both figures are the
 # integration loop only (LAMMPS' "Loop time", cvd's timed run), in
-# particle-steps per second; the last line is the ratio cvd / LAMMPS.
+# particle-steps per second; the last line is the ratio cvd / LAMMPS. Before
+# it (unless PER_CORE=0 or THREADS=1) the same for 1 thread against 1 rank.
 #
 #   bench/dem/run_vs_lammps.sh [N=14] [LAYERS=14] [MU=1] [STEPS=20000] [THREADS=2]
 #
@@ -19,15 +20,33 @@ printf '[box]\nn = %s\nlayers = %s\n[contact]\nmu = %s\n' "$N" "$LAYERS" "$MU" >
 
 "$BIN/cvd" lammps "$WORK/scene.toml" -o "$WORK/deck" --steps "$STEPS" > /dev/null
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-(cd "$WORK/deck" && OMP_NUM_THREADS=1 mpirun --oversubscribe -np "$THREADS" lmp -in in.cvd \
-   -log log.lammps -screen none)
-loop=$(grep -m1 '^Loop time of' "$WORK/deck/log.lammps")
-lmp_seconds=$(echo "$loop" | awk '{print $4}')
-atoms=$(echo "$loop" | awk '{print $(NF-1)}')
-lmp_rate=$(awk -v n="$atoms" -v s="$STEPS" -v t="$lmp_seconds" 'BEGIN{printf "%.4g", n*s/t}')
-echo "lammps: $atoms particles, $STEPS steps, $THREADS MPI ranks: $lmp_seconds s, $lmp_rate particle-steps/s"
 
-cvd_line=$(OMP_NUM_THREADS=$THREADS "$BIN/dem_throughput" "$N" "$LAYERS" "$MU" "$STEPS" "$THREADS")
-echo "$cvd_line"
-cvd_rate=$(echo "$cvd_line" | sed -E 's/.* ([0-9.e+]+) particle-steps\/s.*/\1/')
+# lammps RANKS: run the deck, print its line, set lmp_rate.
+lammps() {
+  (cd "$WORK/deck" && OMP_NUM_THREADS=1 mpirun --oversubscribe -np "$1" lmp -in in.cvd \
+     -log log.lammps -screen none)
+  local loop seconds atoms
+  loop=$(grep -m1 '^Loop time of' "$WORK/deck/log.lammps")
+  seconds=$(echo "$loop" | awk '{print $4}')
+  atoms=$(echo "$loop" | awk '{print $(NF-1)}')
+  lmp_rate=$(awk -v n="$atoms" -v s="$STEPS" -v t="$seconds" 'BEGIN{printf "%.4g", n*s/t}')
+  echo "lammps: $atoms particles, $STEPS steps, $1 MPI ranks: $seconds s, $lmp_rate particle-steps/s"
+}
+# cvd THREADS: run the engine, print its line, set cvd_rate.
+cvd() {
+  local line
+  line=$(OMP_NUM_THREADS=$1 "$BIN/dem_throughput" "$N" "$LAYERS" "$MU" "$STEPS" "$1")
+  echo "$line"
+  cvd_rate=$(echo "$line" | sed -E 's/.* ([0-9.e+]+) particle-steps\/s.*/\1/')
+}
+
+# Per core first (1 thread against 1 rank; PER_CORE=0 skips it), then the
+# comparison asked for, whose ratio is the last line.
+if [ "${PER_CORE:-1}" != 0 ] && [ "$THREADS" != 1 ]; then
+  lammps 1
+  cvd 1
+  awk -v a="$cvd_rate" -v b="$lmp_rate" 'BEGIN{printf "per core (1 thread / 1 rank): %.3g\n", a/b}'
+fi
+lammps "$THREADS"
+cvd "$THREADS"
 awk -v a="$cvd_rate" -v b="$lmp_rate" 'BEGIN{printf "ratio cvd/lammps: %.3g\n", a/b}'

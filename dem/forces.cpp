@@ -67,8 +67,6 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
   // by the same formula (the same value as the per-pair one).
   const double meff_uniform = law::effective_mass(m[begin], m[begin]);
   const double rad_uniform = rad[begin];
-  const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
-               dt = lp.dt;
 
   ChunkResults c;
   double max_overlap = 0;
@@ -91,7 +89,37 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
       while (off[owner + 1] <= e0 + k) ++owner;
       c.owner[k] = owner;
     }
+#if !defined(__AVX512F__)
+    // Without AVX-512's gathers (CVD_NATIVE off) the vector loop below does
+    // not pay (SSE2's emulated gathers made it 20% slower): law::evaluate,
+    // one contact at a time.
+    for (int k = 0; k < n; ++k) {
+      const int e = e0 + k, i = c.owner[k], j = nbr[e];
+      const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radi = Uniform ? rad_uniform : rad[i], radj = Uniform ? rad_uniform : rad[j];
+      c.touching[k] = rsq < (radi + radj) * (radi + radj);
+      if (!c.touching[k]) {
+        shear[3 * e] = shear[3 * e + 1] = shear[3 * e + 2] = 0.0;
+        continue;
+      }
+      const law::Geometry g = law::make_geometry(dx, dy, dz);
+      const law::Vec wr = law::rotation_rate(radi, wx[i], wy[i], wz[i], radj, wx[j], wy[j], wz[j], g);
+      const double meff = Uniform ? meff_uniform : law::effective_mass(m[i], m[j]);
+      const law::Result res = law::evaluate(lp, g, radi + radj, meff, vx[i] - vx[j], vy[i] - vy[j],
+                                            vz[i] - vz[j], wr.x, wr.y, wr.z, shear + 3 * e, Update);
+      c.fx[k] = res.fx;
+      c.fy[k] = res.fy;
+      c.fz[k] = res.fz;
+      c.t1[k] = res.tor1;
+      c.t2[k] = res.tor2;
+      c.t3[k] = res.tor3;
+      c.overlap[k] = radi + radj - g.r;
+    }
+#else
     // The law of every entry (law::evaluate, written out branch-free).
+    const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t,
+                 mu = lp.mu, dt = lp.dt;
 #pragma omp simd
     for (int k = 0; k < n; ++k) {
       const int e = e0 + k, i = c.owner[k], j = nbr[e];
@@ -166,6 +194,7 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
       c.overlap[k] = touching ? radsum - r : 0.0;
       c.touching[k] = touching;
     }
+#endif
     // Sums in list order, as the one-contact-at-a-time loop adds them.
     for (int k = 0; k < n; ++k) {
       if (!c.touching[k]) continue;

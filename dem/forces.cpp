@@ -85,9 +85,10 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
   int owner = begin;
   for (int e0 = e_begin; e0 < e_end; e0 += chunk) {
     const int n = std::min(chunk, e_end - e0);
-    for (int k = 0; k < n; ++k) {
-      while (off[owner + 1] <= e0 + k) ++owner;
-      c.owner[k] = owner;
+    for (int k = 0; k < n; ++owner) {
+      const int stop = std::min(off[owner + 1] - e0, n);  // owner's entries end here
+      for (; k < stop; ++k) c.owner[k] = owner;
+      if (off[owner + 1] - e0 > n) break;  // owner goes on in the next chunk
     }
 #if !defined(__AVX512F__)
     // Without AVX-512's gathers (CVD_NATIVE off) the vector loop below does

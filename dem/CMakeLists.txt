@@ -20,11 +20,15 @@ target_compile_options(cvd_dem PRIVATE -O3)
 # The force and integration loops: no FMA contraction (the same rounding as
 # LAMMPS' and the scalar build's separate multiply and add), sqrt without
 # errno so that the pair loop vectorises, and with CVD_NATIVE this CPU's
-# vector width. These files include neither Eigen nor deal.II.
+# 512-bit vectors and gathers (GCC 12 tunes Zen for no gathers; its scalar
+# emulation made the loop slower than scalar code). These files include
+# neither Eigen nor deal.II.
 set(_dem_hot_flags -fno-math-errno -ffp-contract=off)
 if(CVD_NATIVE)
-  list(APPEND _dem_hot_flags -march=native -mprefer-vector-width=512
-       -mtune-ctrl=use_gather_2parts,use_gather_4parts,use_gather)
+  list(APPEND _dem_hot_flags -march=native -mprefer-vector-width=512)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    list(APPEND _dem_hot_flags -mtune-ctrl=use_gather_2parts,use_gather_4parts,use_gather)
+  endif()
 endif()
 set_source_files_properties(forces.cpp engine.cpp neighbour_list.cpp
                             PROPERTIES COMPILE_OPTIONS "${_dem_hot_flags}")

@@ -67,8 +67,7 @@ void Engine::run_threaded(std::int64_t steps) {
   // owners of the particles add in after the pair loop, in thread order.
   // So the result is the same bit for bit from run to run for a given
   // thread count, and no thread zeroes or sums arrays over all particles.
-  std::vector<int> first(static_cast<std::size_t>(nt) + 1);
-  balance_blocks(nl_, np, first);
+  std::vector<int> first;
   std::vector<int> reach(static_cast<std::size_t>(nt));  // one past the largest j of block t
   if (scratch_.buf.size() != static_cast<std::size_t>(nt)) scratch_.buf.assign(nt, {});
   // Per-thread flags and maxima, one cache line each (no false sharing).
@@ -85,6 +84,13 @@ void Engine::run_threaded(std::int64_t steps) {
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
+    // Blocks for the team OpenMP actually gave (at most nt threads).
+    const int team = omp_get_num_threads();
+#pragma omp single
+    {
+      first.assign(static_cast<std::size_t>(team) + 1, 0);
+      balance_blocks(nl_, np, first);
+    }
     int begin = first[t], end = first[t + 1];
     double my_overlap = 0;
     // The extent of my overflow; again after every list build.
@@ -113,7 +119,7 @@ void Engine::run_threaded(std::int64_t steps) {
       shared[t].moved = my_moved;
 #pragma omp barrier
       bool rebuild = false;
-      for (int u = 0; u < nt; ++u) rebuild = rebuild || shared[u].moved != 0;
+      for (int u = 0; u < team; ++u) rebuild = rebuild || shared[u].moved != 0;
       if (rebuild) {
 #pragma omp barrier
 #pragma omp single

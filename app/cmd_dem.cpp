@@ -24,6 +24,7 @@
 #include "dem/packing.hpp"
 #include "dem/protocol.hpp"
 #include "dem/static/linear_route.hpp"
+#include "dem/static/static_route.hpp"
 #include "dem/snapshot_io.hpp"
 
 namespace cvd::app {
@@ -149,14 +150,23 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   const auto t0 = Clock::now();
   dem::ProtocolResult r;
   dem::LinearRouteResult linear;
+  dem::StaticRouteResult statics;
   const bool linear_route = c.protocol.route == dem::Route::linear;
+  const bool static_route =
+      c.protocol.route == dem::Route::minimiser || c.protocol.route == dem::Route::automatic;
   try {
+    if ((linear_route || static_route) && resuming)
+      throw UsageError(checkpoint_path.string() + ": the " +
+                       (linear_route ? "linear" : "static") + " routes do not resume checkpoints; delete it");
     if (linear_route) {
-      if (resuming)
-        throw UsageError(checkpoint_path.string() +
-                         ": the linear route does not resume checkpoints; delete it");
       linear = dem::run_linear_route(engine, c, loaded, hooks);
       r = linear.states;
+    } else if (static_route) {
+      statics = dem::run_static_route(engine, c, loaded, hooks, [&](const std::string& line) {
+        progress.finish();
+        std::cerr << line << "\n";
+      });
+      r = statics.states;
     } else {
       r = dem::run_protocol(engine, c, loaded, hooks, from, resumed, resuming);
     }
@@ -210,6 +220,14 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     s.linear_residual = linear.response.residual;
     s.linear_seconds = linear.solve_seconds;
     s.linear_unknowns = linear.response.dofs;
+  }
+  if (static_route) {
+    s.route = c.protocol.route == dem::Route::minimiser ? "minimiser" : "auto";
+    s.route_reason = statics.reason;
+    s.route_stages = statics.stages;
+    for (const auto& st : statics.stages)
+      fmt::print("dem: {} by {}{}{} ({:.3g} s)\n", st.stage, st.method, st.reason.empty() ? "" : ": ",
+                 st.reason, st.seconds);
   }
   dem::write_summary_json((dem_dir / "summary.json").string(), s);
   fs::remove(checkpoint_path);

@@ -104,8 +104,7 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   if (p.skin >= dem.particle.diameter)
     run.fail("skin", fmt::format("must be smaller than the diameter {}", dem.particle.diameter));
   p.threads = static_cast<int>(run.integer("threads", 0, 0));
-  // The minimiser and auto routes of issue 7 are not built yet: refused, not run as dynamics.
-  const std::string route = run.choice("route", "dynamics", {"dynamics", "linear"});
+  const std::string route = run.choice("route", "dynamics", {"dynamics", "linear", "minimiser", "auto"});
   p.route = route == "dynamics" ? dem::Route::dynamics
             : route == "minimiser" ? dem::Route::minimiser
             : route == "linear" ? dem::Route::linear : dem::Route::automatic;

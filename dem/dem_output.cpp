@@ -184,6 +184,13 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
                             {"relative_residual", s.linear_residual},
                             {"solve_s", s.linear_seconds},
                             {"note", "relax stage replaced by one linear solve; final = settled + response"}};
+  if (!s.route_reason.empty()) j["route_reason"] = s.route_reason;
+  for (const auto& r : s.route_stages)
+    j["route_stages"].push_back({{"stage", r.stage}, {"method", r.method}, {"reason", r.reason},
+                                 {"fell_back_to_dynamics", r.fell_back}, {"iterations", r.iterations},
+                                 {"factorisations", r.factorisations}, {"static_max_force", r.max_force},
+                                 {"hold_steps", r.hold_steps}, {"hold_drift", r.hold_drift},
+                                 {"seconds", r.seconds}});
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp);

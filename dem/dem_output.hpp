@@ -46,6 +46,19 @@ struct DemSummary {
   std::string route = "dynamics";
   double linear_residual = 0, linear_seconds = 0;
   long linear_unknowns = 0;
+  // The static routes (minimiser, auto; dem/static/): why this route, and
+  // how each stage (settle, response) was solved.
+  struct RouteStage {
+    std::string stage, method, reason;
+    bool fell_back = false;        // the static solve failed and dynamics took over
+    int iterations = 0, factorisations = 0;
+    double max_force = 0;          // static residual by the DEM's force call [mg]
+    std::int64_t hold_steps = 0;   // damped-dynamics steps that confirmed the rest state
+    double hold_drift = 0;         // largest displacement during them [d]
+    double seconds = 0;
+  };
+  std::string route_reason;
+  std::vector<RouteStage> route_stages;
 };
 
 // Total force each wall receives from the particles (minus the sum of the

@@ -53,8 +53,6 @@ void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loade
   for (long i : loaded) p.fext_z[static_cast<std::size_t>(i)] = per;
 }
 
-namespace {
-
 // `start` is the global step the stage began at (the settle starts at 0,
 // the relax where the settle ended), so a resumed stage counts the same.
 StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
@@ -94,8 +92,6 @@ StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol
       "tolerance {:.3g}; largest force {:.3g} mg, tolerance {:.3g})",
       stage_name(stage), pr.max_steps, s.ke_per_particle, ke_tol, s.max_force, pr.force_tol));
 }
-
-}  // namespace
 
 ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
                             const ProtocolHooks& hooks, Stage from, ProtocolResult r,

@@ -73,6 +73,15 @@ ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<lon
                             const ProtocolHooks& hooks, Stage from = Stage::settle,
                             ProtocolResult resumed = {}, bool resuming = false);
 
+// One stage of damped dynamics: integrate until the kinetic energy per
+// particle is below ke_tol and the largest net force below force_tol, checked
+// at multiples of check_every of the global step count; `start` is the global
+// step the stage began at. Throws SimulationFailure after max_steps or on a
+// blow-up. (The static routes use it to hold their end states at rest.)
+StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
+                       double energy_bound, const ProtocolHooks& hooks,
+                       const StageSummary& settle, std::int64_t start);
+
 // Puts the load F_app / count on the loaded particles (fext_z).
 void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loaded);
 

@@ -5,6 +5,10 @@ find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 add_library(cvd_static STATIC
   linear_response.cpp
   linear_route.cpp
+  fire.cpp
+  minimiser.cpp
+  network_solver.cpp
+  static_route.cpp
 )
 target_include_directories(cvd_static PUBLIC ${CVD_INCLUDE_ROOT} SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(cvd_static PUBLIC cvd_dem Eigen3::Eigen ${CHOLMOD_LIBRARY} fmt::fmt

@@ -35,6 +35,12 @@ struct ContactState {
   double ri, rj;      // radii; rj = 0 for a wall
   double kn, kt;      // kt = 0: no tangential stiffness (sliding, frictionless)
   bool wall;
+  // A contact sliding at the Coulomb limit along the unit history direction
+  // `slip` (|slip| = 1) keeps k_t across the slip only: its force stays at
+  // mu F_n and turns with the history, dF_t = -k_t (I - slip slip^T) ds (the
+  // consistent tangent of the cap, since mu F_n / |s| = k_t; the coupling
+  // to dF_n along slip is left out to keep K symmetric). Zero: sticking.
+  V3 slip{0, 0, 0};
 };
 
 // Increments of one contact for given body increments.
@@ -50,7 +56,8 @@ inline Increment increment(const ContactState& c, const V3& du_i, const V3& dth_
   V3 df_tangential{0, 0, 0};
   if (c.kt > 0) {
     const V3 spin = c.wall ? scale(c.ri, dth_i) : add(scale(c.ri, dth_i), scale(c.rj, dth_j));
-    const V3 ds = sub(project(c.n, du), cross(spin, c.n));
+    V3 ds = sub(project(c.n, du), cross(spin, c.n));
+    ds = sub(ds, scale(dot(ds, c.slip), c.slip));
     df_tangential = sub(scale(-c.kt, ds), scale(dot(c.f_tangential, dn), c.n));
   }
   const V3 lever = add(cross(dn, c.f_tangential), cross(c.n, df_tangential));

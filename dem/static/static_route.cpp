@@ -1,0 +1,158 @@
+#include "dem/static/static_route.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "dem/static/contact_stiffness.hpp"
+#include "dem/static/fire.hpp"
+#include "dem/static/minimiser.hpp"
+
+namespace cvd::dem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using stiffness::V3;
+
+// FIRE's time step over the dynamics' (t_c/50): stable with the contact
+// damping up to about 5-6 on the reference boxes (7 already restarts every
+// step), so 5.
+constexpr double fire_dt_factor = 5.0;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct EngineState {
+  Particles particles;
+  NeighbourList::State nl;
+  std::int64_t step;
+};
+EngineState save(const Engine& e) { return {e.particles(), e.neighbours().state(), e.step_count()}; }
+void restore(Engine& e, const EngineState& s) {
+  e.particles() = s.particles;
+  e.neighbours().restore(s.nl);
+  e.set_step_count(s.step);
+}
+
+double largest_displacement(const Particles& a, const Particles& b) {
+  double m = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    m = std::max(m, std::sqrt(std::pow(a.x[i] - b.x[i], 2) + std::pow(a.y[i] - b.y[i], 2) +
+                              std::pow(a.z[i] - b.z[i], 2)));
+  return m;
+}
+
+// How a static solve ended: converged, or why not.
+struct Attempt {
+  bool converged;
+  std::string reason;
+  int iterations, factorisations;
+  double max_force;
+};
+
+Attempt newton_attempt(Engine& e, const DemConfig& c, bool response) {
+  MinimiserOptions o;
+  o.force_tol = c.protocol.force_tol;
+  o.gravity_start = response ? 1.0 : 0.0;
+  const MinimiserResult m = minimise(e, o);
+  return {m.converged, m.reason, m.iterations, m.factorisations, m.max_force};
+}
+
+Attempt fire_attempt(Engine& e, const DemConfig& c) {
+  FireOptions o;
+  o.force_tol = c.protocol.force_tol;
+  o.max_steps = std::min<std::int64_t>(c.protocol.max_steps, 200000);
+  const FireResult f = fire_relax_scaled(e, c, fire_dt_factor, o);
+  return {f.converged, f.reason, static_cast<int>(f.steps), 0, f.max_force};
+}
+
+// One stage (settle or response) by the static solvers in turn (Newton with
+// the active set for the response, FIRE), each from the stage's start, then
+// held by damped dynamics; when none converges, damped dynamics from the
+// stage's start.
+StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double energy_bound,
+                          const ProtocolHooks& hooks, const StageSummary& settle,
+                          DemSummary::RouteStage& info,
+                          const std::function<void(const std::string&)>& note) {
+  const auto t0 = Clock::now();
+  const double ke_tol = stage == Stage::settle ? c.protocol.settle_ke_tol : c.protocol.relax_ke_tol;
+  const std::int64_t start = e.step_count();
+  const EngineState before = save(e);
+  info.stage = stage == Stage::settle ? "settle" : "response";
+  // From the lattice the frictional Newton iteration loses its active set
+  // (contacts opening and sliding by hundreds in the first step leave
+  // mechanisms): the settle goes to FIRE directly; see static-s2 notes.
+  // The response: route minimiser solves it by Newton with the active set
+  // first (exact static answer), auto by FIRE first (cost in proportion to
+  // the particles; Newton's factorisations grow faster, measured).
+  std::vector<std::string> methods{"fire"};
+  if (stage == Stage::relax)
+    methods = c.protocol.route == Route::minimiser ? std::vector<std::string>{"newton", "fire"}
+                                                   : std::vector<std::string>{"fire", "newton"};
+  std::string failures;
+  for (const auto& method : methods) {
+    const Attempt a = method == "newton" ? newton_attempt(e, c, stage == Stage::relax) : fire_attempt(e, c);
+    if (a.converged) {
+      info.method = method == "newton" ? "minimiser (Newton, active set)" : "minimiser (FIRE)";
+      info.iterations = a.iterations;
+      info.factorisations = a.factorisations;
+      info.max_force = a.max_force;
+      const Particles solved = e.particles();
+      e.setup();
+      const StageSummary s = run_stage(e, c, stage, ke_tol, energy_bound, hooks, settle, start);
+      info.hold_steps = s.steps;
+      info.hold_drift = largest_displacement(solved, e.particles());
+      info.reason = failures.empty() ? "" : "after " + failures;
+      info.seconds = seconds_since(t0);
+      return s;
+    }
+    failures += (failures.empty() ? "" : "; ") + method + " did not converge: " + a.reason;
+    restore(e, before);
+  }
+  info.method = "dynamics";
+  info.fell_back = true;
+  info.reason = failures;
+  note(fmt::format("dem: the static {} did not converge ({}); falling back to damped dynamics",
+                   info.stage, failures));
+  e.setup();
+  const StageSummary s = run_stage(e, c, stage, ke_tol, energy_bound, hooks, settle, start);
+  info.seconds = seconds_since(t0);
+  return s;
+}
+
+}  // namespace
+
+StaticRouteResult run_static_route(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
+                                   const ProtocolHooks& hooks,
+                                   const std::function<void(const std::string&)>& note) {
+  StaticRouteResult out;
+  ProtocolResult& r = out.states;
+  const double bound = kinetic_energy_bound(c, e.particles());
+  apply_load(e.particles(), c, {});
+
+  DemSummary::RouteStage settle_info;
+  r.settle = static_stage(e, c, Stage::settle, bound, hooks, {}, settle_info, note);
+  out.stages.push_back(settle_info);
+  e.setup();
+  r.initial = e.snapshot();
+  if (hooks.initial_recorded) hooks.initial_recorded(r.initial, r.settle);
+
+  DemSummary::RouteStage response_info;
+  response_info.stage = "response";
+  out.reason = c.protocol.route == Route::minimiser
+                   ? "dem.route = minimiser: FIRE settle, Newton (active set) response"
+                   : "auto: FIRE settle and response (the cheapest static solve measured: cost in "
+                     "proportion to the particles), Newton then dynamics as fall-backs";
+  apply_load(e.particles(), c, loaded);
+  r.relax = static_stage(e, c, Stage::relax, bound, hooks, r.settle, response_info, note);
+  if (response_info.reason.empty()) response_info.reason = out.reason;
+  out.stages.push_back(response_info);
+  e.setup();
+  r.final_state = e.snapshot();
+  return out;
+}
+
+}  // namespace cvd::dem

@@ -1,0 +1,34 @@
+#pragma once
+// The `minimiser` and `auto` routes of a scene (issue 7).
+//
+// minimiser: the settle is a static solve from the lattice under gravity,
+// the response another from the settled state under the load. Each end state is then held by damped dynamics until the
+// protocol's own rest criterion holds (kinetic energy and largest force
+// below their tolerances at a check), which confirms it and leaves the
+// engine exactly where dynamics would stand. A static solve that does not
+// converge falls back to damped dynamics from the stage's start, and says so.
+//
+// The settle is FIRE (fire.hpp) from the lattice; the response Newton with
+// the active set (minimiser.hpp) then FIRE for `minimiser`, FIRE then Newton
+// for `auto` (the cheapest measured); dynamics when neither converges.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dem/dem_output.hpp"
+#include "dem/protocol.hpp"
+
+namespace cvd::dem {
+
+struct StaticRouteResult {
+  ProtocolResult states;
+  std::string reason;                          // why the response took the route it took
+  std::vector<DemSummary::RouteStage> stages;  // settle, response
+};
+
+// `note` receives the lines a user should read (fall-backs).
+StaticRouteResult run_static_route(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
+                                   const ProtocolHooks& hooks,
+                                   const std::function<void(const std::string&)>& note);
+
+}  // namespace cvd::dem

@@ -8,4 +8,4 @@ add_executable(cvd_static_tests
 target_link_libraries(cvd_static_tests PRIVATE cvd_static cvd_scene nlohmann_json::nlohmann_json GTest::gtest_main cvd_warnings)
 add_dependencies(cvd_static_tests cvd)
 target_compile_definitions(cvd_static_tests PRIVATE ${CVD_TEST_DEFINITIONS})
-gtest_discover_tests(cvd_static_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(cvd_static_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS static)

@@ -53,9 +53,17 @@ struct Attempt {
   double max_force;
 };
 
+// The static solves' force tolerance: the scene's, and tighter for small
+// loads, so that their residuals stay 1e-6 of the load (a static solve
+// reaches 1e-10 mg in a few more iterations; damped dynamics cannot).
+double static_force_tol(const DemConfig& c) {
+  const double f = std::fabs(c.load.force);
+  return f > 0 ? std::min(c.protocol.force_tol, 1e-6 * f) : c.protocol.force_tol;
+}
+
 Attempt newton_attempt(Engine& e, const DemConfig& c, bool response) {
   MinimiserOptions o;
-  o.force_tol = c.protocol.force_tol;
+  o.force_tol = static_force_tol(c);
   o.gravity_start = response ? 1.0 : 0.0;
   const MinimiserResult m = minimise(e, o);
   return {m.converged, m.reason, m.iterations, m.factorisations, m.max_force};
@@ -63,8 +71,10 @@ Attempt newton_attempt(Engine& e, const DemConfig& c, bool response) {
 
 Attempt fire_attempt(Engine& e, const DemConfig& c) {
   FireOptions o;
-  o.force_tol = c.protocol.force_tol;
-  o.max_steps = std::min<std::int64_t>(c.protocol.max_steps, 200000);
+  o.force_tol = static_force_tol(c);
+  // 200-800 steps on the reference boxes (7 to 70 lattice constants): far
+  // more means FIRE is not converging and dynamics should take over.
+  o.max_steps = std::min<std::int64_t>(c.protocol.max_steps, 20000);
   const FireResult f = fire_relax_scaled(e, c, fire_dt_factor, o);
   return {f.converged, f.reason, static_cast<int>(f.steps), 0, f.max_force};
 }

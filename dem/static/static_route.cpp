@@ -21,6 +21,20 @@ using stiffness::V3;
 // step), so 5.
 constexpr double fire_dt_factor = 5.0;
 
+// With friction the settled state depends on the path. Damped dynamics from
+// rest overshoots the static compression (the step response of a damped
+// oscillator) and its rebound reverses the friction at the side walls: in the
+// 7 x 7 x 14 box at mu = 1 the side walls end up pulling the packing down by
+// 91 mg (the base carries 1463 mg of the 1372 mg weight). FIRE, without the
+// rebound, leaves the walls' friction mobilised upwards (+27 mg) and the base
+// then takes the whole of a later load (1.02 F_app against the dynamics'
+// 0.32). The frictional settle therefore relaxes at settle_overshoot x g
+// first and then unloads to g, which reverses the wall friction as the
+// rebound does: 1461 mg on the base, and the 1 mg base-map misfit against
+// dynamics falls from 1.6 to 0.46 (rel. L2; 1.3 to 2 give 0.45-0.55).
+// Calibrated on that box only; see the static-s2 notes.
+constexpr double settle_overshoot = 1.5;
+
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -69,14 +83,25 @@ Attempt newton_attempt(Engine& e, const DemConfig& c, bool response) {
   return {m.converged, m.reason, m.iterations, m.factorisations, m.max_force};
 }
 
-Attempt fire_attempt(Engine& e, const DemConfig& c) {
+Attempt fire_attempt(Engine& e, const DemConfig& c, bool settle) {
   FireOptions o;
   o.force_tol = static_force_tol(c);
   // 200-800 steps on the reference boxes (7 to 70 lattice constants): far
   // more means FIRE is not converging and dynamics should take over.
   o.max_steps = std::min<std::int64_t>(c.protocol.max_steps, 20000);
+  int steps = 0;
+  bool friction = c.contact.mu > 0;
+  for (const auto& w : c.wall) friction = friction || w.mu > 0;
+  const double overshoot = settle && friction ? settle_overshoot : 1.0;
+  if (overshoot != 1.0) {
+    DemConfig over = c;
+    over.protocol.gravity *= overshoot;
+    const FireResult f = fire_relax_scaled(e, over, fire_dt_factor, o);
+    if (!f.converged) return {false, f.reason, static_cast<int>(f.steps), 0, f.max_force};
+    steps += static_cast<int>(f.steps);
+  }
   const FireResult f = fire_relax_scaled(e, c, fire_dt_factor, o);
-  return {f.converged, f.reason, static_cast<int>(f.steps), 0, f.max_force};
+  return {f.converged, f.reason, steps + static_cast<int>(f.steps), 0, f.max_force};
 }
 
 // One stage (settle or response) by the static solvers in turn (Newton with
@@ -104,7 +129,7 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
                                                    : std::vector<std::string>{"fire", "newton"};
   std::string failures;
   for (const auto& method : methods) {
-    const Attempt a = method == "newton" ? newton_attempt(e, c, stage == Stage::relax) : fire_attempt(e, c);
+    const Attempt a = method == "newton" ? newton_attempt(e, c, stage == Stage::relax) : fire_attempt(e, c, stage == Stage::settle);
     if (a.converged) {
       info.method = method == "newton" ? "minimiser (Newton, active set)" : "minimiser (FIRE)";
       info.iterations = a.iterations;

@@ -48,7 +48,8 @@ void run_route(const std::string& route, const std::string& expected_response_me
   double dz = 0;  // extra upward force of the walls on the packing
   for (const auto& w : b.wall_contacts) dz += w.force[2];
   for (const auto& w : a.wall_contacts) dz -= w.force[2];
-  EXPECT_NEAR(dz, 2.0, 1e-6);
+  // Each particle's net force is below dem.force_tol = 1e-6 mg in both states.
+  EXPECT_NEAR(dz, 2.0, 2 * 1e-6 * static_cast<double>(b.size()));
   fs::remove_all(dir);
 }
 

@@ -89,6 +89,8 @@ def main():
     p.add_argument("--forces", type=float, nargs="+", default=[0.01, 1, 10, 100])
     p.add_argument("--routes", nargs="+", default=list(ROUTES[1:]), choices=ROUTES[1:])
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--reuse", action="store_true",
+                   help="reuse the dynamics references already in the output folder (timed when they ran)")
     p.add_argument("-o", "--out", default="bench-routes")
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -108,13 +110,21 @@ def main():
                                 f"[dem]\nroute = \"{route}\"\nthreads = {a.threads}\n[cg]\ncentral_slice = false\n"
                                 "[output]\nvtk = false\n")
                     d = os.path.join(a.out, tag)
-                    subprocess.run(["rm", "-rf", d], check=True)
-                    try:
-                        times[route] = run([a.cvd, "dem", scene, "-o", d])
-                    except subprocess.CalledProcessError as e:
-                        print(f"{n:>3} {mu:>4g} {force:>7g} {route:>10} failed (exit {e.returncode})", flush=True)
-                        continue
-                    run([a.cvd, "cg", d])
+                    if route == "dynamics" and a.reuse and os.path.exists(os.path.join(d, "cg", "base.csv")):
+                        # The reference of an earlier run of this script (its wall time as recorded then).
+                        timing = os.path.join(d, "bench_wall_s")
+                        times[route] = float(open(timing).read()) if os.path.exists(timing) else \
+                            json.load(open(os.path.join(d, "dem", "summary.json")))["wall_time_s"]
+                    else:
+                        subprocess.run(["rm", "-rf", d], check=True)
+                        try:
+                            times[route] = run([a.cvd, "dem", scene, "-o", d])
+                        except subprocess.CalledProcessError as e:
+                            print(f"{n:>3} {mu:>4g} {force:>7g} {route:>10} failed (exit {e.returncode})", flush=True)
+                            continue
+                        with open(os.path.join(d, "bench_wall_s"), "w") as f:
+                            f.write(f"{times[route]}\n")
+                        run([a.cvd, "cg", d])
                     maps[route] = base_map(os.path.join(d, "cg", "base.csv"))
                     how, fell_back = methods(os.path.join(d, "dem", "summary.json"))
                     if "dynamics" not in maps:

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "dem/static/contact_stiffness.hpp"
+#include "dem/derived.hpp"
 #include "dem/static/fire.hpp"
 #include "dem/static/minimiser.hpp"
 
@@ -22,18 +23,19 @@ using stiffness::V3;
 constexpr double fire_dt_factor = 5.0;
 
 // With friction the settled state depends on the path. Damped dynamics from
-// rest overshoots the static compression (the step response of a damped
-// oscillator) and its rebound reverses the friction at the side walls: in the
-// 7 x 7 x 14 box at mu = 1 the side walls end up pulling the packing down by
-// 91 mg (the base carries 1463 mg of the 1372 mg weight). FIRE, without the
-// rebound, leaves the walls' friction mobilised upwards (+27 mg) and the base
-// then takes the whole of a later load (1.02 F_app against the dynamics'
-// 0.32). The frictional settle therefore relaxes at settle_overshoot x g
-// first and then unloads to g, which reverses the wall friction as the
-// rebound does: 1461 mg on the base, and the 1 mg base-map misfit against
-// dynamics falls from 1.6 to 0.46 (rel. L2; 1.3 to 2 give 0.45-0.55).
-// Calibrated on that box only; see the static-s2 notes.
-constexpr double settle_overshoot = 1.5;
+// rest overshoots the static compression and its rebound reverses the
+// friction at the side walls: in the 7 x 7 x 14 box at mu = 1 the side walls
+// end up pulling the packing down by 91 mg (the base carries 1463 mg of the
+// 1372 mg weight). FIRE from the lattice relaxes monotonically: the walls'
+// friction stays mobilised upwards (+27 mg) and a later load goes wholly to
+// the base (1.02 F_app against the dynamics' 0.32; base-map misfit 1.6 at
+// 1 mg). The frictional settle therefore runs damped dynamics for the fall
+// and its rebound, where the contacts' slips are decided, and lets FIRE
+// finish the long ring-down: with ring_down = 100 t_c (5000 steps at t_c/50)
+// the 1 mg base-map misfit against dynamics is 1e-3 (40 t_c: 7.6e-2,
+// 200 t_c: 3e-3; relaxing at 1.5 g first instead: 0.46). Measured on that
+// box (static-s2 notes); a scene's height, not its width, sets the fall.
+constexpr double ring_down_collision_times = 100;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -65,6 +67,7 @@ struct Attempt {
   std::string reason;
   int iterations, factorisations;
   double max_force;
+  std::string method;
 };
 
 // The static solves' force tolerance: the scene's, and tighter for small
@@ -80,7 +83,7 @@ Attempt newton_attempt(Engine& e, const DemConfig& c, bool response) {
   o.force_tol = static_force_tol(c);
   o.gravity_start = response ? 1.0 : 0.0;
   const MinimiserResult m = minimise(e, o);
-  return {m.converged, m.reason, m.iterations, m.factorisations, m.max_force};
+  return {m.converged, m.reason, m.iterations, m.factorisations, m.max_force, "minimiser (Newton, active set)"};
 }
 
 Attempt fire_attempt(Engine& e, const DemConfig& c, bool settle) {
@@ -90,18 +93,18 @@ Attempt fire_attempt(Engine& e, const DemConfig& c, bool settle) {
   // more means FIRE is not converging and dynamics should take over.
   o.max_steps = std::min<std::int64_t>(c.protocol.max_steps, 20000);
   int steps = 0;
+  std::string method = "minimiser (FIRE)";
   bool friction = c.contact.mu > 0;
   for (const auto& w : c.wall) friction = friction || w.mu > 0;
-  const double overshoot = settle && friction ? settle_overshoot : 1.0;
-  if (overshoot != 1.0) {
-    DemConfig over = c;
-    over.protocol.gravity *= overshoot;
-    const FireResult f = fire_relax_scaled(e, over, fire_dt_factor, o);
-    if (!f.converged) return {false, f.reason, static_cast<int>(f.steps), 0, f.max_force};
-    steps += static_cast<int>(f.steps);
+  if (settle && friction) {
+    const auto steps_ring = static_cast<std::int64_t>(std::ceil(ring_down_collision_times * derive(c).t_c_pair / e.dt()));
+    e.setup();
+    e.run(steps_ring);
+    steps += static_cast<int>(steps_ring);
+    method = fmt::format("minimiser (damped dynamics for the fall, {} steps, then FIRE)", steps_ring);
   }
   const FireResult f = fire_relax_scaled(e, c, fire_dt_factor, o);
-  return {f.converged, f.reason, steps + static_cast<int>(f.steps), 0, f.max_force};
+  return {f.converged, f.reason, steps + static_cast<int>(f.steps), 0, f.max_force, method};
 }
 
 // One stage (settle or response) by the static solvers in turn (Newton with
@@ -131,7 +134,7 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
   for (const auto& method : methods) {
     const Attempt a = method == "newton" ? newton_attempt(e, c, stage == Stage::relax) : fire_attempt(e, c, stage == Stage::settle);
     if (a.converged) {
-      info.method = method == "newton" ? "minimiser (Newton, active set)" : "minimiser (FIRE)";
+      info.method = a.method;
       info.iterations = a.iterations;
       info.factorisations = a.factorisations;
       info.max_force = a.max_force;

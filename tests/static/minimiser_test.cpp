@@ -92,7 +92,7 @@ struct Difference {
   double contacts;    // relative L2 of the pair contact forces (matched by i, j)
 };
 
-enum class Solver { newton, fire, fire_overshoot };
+enum class Solver { newton, fire, ring_down_fire };
 
 Difference against_dynamics(double mu, Solver solver) {
   const DemConfig c = scene(small_box(mu));
@@ -108,10 +108,9 @@ Difference against_dynamics(double mu, Solver solver) {
     const MinimiserResult r = settle_by_minimiser(e, c);
     EXPECT_TRUE(r.converged) << r.reason;
   } else {
-    if (solver == Solver::fire_overshoot) {  // as the route's frictional settle (static_route.cpp)
-      DemConfig over = c;
-      over.protocol.gravity *= 1.5;
-      EXPECT_TRUE(settle_by_fire(e, over));
+    if (solver == Solver::ring_down_fire) {  // as the route's frictional settle (static_route.cpp)
+      e.setup();
+      e.run(5000);  // 100 t_c of damped dynamics: the fall and its rebound
     }
     EXPECT_TRUE(settle_by_fire(e, c));
   }
@@ -139,7 +138,7 @@ Difference against_dynamics(double mu, Solver solver) {
   out.contacts = std::sqrt(num / den);
   std::printf("%s settle vs damped dynamics (mu = %g): positions %.3e d, base forces %.3e, "
               "contact forces %.3e (rel. L2); dynamics %lld steps\n",
-              solver == Solver::newton ? "Newton" : solver == Solver::fire ? "FIRE" : "FIRE (1.5 g first)",
+              solver == Solver::newton ? "Newton" : solver == Solver::fire ? "FIRE" : "ring-down + FIRE",
               mu, out.position, out.base_force, out.contacts, static_cast<long long>(ref.settle.steps));
   return out;
 }
@@ -185,15 +184,18 @@ TEST(StaticMinimiser, FrictionlessSettleEqualsDampedDynamics) {
 TEST(StaticMinimiser, FrictionalSettleNearDampedDynamics) {
   // Friction makes the static state depend on the path (dynamics falls and
   // rings at t_c/50, FIRE at 5x that step with its velocity mixing): the
-  // states differ; the difference is printed and bounded. Relaxing at 1.5 g
-  // first and unloading to g (the route's settle) reverses the wall friction
-  // as the dynamics' rebound does and brings the base forces closer.
+  // states differ; the difference is printed and bounded. The route's
+  // frictional settle runs 100 t_c of damped dynamics (the fall and its
+  // rebound) before FIRE and comes closer.
   const Difference d = against_dynamics(1.0, Solver::fire);
   EXPECT_LT(d.position, 1e-4);
   EXPECT_LT(d.base_force, 0.5);
-  const Difference o = against_dynamics(1.0, Solver::fire_overshoot);
-  EXPECT_LT(o.position, 5e-5);
-  EXPECT_LT(o.base_force, 0.1);  // 3.4e-2 measured, against 0.11 without the overshoot
+  const Difference o = against_dynamics(1.0, Solver::ring_down_fire);
+  // Once the fall and rebound have set which contacts slipped, the static
+  // finish lands on the dynamics' own state (measured 4e-14 d, 4e-11).
+  EXPECT_LT(o.position, 1e-9);
+  EXPECT_LT(o.base_force, 1e-6);
+  EXPECT_LT(o.contacts, 1e-6);
 }
 
 TEST(StaticMinimiser, ActiveSetDropsAContactThatAPullOpens) {

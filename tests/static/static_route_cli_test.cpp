@@ -33,7 +33,8 @@ void run_route(const std::string& route, const std::string& expected_response_me
   EXPECT_EQ(summary["route"], route);
   EXPECT_FALSE(summary["route_reason"].get<std::string>().empty());
   ASSERT_EQ(summary["route_stages"].size(), 2u);
-  EXPECT_EQ(summary["route_stages"][0]["method"], "minimiser (FIRE)");
+  EXPECT_EQ(summary["route_stages"][0]["method"],
+            "minimiser (damped dynamics for the fall, 5000 steps, then FIRE)");
   EXPECT_EQ(summary["route_stages"][1]["method"], expected_response_method);
   for (const auto& st : summary["route_stages"]) {
     EXPECT_FALSE(st["fell_back_to_dynamics"].get<bool>());

@@ -8,7 +8,9 @@
 // engine exactly where dynamics would stand. A static solve that does not
 // converge falls back to damped dynamics from the stage's start, and says so.
 //
-// The settle is FIRE (fire.hpp) from the lattice; the response Newton with
+// The settle is FIRE (fire.hpp) from the lattice, after 100 t_c of damped
+// dynamics when there is friction (the fall and its rebound decide which
+// contacts slipped; static_route.cpp says why); the response Newton with
 // the active set (minimiser.hpp) then FIRE for `minimiser`, FIRE then Newton
 // for `auto` (the cheapest measured); dynamics when neither converges.
 #include <functional>

@@ -135,6 +135,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   s.ly = d.ly;
   s.nu = scene.fem.poisson_ratio;
   s.omega = scene.cg.omega;
+  s.cutoff = scene.cg.cutoff;
   s.base = layer_base(scene);
   s.config = scene.compare;
 

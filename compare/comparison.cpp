@@ -62,7 +62,7 @@ References references(const ComparisonSettings& s, double layer_thickness) {
   r.smoothed = [sb](double rad, double depth) { return smoothed_szz(sb, rad, depth); };
   const Layer L{layer_thickness, s.nu, s.base, 1.0, 1.0};
   r.layer = [L](double rad, double depth) {
-    return depth >= L.thickness - 1e-12 ? layer_base_szz(L, rad) : layer_field(L, rad, depth).szz;
+    return depth >= L.thickness - 1e-12 ? layer_base_szz(L, rad) : layer_szz(L, rad, depth);
   };
   return r;
 }
@@ -157,7 +157,21 @@ json analyse_plane(const ComparisonInput& in, ComparisonResult& out) {
     jr[name] = {{"fwhm", number_or_null(fwhm(p))}, {"shape", shape_json(classify_shape(scaled))}};
   }
   j["references"] = jr;
-  const OutputTable ref_map = reference_map("reference_" + pm.plane, *points, refs, depth, s, true);
+  OutputTable ref_map = reference_map("reference_" + pm.plane, *points, refs, depth, s, true);
+  // The layer averaged with the DEM's CG kernel in 3-D (nothing below the
+  // base or above the load point): the like partner of the coarse-grained
+  // DEM map. The column "layer" stays the point field.
+  const auto layer_cg = kernel_average_axisymmetric(
+      *points, pm.z, [&](double r, double z) { return s.force * refs.layer(r, s.z_load - z); }, s.omega,
+      s.cutoff, 0.0, s.z_load);
+  if (layer_cg) {
+    ref_map.columns.push_back("layer_cg");
+    ref_map.data.push_back(layer_cg->value);
+    const Profile p = circular_profile(*layer_cg, bin, rmax);
+    out.tables.push_back(profile_table("profile_" + pm.plane + "_layer_cg", p));
+    jr["layer_cg"] = {{"fwhm", number_or_null(fwhm(p))}, {"shape", shape_json(classify_shape(p))}};
+    j["references"] = jr;
+  }
   out.tables.push_back(ref_map);
   auto ref_column = [&](const std::string& c) {
     for (std::size_t i = 0; i < ref_map.columns.size(); ++i)
@@ -171,7 +185,8 @@ json analyse_plane(const ComparisonInput& in, ComparisonResult& out) {
     json d = analyse(*pm.dem, refs.smoothed, "boussinesq_cg", depth, s, &dem_profile);
     d["misfit"] = {{"boussinesq_cg", misfit_json(misfit(*pm.dem, ref_column("boussinesq_cg")))},
                    {"boussinesq", misfit_json(misfit(*pm.dem, ref_column("boussinesq")))},
-                   {"layer", misfit_json(misfit(*pm.dem, ref_column("layer")))}};
+                   {"layer_point", misfit_json(misfit(*pm.dem, ref_column("layer")))}};
+    if (layer_cg) d["misfit"]["layer_cg"] = misfit_json(misfit(*pm.dem, *layer_cg));
     // Against the point Boussinesq too (not like with like: for scale only).
     d["point_reference_fit"] = analyse(*pm.dem, refs.point, "boussinesq", depth, s, nullptr)["fitted_force"];
     sources["dem"] = d;

@@ -23,6 +23,7 @@ struct ComparisonSettings {
   double lx = 1, ly = 1;  // inner box sides [d]
   double nu = 0.25;     // Poisson ratio of the isotropic references (the scene's FEM nu)
   double omega = 1;     // CG kernel width [d]
+  double cutoff = 3;    // CG kernel cutoff [omega] (the analytic layer is averaged with the same kernel)
   BaseCondition base = BaseCondition::bonded;  // the layer reference's base
   CompareConfig config;
 };

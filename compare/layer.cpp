@@ -127,6 +127,20 @@ LayerTransforms halfspace_transforms(double nu, double xi, double zeta) {
   return transforms_from(phi_rows(xi * zeta, T), c, nu, xi);
 }
 
+double layer_szz(const Layer& L, double r, double zeta) {
+  if (!(zeta >= 0 && zeta <= L.thickness))
+    throw std::invalid_argument("layer_szz: depth outside the layer");
+  // As layer_field below, sigma_zz only.
+  HankelOptions o;
+  o.xi_scale = 1.0 / (2 * L.thickness - zeta);
+  o.rel_tol = 1e-11;
+  o.abs_tol = 1e-15 / (L.thickness * L.thickness);
+  const double d_szz = hankel_integral(
+      [&](double xi) { return xi * (layer_transforms(L, xi, zeta).szz - halfspace_transforms(L.nu, xi, zeta).szz); },
+      0, r, o);
+  return boussinesq_stress(HalfSpace{L.force, L.nu, L.shear_modulus}, r, 0, zeta).zz - L.force * d_szz;
+}
+
 AxisymmetricField layer_field(const Layer& L, double r, double zeta) {
   if (!(zeta >= 0 && zeta <= L.thickness))
     throw std::invalid_argument("layer_field: depth outside the layer");

@@ -43,6 +43,9 @@ struct AxisymmetricField {
   double u_z = 0;       // vertical displacement, z up
 };
 AxisymmetricField layer_field(const Layer& layer, double r, double zeta);
+// Its sigma_zz alone (one Hankel integral instead of five): what the kernel
+// average of the layer (compare/map_smoothing.hpp) tabulates on every depth.
+double layer_szz(const Layer& layer, double r, double zeta);
 
 // The Hankel-space coefficients (per unit F, tension positive as in Love's
 // formulae) of sigma_zz, sigma_rz, the in-plane trace, 2G u_zeta and 2G u_r

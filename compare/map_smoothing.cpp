@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "compare/quadrature.hpp"
+#include "compare/radial_table.hpp"
 
 namespace cvd::compare {
 namespace {
@@ -85,6 +86,42 @@ std::vector<double> kernel_average(const UniformGrid& g, const DepthNodes& nodes
         }
       }
     }
+  }
+  return out;
+}
+
+std::optional<ScalarMap> kernel_average_axisymmetric(const ScalarMap& m, double z,
+                                                     const std::function<double(double, double)>& field,
+                                                     double w, double c, double z_lo, double z_hi,
+                                                     double table_step) {
+  const std::vector<double> xs = unique_sorted(m.x), ys = unique_sorted(m.y);
+  const std::size_t nx = xs.size(), ny = ys.size();
+  if (nx * ny != m.size() || nx < 2 || ny < 2) return std::nullopt;
+  UniformGrid g;
+  g.x0 = xs.front(), g.y0 = ys.front(), g.nx = static_cast<int>(nx), g.ny = static_cast<int>(ny);
+  g.hx = (xs.back() - xs.front()) / static_cast<double>(nx - 1);
+  g.hy = (ys.back() - ys.front()) / static_cast<double>(ny - 1);
+  for (std::size_t i = 0; i < nx; ++i)
+    if (std::abs(xs[i] - (g.x0 + static_cast<double>(i) * g.hx)) > 1e-6 * g.hx) return std::nullopt;
+  for (std::size_t j = 0; j < ny; ++j)
+    if (std::abs(ys[j] - (g.y0 + static_cast<double>(j) * g.hy)) > 1e-6 * g.hy) return std::nullopt;
+  double reach = 0;
+  for (double x : {xs.front(), xs.back()})
+    for (double y : {ys.front(), ys.back()}) reach = std::max(reach, std::hypot(x, y));
+  const DepthNodes nodes = kernel_depth_nodes(z, w, c, z_lo, z_hi);
+  std::vector<std::vector<double>> planes;
+  for (double zk : nodes.z) {
+    const RadialTable table([&](double r) { return field(r, zk); }, reach + 2 * table_step, table_step);
+    std::vector<double> p(nx * ny);
+    for (std::size_t j = 0; j < ny; ++j)
+      for (std::size_t i = 0; i < nx; ++i) p[i + nx * j] = table(std::hypot(xs[i], ys[j]));
+    planes.push_back(std::move(p));
+  }
+  const std::vector<double> avg = kernel_average(g, nodes, planes, z, w, c);
+  ScalarMap out = m;
+  for (std::size_t k = 0; k < m.size(); ++k) {
+    const long i = index_of(xs, m.x[k]), j = index_of(ys, m.y[k]);
+    out.value[k] = avg[static_cast<std::size_t>(i + static_cast<long>(nx) * j)];
   }
   return out;
 }

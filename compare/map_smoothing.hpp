@@ -5,6 +5,7 @@
 // outside the box). Separable: rows, then columns. Used to set a pointwise
 // continuum map (FEM) beside a coarse-grained DEM map; it smooths in the
 // plane only, not in depth (the FEM field is sampled on the plane alone).
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -43,6 +44,18 @@ struct UniformGrid {
 std::vector<double> kernel_average(const UniformGrid& grid, const DepthNodes& nodes,
                                    const std::vector<std::vector<double>>& planes, double z,
                                    double omega, double cutoff);
+
+// The kernel average of an axisymmetric continuum field f(r, z) (r from the
+// load axis x = y = 0, z the height), on the points of a map at height z that
+// form a full structured grid of uniform spacing (the CG grid): f is
+// tabulated in r on every depth node (RadialTable, spacing table_step), set
+// on the grid and averaged as above. For the analytic references (the
+// finite layer), whose field is a Hankel integral per point. nullopt when
+// the points are not such a grid.
+std::optional<ScalarMap> kernel_average_axisymmetric(const ScalarMap& points, double z,
+                                                     const std::function<double(double r, double z)>& field,
+                                                     double omega, double cutoff, double z_lo, double z_hi,
+                                                     double table_step = 0.05);
 
 // ---- In-plane only (fallback for run directories without the 3-D maps) --
 

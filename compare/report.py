@@ -136,6 +136,8 @@ for v in ("fem", "fem_lattice", "fem_fitted"):
 if ref is not None:
     panels.append(("Boussinesq, coarse-grained", ref["x"], ref["y"], ref["boussinesq_cg"]))
     panels.append(("Boussinesq (point)", ref["x"], ref["y"], ref["boussinesq"]))
+    if "layer_cg" in ref:
+        panels.append(("Layer on rigid base, coarse-grained", ref["x"], ref["y"], ref["layer_cg"]))
 img = map_row(panels, "σ_zz response")
 html_maps = f'<h2>σ_zz on the {html.escape(pname)} plane</h2><p>One colour scale for all panels.</p><img alt="maps" src="{img}">' if img else ""
 
@@ -157,7 +159,8 @@ sections.append(html_maps)
 def profile_plot(prefix, names, title):
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     styles = {"dem": dict(marker="o", ms=3, lw=0, color="k"), "boussinesq": dict(ls="--", color="tab:red"),
-              "boussinesq_cg": dict(ls="-", color="tab:red"), "layer": dict(ls=":", color="tab:purple")}
+              "boussinesq_cg": dict(ls="-", color="tab:red"), "layer": dict(ls=":", color="tab:purple"),
+              "layer_cg": dict(ls="-", color="tab:purple")}
     any_line = False
     for key, label in names:
         t = read_csv(f"compare/{prefix}_{key}.csv")
@@ -180,7 +183,8 @@ names = [("dem", LABELS["dem"])] + [(v, LABELS[v]) for v in ("fem", "fem_lattice
         [(v + "_smoothed", LABELS[v] + (", CG kernel (3-D)" if "smoothed_3d" in plane.get("sources", {}).get(v, {})
                                         else ", smoothed in plane")) for v in ("fem", "fem_lattice", "fem_fitted")] + \
         [("boussinesq_cg", "Boussinesq, coarse-grained"), ("boussinesq", "Boussinesq (point)"),
-         ("layer", "layer on rigid base (" + M.get("settings", {}).get("layer_base", "") + ")")]
+         ("layer_cg", "layer on rigid base, coarse-grained (" + M.get("settings", {}).get("layer_base", "") + ")"),
+         ("layer", "layer on rigid base, point field (" + M.get("settings", {}).get("layer_base", "") + ")")]
 img1 = profile_plot(f"profile_{pname}", names, f"σ_zz profiles, {pname} plane")
 names_b = [("dem", "DEM base force / area")] + [(v, LABELS[v] + " base traction") for v in ("fem", "fem_lattice", "fem_fitted")] + \
           [("layer", "layer on rigid base")]
@@ -227,13 +231,18 @@ for k, v in plane.get("sources", {}).items():
         if sm and sm.get("dem_misfit"):
             extra += "<tr><td>DEM vs {} {} (map)</td><td>{} / {}</td></tr>".format(
                 html.escape(LABELS.get(k, k)), how, fmt(sm["dem_misfit"]["relative_l2"], 3), fmt(sm["dem_misfit"]["relative_max"], 3))
+dem_mis = plane.get("sources", {}).get("dem", {}).get("misfit", {})
+for key, how in (("layer_cg", "layer on rigid base, coarse-grained (map)"), ("layer_point", "layer on rigid base, point field (map, not like with like)")):
+    if dem_mis.get(key):
+        extra += "<tr><td>DEM vs {}</td><td>{} / {}</td></tr>".format(
+            how, fmt(dem_mis[key]["relative_l2"], 3), fmt(dem_mis[key]["relative_max"], 3))
 disp = "".join("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>".format(
     html.escape(LABELS.get(k, k)), fmt(v.get("nu")), fmt(v.get("shear_modulus")), fmt(v.get("relative_residual"), 3))
     for k, v in M.get("displacement", {}).items() if isinstance(v, dict) and "nu" in v and "shear_modulus" in v
     and k != "boussinesq_arrows_from")
 sections.append("<h2>Widths, fitted forces, misfits</h2><table>" + head + body + "</table>" +
                 "".join("<p>" + html.escape(n) + "</p>" for n in sorted(width_notes)) +
-                ("<h3>DEM against FEM (profiles / maps)</h3><table><tr><th>pair</th><th>misfit L2 / max</th></tr>" + extra + "</table>" if extra else "") +
+                ("<h3>DEM against FEM and the layer (profiles / maps)</h3><table><tr><th>pair</th><th>misfit L2 / max</th></tr>" + extra + "</table>" if extra else "") +
                 ("<h3>Effective elastic constants fitted to the central-slice displacements</h3><table><tr><th>field</th><th>nu</th><th>G [mg/d²]</th><th>relative residual</th></tr>" + disp + "</table>" if disp else ""))
 
 # ---- displacement field of the central slice ----------------------------------

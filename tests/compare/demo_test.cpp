@@ -62,6 +62,10 @@ TEST(Demo, RunsEndToEndAndEndsWithTheReportPath) {
   EXPECT_TRUE(fem["smoothed_3d"]["dem_misfit"].is_object());
   // A width ratio is either a number or explained, with the 3/4-maximum width instead.
   const auto& dem = m["plane"]["sources"]["dem"];
+  // The layer beside the DEM map is the kernel-averaged one; the point field keeps its own name.
+  EXPECT_TRUE(dem["misfit"]["layer_cg"].is_object()) << dem.dump();
+  EXPECT_TRUE(dem["misfit"]["layer_point"].is_object()) << dem.dump();
+  EXPECT_TRUE(fs::exists(dir / "compare" / "profile_base_layer_cg.csv"));
   if (dem["width_ratio"].is_null()) {
     EXPECT_TRUE(dem["width_ratio_null_because"].is_string());
     EXPECT_TRUE(dem["width_at_fraction"]["width_ratio"].is_number()) << dem.dump();

@@ -184,6 +184,44 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), smoothed);
   }
 
+  // The same on each side wall (side_xlo ...): planes parallel to the wall at
+  // distances into the box (wall_normal_nodes), the kernel cut at the wall
+  // (nothing outside the box) and, in the wall's own grid, at the base.
+  for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
+    const bool x_wall = grid.du[0] == 0 && grid.dv[0] == 0, y_wall = grid.du[1] == 0 && grid.dv[1] == 0;
+    if (!(x_wall || y_wall) || grid.dv[2] == 0 || grid.du[2] != 0) continue;
+    const int normal = x_wall ? 0 : 1, along = x_wall ? 1 : 0;
+    const double inward = grid.origin[normal] < 0 ? 1.0 : -1.0;
+    const double width = 2 * std::abs(grid.origin[normal]);
+    const compare::DepthNodes nodes = compare::wall_normal_nodes(scene.cg.omega, scene.cg.cutoff, width);
+    std::vector<std::array<std::vector<double>, 6>> planes(nodes.z.size());
+    for (std::size_t k = 0; k < nodes.z.size(); ++k) {
+      fem::PlanarGrid planar{grid.origin, grid.du, grid.dv, grid.nu, grid.nv};
+      planar.origin[normal] += inward * nodes.z[k];
+      fem::GridSample sample;
+      try {
+        sample = solver.sample_grid(planar);
+      } catch (const fem::SolverFailure& e) {
+        throw RunFailure(fmt::format("grid {} at wall distance {}: {}", grid.name, nodes.z[k], e.what()));
+      }
+      if (rank != 0) continue;
+      for (int c = 0; c < 6; ++c) {
+        planes[k][c].resize(sample.stress.size());
+        for (std::size_t p = 0; p < sample.stress.size(); ++p) planes[k][c][p] = sample.stress[p][c];
+      }
+    }
+    if (rank != 0) continue;
+    const compare::UniformGrid uniform{grid.origin[along], grid.origin[2], grid.du[along], grid.dv[2], grid.nu, grid.nv};
+    std::vector<fem::Stress6> smoothed(grid.size());
+    for (int c = 0; c < 6; ++c) {
+      std::vector<std::vector<double>> component;
+      for (auto& p : planes) component.push_back(std::move(p[c]));
+      const auto avg = compare::kernel_average(uniform, nodes, component, 0.0, scene.cg.omega, scene.cg.cutoff);
+      for (std::size_t p = 0; p < avg.size(); ++p) smoothed[p][c] = avg[p];
+    }
+    fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), smoothed);
+  }
+
   const auto traction = solver.base_traction();
   if (rank == 0) fem::write_base_traction_csv((dir / "base_traction.csv").string(), traction);
   const double sampling_seconds = seconds_since(t0);

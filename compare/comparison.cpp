@@ -325,6 +325,14 @@ json analyse_sides(const ComparisonInput& in, ComparisonResult& out) {
       js[name] = {{"mean", std::accumulate(v.begin(), v.end(), 0.0) / v.size()},
                   {"misfit_boussinesq", misfit_json(misfit(v, ref))}};
       if (side.dem && side.dem->size() == v.size()) js[name]["dem_misfit"] = misfit_json(misfit(*side.dem, v));
+      // Like with like: the FEM wall map averaged with the DEM's kernel (cut at the wall and the base).
+      const auto sm = side.fem_smoothed.find(name);
+      if (sm != side.fem_smoothed.end()) {
+        const std::vector<double>& u = sm->second;
+        js[name]["smoothed_3d"] = {{"mean", std::accumulate(u.begin(), u.end(), 0.0) / u.size()}};
+        if (side.dem && side.dem->size() == u.size())
+          js[name]["smoothed_3d"]["dem_misfit"] = misfit_json(misfit(*side.dem, u));
+      }
     }
     j[side.name] = js;
   }

@@ -51,6 +51,8 @@ struct SideMaps {
   std::vector<double> px, py;               // the points' x, y
   std::optional<std::vector<double>> dem;
   std::map<std::string, std::vector<double>> fem;
+  // The same averaged with the CG kernel in 3-D (fem*/smoothed_<side>.csv), where written.
+  std::map<std::string, std::vector<double>> fem_smoothed;
 };
 
 struct ComparisonInput {

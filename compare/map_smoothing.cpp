@@ -38,6 +38,10 @@ DepthNodes kernel_depth_nodes(double z, double w, double c, double z_lo, double 
   return d;
 }
 
+DepthNodes wall_normal_nodes(double w, double c, double box_width, int n) {
+  return kernel_depth_nodes(0.0, w, c, 0.0, box_width, n);
+}
+
 std::vector<double> kernel_average(const UniformGrid& g, const DepthNodes& nodes,
                                    const std::vector<std::vector<double>>& planes, double z, double w,
                                    double c) {

@@ -32,6 +32,15 @@ struct DepthNodes {
 };
 DepthNodes kernel_depth_nodes(double z, double omega, double cutoff, double z_lo, double z_hi, int n = 16);
 
+// On a vertical wall plane (side_xlo ...) the same average runs with the
+// roles turned: the grid is (a, z) in the wall (a = y or x), which ends at
+// the base and the top as the material does, and the "depth" nodes are
+// distances s into the box from the wall, 0 <= s <= min(c w, box width):
+// nothing outside the box. These are those nodes; the field is sampled on
+// planes parallel to the wall at them, and kernel_average is called with
+// z = 0 (the wall plane's own distance).
+DepthNodes wall_normal_nodes(double omega, double cutoff, double box_width, int n = 16);
+
 // A uniform horizontal grid: nodes (x0 + i hx, y0 + j hy), i < nx, j < ny,
 // values stored at i + nx j.
 struct UniformGrid {

@@ -91,6 +91,14 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
         if (vals.size() != side.z.size())
           throw InputFileError(fmt::format("{}: {} points, the CG wall map has {}", t.path, vals.size(), side.z.size()));
         side.fem[v] = vals;
+        const fs::path side_smoothed = fd / ("smoothed_" + side.name + ".csv");
+        if (fs::exists(side_smoothed)) {
+          const Table ts = read_table(side_smoothed.string(), stress_columns);
+          side_values(ts, side.name, nullptr, nullptr, nullptr, nullptr, vals);
+          if (vals.size() != side.z.size())
+            throw InputFileError(fmt::format("{}: {} points, the CG wall map has {}", ts.path, vals.size(), side.z.size()));
+          side.fem_smoothed[v] = vals;
+        }
       }
   }
   return in;

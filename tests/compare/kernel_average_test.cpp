@@ -6,6 +6,7 @@
 // the renormalisation of the truncated kernel on a constant field.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -95,6 +96,27 @@ TEST(KernelAverage, TruncatedKernelIsRenormalisedOverTheWholeSphere) {
   EXPECT_TRUE(kernel_depth_nodes(-5.0, w, c, 0.0, H).z.empty());
 }
 
+
+// On a wall plane (grid (a, z) from the base up, distances into the box as
+// the depth nodes), with c = 3: a constant field averages to 1/2 on the wall
+// (the half outside the box sees nothing) and to 1/4 on the wall-base edge.
+TEST(KernelAverage, WallPlaneCutsTheKernelAtTheWallAndTheBase) {
+  const double w = 1.0, c = 3.0, width = 20.0;
+  UniformGrid g;  // a in [-6, 6], z in [0, 12]
+  g.x0 = -6.0, g.y0 = 0.0, g.hx = g.hy = 0.1, g.nx = 121, g.ny = 121;
+  const DepthNodes d = wall_normal_nodes(w, c, width);
+  ASSERT_EQ(d.z.size(), 16u);
+  EXPECT_GE(*std::min_element(d.z.begin(), d.z.end()), 0.0);  // nothing outside the box
+  const auto avg = kernel_average(g, d, planes_of(g, d, [](double, double, double) { return 1.0; }), 0.0, w, c);
+  EXPECT_NEAR(at(g, avg, 0, 6), 0.5, 2e-4);   // on the wall, mid-height
+  EXPECT_NEAR(at(g, avg, 0, 0), 0.25, 2e-4);  // the wall-base edge
+  EXPECT_NEAR(at(g, avg, -6, 0), 0.125, 2e-3);  // a corner: wall, base and the side wall
+  // A narrow box (width 1 < c w): only the material between the walls counts.
+  const DepthNodes narrow = wall_normal_nodes(w, c, 1.0);
+  const auto avg_narrow =
+      kernel_average(g, narrow, planes_of(g, narrow, [](double, double, double) { return 1.0; }), 0.0, w, c);
+  EXPECT_NEAR(at(g, avg_narrow, 0, 6), 0.5 * std::erf(1.0), 2e-3);
+}
 
 // ---- The finite layer averaged with the same kernel ---------------------
 // kernel_average_axisymmetric (radial tables per depth node, grid sums)

@@ -76,6 +76,9 @@ TEST(RunPipeline, TinySceneProducesTheWholeRunDirectory) {
   }
   EXPECT_TRUE(m["plane"]["sources"].contains("dem"));
   EXPECT_TRUE(m["displacement"].contains("dem"));
+  // The FEM wall maps beside the DEM's are kernel-averaged too (cut at the wall and the base).
+  EXPECT_TRUE(fs::exists(dir / "fem" / "smoothed_side_xlo.csv"));
+  EXPECT_TRUE(m["side_walls"]["side_xlo"]["fem"]["smoothed_3d"]["dem_misfit"].is_object()) << m["side_walls"].dump();
 
   // Run again: everything is reused (the snapshots are not rewritten).
   const auto stamp = fs::last_write_time(dir / "dem" / "final.snap");

@@ -189,7 +189,8 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
   // (nothing outside the box) and, in the wall's own grid, at the base.
   for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
     const bool x_wall = grid.du[0] == 0 && grid.dv[0] == 0, y_wall = grid.du[1] == 0 && grid.dv[1] == 0;
-    if (!(x_wall || y_wall) || grid.dv[2] == 0 || grid.du[2] != 0) continue;
+    // Only the walls themselves (slice_y0 is vertical too, but inside the box).
+    if (grid.name.rfind("side_", 0) != 0 || !(x_wall || y_wall) || grid.dv[2] == 0 || grid.du[2] != 0) continue;
     const int normal = x_wall ? 0 : 1, along = x_wall ? 1 : 0;
     const double inward = grid.origin[normal] < 0 ? 1.0 : -1.0;
     const double width = 2 * std::abs(grid.origin[normal]);

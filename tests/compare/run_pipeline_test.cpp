@@ -78,6 +78,7 @@ TEST(RunPipeline, TinySceneProducesTheWholeRunDirectory) {
   EXPECT_TRUE(m["displacement"].contains("dem"));
   // The FEM wall maps beside the DEM's are kernel-averaged too (cut at the wall and the base).
   EXPECT_TRUE(fs::exists(dir / "fem" / "smoothed_side_xlo.csv"));
+  EXPECT_FALSE(fs::exists(dir / "fem" / "smoothed_slice_y0.csv"));  // a slice inside the box, not a wall
   EXPECT_TRUE(m["side_walls"]["side_xlo"]["fem"]["smoothed_3d"]["dem_misfit"].is_object()) << m["side_walls"].dump();
 
   // Run again: everything is reused (the snapshots are not rewritten).

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "compare/boussinesq.hpp"
 #include "compare/quadrature.hpp"
@@ -127,39 +128,50 @@ LayerTransforms halfspace_transforms(double nu, double xi, double zeta) {
   return transforms_from(phi_rows(xi * zeta, T), c, nu, xi);
 }
 
-double layer_szz(const Layer& L, double r, double zeta) {
+namespace {
+// The base's reflection (layer minus half-space): its Hankel coefficients
+// decay like e^{-xi (2H - zeta)}, a fast, absolutely convergent integral even
+// near the loaded surface. One set of quadrature options for every component.
+HankelOptions reflection_options(const Layer& L, double zeta, const char* who) {
   if (!(zeta >= 0 && zeta <= L.thickness))
-    throw std::invalid_argument("layer_szz: depth outside the layer");
-  // As layer_field below, sigma_zz only.
+    throw std::invalid_argument(std::string(who) + ": depth outside the layer");
   HankelOptions o;
   o.xi_scale = 1.0 / (2 * L.thickness - zeta);
   o.rel_tol = 1e-11;
   o.abs_tol = 1e-15 / (L.thickness * L.thickness);
-  const double d_szz = hankel_integral(
-      [&](double xi) { return xi * (layer_transforms(L, xi, zeta).szz - halfspace_transforms(L.nu, xi, zeta).szz); },
-      0, r, o);
+  return o;
+}
+
+// Integral over xi of xi (layer - half-space).*member J_order(xi r).
+double reflection_integral(const Layer& L, double r, double zeta, double LayerTransforms::*member, int order,
+                           const HankelOptions& o) {
+  return hankel_integral(
+      [&](double xi) {
+        const LayerTransforms a = layer_transforms(L, xi, zeta), b = halfspace_transforms(L.nu, xi, zeta);
+        return xi * (a.*member - b.*member);
+      },
+      order, r, o);
+}
+}  // namespace
+
+double layer_szz(const Layer& L, double r, double zeta) {
+  // As layer_field below, sigma_zz only (one Hankel integral instead of five).
+  const HankelOptions o = reflection_options(L, zeta, "layer_szz");
+  const double d_szz = reflection_integral(L, r, zeta, &LayerTransforms::szz, 0, o);
   return boussinesq_stress(HalfSpace{L.force, L.nu, L.shear_modulus}, r, 0, zeta).zz - L.force * d_szz;
 }
 
 AxisymmetricField layer_field(const Layer& L, double r, double zeta) {
-  if (!(zeta >= 0 && zeta <= L.thickness))
-    throw std::invalid_argument("layer_field: depth outside the layer");
-  // Layer = half-space (closed form) + the base's reflection, whose Hankel
-  // coefficients decay like e^{-xi (2H - zeta)}: a fast, absolutely
-  // convergent integral even near the loaded surface.
-  HankelOptions o;
-  o.xi_scale = 1.0 / (2 * L.thickness - zeta);
-  o.rel_tol = 1e-11;
-  o.abs_tol = 1e-15 / (L.thickness * L.thickness);
-  auto diff = [&](double xi, auto member) {
-    const LayerTransforms a = layer_transforms(L, xi, zeta), b = halfspace_transforms(L.nu, xi, zeta);
-    return xi * (a.*member - b.*member);
+  // Layer = half-space (closed form) + the base's reflection.
+  const HankelOptions o = reflection_options(L, zeta, "layer_field");
+  auto d = [&](double LayerTransforms::*member, int order) {
+    return reflection_integral(L, r, zeta, member, order, o);
   };
-  const double d_szz = hankel_integral([&](double xi) { return diff(xi, &LayerTransforms::szz); }, 0, r, o);
-  const double d_srz = r > 0 ? hankel_integral([&](double xi) { return diff(xi, &LayerTransforms::srz); }, 1, r, o) : 0.0;
-  const double d_tr = hankel_integral([&](double xi) { return diff(xi, &LayerTransforms::trace); }, 0, r, o);
-  const double d_uz = hankel_integral([&](double xi) { return diff(xi, &LayerTransforms::uz_2g); }, 0, r, o);
-  const double d_ur = r > 0 ? hankel_integral([&](double xi) { return diff(xi, &LayerTransforms::ur_2g); }, 1, r, o) : 0.0;
+  const double d_szz = d(&LayerTransforms::szz, 0);
+  const double d_srz = r > 0 ? d(&LayerTransforms::srz, 1) : 0.0;
+  const double d_tr = d(&LayerTransforms::trace, 0);
+  const double d_uz = d(&LayerTransforms::uz_2g, 0);
+  const double d_ur = r > 0 ? d(&LayerTransforms::ur_2g, 1) : 0.0;
 
   const HalfSpace h{L.force, L.nu, L.shear_modulus};
   const Stress s = boussinesq_stress(h, r, 0, zeta);

@@ -45,7 +45,7 @@ void validate_inputs(const fs::path& dir) {
     for (const std::string& v : compare::fem_variants) {
       if (!fs::is_directory(dir / v)) continue;
       compare::read_table((dir / v / (plane + ".csv")).string(), compare::stress_columns);
-      compare::read_table((dir / v / "base_traction.csv").string(), {"x", "y", "t_z"});
+      compare::read_table_one_of((dir / v / "base_traction.csv").string(), compare::base_traction_headers);
       compare::read_table((dir / v / "slice_y0_displacement.csv").string(), compare::displacement_columns);
     }
     for (const char* stage : {"cg", "fem", "fem_lattice"})

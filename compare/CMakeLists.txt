@@ -10,6 +10,7 @@ add_library(cvd_compare STATIC
   profile.cpp
   fit.cpp
   map_smoothing.cpp
+  base_force_smoothing.cpp
   comparison.cpp
   run_dir_io.cpp
   run_dir_reader.cpp

@@ -6,7 +6,9 @@
 #include <map>
 #include <algorithm>
 #include <numeric>
+#include <tuple>
 
+#include "compare/base_force_smoothing.hpp"
 #include "compare/boussinesq.hpp"
 #include "compare/map_smoothing.hpp"
 #include "compare/radial_table.hpp"
@@ -67,13 +69,11 @@ References references(const ComparisonSettings& s, double layer_thickness) {
   return r;
 }
 
-// Everything measured on one map against its like reference.
-json analyse(const ScalarMap& map, const RadialModel& like, const std::string& like_name, double depth,
-             const ComparisonSettings& s, Profile* profile_out) {
-  const double bin = s.config.profile_bin, rmax = inscribed_radius(s);
-  const Profile p = circular_profile(map, bin, rmax);
-  const Profile ref = model_profile(map, bin, rmax, like, depth);
-  if (profile_out) *profile_out = p;
+// Everything measured on a map's profile p against its like reference's
+// profile ref (unit force, the same points and bins).
+json analyse_profiles(const Profile& p, const Profile& ref, const std::string& like_name, double depth,
+                      const ComparisonSettings& s) {
+  const double rmax = inscribed_radius(s);
   const double w = fwhm(p), w_ref = fwhm(ref), w_formula = boussinesq_fwhm(depth);
   const ForceFit fit = fit_force(p, ref);
   json j = {
@@ -102,6 +102,17 @@ json analyse(const ScalarMap& map, const RadialModel& like, const std::string& l
                               {"width_reference", number_or_null(w75_ref)},
                               {"width_ratio", w75 > 0 && w75_ref > 0 ? json(w75 / w75_ref) : json(nullptr)}};
   }
+  return j;
+}
+
+// The same against a radial model (evaluated on the map's points), with the
+// free-depth fit where the settings ask for it.
+json analyse(const ScalarMap& map, const RadialModel& like, const std::string& like_name, double depth,
+             const ComparisonSettings& s, Profile* profile_out) {
+  const double bin = s.config.profile_bin, rmax = inscribed_radius(s);
+  const Profile p = circular_profile(map, bin, rmax);
+  if (profile_out) *profile_out = p;
+  json j = analyse_profiles(p, model_profile(map, bin, rmax, like, depth), like_name, depth, s);
   if (s.config.fit_depth == FitDepth::free) {
     const ForceFit f = fit_force_free_depth(map, bin, rmax, like, 0.25 * depth, 3.0 * depth);
     j["free_depth_fit"] = {{"depth", f.depth}, {"fitted_force", f.force},
@@ -249,6 +260,12 @@ double map_integral(const ScalarMap& m) {
   return s;
 }
 
+// The base force maps. The DEM's (cg/base_force.csv) is its base contact
+// forces smoothed in the plane with the CG kernel and mirrored at the walls
+// (compare/base_force_smoothing.hpp); its like partners get exactly that
+// smoothing: the FEM's nodal reactions (point forces) and the analytic base
+// stresses (Boussinesq at depth H, the layer). The unsmoothed fields are kept
+// beside them, labelled not like with like.
 json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
   const ComparisonSettings& s = in.settings;
   const BaseForceMaps& b = in.base_force;
@@ -257,33 +274,117 @@ json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
   json j = {{"depth", depth}};
   const ScalarMap* points = b.dem ? &*b.dem : (b.fem.empty() ? nullptr : &b.fem.begin()->second);
   if (!points) return j;
-  const OutputTable ref_map = reference_map("reference_base_force", *points, refs, depth, s, false);
-  out.tables.push_back(ref_map);
   const double bin = s.config.profile_bin, rmax = inscribed_radius(s);
+  OutputTable ref_map = reference_map("reference_base_force", *points, refs, depth, s, false);
+
+  // The partners smoothed with the DEM map's kernel, on the DEM map's points.
+  const PlaneKernel kernel{s.omega, s.cutoff, -0.5 * s.lx, 0.5 * s.lx, -0.5 * s.ly, 0.5 * s.ly};
+  const bool can_smooth = b.dem && s.cutoff * s.omega <= std::min(s.lx, s.ly);
+  std::optional<ScalarMap> bous_cg, layer_cg;  // unit force
+  std::vector<double> bous_cg_scaled, layer_cg_map_scaled;  // F_app
+  if (can_smooth) {
+    const double reach = 0.5 * std::hypot(s.lx, s.ly) + 0.1;
+    const RadialTable tb([&](double r) { return refs.point(r, depth); }, reach, 0.025);
+    const RadialTable tl([&](double r) { return refs.layer(r, depth); }, reach, 0.025);
+    bous_cg = smooth_base_field(*points, [&](double x, double y) { return tb(std::hypot(x, y)); }, kernel);
+    layer_cg = smooth_base_field(*points, [&](double x, double y) { return tl(std::hypot(x, y)); }, kernel);
+    for (auto [name, m, v] : {std::tuple{"boussinesq_cg", &*bous_cg, &bous_cg_scaled},
+                              std::tuple{"layer_cg", &*layer_cg, &layer_cg_map_scaled}}) {
+      *v = m->value;
+      for (double& x : *v) x *= s.force;
+      ref_map.columns.push_back(name);
+      ref_map.data.push_back(*v);
+      const ScalarMap scaled = with_values(*points, *v);
+      out.tables.push_back(profile_table(std::string("profile_base_force_") + name,
+                                         circular_profile(scaled, bin, rmax)));
+      j["references"][name] = {{"integral_over_applied", map_integral(scaled) / s.force}};
+    }
+    j["smoothing"] = fmt::format(
+        "the DEM base-force map's own: in-plane Gaussian exp(-R^2/w^2), w = {} d, cut at {} w and renormalised, "
+        "mirrored at the box walls; FEM nodal reactions and analytic base stresses smoothed with it",
+        s.omega, s.cutoff);
+  } else if (b.dem) {
+    j["smoothing_skipped_because"] = "the kernel's reach (cutoff x omega) exceeds a box side";
+  }
+  out.tables.push_back(ref_map);
   const Profile layer_profile = model_profile(*points, bin, rmax, refs.layer, depth);
   Profile layer_scaled = layer_profile;
   for (double& v : layer_scaled.value) v *= s.force;
   out.tables.push_back(profile_table("profile_base_force_layer", layer_scaled));
+  // Over the box only: the part of F that reaches the base inside the walls.
+  j["references"]["layer"] = {
+      {"integral_over_applied", map_integral(sample_radial(*points, [&](double r) { return refs.layer(r, depth); }))}};
+  const Profile bous_cg_unit = bous_cg ? circular_profile(*bous_cg, bin, rmax) : Profile{};
+  const Profile layer_cg_unit = layer_cg ? circular_profile(*layer_cg, bin, rmax) : Profile{};
+  Profile layer_cg_scaled = layer_cg_unit;
+  for (double& v : layer_cg_scaled.value) v *= s.force;
+
   json sources;
-  auto one = [&](const std::string& name, const ScalarMap& m) {
-    Profile p;
-    json r = analyse(m, refs.point, "boussinesq", depth, s, &p);
+  // A smoothed map on the DEM's points, against the smoothed references.
+  auto like_with_like = [&](const ScalarMap& m, Profile* p_out) {
+    const Profile p = circular_profile(m, bin, rmax);
+    if (p_out) *p_out = p;
+    json r = analyse_profiles(p, bous_cg_unit, "boussinesq_cg", depth, s);
     const double total = map_integral(m);
     r["integral"] = total;
     r["integral_over_applied"] = total / s.force;
-    // The layer on this map's own points (the FEM nodes need not be the CG grid).
+    r["layer_fit"] = fit_force(p, layer_cg_unit).force;
+    r["layer_profile_misfit"] = profile_misfit(p, layer_cg_scaled);
+    r["misfit"] = {{"boussinesq_cg", misfit_json(misfit(m.value, bous_cg_scaled))},
+                   {"layer_cg", misfit_json(misfit(m.value, layer_cg_map_scaled))}};
+    return r;
+  };
+  // A map against the unsmoothed references (the FEM's own like pair;
+  // for the DEM, not like with like).
+  auto point_pair = [&](const ScalarMap& m, Profile* p_out) {
+    Profile p;
+    json r = analyse(m, refs.point, "boussinesq", depth, s, &p);
+    if (p_out) *p_out = p;
+    const double total = map_integral(m);
+    r["integral"] = total;
+    r["integral_over_applied"] = total / s.force;
     const Profile own_layer = &m == points ? layer_profile : model_profile(m, bin, rmax, refs.layer, depth);
     r["layer_fit"] = fit_force(p, own_layer).force;
     r["layer_profile_misfit"] = profile_misfit(p, layer_scaled);
-    out.tables.push_back(profile_table("profile_base_force_" + name, p));
-    sources[name] = r;
-    return p;
+    return r;
   };
   Profile dem_p;
-  if (b.dem) dem_p = one("dem", *b.dem);
+  if (b.dem) {
+    if (can_smooth) {
+      json d = like_with_like(*b.dem, &dem_p);
+      Profile unused;
+      d["point_references"] = point_pair(*b.dem, &unused);
+      d["point_references"]["like_with_like"] = false;
+      sources["dem"] = d;
+    } else {
+      sources["dem"] = point_pair(*b.dem, &dem_p);
+    }
+    out.tables.push_back(profile_table("profile_base_force_dem", dem_p));
+  }
   for (const auto& [name, m] : b.fem) {
-    const Profile p = one(name, m);
-    if (b.dem) sources[name]["dem_profile_misfit"] = profile_misfit(dem_p, p);
+    Profile p;
+    json f = point_pair(m, &p);
+    out.tables.push_back(profile_table("profile_base_force_" + name, p));
+    if (b.dem) {
+      // The raw nodal traction beside the DEM's smoothed map: not like with like.
+      f["dem_profile_misfit"] = profile_misfit(dem_p, p);
+      f["dem_profile_misfit_like_with_like"] = false;
+    }
+    const auto r = b.fem_reactions.find(name);
+    if (can_smooth && r != b.fem_reactions.end()) {
+      const ScalarMap sm = smooth_point_forces(*points, r->second, kernel);
+      Profile ps;
+      json g = like_with_like(sm, &ps);
+      double reactions = 0;
+      for (double v : r->second.f) reactions += v;
+      g["reaction_sum_over_applied"] = reactions / s.force;
+      g["dem_misfit"] = misfit_json(misfit(*b.dem, sm));
+      g["dem_profile_misfit"] = profile_misfit(dem_p, ps);
+      g["dem_to_fem_ratio"] = fit_force(dem_p, ps).force;
+      f["smoothed"] = g;
+      out.tables.push_back(profile_table("profile_base_force_" + name + "_smoothed", ps));
+    }
+    sources[name] = f;
   }
   j["sources"] = sources;
   return j;

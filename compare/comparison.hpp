@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "compare/base_force_smoothing.hpp"
 #include "compare/config.hpp"
 #include "compare/fit.hpp"
 #include "compare/layer.hpp"
@@ -40,8 +41,11 @@ struct PlaneMaps {
 };
 
 struct BaseForceMaps {
-  std::optional<ScalarMap> dem;             // cg/base_force.csv f_z
-  std::map<std::string, ScalarMap> fem;     // fem*/base_traction.csv t_z
+  std::optional<ScalarMap> dem;             // cg/base_force.csv f_z (smoothed in the plane, see below)
+  std::map<std::string, ScalarMap> fem;     // fem*/base_traction.csv t_z (nodal reaction / nodal area)
+  // fem*/base_traction.csv f_z, the nodal reactions as point forces, where
+  // written: smoothed with the DEM map's kernel onto its points (like with like).
+  std::map<std::string, PointForces> fem_reactions;
 };
 
 // Side-wall normal stress (sigma_xx + sigma_yy)/2 on a vertical wall plane.

@@ -14,6 +14,7 @@ namespace cvd::compare {
 
 const std::vector<std::string> stress_columns = {"x", "y", "z", "s_xx", "s_yy", "s_zz", "s_xy", "s_xz", "s_yz"};
 const std::vector<std::string> displacement_columns = {"x", "y", "z", "u_x", "u_y", "u_z"};
+const std::vector<std::vector<std::string>> base_traction_headers = {{"x", "y", "t_z", "f_z"}, {"x", "y", "t_z"}};
 
 const std::vector<double>& Table::column(const std::string& name) const {
   for (std::size_t i = 0; i < columns.size(); ++i)
@@ -73,6 +74,17 @@ Table read_table(const std::string& path, const std::vector<std::string>& expect
   }
   if (t.rows() == 0) throw InputFileError(fmt::format("{}: no data rows", path));
   return t;
+}
+
+Table read_table_one_of(const std::string& path, const std::vector<std::vector<std::string>>& accepted) {
+  std::ifstream in(path);
+  std::string line;
+  if (in && std::getline(in, line)) {
+    const auto header = split(line);
+    for (const auto& a : accepted)
+      if (header == a) return read_table(path, a);
+  }
+  return read_table(path, accepted.front());  // raises the error naming the file
 }
 
 ScalarMap stress_map(const Table& t, const std::string& column, double* z) {

@@ -34,8 +34,14 @@ struct Table {
 // Every value must be a finite number; at least one row.
 Table read_table(const std::string& path, const std::vector<std::string>& expected);
 
+// The same with any one of several headers (a file that gained a column);
+// the error names the first.
+Table read_table_one_of(const std::string& path, const std::vector<std::vector<std::string>>& accepted);
+
 extern const std::vector<std::string> stress_columns;        // x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz
 extern const std::vector<std::string> displacement_columns;  // x,y,z,u_x,u_y,u_z
+// fem*/base_traction.csv: x,y,t_z,f_z (the nodal reaction f_z since session 3), or x,y,t_z.
+extern const std::vector<std::vector<std::string>> base_traction_headers;
 
 // The map of one column of a stress table on its points (x, y); for a
 // horizontal plane all z agree (checked, 1e-6 d) and are returned in z.

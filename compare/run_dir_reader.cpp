@@ -79,8 +79,11 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
         throw InputFileError(fmt::format("{}: not the points of {}", smoothed.string(),
                                          (fd / (L.plane_grid + ".csv")).string()));
     }
-    const Table bt = read_table((fd / "base_traction.csv").string(), {"x", "y", "t_z"});
+    // f_z (the nodal reactions) since session 3; older files have t_z only.
+    const Table bt =
+        read_table_one_of((fd / "base_traction.csv").string(), base_traction_headers);
     in.base_force.fem[v] = ScalarMap{bt.column("x"), bt.column("y"), bt.column("t_z")};
+    if (bt.columns.size() == 4) in.base_force.fem_reactions[v] = PointForces{bt.column("x"), bt.column("y"), bt.column("f_z")};
     in.slice_displacement[v] =
         displacements(read_table((fd / "slice_y0_displacement.csv").string(), displacement_columns));
     if (L.side_walls)

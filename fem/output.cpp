@@ -52,8 +52,11 @@ void write_displacement_csv(const std::string& path, const std::vector<Vec3>& po
 
 void write_base_traction_csv(const std::string& path, const std::vector<BaseTraction>& nodes) {
   write_atomically(path, [&](std::FILE* f) {
-    fmt::print(f, "x,y,t_z\n");
-    for (const auto& n : nodes) fmt::print(f, "{:.10g},{:.10g},{:.15g}\n", n.x, n.y, n.t_z());
+    // t_z = f_z / area; f_z, the node's reaction itself, is what the
+    // comparison smooths with the DEM base-force kernel (a point force).
+    fmt::print(f, "x,y,t_z,f_z\n");
+    for (const auto& n : nodes)
+      fmt::print(f, "{:.10g},{:.10g},{:.15g},{:.15g}\n", n.x, n.y, n.t_z(), n.force_z);
   });
 }
 

@@ -78,13 +78,30 @@ TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
   // The point field's interpolated width against 2 H sqrt(2^(2/5) - 1).
   EXPECT_NEAR(src["fem"]["width_ratio_formula"].get<double>(), 1.0, 1e-3);
   EXPECT_EQ(src["fem"]["shape"]["class"], "one-peak");
-  // Base force maps (against the point Boussinesq at the base).
+  // Base force maps. Like with like: the DEM map (built as 0.9 x the
+  // base-force-kernel-smoothed Boussinesq) against the smoothed Boussinesq;
+  // the FEM's nodal reactions smoothed with the same kernel against the DEM
+  // map; the raw FEM traction against the point Boussinesq.
   const json& bf = m["base_force"]["sources"];
+  EXPECT_EQ(bf["dem"]["reference"], "boussinesq_cg");
   EXPECT_NEAR(bf["dem"]["fitted_force_over_applied"].get<double>(), truth_.dem_base_force_factor, 1e-6);
+  EXPECT_NEAR(bf["dem"]["misfit"]["boussinesq_cg"]["relative_max"].get<double>(), 1 - truth_.dem_base_force_factor,
+              1e-9);
+  // Against the point field (kept, not like with like) the same map reads
+  // 0.76 instead of 0.9 in this 4.2 d box: the kernel's reach is 3 d.
+  EXPECT_EQ(bf["dem"]["point_references"]["like_with_like"], false);
+  EXPECT_GT(std::abs(bf["dem"]["point_references"]["fitted_force_over_applied"].get<double>() -
+                     truth_.dem_base_force_factor), 0.05);
   EXPECT_NEAR(bf["fem"]["fitted_force_over_applied"].get<double>(), 1.0, 1e-6);
-  EXPECT_NEAR(bf["dem"]["dem_profile_misfit"].is_null() ? 0.0 : 0.0, 0.0, 0.0);
-  EXPECT_NEAR(bf["fem"]["dem_profile_misfit"]["relative_max"].get<double>(),
-              (1 - truth_.dem_base_force_factor), 1e-6);
+  EXPECT_EQ(bf["fem"]["dem_profile_misfit_like_with_like"], false);
+  const json& fs_ = bf["fem"]["smoothed"];
+  // The reactions are the trapezoid quadrature of the point field, so their
+  // smoothed map is the smoothed Boussinesq to the quadrature's accuracy.
+  EXPECT_NEAR(fs_["fitted_force_over_applied"].get<double>(), 1.0, 2e-3);
+  EXPECT_NEAR(fs_["dem_to_fem_ratio"].get<double>(), truth_.dem_base_force_factor, 2e-3);
+  EXPECT_NEAR(fs_["dem_misfit"]["relative_max"].get<double>(), 1 - truth_.dem_base_force_factor, 3e-3);
+  // The smoothed reactions integrate to the reactions' sum.
+  EXPECT_NEAR(fs_["integral"].get<double>() / truth_.force, fs_["reaction_sum_over_applied"].get<double>(), 1e-5);
   // Side walls: the FEM walls are the Boussinesq field, the DEM walls 1.1 x it.
   EXPECT_NEAR(m["side_walls"]["side_xlo"]["fem"]["misfit_boussinesq"]["relative_l2"].get<double>(), 0.0, 1e-9);
   EXPECT_TRUE(m["side_walls"]["side_xlo"]["dem"].contains("misfit_boussinesq_cg"));

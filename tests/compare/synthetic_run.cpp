@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/scene.hpp"
+#include "compare/base_force_smoothing.hpp"
 #include "compare/boussinesq.hpp"
 #include "compare/smoothed.hpp"
 #include "dem/derived.hpp"
@@ -82,19 +83,34 @@ void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
           s.zz = run.dem_factor * cg_szz(std::hypot(p.x, p.y));
           return s;
         }));
+  // The DEM base-force map: its like partner, Boussinesq at the base
+  // smoothed with the base-force kernel (mirrored at the walls), times a factor.
+  ScalarMap base_points;
+  for (const P& p : base) base_points.x.push_back(p.x), base_points.y.push_back(p.y), base_points.value.push_back(0);
+  const PlaneKernel kernel{scene.cg.omega, scene.cg.cutoff, -0.5 * d.lx, 0.5 * d.lx, -0.5 * d.ly, 0.5 * d.ly};
+  const ScalarMap bous_cg = smooth_base_field(
+      base_points, [&](double x, double y) { return boussinesq_szz(F, std::hypot(x, y), zl); }, kernel);
   std::string bf = "x,y,f_z\n";
-  for (const P& p : base)
-    bf += fmt::format("{:.10g},{:.10g},{:.15g}\n", p.x, p.y,
-                      run.dem_base_force_factor * boussinesq_szz(F, std::hypot(p.x, p.y), zl));
+  for (std::size_t i = 0; i < base.size(); ++i)
+    bf += fmt::format("{:.10g},{:.10g},{:.15g}\n", base[i].x, base[i].y, run.dem_base_force_factor * bous_cg.value[i]);
   write(dir / "cg" / "base_force.csv", bf);
+  // Trapezoid areas of the base nodes: the FEM's nodal reactions are t_z times them.
+  const std::vector<double> ax = axis(-0.5 * d.lx, 0.5 * d.lx, h), ay = axis(-0.5 * d.ly, 0.5 * d.ly, h);
+  auto half_at_ends = [](const std::vector<double>& a, std::size_t i) {
+    return (a[1] - a[0]) * (i == 0 || i + 1 == a.size() ? 0.5 : 1.0);
+  };
 
   auto point = [&](const P& p) { return boussinesq_stress(fem_h, p.x, p.y, zl - p.z); };
   for (const std::string& v : {std::string("fem"), std::string("fem_lattice")}) {
     const double k = v == "fem" ? 1.0 : run.lattice_factor;
     write(dir / v / "base.csv", stress_csv(base, [&](const P& p) { return scaled(point(p), k); }));
-    std::string bt = "x,y,t_z\n";
-    for (const P& p : base)
-      bt += fmt::format("{:.10g},{:.10g},{:.15g}\n", p.x, p.y, k * boussinesq_szz(F, std::hypot(p.x, p.y), zl));
+    std::string bt = "x,y,t_z,f_z\n";
+    for (std::size_t i = 0; i < base.size(); ++i) {
+      const P& p = base[i];
+      const double t = k * boussinesq_szz(F, std::hypot(p.x, p.y), zl);
+      const double area = half_at_ends(ax, i % ax.size()) * half_at_ends(ay, i / ax.size());
+      bt += fmt::format("{:.10g},{:.10g},{:.15g},{:.15g}\n", p.x, p.y, t, t * area);
+    }
     write(dir / v / "base_traction.csv", bt);
     write(dir / v / "summary.json",
           fmt::format("{{\"material\": \"{}\", \"times_seconds\": {{\"mesh\": 0.5, \"solve_total\": 1.5}}}}\n",

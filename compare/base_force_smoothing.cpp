@@ -1,0 +1,127 @@
+#include "compare/base_force_smoothing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "compare/quadrature.hpp"
+
+namespace cvd::compare {
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+// The points binned in square cells of the kernel's radius, so that a source
+// visits only the 3 x 3 cells about it.
+class PointCells {
+ public:
+  PointCells(const ScalarMap& points, double cell) : cell_(cell) {
+    x0_ = *std::min_element(points.x.begin(), points.x.end());
+    y0_ = *std::min_element(points.y.begin(), points.y.end());
+    const double x1 = *std::max_element(points.x.begin(), points.x.end());
+    const double y1 = *std::max_element(points.y.begin(), points.y.end());
+    nx_ = static_cast<long>((x1 - x0_) / cell) + 1;
+    ny_ = static_cast<long>((y1 - y0_) / cell) + 1;
+    start_.assign(static_cast<std::size_t>(nx_ * ny_ + 1), 0);
+    std::vector<long> of(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      of[i] = index(points.x[i], points.y[i]);
+      ++start_[static_cast<std::size_t>(of[i]) + 1];
+    }
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    members_.resize(points.size());
+    std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < points.size(); ++i) members_[fill[static_cast<std::size_t>(of[i])]++] = i;
+  }
+
+  // Calls visit(i) for every point within the cells that overlap the square
+  // of half-side `reach` about (x, y).
+  template <class Visit>
+  void near(double x, double y, double reach, Visit&& visit) const {
+    const long i0 = std::max(0L, cell_of(x - reach, x0_)), i1 = std::min(nx_ - 1, cell_of(x + reach, x0_));
+    const long j0 = std::max(0L, cell_of(y - reach, y0_)), j1 = std::min(ny_ - 1, cell_of(y + reach, y0_));
+    for (long j = j0; j <= j1; ++j)
+      for (long i = i0; i <= i1; ++i) {
+        const std::size_t c = static_cast<std::size_t>(i + nx_ * j);
+        for (std::size_t m = start_[c]; m < start_[c + 1]; ++m) visit(members_[m]);
+      }
+  }
+
+ private:
+  long cell_of(double v, double v0) const { return static_cast<long>(std::floor((v - v0) / cell_)); }
+  long index(double x, double y) const {
+    return std::clamp(cell_of(x, x0_), 0L, nx_ - 1) + nx_ * std::clamp(cell_of(y, y0_), 0L, ny_ - 1);
+  }
+  double cell_, x0_ = 0, y0_ = 0;
+  long nx_ = 1, ny_ = 1;
+  std::vector<std::size_t> start_, members_;
+};
+
+// Reflection of v into [lo, hi] across the nearer edge (once, as the DEM's images).
+double reflect(double v, double lo, double hi) { return v < lo ? 2 * lo - v : (v > hi ? 2 * hi - v : v); }
+
+}  // namespace
+
+double plane_kernel_weight(const PlaneKernel& k, double r2) {
+  const double w2 = k.omega * k.omega, radius = k.cutoff * k.omega;
+  if (!(r2 < radius * radius)) return 0.0;
+  return std::exp(-r2 / w2) / (pi * w2 * (1.0 - std::exp(-k.cutoff * k.cutoff)));
+}
+
+ScalarMap smooth_point_forces(const ScalarMap& points, const PointForces& sources, const PlaneKernel& k) {
+  ScalarMap out{points.x, points.y, std::vector<double>(points.size(), 0.0)};
+  if (points.size() == 0) return out;
+  const double radius = k.cutoff * k.omega;
+  const PointCells cells(points, radius);
+  for (std::size_t n = 0; n < sources.size(); ++n) {
+    // As dem/cg/wall_force.cpp: the source clamped onto the map, then its
+    // images across each edge that lies within reach (2 c w) of it.
+    const double x = std::clamp(sources.x[n], k.x_lo, k.x_hi), y = std::clamp(sources.y[n], k.y_lo, k.y_hi);
+    for (double xi : {x, 2 * k.x_lo - x, 2 * k.x_hi - x}) {
+      if (xi != x && std::abs(xi - x) >= 2 * radius) continue;
+      for (double yi : {y, 2 * k.y_lo - y, 2 * k.y_hi - y}) {
+        if (yi != y && std::abs(yi - y) >= 2 * radius) continue;
+        cells.near(xi, yi, radius, [&](std::size_t i) {
+          const double dx = points.x[i] - xi, dy = points.y[i] - yi;
+          out.value[i] += sources.f[n] * plane_kernel_weight(k, dx * dx + dy * dy);
+        });
+      }
+    }
+  }
+  return out;
+}
+
+ScalarMap smooth_base_field(const ScalarMap& points, const std::function<double(double, double)>& sigma,
+                            const PlaneKernel& k, int radial_nodes, int angles) {
+  const double radius = k.cutoff * k.omega;
+  if (radius > std::min(k.x_hi - k.x_lo, k.y_hi - k.y_lo))
+    throw std::invalid_argument("smooth_base_field: the kernel (c w) reaches past the opposite wall");
+  // integral_0^{cw} rho phi_2(rho) integral_0^{2pi} sigma_reflected(p + rho e_theta) dtheta drho.
+  const GaussRule& g = gauss_legendre(radial_nodes);
+  std::vector<double> rho(g.nodes.size()), weight(g.nodes.size());
+  for (std::size_t a = 0; a < g.nodes.size(); ++a) {
+    rho[a] = 0.5 * radius * (g.nodes[a] + 1);
+    weight[a] = 0.5 * radius * g.weights[a] * rho[a] * plane_kernel_weight(k, rho[a] * rho[a]) * 2 * pi / angles;
+  }
+  std::vector<double> cs(static_cast<std::size_t>(angles)), sn(cs.size());
+  for (int t = 0; t < angles; ++t) {
+    // Offset by half a step: no node sits on a grid line through p.
+    const double theta = 2 * pi * (t + 0.5) / angles;
+    cs[static_cast<std::size_t>(t)] = std::cos(theta), sn[static_cast<std::size_t>(t)] = std::sin(theta);
+  }
+  ScalarMap out{points.x, points.y, std::vector<double>(points.size(), 0.0)};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    double sum = 0;
+    for (std::size_t a = 0; a < rho.size(); ++a) {
+      double ring = 0;
+      for (std::size_t t = 0; t < cs.size(); ++t)
+        ring += sigma(reflect(points.x[i] + rho[a] * cs[t], k.x_lo, k.x_hi),
+                      reflect(points.y[i] + rho[a] * sn[t], k.y_lo, k.y_hi));
+      sum += weight[a] * ring;
+    }
+    out.value[i] = sum;
+  }
+  return out;
+}
+
+}  // namespace cvd::compare

@@ -361,6 +361,7 @@ json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
     }
     out.tables.push_back(profile_table("profile_base_force_dem", dem_p));
   }
+  OutputTable fem_smoothed_maps{"base_force_fem_smoothed", {"x", "y"}, {points->x, points->y}};
   for (const auto& [name, m] : b.fem) {
     Profile p;
     json f = point_pair(m, &p);
@@ -383,9 +384,12 @@ json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
       g["dem_to_fem_ratio"] = fit_force(dem_p, ps).force;
       f["smoothed"] = g;
       out.tables.push_back(profile_table("profile_base_force_" + name + "_smoothed", ps));
+      fem_smoothed_maps.columns.push_back(name);
+      fem_smoothed_maps.data.push_back(sm.value);
     }
     sources[name] = f;
   }
+  if (fem_smoothed_maps.columns.size() > 2) out.tables.push_back(fem_smoothed_maps);
   j["sources"] = sources;
   return j;
 }

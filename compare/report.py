@@ -143,22 +143,37 @@ html_maps = f'<h2>σ_zz on the {html.escape(pname)} plane</h2><p>One colour scal
 
 bf = read_csv("cg/base_force.csv")
 bref = read_csv("compare/reference_base_force.csv")
+bsm = read_csv("compare/base_force_fem_smoothed.csv")
+# Like with like: every partner smoothed with the DEM base-force map's own
+# in-plane kernel (mirrored at the walls); the raw fields in a second row.
 panels = [None if bf is None else ("DEM base force / area", bf["x"], bf["y"], bf["f_z"])]
 for v in ("fem", "fem_lattice", "fem_fitted"):
-    t = read_csv(f"{v}/base_traction.csv")
-    panels.append(None if t is None else (LABELS[v] + " base traction", t["x"], t["y"], t["t_z"]))
-if bref is not None:
-    panels.append(("Boussinesq at the base", bref["x"], bref["y"], bref["boussinesq"]))
-    panels.append(("Layer on rigid base", bref["x"], bref["y"], bref["layer"]))
+    if bsm is not None and v in bsm:
+        panels.append((LABELS[v] + " (smoothed)", bsm["x"], bsm["y"], bsm[v]))
+if bref is not None and "boussinesq_cg" in bref:
+    panels.append(("Boussinesq (smoothed)", bref["x"], bref["y"], bref["boussinesq_cg"]))
+    panels.append(("Layer on rigid base (smoothed)", bref["x"], bref["y"], bref["layer_cg"]))
 img = map_row(panels, "base normal stress")
+raw = []
+for v in ("fem", "fem_lattice", "fem_fitted"):
+    t = read_csv(f"{v}/base_traction.csv")
+    raw.append(None if t is None else (LABELS[v] + " (nodal)", t["x"], t["y"], t["t_z"]))
+if bref is not None:
+    raw.append(("Boussinesq (point)", bref["x"], bref["y"], bref["boussinesq"]))
+    raw.append(("Layer on rigid base (point)", bref["x"], bref["y"], bref["layer"]))
+img_raw = map_row(raw, "base normal stress")
 if img:
-    html_maps += f'<h2>Base force maps</h2><p>One colour scale for all panels.</p><img alt="base maps" src="{img}">'
+    html_maps += f'<h2>Base force maps</h2><p>Smoothed: the FEM\'s nodal reactions and the analytic base stresses, smoothed with the DEM base-force map\'s own in-plane kernel (mirrored at the walls), on the DEM map\'s points. One colour scale.</p><img alt="base maps" src="{img}">'
+if img_raw:
+    html_maps += f'<p>The same partners unsmoothed: not like with like to the DEM map.</p><img alt="base maps, raw" src="{img_raw}">'
 sections.append(html_maps)
 
 # ---- profiles -----------------------------------------------------------------
 def profile_plot(prefix, names, title):
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     styles = {"dem": dict(marker="o", ms=3, lw=0, color="k"), "boussinesq": dict(ls="--", color="tab:red"),
+              "fem": dict(ls=":", color="tab:blue"), "fem_smoothed": dict(ls="-", color="tab:blue"),
+              "fem_lattice": dict(ls=":", color="tab:green"), "fem_lattice_smoothed": dict(ls="-", color="tab:green"),
               "boussinesq_cg": dict(ls="-", color="tab:red"), "layer": dict(ls=":", color="tab:purple"),
               "layer_cg": dict(ls="-", color="tab:purple")}
     any_line = False
@@ -186,8 +201,11 @@ names = [("dem", LABELS["dem"])] + [(v, LABELS[v]) for v in ("fem", "fem_lattice
          ("layer_cg", "layer on rigid base, coarse-grained (" + M.get("settings", {}).get("layer_base", "") + ")"),
          ("layer", "layer on rigid base, point field (" + M.get("settings", {}).get("layer_base", "") + ")")]
 img1 = profile_plot(f"profile_{pname}", names, f"σ_zz profiles, {pname} plane")
-names_b = [("dem", "DEM base force / area")] + [(v, LABELS[v] + " base traction") for v in ("fem", "fem_lattice", "fem_fitted")] + \
-          [("layer", "layer on rigid base")]
+names_b = [("dem", "DEM base force / area")] + \
+          [(v + "_smoothed", LABELS[v] + " reactions, DEM base kernel") for v in ("fem", "fem_lattice", "fem_fitted")] + \
+          [("boussinesq_cg", "Boussinesq, DEM base kernel"), ("layer_cg", "layer on rigid base, DEM base kernel")] + \
+          [(v, LABELS[v] + " base traction (nodal, not like with like)") for v in ("fem", "fem_lattice", "fem_fitted")] + \
+          [("layer", "layer on rigid base, point field (not like with like)")]
 img2 = profile_plot("profile_base_force", names_b, "base force profiles")
 sections.append("<h2>Profiles</h2>" + "".join(f'<img alt="profiles" src="{i}">' for i in (img1, img2) if i))
 
@@ -219,7 +237,15 @@ def row(label, d):
 head = ("<tr><th>field</th><th>like reference</th><th>FWHM [d]</th><th>reference FWHM [d]</th><th>width ratio</th>"
         "<th>F_B [mg]</th><th>F_B / F_app</th><th>shape</th><th>misfit L2 / max</th></tr>")
 body = "".join(row(LABELS.get(k, k) + f" ({pname})", v) for k, v in plane.get("sources", {}).items())
-body += "".join(row(LABELS.get(k, k) + " (base force)", v) for k, v in M.get("base_force", {}).get("sources", {}).items())
+for k, v in M.get("base_force", {}).get("sources", {}).items():
+    if k == "dem":
+        body += row(LABELS[k] + " (base force)", v)
+        if "point_references" in v:
+            body += row(LABELS[k] + " (base force) against the point field, not like with like", v["point_references"])
+    else:
+        if "smoothed" in v:
+            body += row(LABELS.get(k, k) + " (base reactions, DEM base kernel)", v["smoothed"])
+        body += row(LABELS.get(k, k) + " (base traction, nodal)", v)
 extra = ""
 for k, v in plane.get("sources", {}).items():
     if "dem_profile_misfit" in v and v["dem_profile_misfit"]:
@@ -231,6 +257,20 @@ for k, v in plane.get("sources", {}).items():
         if sm and sm.get("dem_misfit"):
             extra += "<tr><td>DEM vs {} {} (map)</td><td>{} / {}</td></tr>".format(
                 html.escape(LABELS.get(k, k)), how, fmt(sm["dem_misfit"]["relative_l2"], 3), fmt(sm["dem_misfit"]["relative_max"], 3))
+for k, v in M.get("base_force", {}).get("sources", {}).items():
+    sm = v.get("smoothed", {})
+    for key, how in (("dem_misfit", "base reactions, DEM base kernel (map)"),
+                     ("dem_profile_misfit", "base reactions, DEM base kernel (profile)")):
+        if sm.get(key):
+            extra += "<tr><td>DEM base force vs {} {}</td><td>{} / {}</td></tr>".format(
+                html.escape(LABELS.get(k, k)), how, fmt(sm[key]["relative_l2"], 3), fmt(sm[key]["relative_max"], 3))
+    if k != "dem" and v.get("dem_profile_misfit"):
+        extra += "<tr><td>DEM base force vs {} base traction, nodal (profile, not like with like)</td><td>{} / {}</td></tr>".format(
+            html.escape(LABELS.get(k, k)), fmt(v["dem_profile_misfit"]["relative_l2"], 3), fmt(v["dem_profile_misfit"]["relative_max"], 3))
+bdm = M.get("base_force", {}).get("sources", {}).get("dem", {}).get("misfit", {})
+if bdm.get("layer_cg"):
+    extra += "<tr><td>DEM base force vs layer on rigid base, DEM base kernel (map)</td><td>{} / {}</td></tr>".format(
+        fmt(bdm["layer_cg"]["relative_l2"], 3), fmt(bdm["layer_cg"]["relative_max"], 3))
 dem_mis = plane.get("sources", {}).get("dem", {}).get("misfit", {})
 for key, how in (("layer_cg", "layer on rigid base, coarse-grained (map)"), ("layer_point", "layer on rigid base, point field (map, not like with like)")):
     if dem_mis.get(key):

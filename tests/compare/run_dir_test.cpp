@@ -137,8 +137,8 @@ TEST_F(RunDirectory, ReportIsOneSelfContainedPage) {
     ASSERT_NE(src, std::string::npos);
     EXPECT_EQ(page.compare(src + 5, 22, "data:image/png;base64,"), 0) << page.substr(at, 80);
   }
-  // maps, base maps, two profile charts, displacement, four side walls
-  EXPECT_EQ(images, 9);
+  // maps, base maps (smoothed and raw), two profile charts, displacement, four side walls
+  EXPECT_EQ(images, 10);
   for (const char* text : {"Widths, fitted forces, misfits", "Time of each stage", "Side-wall normal stress",
                            "central slice", "matplotlib"})
     EXPECT_NE(page.find(text), std::string::npos) << text;

@@ -421,20 +421,42 @@ json analyse_sides(const ComparisonInput& in, ComparisonResult& out) {
     }
     out.tables.push_back({"reference_" + side.name, {"a", "z", "boussinesq", "boussinesq_cg"}, {side.a, side.z, ref, ref_cg}});
     json js;
+    // The wall's inward normal and area (its side times the load height, the
+    // FEM box's height): the unsmoothed wall loads as a mean normal stress.
+    const bool x_wall = side.name == "side_xlo" || side.name == "side_xhi";
+    const int axis = x_wall ? 0 : 1;
+    const double inward = (side.name == "side_xlo" || side.name == "side_ylo") ? 1.0 : -1.0;
+    const double area = (x_wall ? s.ly : s.lx) * s.z_load;
+    auto wall_load = [&](const std::array<double, 3>& on_solid) {
+      return json{{"normal_per_area", inward * on_solid[static_cast<std::size_t>(axis)] / area},
+                  {"vertical_over_applied", on_solid[2] / s.force}};
+    };
     if (side.dem) {
       js["dem"] = {{"mean", std::accumulate(side.dem->begin(), side.dem->end(), 0.0) / side.dem->size()},
                    {"misfit_boussinesq_cg", misfit_json(misfit(*side.dem, ref_cg))},
                    {"misfit_boussinesq", misfit_json(misfit(*side.dem, ref))}};
+      if (side.dem_normal_mean) js["dem"]["mean_normal_stress"] = *side.dem_normal_mean;
+      if (side.dem_wall_force) {
+        // summary.json gives the force of the packing on the wall: the wall's on the packing is minus it.
+        const auto& f = *side.dem_wall_force;
+        js["dem"]["wall_contact_load"] = wall_load({-f[0], -f[1], -f[2]});
+      }
     }
     for (const auto& [name, v] : side.fem) {
       js[name] = {{"mean", std::accumulate(v.begin(), v.end(), 0.0) / v.size()},
                   {"misfit_boussinesq", misfit_json(misfit(v, ref))}};
       if (side.dem && side.dem->size() == v.size()) js[name]["dem_misfit"] = misfit_json(misfit(*side.dem, v));
+      if (const auto n = side.fem_normal_mean.find(name); n != side.fem_normal_mean.end())
+        js[name]["mean_normal_stress"] = n->second;
+      if (const auto r = side.fem_reaction.find(name); r != side.fem_reaction.end())
+        js[name]["support_reaction_load"] = wall_load(r->second);
       // Like with like: the FEM wall map averaged with the DEM's kernel (cut at the wall and the base).
       const auto sm = side.fem_smoothed.find(name);
       if (sm != side.fem_smoothed.end()) {
         const std::vector<double>& u = sm->second;
         js[name]["smoothed_3d"] = {{"mean", std::accumulate(u.begin(), u.end(), 0.0) / u.size()}};
+        if (const auto n = side.fem_smoothed_normal_mean.find(name); n != side.fem_smoothed_normal_mean.end())
+          js[name]["smoothed_3d"]["mean_normal_stress"] = n->second;
         if (side.dem && side.dem->size() == u.size())
           js[name]["smoothed_3d"]["dem_misfit"] = misfit_json(misfit(*side.dem, u));
       }

@@ -5,6 +5,7 @@
 // the reference fields the report draws.
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <map>
 #include <optional>
 #include <string>
@@ -57,6 +58,16 @@ struct SideMaps {
   std::map<std::string, std::vector<double>> fem;
   // The same averaged with the CG kernel in 3-D (fem*/smoothed_<side>.csv), where written.
   std::map<std::string, std::vector<double>> fem_smoothed;
+  // The wall-normal component alone (s_xx on an x wall, s_yy on a y wall), mean over the wall map.
+  std::optional<double> dem_normal_mean;
+  std::map<std::string, double> fem_normal_mean, fem_smoothed_normal_mean;
+  // The wall's whole load measured without any smoothing, where the stage
+  // summaries give it: the DEM's wall contact forces summed (the force of the
+  // packing on the wall, final - initial, dem/summary.json wall_forces), and
+  // each FEM variant's support reaction (the force of the wall on the solid,
+  // fem*/summary.json reaction_force).
+  std::optional<std::array<double, 3>> dem_wall_force;
+  std::map<std::string, std::array<double, 3>> fem_reaction;
 };
 
 struct ComparisonInput {

@@ -351,6 +351,25 @@ for side in ("side_xlo", "side_xhi", "side_ylo", "side_yhi"):
         img = map_row(panels, f"(σ_xx+σ_yy)/2 on {side}")
         if img:
             side_imgs.append(f'<h3>{side}</h3><img alt="{side}" src="{img}">')
+# The walls' loads measured without smoothing (stage summaries) beside the
+# maps' wall-normal component: the check that the maps carry the wall contacts.
+wall_rows = ""
+for side, w in M.get("side_walls", {}).items():
+    for key in ("dem", "fem", "fem_lattice", "fem_fitted"):
+        d = w.get(key)
+        if not isinstance(d, dict):
+            continue
+        load = d.get("wall_contact_load") or d.get("support_reaction_load") or {}
+        wall_rows += "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>".format(
+            html.escape(side), html.escape(LABELS.get(key, key)), fmt(d.get("mean_normal_stress"), 3),
+            fmt(d.get("smoothed_3d", {}).get("mean_normal_stress"), 3), fmt(load.get("normal_per_area"), 3),
+            fmt(load.get("vertical_over_applied"), 3))
+if wall_rows:
+    side_imgs.append("<h3>Wall loads</h3><p>Mean wall-normal stress of the map, and the wall's whole normal force per "
+                     "area (side x load height) summed without smoothing: the DEM's wall contact forces (response), "
+                     "the FEM's support reaction. Compression positive.</p><table><tr><th>wall</th><th>field</th>"
+                     "<th>map mean σ_nn</th><th>CG-kernel map mean σ_nn</th><th>wall force / area</th>"
+                     "<th>vertical wall force / F_app</th></tr>" + wall_rows + "</table>")
 if side_imgs:
     sections.append("<h2>Side-wall normal stress</h2>" + "".join(side_imgs))
 

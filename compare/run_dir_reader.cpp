@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <optional>
 
 #include "compare/run_dir_io.hpp"
 
@@ -14,13 +15,21 @@ const std::vector<std::string> fem_variants = {"fem", "fem_lattice", "fem_fitted
 namespace {
 const char* side_names[] = {"side_xlo", "side_xhi", "side_ylo", "side_yhi"};
 
-// (sigma_xx + sigma_yy)/2 of a stress table, with the wall's in-plane coordinate.
+// (sigma_xx + sigma_yy)/2 of a stress table, with the wall's in-plane
+// coordinate; and the mean of the wall-normal component.
 void side_values(const Table& t, const std::string& name, std::vector<double>* a, std::vector<double>* z,
-                 std::vector<double>* px, std::vector<double>* py, std::vector<double>& v) {
+                 std::vector<double>* px, std::vector<double>* py, std::vector<double>& v,
+                 double* normal_mean = nullptr) {
   const auto &x = t.column("x"), &y = t.column("y"), &zz = t.column("z");
   const auto &sxx = t.column("s_xx"), &syy = t.column("s_yy");
   v.resize(t.rows());
   for (std::size_t i = 0; i < t.rows(); ++i) v[i] = 0.5 * (sxx[i] + syy[i]);
+  if (normal_mean) {
+    const auto& n = (name == "side_xlo" || name == "side_xhi") ? sxx : syy;
+    double sum = 0;
+    for (double value : n) sum += value;
+    *normal_mean = sum / static_cast<double>(n.size());
+  }
   if (a) {
     const bool x_wall = name == "side_xlo" || name == "side_xhi";
     *a = x_wall ? y : x;
@@ -28,6 +37,35 @@ void side_values(const Table& t, const std::string& name, std::vector<double>* a
     *px = x;
     *py = y;
   }
+}
+// A 3-vector at json[keys...], or nullopt where the file or the entry is absent.
+std::optional<std::array<double, 3>> vector_at(const nlohmann::json& j) {
+  if (!j.is_array() || j.size() != 3) return std::nullopt;
+  std::array<double, 3> v{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (!j[a].is_number()) return std::nullopt;
+    v[a] = j[a].get<double>();
+  }
+  return v;
+}
+
+// dem/summary.json wall_forces.<wall>: final - initial (the response).
+std::optional<std::array<double, 3>> wall_force_response(const fs::path& summary, const std::string& wall) {
+  if (!fs::exists(summary)) return std::nullopt;
+  const nlohmann::json j = read_json(summary.string());
+  if (!j.contains("wall_forces") || !j["wall_forces"].contains(wall)) return std::nullopt;
+  const auto fin = vector_at(j["wall_forces"][wall].value("final", nlohmann::json()));
+  const auto ini = vector_at(j["wall_forces"][wall].value("initial", nlohmann::json()));
+  if (!fin || !ini) return std::nullopt;
+  return std::array<double, 3>{(*fin)[0] - (*ini)[0], (*fin)[1] - (*ini)[1], (*fin)[2] - (*ini)[2]};
+}
+
+// fem*/summary.json reaction_force.<wall>.
+std::optional<std::array<double, 3>> support_reaction(const fs::path& summary, const std::string& wall) {
+  if (!fs::exists(summary)) return std::nullopt;
+  const nlohmann::json j = read_json(summary.string());
+  if (!j.contains("reaction_force") || !j["reaction_force"].contains(wall)) return std::nullopt;
+  return vector_at(j["reaction_force"][wall]);
 }
 }  // namespace
 
@@ -52,8 +90,11 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
       side.name = s;
       const Table t = read_table((dir / "cg" / (std::string(s) + ".csv")).string(), stress_columns);
       std::vector<double> v;
-      side_values(t, s, &side.a, &side.z, &side.px, &side.py, v);
+      double normal = 0;
+      side_values(t, s, &side.a, &side.z, &side.px, &side.py, v, &normal);
       side.dem = v;
+      side.dem_normal_mean = normal;
+      side.dem_wall_force = wall_force_response(dir / "dem" / "summary.json", std::string(s).substr(5));
       in.sides.push_back(side);
     }
   const fs::path dem_u = dir / "cg" / "slice_y0_displacement.csv";
@@ -90,14 +131,18 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
       for (SideMaps& side : in.sides) {
         const Table t = read_table((fd / (side.name + ".csv")).string(), stress_columns);
         std::vector<double> vals;
-        side_values(t, side.name, nullptr, nullptr, nullptr, nullptr, vals);
+        double normal = 0;
+        side_values(t, side.name, nullptr, nullptr, nullptr, nullptr, vals, &normal);
+        side.fem_normal_mean[v] = normal;
+        if (const auto r = support_reaction(fd / "summary.json", side.name.substr(5))) side.fem_reaction[v] = *r;
         if (vals.size() != side.z.size())
           throw InputFileError(fmt::format("{}: {} points, the CG wall map has {}", t.path, vals.size(), side.z.size()));
         side.fem[v] = vals;
         const fs::path side_smoothed = fd / ("smoothed_" + side.name + ".csv");
         if (fs::exists(side_smoothed)) {
           const Table ts = read_table(side_smoothed.string(), stress_columns);
-          side_values(ts, side.name, nullptr, nullptr, nullptr, nullptr, vals);
+          side_values(ts, side.name, nullptr, nullptr, nullptr, nullptr, vals, &normal);
+          side.fem_smoothed_normal_mean[v] = normal;
           if (vals.size() != side.z.size())
             throw InputFileError(fmt::format("{}: {} points, the CG wall map has {}", ts.path, vals.size(), side.z.size()));
           side.fem_smoothed[v] = vals;

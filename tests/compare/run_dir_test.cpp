@@ -107,6 +107,23 @@ TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
   EXPECT_TRUE(m["side_walls"]["side_xlo"]["dem"].contains("misfit_boussinesq_cg"));
   EXPECT_NEAR(m["side_walls"]["side_yhi"]["dem"]["misfit_boussinesq"]["relative_l2"].get<double>(),
               truth_.dem_side_factor - 1, 1e-9);
+  // The unsmoothed wall loads from the stage summaries, as a mean normal
+  // stress over the wall (side x load height; compression positive).
+  const json& set = m["settings"];
+  const double height = set["z_load"].get<double>();
+  const double x_wall_area = set["ly"].get<double>() * height, y_wall_area = set["lx"].get<double>() * height;
+  const json& xlo = m["side_walls"]["side_xlo"];
+  EXPECT_NEAR(xlo["dem"]["wall_contact_load"]["normal_per_area"].get<double>(), 0.3 / x_wall_area, 1e-12);
+  EXPECT_NEAR(xlo["dem"]["wall_contact_load"]["vertical_over_applied"].get<double>(), 0.05 / truth_.force, 1e-12);
+  EXPECT_FALSE(m["side_walls"]["side_xhi"]["dem"].contains("wall_contact_load"));  // not in the summary
+  EXPECT_NEAR(xlo["fem"]["support_reaction_load"]["normal_per_area"].get<double>(), 0.2 / x_wall_area, 1e-12);
+  EXPECT_NEAR(m["side_walls"]["side_xhi"]["fem"]["support_reaction_load"]["normal_per_area"].get<double>(),
+              0.2 / x_wall_area, 1e-12);
+  EXPECT_NEAR(m["side_walls"]["side_yhi"]["fem"]["support_reaction_load"]["normal_per_area"].get<double>(),
+              -0.1 / y_wall_area, 1e-12);
+  // The wall-normal component's mean: the DEM walls are 1.1 x Boussinesq's.
+  EXPECT_NEAR(xlo["dem"]["mean_normal_stress"].get<double>(),
+              truth_.dem_side_factor * xlo["fem"]["mean_normal_stress"].get<double>(), 1e-12);
   // Displacements: nu and G of each field, the DEM's nu is the scene's fitted nu.
   EXPECT_NEAR(m["displacement"]["fem"]["nu"].get<double>(), truth_.fem_nu, 1e-6);
   EXPECT_NEAR(m["displacement"]["fem"]["shear_modulus"].get<double>(), truth_.fem_g, 1e-6);

@@ -112,8 +112,11 @@ void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
       bt += fmt::format("{:.10g},{:.10g},{:.15g},{:.15g}\n", p.x, p.y, t, t * area);
     }
     write(dir / v / "base_traction.csv", bt);
+    // Support reactions (on the solid): the x walls push inwards with 0.2 mg, the y walls pull 0.1 mg.
     write(dir / v / "summary.json",
-          fmt::format("{{\"material\": \"{}\", \"times_seconds\": {{\"mesh\": 0.5, \"solve_total\": 1.5}}}}\n",
+          fmt::format("{{\"material\": \"{}\", \"times_seconds\": {{\"mesh\": 0.5, \"solve_total\": 1.5}},"
+                      " \"reaction_force\": {{\"xlo\": [0.2, 0, 0.1], \"xhi\": [-0.2, 0, 0.1],"
+                      " \"ylo\": [0, -0.1, 0.1], \"yhi\": [0, 0.1, 0.1]}}}}\n",
                       v == "fem" ? "isotropic" : "lattice"));
   }
 
@@ -151,7 +154,10 @@ void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
   write(dir / "cg" / "slice_y0_displacement.csv", slice(dem_h));
   write(dir / "fem" / "slice_y0_displacement.csv", slice(fem_h));
   write(dir / "fem_lattice" / "slice_y0_displacement.csv", slice(fem_h));
-  write(dir / "dem" / "summary.json", "{\"wall_seconds\": 12.0, \"lammps_version\": \"29Sep2021\"}\n");
+  // Wall forces (of the packing on the wall): the xlo wall's push grows by 0.3 mg and it carries 0.05 mg more.
+  write(dir / "dem" / "summary.json",
+        "{\"wall_seconds\": 12.0, \"lammps_version\": \"29Sep2021\", \"wall_forces\": {\"xlo\": "
+        "{\"initial\": [-1.0, 0.0, -2.0], \"final\": [-1.3, 0.0, -2.05]}}}\n");
 }
 
 }  // namespace cvd::compare::testing

@@ -257,7 +257,11 @@ TEST(KernelAverageLayer, PlaneIntegralIsTheKernelWeightedIntegralOfThePointField
     const double closed = L.layer.force * (0.5 * (std::erf(b / w) - std::erf(a / w)) -
                                            (b - a) * std::exp(-c * c) / (std::sqrt(kPi) * w)) / m;
     // The grid holds only part of the layer's slow tail: measured 1.4 %
-    // short at half-width 16 and 0.9 % at 20, so short, and within 2 %.
+    // short at half-width 16 and 0.9 % at 20, so short, and within 2 %. That
+    // is the field's real tail, not quadrature loss at large r:
+    // Layer.ForceOutsideARadiusIsTheRealTail finds 1.6 % and 1.0 % of F
+    // outside these squares on the base by a Hankel form that never
+    // evaluates the field at large r.
     EXPECT_LT(integral, closed);
     EXPECT_GT(integral, 0.98 * closed);
   }

@@ -90,6 +90,69 @@ TEST(Layer, BaseStressIntegratesToTheForce) {
   }
 }
 
+// The force inside radius R on a plane at depth zeta, two independent ways:
+// the radial quadrature of layer_szz (real space), and the Hankel form
+//   F_in(R) = F [1 - zeta^3/(R^2 + zeta^2)^{3/2}] - 2 pi R F int_0^inf dS(xi, zeta) J1(xi R) dxi
+// (the half-space part in closed form; the base's reflection dS integrated
+// over the disc, int_0^R 2 pi r J0(xi r) dr = 2 pi R J1(xi R)/xi), which
+// never evaluates sigma_zz at large r. They agree, so the layer field keeps
+// its accuracy out to 20 d, and the force a finite grid misses is the field's
+// real tail: H = 6, bonded, nu = 0.3 (the kernel-average test's layer) keeps
+// 1.84 % of F outside r = 16 on the base and 1.32 % outside 20 (0.43 % and
+// 0.41 % at mid-depth); outside the squares of half-width 16 and 20 on the
+// base, 1.59 % and 1.01 %: the 1.4 % and 0.9 % the kernel-average test's
+// grid misses (its depth nodes span mid-depth to the base).
+TEST(Layer, ForceOutsideARadiusIsTheRealTail) {
+  const Layer L{6.0, 0.3, BaseCondition::bonded, 1.0, 1.0};
+  for (double zeta : {3.0, 4.5, 6.0})
+    for (double R : {16.0, 20.0}) {
+      SCOPED_TRACE(::testing::Message() << "zeta " << zeta << " R " << R);
+      double real_space = 0;
+      const double piece = 0.5;
+      for (double a = 0; a < R - 1e-12; a += piece)
+        real_space += integrate_adaptive(
+            [&](double r) { return 2 * pi * r * (zeta < L.thickness ? layer_szz(L, r, zeta) : layer_base_szz(L, r)); },
+            a, a + piece, 1e-12);
+      HankelOptions o;
+      o.xi_scale = 1.0 / (2 * L.thickness - zeta);
+      o.rel_tol = 1e-12;
+      o.abs_tol = 1e-16;
+      const double reflection = hankel_integral(
+          [&](double xi) { return layer_transforms(L, xi, zeta).szz - halfspace_transforms(L.nu, xi, zeta).szz; }, 1,
+          R, o);
+      const double hankel = L.force * (1 - std::pow(zeta, 3) / std::pow(R * R + zeta * zeta, 1.5)) -
+                            2 * pi * R * L.force * reflection;
+      std::printf("[ measured ] zeta %.1f R %.0f: outside %.6f F (real space), %.6f F (Hankel)\n", zeta, R,
+                  1 - real_space / L.force, 1 - hankel / L.force);
+      EXPECT_NEAR(real_space, hankel, 1e-8 * L.force);
+      EXPECT_GT(1 - hankel / L.force, 0) << "a tail, not an excess";
+    }
+  // On a square grid of half-width a (the kernel-average test's plane), the
+  // force inside is (4/pi) int_0^{pi/4} F_in(a / cos theta) dtheta.
+  auto inside = [&](double R, double zeta) {
+    HankelOptions o;
+    o.xi_scale = 1.0 / (2 * L.thickness - zeta);
+    o.rel_tol = 1e-12;
+    o.abs_tol = 1e-16;
+    const double reflection = hankel_integral(
+        [&](double xi) { return layer_transforms(L, xi, zeta).szz - halfspace_transforms(L.nu, xi, zeta).szz; }, 1, R,
+        o);
+    return L.force * (1 - std::pow(zeta, 3) / std::pow(R * R + zeta * zeta, 1.5)) - 2 * pi * R * L.force * reflection;
+  };
+  const GaussRule& g = gauss_legendre(16);
+  for (double a : {16.0, 20.0}) {
+    double square = 0;
+    for (std::size_t k = 0; k < g.nodes.size(); ++k) {
+      const double theta = pi / 8 * (g.nodes[k] + 1);
+      square += pi / 8 * g.weights[k] * inside(a / std::cos(theta), L.thickness);
+    }
+    square *= 4 / pi;
+    std::printf("[ measured ] base, square of half-width %.0f: outside %.6f F\n", a, 1 - square / L.force);
+    EXPECT_LT(1 - square / L.force, 1 - inside(a, L.thickness) / L.force);
+    EXPECT_GT(1 - square / L.force, 1 - inside(a * std::sqrt(2.0), L.thickness) / L.force);
+  }
+}
+
 TEST(Layer, BoundaryConditionsHoldInRealSpace) {
   for (auto base : {BaseCondition::smooth, BaseCondition::bonded}) {
     const Layer L{2.0, 0.25, base};

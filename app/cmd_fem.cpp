@@ -36,6 +36,46 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The FEM stress on a CG grid averaged with the CG kernel
+// (compare/map_smoothing.hpp), for a horizontal plane and a side wall alike:
+// the grid is sampled again on the parallel planes moved by
+// (nodes.z[k] - node_origin) along `direction` (up for a plane, whose nodes
+// are heights; into the box for a wall, whose nodes are distances from it),
+// and each component is averaged on the grid's own lattice `uniform` at
+// `z_in_grid`. Collective (every rank samples); the result is on rank 0.
+std::vector<fem::Stress6> kernel_averaged_stress(const fem::ElasticBox& solver, const cg::Grid& grid,
+                                                 const compare::DepthNodes& nodes, const fem::Vec3& direction,
+                                                 double node_origin, const compare::UniformGrid& uniform,
+                                                 double z_in_grid, double omega, double cutoff, const char* node_name,
+                                                 int rank) {
+  std::vector<std::array<std::vector<double>, 6>> planes(nodes.z.size());
+  for (std::size_t k = 0; k < nodes.z.size(); ++k) {
+    fem::PlanarGrid planar{grid.origin, grid.du, grid.dv, grid.nu, grid.nv};
+    for (std::size_t a = 0; a < 3; ++a) planar.origin[a] += direction[a] * (nodes.z[k] - node_origin);
+    fem::GridSample sample;
+    try {
+      sample = solver.sample_grid(planar);
+    } catch (const fem::SolverFailure& e) {
+      throw RunFailure(fmt::format("grid {} at {} {}: {}", grid.name, node_name, nodes.z[k], e.what()));
+    }
+    if (rank != 0) continue;
+    for (int c = 0; c < 6; ++c) {
+      planes[k][c].resize(sample.stress.size());
+      for (std::size_t p = 0; p < sample.stress.size(); ++p) planes[k][c][p] = sample.stress[p][c];
+    }
+  }
+  std::vector<fem::Stress6> smoothed;
+  if (rank != 0) return smoothed;
+  smoothed.resize(grid.size());
+  for (int c = 0; c < 6; ++c) {
+    std::vector<std::vector<double>> component;
+    for (auto& p : planes) component.push_back(std::move(p[c]));
+    const auto avg = compare::kernel_average(uniform, nodes, component, z_in_grid, omega, cutoff);
+    for (std::size_t p = 0; p < avg.size(); ++p) smoothed[p][c] = avg[p];
+  }
+  return smoothed;
+}
+
 const char* face_name(fem::FaceCondition c) {
   switch (c) {
     case fem::FaceCondition::free: return "free";
@@ -151,37 +191,15 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
   // (compare/map_smoothing.hpp): the grid sampled again at Gauss-Legendre
   // heights through the kernel's depth, inside the box 0 <= z <= H only, as
   // the DEM packing ends at its base.
+  const double omega = scene.cg.omega, cutoff = scene.cg.cutoff;
   for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
     if (grid.du[2] != 0 || grid.dv[2] != 0 || grid.du[1] != 0 || grid.dv[0] != 0) continue;
     const double z = grid.origin[2];
-    const compare::DepthNodes nodes =
-        compare::kernel_depth_nodes(z, scene.cg.omega, scene.cg.cutoff, 0.0, box.height);
-    std::vector<std::array<std::vector<double>, 6>> planes(nodes.z.size());
-    for (std::size_t k = 0; k < nodes.z.size(); ++k) {
-      fem::PlanarGrid planar{grid.origin, grid.du, grid.dv, grid.nu, grid.nv};
-      planar.origin[2] = nodes.z[k];
-      fem::GridSample sample;
-      try {
-        sample = solver.sample_grid(planar);
-      } catch (const fem::SolverFailure& e) {
-        throw RunFailure(fmt::format("grid {} at depth node z = {}: {}", grid.name, nodes.z[k], e.what()));
-      }
-      if (rank != 0) continue;
-      for (int c = 0; c < 6; ++c) {
-        planes[k][c].resize(sample.stress.size());
-        for (std::size_t p = 0; p < sample.stress.size(); ++p) planes[k][c][p] = sample.stress[p][c];
-      }
-    }
-    if (rank != 0) continue;
+    const compare::DepthNodes nodes = compare::kernel_depth_nodes(z, omega, cutoff, 0.0, box.height);
     const compare::UniformGrid uniform{grid.origin[0], grid.origin[1], grid.du[0], grid.dv[1], grid.nu, grid.nv};
-    std::vector<fem::Stress6> smoothed(grid.size());
-    for (int c = 0; c < 6; ++c) {
-      std::vector<std::vector<double>> component;
-      for (auto& p : planes) component.push_back(std::move(p[c]));
-      const auto avg = compare::kernel_average(uniform, nodes, component, z, scene.cg.omega, scene.cg.cutoff);
-      for (std::size_t p = 0; p < avg.size(); ++p) smoothed[p][c] = avg[p];
-    }
-    fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), smoothed);
+    const auto smoothed = kernel_averaged_stress(solver, grid, nodes, {0, 0, 1}, z, uniform, z, omega, cutoff,
+                                                 "depth node z =", rank);
+    if (rank == 0) fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), smoothed);
   }
 
   // The same on each side wall (side_xlo ...): planes parallel to the wall at
@@ -192,35 +210,15 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     // Only the walls themselves (slice_y0 is vertical too, but inside the box).
     if (grid.name.rfind("side_", 0) != 0 || !(x_wall || y_wall) || grid.dv[2] == 0 || grid.du[2] != 0) continue;
     const int normal = x_wall ? 0 : 1, along = x_wall ? 1 : 0;
-    const double inward = grid.origin[normal] < 0 ? 1.0 : -1.0;
-    const double width = 2 * std::abs(grid.origin[normal]);
-    const compare::DepthNodes nodes = compare::wall_normal_nodes(scene.cg.omega, scene.cg.cutoff, width);
-    std::vector<std::array<std::vector<double>, 6>> planes(nodes.z.size());
-    for (std::size_t k = 0; k < nodes.z.size(); ++k) {
-      fem::PlanarGrid planar{grid.origin, grid.du, grid.dv, grid.nu, grid.nv};
-      planar.origin[normal] += inward * nodes.z[k];
-      fem::GridSample sample;
-      try {
-        sample = solver.sample_grid(planar);
-      } catch (const fem::SolverFailure& e) {
-        throw RunFailure(fmt::format("grid {} at wall distance {}: {}", grid.name, nodes.z[k], e.what()));
-      }
-      if (rank != 0) continue;
-      for (int c = 0; c < 6; ++c) {
-        planes[k][c].resize(sample.stress.size());
-        for (std::size_t p = 0; p < sample.stress.size(); ++p) planes[k][c][p] = sample.stress[p][c];
-      }
-    }
-    if (rank != 0) continue;
-    const compare::UniformGrid uniform{grid.origin[along], grid.origin[2], grid.du[along], grid.dv[2], grid.nu, grid.nv};
-    std::vector<fem::Stress6> smoothed(grid.size());
-    for (int c = 0; c < 6; ++c) {
-      std::vector<std::vector<double>> component;
-      for (auto& p : planes) component.push_back(std::move(p[c]));
-      const auto avg = compare::kernel_average(uniform, nodes, component, 0.0, scene.cg.omega, scene.cg.cutoff);
-      for (std::size_t p = 0; p < avg.size(); ++p) smoothed[p][c] = avg[p];
-    }
-    fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), smoothed);
+    fem::Vec3 inward{0, 0, 0};
+    inward[static_cast<std::size_t>(normal)] = grid.origin[static_cast<std::size_t>(normal)] < 0 ? 1.0 : -1.0;
+    const double width = 2 * std::abs(grid.origin[static_cast<std::size_t>(normal)]);
+    const compare::DepthNodes nodes = compare::wall_normal_nodes(omega, cutoff, width);
+    const compare::UniformGrid uniform{grid.origin[static_cast<std::size_t>(along)], grid.origin[2],
+                                       grid.du[static_cast<std::size_t>(along)], grid.dv[2], grid.nu, grid.nv};
+    const auto smoothed = kernel_averaged_stress(solver, grid, nodes, inward, 0.0, uniform, 0.0, omega, cutoff,
+                                                 "wall distance", rank);
+    if (rank == 0) fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), smoothed);
   }
 
   const auto traction = solver.base_traction();

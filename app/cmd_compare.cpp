@@ -221,11 +221,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   compare::write_comparison(dir.string(), result, extra);
 }
 
-namespace {
-
-// A force sweep: the runs' fitted forces against their applied forces and
-// the linear regime (physics.md §8), for the DEM and each FEM variant.
-json sweep_summary(const std::vector<std::string>& dirs, double tolerance) {
+json force_sweep_summary(const std::vector<std::string>& dirs, double tolerance) {
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> series;
   json runs = json::array();
   for (const std::string& d : dirs) {
@@ -251,6 +247,8 @@ json sweep_summary(const std::vector<std::string>& dirs, double tolerance) {
           {"definition", "longest run of consecutive forces whose F_B/F_app agree within a factor 1 + tolerance"}};
 }
 
+namespace {
+
 bool registered = register_command(
     {"compare", "Compare a run's DEM and FEM fields with each other and with Boussinesq/layer", 50,
      [](CLI::App& sub) -> std::function<int()> {
@@ -270,7 +268,7 @@ bool registered = register_command(
          if (dirs->size() > 1 || !sweep->empty()) {
            json summary;
            try {
-             summary = sweep_summary(*dirs, *tolerance);
+             summary = force_sweep_summary(*dirs, *tolerance);
            } catch (const compare::InputFileError& e) {
              throw UsageError(e.what());
            } catch (const json::exception& e) {

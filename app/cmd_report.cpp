@@ -62,7 +62,8 @@ void validate_inputs(const fs::path& dir) {
   }
 }
 
-// Runs python3 SCRIPT DIR OUT without a shell; returns its exit status.
+}  // namespace
+
 int run_python(const std::string& script, const std::string& dir, const std::string& out) {
   const pid_t pid = fork();
   if (pid < 0) throw RunFailure("report: cannot start " + std::string(build::python));
@@ -75,8 +76,6 @@ int run_python(const std::string& script, const std::string& dir, const std::str
   waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
-
-}  // namespace
 
 std::string run_report_stage(const std::string& dir_arg) {
   const fs::path dir(dir_arg);

@@ -1,6 +1,8 @@
 #pragma once
 // The comparison and report stages as functions, so that `cvd run` and
 // `cvd demo` call the same code as `cvd compare DIR` and `cvd report DIR`.
+#include <nlohmann/json.hpp>
+
 #include <map>
 #include <optional>
 #include <string>
@@ -15,6 +17,15 @@ using StageTimes = std::map<std::string, double>;
 // Reads DIR (scene.resolved.toml, cg/, fem*/), writes DIR/compare/.
 // Throws UsageError naming a missing or corrupt file (nothing written then).
 void run_compare_stage(const std::string& dir, const StageTimes& times = {});
+
+// A force sweep over run directories already compared: each run's F_B/F_app
+// per source and the linear regime (physics.md §8, compare::linear_regime)
+// of the DEM and each FEM variant. Throws InputFileError / json::exception
+// on a missing or unexpected metrics.json.
+nlohmann::json force_sweep_summary(const std::vector<std::string>& dirs, double tolerance);
+
+// Runs build::python SCRIPT ARG1 ARG2 without a shell; its exit status.
+int run_python(const std::string& script, const std::string& arg1, const std::string& arg2);
 
 // Reads DIR/compare/metrics.json and the tables it lists, writes DIR/report.html;
 // returns its path. UsageError for missing/corrupt inputs, RunFailure if the

@@ -23,6 +23,11 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report.py CVD_REPORT_SCRIPT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report.py)
 configure_file(report_script.hpp.in ${PROJECT_BINARY_DIR}/generated/report_script.hpp @ONLY)
 
+# The force-sweep page of `cvd study` (compare/study_script.hpp), embedded the same way.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/study_report.py CVD_STUDY_SCRIPT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study_report.py)
+configure_file(study_script.hpp.in ${PROJECT_BINARY_DIR}/generated/study_script.hpp @ONLY)
+
 # The built-in demo scene of `cvd demo`, from scenes/demo.toml (one source).
 file(READ ${PROJECT_SOURCE_DIR}/scenes/demo.toml CVD_DEMO_SCENE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/demo.toml)

@@ -43,3 +43,10 @@ add_executable(cvd_compare_base_force_tests base_force_smoothing_test.cpp)
 target_link_libraries(cvd_compare_base_force_tests PRIVATE cvd_compare cvd_cg GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_compare_base_force_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 gtest_discover_tests(cvd_compare_base_force_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS compare)
+
+# `cvd study` (a force sweep) on a tiny scene without FEM.
+add_executable(cvd_compare_study_tests study_test.cpp)
+target_link_libraries(cvd_compare_study_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main cvd_warnings)
+target_compile_definitions(cvd_compare_study_tests PRIVATE ${CVD_TEST_DEFINITIONS})
+add_dependencies(cvd_compare_study_tests cvd)
+gtest_discover_tests(cvd_compare_study_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS compare)

@@ -47,6 +47,6 @@ ScalarMap smooth_point_forces(const ScalarMap& points, const PointForces& source
 // points: Gauss-Legendre in the radius (radial_nodes on [0, c w]) and the
 // trapezoid rule in the angle (angles, periodic).
 ScalarMap smooth_base_field(const ScalarMap& points, const std::function<double(double x, double y)>& sigma,
-                            const PlaneKernel& k, int radial_nodes = 24, int angles = 96);
+                            const PlaneKernel& k, int radial_nodes = 16, int angles = 96);
 
 }  // namespace cvd::compare

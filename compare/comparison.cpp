@@ -282,12 +282,15 @@ json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
   const bool can_smooth = b.dem && s.cutoff * s.omega <= std::min(s.lx, s.ly);
   std::optional<ScalarMap> bous_cg, layer_cg;  // unit force
   std::vector<double> bous_cg_scaled, layer_cg_map_scaled;  // F_app
+  // The base stresses tabulated in r (unit force) over the box's half-diagonal.
+  // Spacing 0.05 d: the 4-point interpolation's h^4 error is ~1e-8 of these
+  // fields (scale ~H); every layer node costs a Hankel integral.
+  const double reach = 0.5 * std::hypot(s.lx, s.ly) + 0.1;
+  const RadialTable tb([&](double r) { return refs.point(r, depth); }, reach, 0.05);
+  const RadialTable tl([&](double r) { return refs.layer(r, depth); }, reach, 0.05);
   if (can_smooth) {
-    const double reach = 0.5 * std::hypot(s.lx, s.ly) + 0.1;
-    const RadialTable tb([&](double r) { return refs.point(r, depth); }, reach, 0.025);
-    const RadialTable tl([&](double r) { return refs.layer(r, depth); }, reach, 0.025);
-    bous_cg = smooth_base_field(*points, [&](double x, double y) { return tb(std::hypot(x, y)); }, kernel);
-    layer_cg = smooth_base_field(*points, [&](double x, double y) { return tl(std::hypot(x, y)); }, kernel);
+    bous_cg = smooth_base_field(*points, [&](double x, double y) { return tb(std::sqrt(x * x + y * y)); }, kernel);
+    layer_cg = smooth_base_field(*points, [&](double x, double y) { return tl(std::sqrt(x * x + y * y)); }, kernel);
     for (auto [name, m, v] : {std::tuple{"boussinesq_cg", &*bous_cg, &bous_cg_scaled},
                               std::tuple{"layer_cg", &*layer_cg, &layer_cg_map_scaled}}) {
       *v = m->value;
@@ -313,7 +316,7 @@ json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
   out.tables.push_back(profile_table("profile_base_force_layer", layer_scaled));
   // Over the box only: the part of F that reaches the base inside the walls.
   j["references"]["layer"] = {
-      {"integral_over_applied", map_integral(sample_radial(*points, [&](double r) { return refs.layer(r, depth); }))}};
+      {"integral_over_applied", map_integral(sample_radial(*points, [&](double r) { return tl(r); }))}};
   const Profile bous_cg_unit = bous_cg ? circular_profile(*bous_cg, bin, rmax) : Profile{};
   const Profile layer_cg_unit = layer_cg ? circular_profile(*layer_cg, bin, rmax) : Profile{};
   Profile layer_cg_scaled = layer_cg_unit;

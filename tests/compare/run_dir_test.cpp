@@ -85,8 +85,9 @@ TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
   const json& bf = m["base_force"]["sources"];
   EXPECT_EQ(bf["dem"]["reference"], "boussinesq_cg");
   EXPECT_NEAR(bf["dem"]["fitted_force_over_applied"].get<double>(), truth_.dem_base_force_factor, 1e-6);
+  // (1e-7: the comparison tabulates the base stress at 0.05 d; the synthetic map used the closed form)
   EXPECT_NEAR(bf["dem"]["misfit"]["boussinesq_cg"]["relative_max"].get<double>(), 1 - truth_.dem_base_force_factor,
-              1e-9);
+              1e-7);
   // Against the point field (kept, not like with like) the same map reads
   // 0.76 instead of 0.9 in this 4.2 d box: the kernel's reach is 3 d.
   EXPECT_EQ(bf["dem"]["point_references"]["like_with_like"], false);

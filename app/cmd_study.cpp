@@ -1,12 +1,16 @@
-// `cvd study STUDY [-o DIR]`: a sweep of one scene (design.md). Built for a
-// force sweep: one run directory per applied force (DIR/force_<F>/, each a
-// `cvd run` of the scene with load.force = F), then the linear regime of the
-// fitted forces F_B/F_app (physics.md §8, compare/fit.hpp linear_regime) in
-// DIR/study.json and a page DIR/study.html with F_B/F_app against F_app.
+// `cvd study STUDY [-o DIR]`: a sweep of one scene key (design.md, physics.md
+// §8's reference study). One run directory per value (each a `cvd run` of the
+// scene with that key set), the per-run metrics (width, width ratio, F_B/F_app,
+// shape class, dip, misfits) in DIR/study.json and a page DIR/study.html with
+// each metric against the swept value and the base profiles overlaid, scaled by
+// their maximum. A force sweep (load.force) also gets the linear regime of
+// F_B/F_app (compare/fit.hpp linear_regime).
 //
 // The study file (TOML):
 //   scene = "scenes/demo.toml"   # relative to the study file; "builtin:demo" for the demo
-//   forces = [0.25, 0.5, 1, 2]   # applied forces [mg], > 0
+//   sweep = "contact.mu"         # a dotted scene key (box.n, box.layers, box.ny, load.force, ...)
+//   values = [0, 1]              # at least two, no repeats; each validated by the scene parser
+//   forces = [0.25, 0.5, 1, 2]   # shorthand for sweep = "load.force", values = forces
 //   tolerance = 0.05             # linear regime: F_B/F_app within a factor 1 + tolerance
 //   route = "linear"             # optional: dem.route for every run (cheap responses)
 //   fem = false                  # optional: also the FEM stages of every run (default false)
@@ -15,9 +19,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
@@ -33,12 +39,45 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Study {
+// One run of the sweep: the scene with the swept key set to one value.
+struct StudyRun {
   Scene scene;
-  std::vector<double> forces;
+  std::string value_text;  // the value as TOML writes it (for names and the page)
+  nlohmann::json value;    // the same for study.json
+};
+
+struct Study {
+  std::string name;
+  std::string key = "load.force";
+  std::vector<StudyRun> runs;
   double tolerance = 0.05;
   bool fem = false;
+  std::string route;  // empty: the scene's own
 };
+
+std::string value_text(const toml::node& v) {
+  std::ostringstream o;
+  v.visit([&](const auto& x) { o << x; });
+  std::string t = o.str();
+  if (t.size() >= 2 && (t.front() == '"' || t.front() == '\'')) t = t.substr(1, t.size() - 2);
+  return t;
+}
+
+// Sets the dotted key in a scene table (tables on the way are created); false
+// when a part of the path is a value, not a table.
+bool set_dotted(toml::table& root, const std::string& key, const toml::node& value) {
+  toml::table* t = &root;
+  std::size_t start = 0;
+  for (std::size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', start)) {
+    const std::string part = key.substr(start, dot - start);
+    start = dot + 1;
+    if (!t->contains(part)) t->insert(part, toml::table{});
+    t = (*t)[part].as_table();
+    if (!t) return false;
+  }
+  value.visit([&](const auto& x) { t->insert_or_assign(key.substr(start), x); });
+  return true;
+}
 
 Study parse_study(const std::string& path) {
   if (!fs::is_regular_file(path)) throw UsageError(path + ": no such study file");
@@ -48,35 +87,128 @@ Study parse_study(const std::string& path) {
   } catch (const toml::parse_error& e) {
     throw SceneError(path, static_cast<int>(e.source().begin.line), "", std::string(e.description()));
   }
-  TomlSection top(path, &root, "", {"scene", "forces", "tolerance", "route", "fem"});
+  TomlSection top(path, &root, "", {"scene", "forces", "sweep", "values", "tolerance", "route", "fem"});
   top.reject_unknown_keys();
   Study s;
   if (!top.has("scene")) top.fail("scene", "missing: the scene file to sweep");
   const std::string scene = top.string("scene", "");
+  std::string scene_text, scene_source;
   if (scene == "builtin:demo") {
-    s.scene = parse_scene_string(demo_scene_toml, "<builtin:demo>");
+    scene_text = demo_scene_toml;
+    scene_source = "<builtin:demo>";
   } else {
     const fs::path p = fs::path(path).parent_path() / scene;
     if (!fs::is_regular_file(p)) top.fail("scene", fmt::format("'{}' is not a file", p.string()));
-    s.scene = parse_scene_file(p.string());
+    std::ifstream f(p);
+    std::stringstream text;
+    text << f.rdbuf();
+    scene_text = text.str();
+    scene_source = p.string();
   }
-  s.forces = top.number_list("forces", Range::positive);
-  if (s.forces.size() < 2) top.fail("forces", "a sweep needs at least two forces");
-  std::sort(s.forces.begin(), s.forces.end());
-  for (std::size_t k = 1; k < s.forces.size(); ++k)
-    if (s.forces[k] == s.forces[k - 1]) top.fail("forces", fmt::format("force {} given twice", s.forces[k]));
+  const Scene base = parse_scene_string(scene_text, scene_source);  // its own errors name its own file
+  s.name = base.name;
+  const toml::table scene_table = toml::parse(scene_text, scene_source);
+
+  // The swept values: `forces` or `sweep` + `values`.
+  const bool by_forces = top.has("forces");
+  if (by_forces && (top.has("sweep") || top.has("values")))
+    top.fail("forces", "give either forces or sweep + values, not both");
+  if (!by_forces && !top.has("sweep")) top.fail("sweep", "missing: the dotted scene key to sweep (or forces)");
+  if (!by_forces && !top.has("values")) top.fail("values", "missing: the values of the swept key");
+  const std::string list_key = by_forces ? "forces" : "values";
+  toml::array values;
+  if (by_forces) {
+    std::vector<double> forces = top.number_list("forces", Range::positive);
+    std::sort(forces.begin(), forces.end());
+    for (double f : forces) values.push_back(f);
+  } else {
+    s.key = top.string("sweep", "");
+    if (s.key.empty() || s.key.front() == '.' || s.key.back() == '.' || s.key.find("..") != std::string::npos ||
+        s.key == "name")
+      top.fail("sweep", fmt::format("'{}' is not a dotted scene key such as contact.mu", s.key));
+    const toml::array* list = root["values"].as_array();
+    if (!list) top.fail("values", "expected a list of values");
+    for (const toml::node& v : *list)
+      if (v.is_table() || v.is_array()) top.fail("values", "each value must be a number, a string or a boolean");
+    values = *list;
+  }
+  if (values.size() < 2) top.fail(list_key, "a sweep needs at least two values");
+  for (std::size_t a = 0; a < values.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b)
+      if (value_text(*values.get(a)) == value_text(*values.get(b)))
+        top.fail(list_key, fmt::format("value {} given twice", value_text(*values.get(a))));
+
+  // Each value through the scene parser: a bad key or value names the study's line.
+  for (const toml::node& v : values) {
+    toml::table t = scene_table;
+    if (!set_dotted(t, s.key, v)) top.fail("sweep", fmt::format("'{}' runs through a value, not a table", s.key));
+    std::ostringstream text;
+    text << t;
+    StudyRun r;
+    r.value_text = value_text(v);
+    r.value = v.is_number()    ? nlohmann::json(v.value_or(0.0))
+              : v.is_boolean() ? nlohmann::json(v.value_or(false))
+                               : nlohmann::json(r.value_text);
+    try {
+      r.scene = parse_scene_string(text.str(), scene_source);
+    } catch (const SceneError& e) {
+      // The scene parser's message without its location (a generated text's line).
+      std::string what = e.what();
+      const std::string marker = "key '" + e.key() + "': ";
+      if (const std::size_t at = what.find(marker); !e.key().empty() && at != std::string::npos)
+        what = what.substr(at + marker.size());
+      const bool bad_key = what.find("unknown key") != std::string::npos && !by_forces;
+      top.fail(bad_key ? "sweep" : list_key,
+               fmt::format("scene key '{}' = {}: {}", e.key().empty() ? s.key : e.key(), r.value_text, what));
+    }
+    s.runs.push_back(std::move(r));
+  }
   s.tolerance = top.number("tolerance", 0.05, Range::positive);
-  if (top.has("route")) {
-    const std::string r = top.choice("route", "dynamics", {"dynamics", "linear", "minimiser", "auto"});
-    s.scene.dem.protocol.route = r == "dynamics" ? dem::Route::dynamics
-                                 : r == "minimiser" ? dem::Route::minimiser
-                                 : r == "linear" ? dem::Route::linear : dem::Route::automatic;
-  }
+  if (top.has("route")) s.route = top.choice("route", "dynamics", {"dynamics", "linear", "minimiser", "auto"});
   s.fem = top.boolean("fem", false);
+  for (auto& r : s.runs) {
+    if (!s.route.empty())
+      r.scene.dem.protocol.route = s.route == "dynamics"    ? dem::Route::dynamics
+                                   : s.route == "minimiser" ? dem::Route::minimiser
+                                   : s.route == "linear"    ? dem::Route::linear
+                                                            : dem::Route::automatic;
+    r.scene.fem.enabled = s.fem;
+    r.scene.compare.report = false;  // one page for the study, not one per run
+  }
   return s;
 }
 
-std::string force_dir_name(double f) { return fmt::format("force_{:g}", f); }
+// DIR/force_<F> for a force sweep (as before), DIR/<key with _>_<value> otherwise.
+std::string run_dir_name(const std::string& key, const StudyRun& r) {
+  if (key == "load.force") return fmt::format("force_{:g}", r.scene.dem.load.force);
+  std::string name = key + "_";
+  for (char& c : name)
+    if (c == '.') c = '_';
+  for (char c : r.value_text) name += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' ? c : '_';
+  return name;
+}
+
+// The per-run numbers of physics.md §8 from a run's metrics.json: per source
+// (dem, fem, ...) width, width ratio, F_B/F_app, shape class and dip, misfits.
+nlohmann::json run_metrics(const std::string& dir) {
+  const nlohmann::json m = compare::read_json((fs::path(dir) / "compare" / "metrics.json").string());
+  nlohmann::json out = nlohmann::json::object();
+  const nlohmann::json& plane = m.at("plane");
+  for (auto it = plane.at("sources").begin(); it != plane.at("sources").end(); ++it) {
+    const nlohmann::json& src = it.value();
+    nlohmann::json one = {{"fwhm", src.value("fwhm", nlohmann::json())},
+                          {"width_ratio", src.value("width_ratio", nlohmann::json())},
+                          {"width_ratio_formula", src.value("width_ratio_formula", nlohmann::json())},
+                          {"fitted_force_over_applied", src.value("fitted_force_over_applied", nlohmann::json())},
+                          {"misfit", src.value("misfit", nlohmann::json::object())}};
+    if (src.contains("shape")) {
+      one["shape_class"] = src["shape"].value("class", "");
+      one["dip"] = src["shape"].value("dip", 0.0);
+    }
+    out[it.key()] = one;
+  }
+  return out;
+}
 
 // The page: DIR/study.html from DIR/study.json (compare/study_report.py, embedded).
 int run_study_page(const fs::path& dir) {
@@ -92,38 +224,52 @@ int run_study_page(const fs::path& dir) {
 }
 
 bool registered = register_command(
-    {"study", "A force sweep of one scene: one run per force, the linear regime, study.html", 6,
+    {"study", "A sweep of one scene key (e.g. load.force, contact.mu, box.n): one run per value, metrics, study.html", 6,
      [](CLI::App& sub) -> std::function<int()> {
        auto file = std::make_shared<std::string>();
        auto out = std::make_shared<std::string>();
        auto np = std::make_shared<int>(1);
-       sub.add_option("study", *file, "Study file (TOML: scene, forces, tolerance, route, fem)")->required();
+       sub.add_option("study", *file, "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem)")->required();
        sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>)");
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
        return [file, out, np] {
          const Study study = parse_study(*file);
-         for (const auto& w : study.scene.warnings) std::cerr << "warning: " << w << "\n";
-         const fs::path dir = out->empty() ? "study_" + study.scene.name : *out;
+         for (const auto& w : study.runs.front().scene.warnings) std::cerr << "warning: " << w << "\n";
+         const fs::path dir = out->empty() ? "study_" + study.name : *out;
          fs::create_directories(dir);
          std::vector<std::string> runs;
-         for (double f : study.forces) {
-           Scene s = study.scene;
-           s.dem.load.force = f;
-           s.fem.enabled = study.fem;
-           s.compare.report = false;  // one page for the study, not one per run
-           const std::string run_dir = (dir / force_dir_name(f)).string();
-           fmt::print("study: F_app = {:g} -> {}\n", f, run_dir);
+         for (const StudyRun& r : study.runs) {
+           const std::string run_dir = (dir / run_dir_name(study.key, r)).string();
+           fmt::print("study: {} = {} -> {}\n", study.key, r.value_text, run_dir);
            std::cout.flush();
-           run_pipeline(s, run_dir, {*np, false});
+           run_pipeline(r.scene, run_dir, {*np, false});
            runs.push_back(run_dir);
          }
-         nlohmann::json summary = force_sweep_summary(runs, study.tolerance);
-         summary["scene"] = study.scene.name;
+         nlohmann::json summary;
+         if (study.key == "load.force") {
+           summary = force_sweep_summary(runs, study.tolerance);
+         } else {
+           summary["runs"] = nlohmann::json::array();
+           for (const std::string& d : runs) summary["runs"].push_back({{"dir", d}});
+         }
+         for (std::size_t k = 0; k < runs.size(); ++k) {
+           nlohmann::json& run = summary["runs"][k];
+           const StudyRun& r = study.runs[k];
+           run["value"] = r.value;
+           run["metrics"] = run_metrics(runs[k]);
+           const nlohmann::json m = compare::read_json((fs::path(runs[k]) / "compare" / "metrics.json").string());
+           run["profile"] = (fs::path(run_dir_name(study.key, r)) / "compare" /
+                             ("profile_" + m.at("plane").at("plane").get<std::string>() + "_dem.csv"))
+                                .string();
+         }
+         summary["sweep"] = study.key;
+         summary["scene"] = study.name;
          summary["study_file"] = *file;
-         summary["route"] = nlohmann::json(study.scene.dem.protocol.route == dem::Route::dynamics ? "dynamics"
-                                           : study.scene.dem.protocol.route == dem::Route::linear ? "linear"
-                                           : study.scene.dem.protocol.route == dem::Route::minimiser ? "minimiser"
-                                                                                                     : "auto");
+         const dem::Route route = study.runs.front().scene.dem.protocol.route;
+         summary["route"] = route == dem::Route::dynamics  ? "dynamics"
+                            : route == dem::Route::linear  ? "linear"
+                            : route == dem::Route::minimiser ? "minimiser"
+                                                             : "auto";
          compare::write_text_atomically((dir / "study.json").string(), summary.dump(2) + "\n");
          const int rc = run_study_page(dir);
          if (rc != 0) throw RunFailure(fmt::format("study: the chart script failed (status {})", rc));

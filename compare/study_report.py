@@ -1,7 +1,10 @@
-"""cvd study: DIR/study.json (a force sweep) -> DIR/study.html.
+"""cvd study: DIR/study.json (a sweep of one scene key) -> DIR/study.html.
 
-One self-contained page: F_B/F_app against F_app for the DEM and each FEM
-variant, the linear regime of each marked, and the table of the runs. Run as
+One self-contained page: each per-run metric (F_B/F_app, width, width ratio,
+dip, misfit against the like Boussinesq) against the swept value for the DEM
+and each FEM variant, the DEM base profiles overlaid scaled by their maximum,
+and the table of the runs. A force sweep (load.force) also gets F_B/F_app
+against F_app with the linear regime of each source marked. Run as
 `python3 study_report.py DIR OUT` by `cvd study`.
 """
 import base64
@@ -32,50 +35,126 @@ def fmt(v, digits=4):
 
 
 runs = S.get("runs", [])
-sources = sorted({k for r in runs for k in r if k not in ("dir", "force")}, key=lambda k: (k != "dem", k))
-fig, ax = plt.subplots(figsize=(6.4, 4.0))
-for src in sources:
-    pts = [(r["force"], r[src]) for r in runs if src in r]
-    if not pts:
-        continue
-    f, ratio = zip(*pts)
-    c = COLOURS.get(src, None)
-    ax.plot(f, ratio, marker="o", color=c, label=LABELS.get(src, src))
-    lin = S.get("linear_regime", {}).get(src)
-    if lin:
-        ax.axvspan(lin["force_lo"], lin["force_hi"], color=c, alpha=0.08)
-        ax.hlines(lin["mean_ratio"], lin["force_lo"], lin["force_hi"], colors=c, linestyles="--", lw=1)
-ax.set_xscale("log")
-ax.set_xlabel("F_app [mg]")
-ax.set_ylabel("F_B / F_app")
-ax.set_title("force sweep: shaded, the linear regime (F_B/F_app within 1 + {})".format(fmt(S.get("tolerance"))),
-             fontsize=9)
-ax.grid(alpha=0.3)
-ax.legend(fontsize=8)
-buf = io.BytesIO()
-fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-plt.close(fig)
-img = "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+SWEEP = S.get("sweep", "load.force")
+RUN_KEYS = ("dir", "force", "value", "metrics", "profile")
 
-head = "<tr><th>F_app [mg]</th><th>run</th>" + "".join(f"<th>{html.escape(LABELS.get(s, s))} F_B/F_app</th>" for s in sources) + "</tr>"
-body = "".join("<tr><td>{}</td><td>{}</td>{}</tr>".format(
-    fmt(r["force"]), html.escape(os.path.basename(r["dir"])), "".join(f"<td>{fmt(r.get(s))}</td>" for s in sources))
-    for r in runs)
+
+def png(fig):
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    plt.close(fig)
+    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+images = []
+if SWEEP == "load.force":
+    sources = sorted({k for r in runs for k in r if k not in RUN_KEYS}, key=lambda k: (k != "dem", k))
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for src in sources:
+        pts = [(r["force"], r[src]) for r in runs if src in r]
+        if not pts:
+            continue
+        f, ratio = zip(*pts)
+        c = COLOURS.get(src, None)
+        ax.plot(f, ratio, marker="o", color=c, label=LABELS.get(src, src))
+        lin = S.get("linear_regime", {}).get(src)
+        if lin:
+            ax.axvspan(lin["force_lo"], lin["force_hi"], color=c, alpha=0.08)
+            ax.hlines(lin["mean_ratio"], lin["force_lo"], lin["force_hi"], colors=c, linestyles="--", lw=1)
+    ax.set_xscale("log")
+    ax.set_xlabel("F_app [mg]")
+    ax.set_ylabel("F_B / F_app")
+    ax.set_title("force sweep: shaded, the linear regime (F_B/F_app within 1 + {})".format(fmt(S.get("tolerance"))),
+                 fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    images.append(("F_B/F_app against F_app", png(fig)))
+
+
+# The swept value on the x axis: numbers as they are, anything else by its index.
+values = [r.get("value") for r in runs]
+numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+xs = values if numeric else list(range(len(values)))
+metric_sources = sorted({k for r in runs for k in r.get("metrics", {})}, key=lambda k: (k != "dem", k))
+
+
+def like_misfit(m):
+    mis = m.get("misfit", {})
+    return (mis.get("boussinesq_cg") or mis.get("boussinesq") or {}).get("relative_l2")
+
+
+METRICS = [("F_B / F_app", lambda m: m.get("fitted_force_over_applied")),
+           ("width (FWHM) [d]", lambda m: m.get("fwhm")),
+           ("width ratio (to Boussinesq)", lambda m: m.get("width_ratio") if m.get("width_ratio") is not None
+            else m.get("width_ratio_formula")),
+           ("central dip", lambda m: m.get("dip")),
+           ("misfit to Boussinesq (rel. L2)", like_misfit)]
+if runs and metric_sources:
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(3.0 * len(METRICS), 3.0))
+    for ax, (label, get) in zip(axes, METRICS):
+        for src in metric_sources:
+            pts = [(x, get(r["metrics"][src])) for x, r in zip(xs, runs) if src in r.get("metrics", {})]
+            pts = [(x, y) for x, y in pts if y is not None]
+            if pts:
+                ax.plot(*zip(*pts), marker="o", color=COLOURS.get(src), label=LABELS.get(src, src))
+        if not numeric:
+            ax.set_xticks(xs)
+            ax.set_xticklabels([str(v) for v in values], fontsize=7)
+        ax.set_xlabel(SWEEP, fontsize=8)
+        ax.set_title(label, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    images.append(("metrics against " + SWEEP, png(fig)))
+
+    # Base profiles of the DEM, each scaled by its own maximum (the friction sweep's view).
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    cmap = plt.get_cmap("viridis")
+    for k, r in enumerate(runs):
+        path = os.path.join(DIR, r.get("profile", ""))
+        if not r.get("profile") or not os.path.isfile(path):
+            continue
+        rows = [line.strip().split(",") for line in open(path)][1:]
+        rr = [float(c[0]) for c in rows if len(c) >= 2]
+        vv = [float(c[1]) for c in rows if len(c) >= 2]
+        top = max((abs(v) for v in vv), default=0.0)
+        if top > 0:
+            ax.plot(rr, [v / top for v in vv], color=cmap(k / max(1, len(runs) - 1)),
+                    label=f"{SWEEP} = {values[k]}")
+    ax.set_xlabel("r [d]")
+    ax.set_ylabel("profile / its maximum")
+    ax.set_title("DEM base profiles scaled by their maximum", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    images.append(("DEM profiles scaled by their maximum", png(fig)))
+
+mhead = "<tr><th>{}</th><th>run</th><th>source</th>{}</tr>".format(
+    html.escape(SWEEP), "".join(f"<th>{html.escape(label)}</th>" for label, _ in METRICS) + "<th>shape</th>")
+mbody = "".join("<tr><td>{}</td><td>{}</td><td>{}</td>{}<td>{}</td></tr>".format(
+    fmt(r.get("value")), html.escape(os.path.basename(r["dir"])), html.escape(LABELS.get(src, src)),
+    "".join(f"<td>{fmt(get(r['metrics'][src]))}</td>" for _, get in METRICS),
+    fmt(r["metrics"][src].get("shape_class")))
+    for r in runs for src in metric_sources if src in r.get("metrics", {}))
 lin_rows = ""
-for src in sources:
-    lin = S.get("linear_regime", {}).get(src)
-    lin_rows += "<tr><td>{}</td><td>{}</td></tr>".format(
-        html.escape(LABELS.get(src, src)),
-        "none" if not lin else "{} to {} mg ({} runs), mean F_B/F_app {}".format(
-            fmt(lin["force_lo"]), fmt(lin["force_hi"]), lin["runs"], fmt(lin["mean_ratio"])))
+if SWEEP == "load.force":
+    for src in sources:
+        lin = S.get("linear_regime", {}).get(src)
+        lin_rows += "<tr><td>{}</td><td>{}</td></tr>".format(
+            html.escape(LABELS.get(src, src)),
+            "none" if not lin else "{} to {} mg ({} runs), mean F_B/F_app {}".format(
+                fmt(lin["force_lo"]), fmt(lin["force_hi"]), lin["runs"], fmt(lin["mean_ratio"])))
+imgs = "".join(f"<h2>{html.escape(t)}</h2><img alt='{html.escape(t)}' src='{i}'>" for t, i in images)
+lin_section = "<h2>Linear regime</h2><p>{}.</p><table>{}</table>".format(
+    html.escape(S.get("definition", "")), lin_rows) if SWEEP == "load.force" else ""
 page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd study: {name}</title>"
-        "<style>body{{font-family:sans-serif;max-width:1000px;margin:1em auto;padding:0 1em}}"
+        "<style>body{{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em}}img{{max-width:100%}}"
         "table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:2px 8px;font-size:13px}}</style></head>"
-        "<body><h1>cvd study: {name}</h1><p>Force sweep of one scene (DEM route: {route}). F_B is the Boussinesq force "
-        "fitted to each run's map (physics.md §8); {definition}.</p><img alt='sweep' src='{img}'>"
-        "<h2>Linear regime</h2><table>{lin}</table><h2>Runs</h2><table>{head}{body}</table></body></html>").format(
-    name=html.escape(str(S.get("scene", ""))), route=html.escape(str(S.get("route", ""))),
-    definition=html.escape(S.get("definition", "")), img=img, lin=lin_rows, head=head, body=body)
+        "<body><h1>cvd study: {name}</h1><p>Sweep of {sweep} over one scene (DEM route: {route}). F_B is the "
+        "Boussinesq force fitted to each run's map, the width the profile's full width at half maximum, the dip "
+        "the central dip of a two-peak profile (physics.md §8).</p>{imgs}{lin}"
+        "<h2>Runs</h2><table>{mhead}{mbody}</table></body></html>").format(
+    name=html.escape(str(S.get("scene", ""))), sweep=html.escape(SWEEP), route=html.escape(str(S.get("route", ""))),
+    imgs=imgs, lin=lin_section, mhead=mhead, mbody=mbody)
 tmp = OUT + ".tmp"
 with open(tmp, "w", encoding="utf-8") as f:
     f.write(page)

@@ -98,6 +98,54 @@ TEST_F(Study, DynamicsSweepEndsItsLinearRegimeBeforeALargeForce) {
   EXPECT_GT(s["runs"][2]["dem"].get<double>() / lin["mean_ratio"].get<double>(), 1.05);
 }
 
+// A friction sweep (sweep = "contact.mu"): each run is the scene with its own
+// mu (its resolved scene says so), the study's per-run metrics are the run's
+// own metrics.json numbers, and the page has the metric charts and the scaled
+// profiles. Measured on this 72-particle box: mu = 0 gives a two-peak base
+// profile (dip 0.50), mu = 1 a one-peak one.
+TEST_F(Study, FrictionSweepCollectsEachRunsMetricsAndItsScaledProfile) {
+  const fs::path out = work_ / "out";
+  const auto r = study("scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\nroute = \"linear\"\n", out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const json s = json::parse(slurp(out / "study.json"));
+  EXPECT_EQ(s["sweep"], "contact.mu");
+  ASSERT_EQ(s["runs"].size(), 2u);
+  EXPECT_FALSE(s.contains("linear_regime"));  // only a force sweep has one
+  for (std::size_t k = 0; k < 2; ++k) {
+    const json& run_entry = s["runs"][k];
+    const double mu = run_entry["value"].get<double>();
+    EXPECT_DOUBLE_EQ(mu, k == 0 ? 0.0 : 1.0);
+    const fs::path dir = run_entry["dir"].get<std::string>();
+    const fs::path run_dir = dir.is_absolute() ? dir : work_ / dir;
+    EXPECT_EQ(run_dir.filename().string(), k == 0 ? "contact_mu_0.0" : "contact_mu_1.0");
+    const std::string resolved = slurp(run_dir / "scene.resolved.toml");
+    const std::size_t contact = resolved.find("[contact]");
+    ASSERT_NE(contact, std::string::npos);
+    const std::size_t mu_at = resolved.find("\nmu = ", contact);
+    ASSERT_NE(mu_at, std::string::npos);
+    EXPECT_DOUBLE_EQ(std::stod(resolved.substr(mu_at + 6)), mu);
+    const json m = json::parse(slurp(run_dir / "compare" / "metrics.json"))["plane"]["sources"]["dem"];
+    const json& got = run_entry["metrics"]["dem"];
+    EXPECT_DOUBLE_EQ(got["fitted_force_over_applied"].get<double>(), m["fitted_force_over_applied"].get<double>());
+    EXPECT_DOUBLE_EQ(got["fwhm"].get<double>(), m["fwhm"].get<double>());
+    EXPECT_EQ(got["shape_class"], m["shape"]["class"]);
+    EXPECT_DOUBLE_EQ(got["dip"].get<double>(), m["shape"]["dip"].get<double>());
+    EXPECT_DOUBLE_EQ(got["misfit"]["boussinesq_cg"]["relative_l2"].get<double>(),
+                     m["misfit"]["boussinesq_cg"]["relative_l2"].get<double>());
+    EXPECT_TRUE(fs::is_regular_file(out / run_entry["profile"].get<std::string>()));
+  }
+  EXPECT_EQ(s["runs"][0]["metrics"]["dem"]["shape_class"], "two-peak");
+  EXPECT_EQ(s["runs"][1]["metrics"]["dem"]["shape_class"], "one-peak");
+  const std::string page = slurp(out / "study.html");
+  EXPECT_NE(page.find("metrics against contact.mu"), std::string::npos);
+  EXPECT_NE(page.find("DEM profiles scaled by their maximum"), std::string::npos);
+  std::size_t images = 0;
+  for (std::size_t at = page.find("data:image/png;base64,"); at != std::string::npos;
+       at = page.find("data:image/png;base64,", at + 1))
+    ++images;
+  EXPECT_EQ(images, 2u);
+}
+
 TEST_F(Study, BadStudyFilesExitTwoNamingLineAndKeyAndWriteNothing) {
   const fs::path out = work_ / "out";
   for (auto [text, expect] :
@@ -106,7 +154,18 @@ TEST_F(Study, BadStudyFilesExitTwoNamingLineAndKeyAndWriteNothing) {
         std::pair{"scene = \"tiny.toml\"\nforces = [1, 2]\nforce = 3\n", "study.toml:3: key 'force'"},
         std::pair{"scene = \"none.toml\"\nforces = [1, 2]\n", "study.toml:1: key 'scene'"},
         std::pair{"forces = [1, 2]\n", "key 'scene'"},
-        std::pair{"scene = \"tiny.toml\"\nforces = [1, 2]\nroute = \"fast\"\n", "study.toml:3: key 'route'"}}) {
+        std::pair{"scene = \"tiny.toml\"\nforces = [1, 2]\nroute = \"fast\"\n", "study.toml:3: key 'route'"},
+        // A swept key the scene parser does not know, named at the study's `sweep` line.
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.muu\"\nvalues = [0, 1]\n",
+                  "study.toml:2: key 'sweep': scene key 'contact.muu' = 0: unknown key; did you mean 'contact.mu'?"},
+        // A value the scene parser refuses, named at the study's `values` line.
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.5, -1]\n",
+                  "study.toml:3: key 'values': scene key 'contact.mu' = -1: must not be negative"},
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"box.n\"\nvalues = [3, 2.5]\n", "study.toml:3: key 'values'"},
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"box.n.x\"\nvalues = [3, 4]\n", "study.toml:2: key 'sweep'"},
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [1, 1]\n", "study.toml:3: key 'values'"},
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\n", "key 'values': missing"},
+        std::pair{"scene = \"tiny.toml\"\nforces = [1, 2]\nsweep = \"contact.mu\"\n", "key 'forces'"}}) {
     SCOPED_TRACE(text);
     const auto r = study(text, out);
     EXPECT_EQ(r.status, 2) << r.output;

@@ -31,6 +31,7 @@
 #include "app/toml_section.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
+#include "dem/derived.hpp"
 #include "demo_scene.hpp"
 #include "study_script.hpp"
 
@@ -56,6 +57,7 @@ struct Study {
 };
 
 std::string value_text(const toml::node& v) {
+  if (v.is_floating_point()) return fmt::format("{}", v.value_or(0.0));  // shortest round trip: 0.1, not 0.10000000000000001
   std::ostringstream o;
   v.visit([&](const auto& x) { o << x; });
   std::string t = o.str();
@@ -229,13 +231,21 @@ bool registered = register_command(
        auto file = std::make_shared<std::string>();
        auto out = std::make_shared<std::string>();
        auto np = std::make_shared<int>(1);
+       auto dry_run = std::make_shared<bool>(false);
        sub.add_option("study", *file, "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem)")->required();
        sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>)");
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
-       return [file, out, np] {
+       sub.add_flag("--dry-run", *dry_run, "Validate the study file and list its runs; run and write nothing");
+       return [file, out, np, dry_run] {
          const Study study = parse_study(*file);
          for (const auto& w : study.runs.front().scene.warnings) std::cerr << "warning: " << w << "\n";
          const fs::path dir = out->empty() ? "study_" + study.name : *out;
+         if (*dry_run) {
+           for (const StudyRun& r : study.runs)
+             fmt::print("study: {} = {} -> {} ({} particles)\n", study.key, r.value_text,
+                        (dir / run_dir_name(study.key, r)).string(), dem::derive(r.scene.dem).particles);
+           return 0;
+         }
          fs::create_directories(dir);
          std::vector<std::string> runs;
          for (const StudyRun& r : study.runs) {

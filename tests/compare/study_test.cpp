@@ -117,7 +117,7 @@ TEST_F(Study, FrictionSweepCollectsEachRunsMetricsAndItsScaledProfile) {
     EXPECT_DOUBLE_EQ(mu, k == 0 ? 0.0 : 1.0);
     const fs::path dir = run_entry["dir"].get<std::string>();
     const fs::path run_dir = dir.is_absolute() ? dir : work_ / dir;
-    EXPECT_EQ(run_dir.filename().string(), k == 0 ? "contact_mu_0.0" : "contact_mu_1.0");
+    EXPECT_EQ(run_dir.filename().string(), k == 0 ? "contact_mu_0" : "contact_mu_1");
     const std::string resolved = slurp(run_dir / "scene.resolved.toml");
     const std::size_t contact = resolved.find("[contact]");
     ASSERT_NE(contact, std::string::npos);
@@ -144,6 +144,27 @@ TEST_F(Study, FrictionSweepCollectsEachRunsMetricsAndItsScaledProfile) {
        at = page.find("data:image/png;base64,", at + 1))
     ++images;
   EXPECT_EQ(images, 2u);
+}
+
+// The shipped studies (scenes/studies/, one per row of physics.md §8's
+// reference study) all pass the scene parser for every value; --dry-run lists
+// the runs and writes nothing.
+TEST_F(Study, ShippedStudiesAreValidForEveryValue) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(CVD_SOURCE_DIR) / "scenes" / "studies")) {
+    if (entry.path().extension() != ".toml") continue;
+    ++files;
+    SCOPED_TRACE(entry.path().string());
+    const fs::path out = work_ / "dry";
+    const auto r = run(std::string(CVD_BINARY) + " study " + entry.path().string() + " --dry-run -o " + out.string());
+    EXPECT_EQ(r.status, 0) << r.output;
+    std::size_t runs = 0;
+    for (std::size_t at = r.output.find("study: "); at != std::string::npos; at = r.output.find("study: ", at + 1))
+      ++runs;
+    EXPECT_GE(runs, 2u) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  EXPECT_GE(files, 8);
 }
 
 TEST_F(Study, BadStudyFilesExitTwoNamingLineAndKeyAndWriteNothing) {

@@ -39,7 +39,7 @@ gtest_discover_tests(cvd_compare_demo_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIME
 
 # The base-force kernel on the continuum partners, against the DEM's own
 # base-force map code (links the CG module for that).
-add_executable(cvd_compare_base_force_tests base_force_smoothing_test.cpp)
+add_executable(cvd_compare_base_force_tests base_force_smoothing_test.cpp side_wall_fraction_test.cpp)
 target_link_libraries(cvd_compare_base_force_tests PRIVATE cvd_compare cvd_cg GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_compare_base_force_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 gtest_discover_tests(cvd_compare_base_force_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS compare)

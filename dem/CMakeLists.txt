@@ -4,6 +4,8 @@ add_library(cvd_dem STATIC
   packing.cpp
   neighbour_list.cpp
   forces.cpp
+  pair_kernel.cpp
+  pair_kernel_portable.cpp
   engine.cpp
   lammps_deck.cpp
   lammps_dump.cpp
@@ -18,20 +20,35 @@ target_link_libraries(cvd_dem PUBLIC OpenMP::OpenMP_CXX fmt::fmt
                       PRIVATE nlohmann_json::nlohmann_json VTK::CommonCore VTK::CommonDataModel VTK::IOXML cvd_warnings)
 target_compile_options(cvd_dem PRIVATE -O3)
 # The force and integration loops: no FMA contraction (the same rounding as
-# LAMMPS' and the scalar build's separate multiply and add), sqrt without
-# errno so that the pair loop vectorises, and with CVD_NATIVE this CPU's
-# 512-bit vectors and gathers (GCC 12 tunes Zen for no gathers; its scalar
-# emulation made the loop slower than scalar code). These files include
-# neither Eigen nor deal.II.
+# LAMMPS' separate multiply and add), and sqrt without errno so that the pair
+# loop vectorises. These files include neither Eigen nor deal.II.
 set(_dem_hot_flags -fno-math-errno -ffp-contract=off)
-if(CVD_NATIVE)
-  list(APPEND _dem_hot_flags -march=native -mprefer-vector-width=512)
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    list(APPEND _dem_hot_flags -mtune-ctrl=use_gather_2parts,use_gather_4parts,use_gather)
+set_source_files_properties(forces.cpp engine.cpp neighbour_list.cpp pair_kernel.cpp
+                            pair_kernel_portable.cpp
+                            PROPERTIES COMPILE_OPTIONS "${_dem_hot_flags}")
+# The pair kernel (pair_kernel_body.hpp) is built once per instruction set
+# and picked at run time by what the CPU has (pair_kernel.cpp), so that one
+# binary runs anywhere. The flags are explicit (no -march=native); GCC's
+# generic tuning turns AVX2/AVX-512 gathers into scalar emulation, which made
+# this loop slower than scalar code, hence -mtune-ctrl.
+set(_dem_gather_tune "")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(_dem_gather_tune -mtune-ctrl=use_gather_2parts,use_gather_4parts,use_gather)
+endif()
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  if(CVD_DEM_AVX2)
+    target_sources(cvd_dem PRIVATE pair_kernel_avx2.cpp)
+    set_source_files_properties(pair_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS
+      "${_dem_hot_flags};-mavx2;${_dem_gather_tune}")
+    target_compile_definitions(cvd_dem PRIVATE CVD_DEM_AVX2_VARIANT=1)
+  endif()
+  if(CVD_DEM_AVX512)
+    target_sources(cvd_dem PRIVATE pair_kernel_avx512.cpp)
+    set_source_files_properties(pair_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS
+      "${_dem_hot_flags};-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mprefer-vector-width=512;${_dem_gather_tune}")
+    target_compile_definitions(cvd_dem PRIVATE CVD_DEM_AVX512_VARIANT=1)
   endif()
 endif()
-set_source_files_properties(forces.cpp engine.cpp neighbour_list.cpp
-                            PROPERTIES COMPILE_OPTIONS "${_dem_hot_flags}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cg/CMakeLists.txt)
   add_subdirectory(cg)

@@ -25,35 +25,44 @@ Engine::Engine(const DemConfig& c, Particles initial, int threads)
   nl_.build(p_, ff_.planes);
 }
 
-void Engine::setup() { stats_ = compute_forces(p_, nl_, ff_, false, scratch_); }
+void Engine::setup() {
+  // The half-list path; its Coulomb cap may rescale histories, so the full
+  // list takes them again at the next run.
+  sync_out();
+  stats_ = compute_forces(p_, nl_, ff_, false, scratch_);
+  history_loaded_ = false;
+}
 
 void Engine::run(std::int64_t steps) {
   if (steps <= 0) return;
-  // One thread takes the same fused path: per particle the same operations
-  // in the same order as compute_forces + final_integrate + initial_integrate.
   run_threaded(steps);
 }
 
 namespace {
 
-// Thread blocks of consecutive particles with about equal work: a particle
-// costs its half-list entries, plus one for its own update, plus three per
-// wall it is listed near (a scalar wall contact). A function of the lists
-// alone, so a run restarted from a checkpoint splits the same way.
-void balance_blocks(const NeighbourList& nl, int np, std::vector<int>& first) {
+// Thread ranges of whole kernel blocks with about equal work: a block costs
+// its slots (one contact per lane), one per particle for its own update and
+// one per share of a neighbour's pair, and three per wall listing (a scalar
+// wall contact). A function of the
+// lists alone, so a run restarted from a checkpoint splits the same way.
+void balance_blocks(const PairBlocks& fl, const NeighbourList& nl, std::vector<int>& first) {
   const int nt = static_cast<int>(first.size()) - 1;
-  const std::vector<int>& off = nl.pairs().offset;
+  const int nb = fl.blocks(), np = fl.particles, lanes = PairBlocks::lanes;
   const std::vector<unsigned char>& mask = nl.wall_mask();
-  std::vector<long> work(static_cast<std::size_t>(np) + 1, 0);
-  for (int i = 0; i < np; ++i)
-    work[i + 1] = work[i] + (off[i + 1] - off[i]) + 1 + 3 * __builtin_popcount(mask[i]);
+  std::vector<long> work(static_cast<std::size_t>(nb) + 1, 0);
+  for (int b = 0; b < nb; ++b) {
+    long w = static_cast<long>(lanes) * (fl.slot_begin[b + 1] - fl.slot_begin[b]) + lanes;
+    for (int i = lanes * b; i < std::min(np, lanes * b + lanes); ++i)
+      w += (fl.rev_offset[i + 1] - fl.rev_offset[i]) + 3 * __builtin_popcount(mask[i]);
+    work[b + 1] = work[b] + w;
+  }
   first[0] = 0;
   for (int t = 1; t < nt; ++t) {
-    const long target = work[np] * t / nt;
+    const long target = work[nb] * t / nt;
     first[t] = static_cast<int>(std::lower_bound(work.begin(), work.end(), target) - work.begin());
     first[t] = std::max(first[t], first[t - 1]);
   }
-  first[nt] = np;
+  first[nt] = nb;
 }
 
 }  // namespace
@@ -61,15 +70,25 @@ void balance_blocks(const NeighbourList& nl, int np, std::vector<int>& first) {
 void Engine::run_threaded(std::int64_t steps) {
   const int np = static_cast<int>(p_.size());
   const int nt = threads_;
-  // Thread t owns the particles [first[t], first[t+1]) and their force
-  // arrays. Its pairs (i < j) reach past its block only by the few layers a
-  // half list spans; those forces go to its overflow buffer, which the
-  // owners of the particles add in after the pair loop, in thread order.
-  // So the result is the same bit for bit from run to run for a given
-  // thread count, and no thread zeroes or sums arrays over all particles.
+  const int lanes = PairBlocks::lanes;
+  // The kernel's blocks from the canonical half list, if that may have changed.
+  if (!layout_valid_) {
+    blocks_.build(nl_.pairs(), np);
+    layout_valid_ = true;
+    history_loaded_ = false;
+  }
+  if (!history_loaded_) {
+    blocks_.load_history(nl_.pairs());
+    history_loaded_ = true;
+  }
+  const bool uniform = uniform_spheres(p_);
+  records_.resize(static_cast<std::size_t>(np));
+  for (int i = 0; i < np; ++i) records_.pack(p_, i);
+  // Thread t owns the particles of kernel blocks [first[t], first[t+1]): it
+  // evaluates their half-list pairs, and after barrier two sums their
+  // shares of the other threads' pairs, so no thread writes another's
+  // particles.
   std::vector<int> first;
-  std::vector<int> reach(static_cast<std::size_t>(nt));  // one past the largest j of block t
-  if (scratch_.buf.size() != static_cast<std::size_t>(nt)) scratch_.buf.assign(nt, {});
   // Per-thread flags and maxima, one cache line each (no false sharing).
   struct alignas(64) PerThread {
     int moved = 0;
@@ -84,27 +103,18 @@ void Engine::run_threaded(std::int64_t steps) {
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
-    // Blocks for the team OpenMP actually gave (at most nt threads).
+    // Ranges for the team OpenMP actually gave (at most nt threads).
     const int team = omp_get_num_threads();
 #pragma omp single
     {
       first.assign(static_cast<std::size_t>(team) + 1, 0);
-      balance_blocks(nl_, np, first);
+      balance_blocks(blocks_, nl_, first);
     }
-    int begin = first[t], end = first[t + 1];
+    int b0 = first[t], b1 = first[t + 1];
+    int begin = std::min(np, lanes * b0), end = std::min(np, lanes * b1);
     double my_overlap = 0;
-    // The extent of my overflow; again after every list build.
-    auto measure_reach = [&]() {
-      const PairList& pl = nl_.pairs();
-      int r = end;
-      for (int e = pl.offset[begin]; e < pl.offset[end]; ++e) r = std::max(r, pl.j[e] + 1);
-      reach[t] = r;
-      scratch_.buf[t].assign(6 * static_cast<std::size_t>(r - end), 0.0);
-    };
-    measure_reach();
-#pragma omp barrier
     for (std::int64_t s = 0; s < steps; ++s) {
-      // Initial integrate (fix nve/sphere) of my block and the displacement check.
+      // Initial integrate (fix nve/sphere) of my particles and the displacement check.
       int my_moved = 0;
       {
         const double* x0 = nl_.state_x0().data();
@@ -112,6 +122,7 @@ void Engine::run_threaded(std::int64_t steps) {
         const double* z0 = nl_.state_z0().data();
         for (int i = begin; i < end; ++i) {
           initial_integrate_particle(p, i, dt_);
+          records_.pack(p, i);
           const double dx = p.x[i] - x0[i], dy = p.y[i] - y0[i], dz = p.z[i] - z0[i];
           if (!(dx * dx + dy * dy + dz * dz <= trigger)) my_moved = 1;
         }
@@ -124,47 +135,31 @@ void Engine::run_threaded(std::int64_t steps) {
 #pragma omp barrier
 #pragma omp single
         {
+          // The histories go back to the half list, which carries them over.
+          blocks_.store_history(nl_.pairs());
           nl_.build(p, ff_.planes);
-          balance_blocks(nl_, np, first);
+          blocks_.build(nl_.pairs(), np);
+          blocks_.load_history(nl_.pairs());
+          balance_blocks(blocks_, nl_, first);
         }
-        begin = first[t];
-        end = first[t + 1];
-        measure_reach();
-#pragma omp barrier
+        b0 = first[t];
+        b1 = first[t + 1];
+        begin = std::min(np, lanes * b0);
+        end = std::min(np, lanes * b1);
       }
-      // Pair forces of my block: my particles' into their arrays, my
-      // neighbours' beyond my block into my overflow.
-      for (double* a : {f.fx, f.fy, f.fz, f.tx, f.ty, f.tz}) std::fill(a + begin, a + end, 0.0);
-      std::vector<double>& ob = scratch_.buf[t];
-      std::fill(ob.begin(), ob.end(), 0.0);
-      const std::size_t span = ob.size() / 6;
-      double* o = ob.data();
-      const ForceArrays over{o, o + span, o + 2 * span, o + 3 * span, o + 4 * span, o + 5 * span};
-      my_overlap =
-          std::max(my_overlap, pair_forces(p, nl_.pairs(), ff_.pair, true, begin, end, f, over, end));
+      // My particles' pairs: their own forces, their neighbours' shares.
+      my_overlap = std::max(my_overlap, pair_blocks_forces(route_, p, records_, blocks_, ff_.pair,
+                                                           true, uniform, b0, b1, f));
 #pragma omp barrier
-      // Add the overflows of the threads before me that reach my block (in
-      // thread order), then walls, gravity and load, and finish the step.
-      for (int u = 0; u < t; ++u) {
-        const int ue = first[u + 1], ur = reach[u];
-        const int lo = std::max(begin, ue), hi = std::min(end, ur);
-        if (lo >= hi) continue;
-        const std::vector<double>& q = scratch_.buf[u];
-        const std::size_t us = q.size() / 6;
-        double* dst[6] = {f.fx, f.fy, f.fz, f.tx, f.ty, f.tz};
-        for (int c = 0; c < 6; ++c) {
-          const double* src = q.data() + c * us - ue;
-          for (int i = lo; i < hi; ++i) dst[c][i] += src[i];
-        }
-      }
+      // Every pair is done: add my particles' shares, then walls, gravity and
+      // load, and finish my step (no one reads my velocities until barrier one).
+      j_side_forces(blocks_, begin, end, f);
       my_overlap = std::max(my_overlap, body_forces(p, nl_, ff_, true, begin, end));
       for (int i = begin; i < end; ++i) final_integrate_particle(p, i, dt_);
-      // No barrier here: the next initial integrate of my block needs only
-      // my block's forces, and the next pair loop (which reads my positions
-      // and zeroes my overflow) comes after barrier one.
     }
     shared[t].overlap = my_overlap;
   }
+  blocks_ahead_ = true;
   step_ += steps;
   stats_.max_overlap = 0;
   for (const PerThread& u : shared) stats_.max_overlap = std::max(stats_.max_overlap, u.overlap);
@@ -192,6 +187,7 @@ double Engine::max_force() const {
 }
 
 Snapshot Engine::snapshot() const {
+  sync_out();
   Snapshot s;
   s.step = step_;
   s.time = static_cast<double>(step_) * dt_;

@@ -7,6 +7,7 @@
 #include "dem/config.hpp"
 #include "dem/forces.hpp"
 #include "dem/neighbour_list.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/particles.hpp"
 #include "dem/snapshot.hpp"
 
@@ -34,10 +35,15 @@ class Engine {
   void step() { run(1); }
   // `steps` velocity-Verlet steps, all in one parallel region with two
   // barriers per step (positions, then forces); each thread owns a fixed
-  // block of particles and their force arrays (pairs reaching past it go
-  // through a small overflow summed in thread order), so the result is the
-  // same bit for bit from run to run for a given thread count.
+  // range of particles (pair_kernel.hpp: the force on a particle is its own
+  // pairs' sum plus its neighbours' shares in list order, whatever the
+  // thread count), so the result is the same bit for bit from run to run
+  // and across thread counts.
   void run(std::int64_t steps);
+  // Which compiled pair kernel run() uses (default: the best this CPU has);
+  // throws std::invalid_argument for a route not built or not supported.
+  void set_kernel_route(KernelRoute r) { route_ = resolve_kernel_route(r); }
+  KernelRoute kernel_route() const { return route_; }
 
   Energies kinetic_energy() const;
   double max_force() const;        // largest |f_i| of the last force call [mg]
@@ -50,8 +56,18 @@ class Engine {
 
   Particles& particles() { return p_; }
   const Particles& particles() const { return p_; }
-  NeighbourList& neighbours() { return nl_; }
-  const NeighbourList& neighbours() const { return nl_; }
+  // The canonical half list with the histories up to date. The non-const
+  // access may change lists or histories, so the next run() lays the
+  // kernel's blocks out again from it.
+  NeighbourList& neighbours() {
+    sync_out();
+    layout_valid_ = history_loaded_ = false;
+    return nl_;
+  }
+  const NeighbourList& neighbours() const {
+    sync_out();
+    return nl_;
+  }
   const ForceField& force_field() const { return ff_; }
   std::int64_t step_count() const { return step_; }
   void set_step_count(std::int64_t s) { step_ = s; }
@@ -64,10 +80,23 @@ class Engine {
   int threads_;
   Particles p_;
   ForceField ff_;
-  NeighbourList nl_;
+  // Mutable: a const reader of the lists gets the kernel's newer
+  // histories copied into them first (sync_out).
+  mutable NeighbourList nl_;
   ForceScratch scratch_;
   ForceStats stats_;
   std::int64_t step_ = 0;
+  KernelRoute route_ = resolve_kernel_route(KernelRoute::automatic);
+  // The pair kernel's layout of the half list and how it stands to nl_:
+  // laid out from its pairs, holding its histories, holding newer ones.
+  PairBlocks blocks_;
+  BodyRecords records_;
+  bool layout_valid_ = false, history_loaded_ = false;
+  mutable bool blocks_ahead_ = false;
+  void sync_out() const {
+    if (blocks_ahead_) blocks_.store_history(nl_.pairs());
+    blocks_ahead_ = false;
+  }
   void run_threaded(std::int64_t steps);
 };
 

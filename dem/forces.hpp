@@ -22,13 +22,9 @@ struct ForceField {
 
 ForceField make_force_field(const DemConfig& c, double dt);
 
-// Per-thread overflow buffers of the threaded step (Engine::run_threaded):
-// the forces a thread's pairs put on particles beyond its block, added in by
-// their owners in thread order, so that the result is the same bit for bit
-// from run to run for a given thread count.
+// Scratch of the serial force call (kept for its callers; holds nothing now).
 struct ForceScratch {
   int threads = 1;
-  std::vector<std::vector<double>> buf;  // per thread: fx fy fz tx ty tz, span each
 };
 
 struct ForceStats {
@@ -50,13 +46,6 @@ double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool
 struct ForceArrays {
   double *fx, *fy, *fz, *tx, *ty, *tz;
 };
-
-// The same, with the forces on particles j >= split going to overflow at
-// index j - split (a thread owning [begin, split) keeps its neighbours'
-// share apart until they add it in).
-double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool update,
-                   int begin, int end, const ForceArrays& out, const ForceArrays& overflow,
-                   int split);
 
 // Walls (in wall order), gravity and the load on particle i, added to p.f
 // and p.t after its pair forces; returns the largest wall overlap.

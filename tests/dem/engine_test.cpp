@@ -5,10 +5,12 @@
 #include <sys/resource.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "app/scene.hpp"
 #include "dem/derived.hpp"
 #include "dem/engine.hpp"
+#include "dem/integrator.hpp"
 #include "dem/packing.hpp"
 #include "dem/protocol.hpp"
 
@@ -69,35 +71,119 @@ TEST(Engine, SameThreadCountGivesTheSameBitsEveryRun) {
   EXPECT_LT(dmax, 1e-12);
 }
 
-TEST(Engine, ThreadedStepsWithRebuildsAgreeWithOneThread) {
-  // A sheared frictional packing with a tiny skin: lists are rebuilt inside
-  // the threaded run, and with 3 and 4 threads on 36 particles per layer the
-  // pairs of one thread's block reach into more than one block beyond it.
+// A sheared frictional 3x3x4 box with a tiny skin: many list rebuilds, and
+// sliding contacts (which amplify any round-off difference).
+Particles sheared_packing(const DemConfig& c) {
+  Particles p = fcc_packing(c);
+  for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = 0.2 * std::sin(3.0 * p.z[i]);
+  return p;
+}
+
+TEST(Engine, KernelRoutesAndThreadCountsGiveTheSameBits) {
+  // Each particle's force is summed in one order whatever the thread count
+  // (own pairs, then its neighbours' shares in list order), and the kernel's
+  // variants differ only in instruction set (no FMA contraction, IEEE sqrt
+  // and division): every combination must give the same bits. With 3 and 4
+  // threads on 36 particles per layer a thread's pairs reach past its
+  // neighbour's range.
   DemConfig c = scene("[box]\nn = 3\nlayers = 4\n[contact]\nmu = 0.5\n");
   c.protocol.skin = 0.002;
-  auto run = [&](int threads) {
-    Particles p = fcc_packing(c);
-    for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = 0.2 * std::sin(3.0 * p.z[i]);
-    Engine e(c, p, threads);
+  auto run = [&](int threads, KernelRoute route) {
+    Engine e(c, sheared_packing(c), threads);
+    e.set_kernel_route(route);
     e.setup();
     e.run(1500);
     EXPECT_GT(e.neighbours().builds(), 5);
     return e.particles();
   };
-  const Particles one = run(1);
-  for (int threads : {2, 3, 4}) {
-    const Particles a = run(threads), b = run(threads);
-    double dmax = 0;
-    for (std::size_t i = 0; i < one.size(); ++i) {
-      ASSERT_EQ(a.x[i], b.x[i]);
-      ASSERT_EQ(a.wy[i], b.wy[i]);
-      dmax = std::max(dmax, std::fabs(a.x[i] - one.x[i]) + std::fabs(a.z[i] - one.z[i]) +
-                                std::fabs(a.wy[i] - one.wy[i]));
+  const Particles ref = run(1, KernelRoute::portable);
+  int checked = 0;
+  for (KernelRoute route : {KernelRoute::portable, KernelRoute::avx2, KernelRoute::avx512}) {
+    if (!kernel_route_available(route)) continue;
+    for (int threads : {1, 2, 3, 4}) {
+      const Particles a = run(threads, route);
+      for (std::size_t i = 0; i < ref.size(); ++i) {
+        ASSERT_EQ(a.x[i], ref.x[i]) << kernel_route_name(route) << ", " << threads << " threads";
+        ASSERT_EQ(a.z[i], ref.z[i]) << kernel_route_name(route) << ", " << threads << " threads";
+        ASSERT_EQ(a.wy[i], ref.wy[i]) << kernel_route_name(route) << ", " << threads << " threads";
+        ASSERT_EQ(a.fx[i], ref.fx[i]) << kernel_route_name(route) << ", " << threads << " threads";
+      }
+      ++checked;
     }
-    // Summation order only: 1e-16 for 2 and 4 threads, 7e-12 for 3 (the
-    // sliding contacts of this sheared box amplify round-off over 1500 steps).
-    EXPECT_LT(dmax, 1e-10) << threads << " threads";
   }
+  EXPECT_GE(checked, 4);
+}
+
+TEST(Engine, VectorKernelStepsAsTheScalarLawDoes) {
+  // The time step against velocity Verlet written out here with the serial
+  // half-list path (law::evaluate contact by contact), on unequal spheres
+  // (the kernel gathers radii and masses then), sliding, with rebuilds.
+  DemConfig c = scene("[box]\nn = 3\nlayers = 4\n[contact]\nmu = 0.5\n");
+  c.protocol.skin = 0.002;
+  Particles start = sheared_packing(c);
+  for (std::size_t i = 0; i < start.size(); i += 3) {
+    start.radius[i] *= 0.98;
+    start.mass[i] *= 0.98 * 0.98 * 0.98;
+  }
+  const int steps = 800;
+  Engine e(c, start, 2);
+  e.setup();
+  e.run(steps);
+
+  Particles p = start;
+  const ForceField ff = make_force_field(c, c.protocol.dt);
+  NeighbourList nl(c.protocol.skin, 1);
+  nl.build(p, ff.planes);
+  ForceScratch scratch;
+  compute_forces(p, nl, ff, false, scratch);
+  for (int s = 0; s < steps; ++s) {
+    initial_integrate(p, c.protocol.dt, 1);
+    if (nl.needs_rebuild(p)) nl.build(p, ff.planes);
+    compute_forces(p, nl, ff, true, scratch);
+    final_integrate(p, c.protocol.dt, 1);
+  }
+  EXPECT_GT(nl.builds(), 3);
+  EXPECT_EQ(nl.builds(), e.neighbours().builds());
+  double dx = 0, dw = 0, df = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    dx = std::max({dx, std::fabs(p.x[i] - e.particles().x[i]), std::fabs(p.z[i] - e.particles().z[i])});
+    dw = std::max(dw, std::fabs(p.wy[i] - e.particles().wy[i]));
+    df = std::max(df, std::fabs(p.fz[i] - e.particles().fz[i]));
+  }
+  // Only the order of summation differs.
+  std::printf("vector kernel against the scalar law after %d steps: position %.2g, spin %.2g, force %.2g\n",
+              steps, dx, dw, df);
+  EXPECT_LT(dx, 1e-12);
+  EXPECT_LT(dw, 1e-9);
+  EXPECT_LT(df, 1e-9);
+}
+
+TEST(Engine, ReadingTheListsBetweenRunsChangesNothing) {
+  // The kernel keeps its own copy of the histories; every access to the
+  // lists between runs (snapshot, state, a non-const neighbours()) copies
+  // them back and forth. Stopping and reading must give the same bits as
+  // one uninterrupted run.
+  DemConfig c = scene("[box]\nn = 3\nlayers = 4\n[contact]\nmu = 0.5\n");
+  c.protocol.skin = 0.002;
+  Engine whole(c, sheared_packing(c), 2);
+  whole.setup();
+  whole.run(900);
+  Engine parts(c, sheared_packing(c), 2);
+  parts.setup();
+  for (int k = 0; k < 3; ++k) {
+    parts.run(300);
+    const Snapshot s = parts.snapshot();
+    EXPECT_FALSE(s.contacts.empty());
+    NeighbourList::State st = parts.neighbours().state();
+    parts.neighbours().restore(std::move(st));
+  }
+  const Particles& a = whole.particles();
+  const Particles& b = parts.particles();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.x[i], b.x[i]);
+    ASSERT_EQ(a.wz[i], b.wz[i]);
+  }
+  EXPECT_EQ(whole.neighbours().pairs().shear, parts.neighbours().pairs().shear);
 }
 
 TEST(Engine, HistorySurvivesNeighbourListRebuilds) {

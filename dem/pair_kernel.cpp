@@ -1,0 +1,170 @@
+#include "dem/pair_kernel.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <stdexcept>
+
+namespace cvd::dem {
+
+namespace detail {
+// The variants (pair_kernel_body.hpp); the AVX2 and AVX-512 ones exist only
+// when CMake built them (CVD_DEM_AVX2, CVD_DEM_AVX512).
+#define CVD_DEM_KERNEL_DECLARE(name)                                                     \
+  double name(const Particles&, const BodyRecords&, PairBlocks&, const law::Params&, bool, bool, \
+              int, int, const ForceArrays&);
+CVD_DEM_KERNEL_DECLARE(pair_kernel_portable)
+CVD_DEM_KERNEL_DECLARE(pair_kernel_avx2)
+CVD_DEM_KERNEL_DECLARE(pair_kernel_avx512)
+#undef CVD_DEM_KERNEL_DECLARE
+}  // namespace detail
+
+bool kernel_route_available(KernelRoute r) {
+  switch (r) {
+    case KernelRoute::automatic:
+    case KernelRoute::portable:
+      return true;
+    case KernelRoute::avx2:
+#if defined(CVD_DEM_AVX2_VARIANT)
+      return __builtin_cpu_supports("avx2");
+#else
+      return false;
+#endif
+    case KernelRoute::avx512:
+#if defined(CVD_DEM_AVX512_VARIANT)
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw");
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+KernelRoute resolve_kernel_route(KernelRoute r) {
+  if (r != KernelRoute::automatic) {
+    if (!kernel_route_available(r))
+      throw std::invalid_argument(std::string("DEM kernel route ") + kernel_route_name(r) +
+                                  " is not built or not supported by this CPU");
+    return r;
+  }
+  for (KernelRoute best : {KernelRoute::avx512, KernelRoute::avx2})
+    if (kernel_route_available(best)) return best;
+  return KernelRoute::portable;
+}
+
+const char* kernel_route_name(KernelRoute r) {
+  switch (r) {
+    case KernelRoute::automatic: return "automatic";
+    case KernelRoute::portable: return "portable";
+    case KernelRoute::avx2: return "avx2";
+    case KernelRoute::avx512: return "avx512";
+  }
+  return "?";
+}
+
+void BodyRecords::resize(std::size_t n) {
+  // One spare record's worth for the 64-byte alignment.
+  store_.assign(static_cast<std::size_t>(width) * (n + 1), 0.0);
+  const auto addr = reinterpret_cast<std::uintptr_t>(store_.data());
+  base_ = store_.data() + ((64 - addr % 64) % 64) / sizeof(double);
+}
+
+namespace {
+constexpr int L = PairBlocks::lanes;
+// Index of component c of the entry at position q = lanes * slot + lane.
+inline std::size_t shear_index(int q, int c) {
+  return static_cast<std::size_t>(q / L) * 3 * L + static_cast<std::size_t>(c * L + q % L);
+}
+}  // namespace
+
+void PairBlocks::build(const PairList& half, int particle_count) {
+  const int np = particle_count;
+  particles = np;
+  const int nb = (np + L - 1) / L;
+  slot_begin.assign(static_cast<std::size_t>(nb) + 1, 0);
+  for (int b = 0; b < nb; ++b) {
+    int slots = 0;
+    for (int i = L * b; i < std::min(np, L * b + L); ++i)
+      slots = std::max(slots, half.offset[i + 1] - half.offset[i]);
+    slot_begin[b + 1] = slot_begin[b] + slots;
+  }
+  const std::size_t total = static_cast<std::size_t>(L) * slot_begin[nb];
+  // Padding: each lane points at its own particle (the last one beyond the end).
+  nbr.resize(total);
+  for (int b = 0; b < nb; ++b)
+    for (int s = slot_begin[b]; s < slot_begin[b + 1]; ++s)
+      for (int l = 0; l < L; ++l) nbr[static_cast<std::size_t>(L) * s + l] = std::min(L * b + l, np - 1);
+  position.resize(half.pairs());
+  rev_offset.assign(static_cast<std::size_t>(np) + 1, 0);
+  for (int i = 0; i < np; ++i)
+    for (int e = half.offset[i]; e < half.offset[i + 1]; ++e) {
+      const int j = half.j[e];
+      position[e] = (slot_begin[i / L] + (e - half.offset[i])) * L + i % L;
+      nbr[position[e]] = j;
+      ++rev_offset[j + 1];
+    }
+  for (int i = 0; i < np; ++i) rev_offset[i + 1] += rev_offset[i];
+  // Reverse entries in list order (ascending i for each j).
+  rev_position.resize(half.pairs());
+  std::vector<int> fill(rev_offset.begin(), rev_offset.end() - 1);
+  for (int i = 0; i < np; ++i)
+    for (int e = half.offset[i]; e < half.offset[i + 1]; ++e) rev_position[fill[half.j[e]]++] = position[e];
+  shear.assign(3 * total, 0.0);
+  j_side.assign(6 * total, 0.0);
+}
+
+void PairBlocks::load_history(const PairList& half) {
+  const int n = static_cast<int>(half.pairs());
+  for (int e = 0; e < n; ++e)
+    for (int c = 0; c < 3; ++c)
+      shear[shear_index(position[e], c)] = half.shear[3 * static_cast<std::size_t>(e) + c];
+}
+
+void PairBlocks::store_history(PairList& half) const {
+  const int n = static_cast<int>(half.pairs());
+  for (int e = 0; e < n; ++e)
+    for (int c = 0; c < 3; ++c)
+      half.shear[3 * static_cast<std::size_t>(e) + c] = shear[shear_index(position[e], c)];
+}
+
+double pair_blocks_forces(KernelRoute route, const Particles& p, const BodyRecords& rec,
+                          PairBlocks& pb, const law::Params& lp, bool update, bool uniform,
+                          int b0, int b1, const ForceArrays& out) {
+  if (b0 >= b1) return 0;
+  switch (route) {
+#if defined(CVD_DEM_AVX512_VARIANT)
+    case KernelRoute::avx512:
+      return detail::pair_kernel_avx512(p, rec, pb, lp, update, uniform, b0, b1, out);
+#endif
+#if defined(CVD_DEM_AVX2_VARIANT)
+    case KernelRoute::avx2:
+      return detail::pair_kernel_avx2(p, rec, pb, lp, update, uniform, b0, b1, out);
+#endif
+    default:
+      return detail::pair_kernel_portable(p, rec, pb, lp, update, uniform, b0, b1, out);
+  }
+}
+
+void j_side_forces(const PairBlocks& pb, int begin, int end, const ForceArrays& out) {
+  const double* js = pb.j_side.data();
+  for (int j = begin; j < end; ++j) {
+    double f[6] = {out.fx[j], out.fy[j], out.fz[j], out.tx[j], out.ty[j], out.tz[j]};
+    for (int k = pb.rev_offset[j]; k < pb.rev_offset[j + 1]; ++k) {
+      const int q = pb.rev_position[k];
+      const double* e = js + static_cast<std::size_t>(q / L) * 6 * L + q % L;
+      for (int c = 0; c < 6; ++c) f[c] -= e[c * L];
+    }
+    out.fx[j] = f[0], out.fy[j] = f[1], out.fz[j] = f[2];
+    out.tx[j] = f[3], out.ty[j] = f[4], out.tz[j] = f[5];
+  }
+}
+
+bool uniform_spheres(const Particles& p) {
+  const std::size_t n = p.size();
+  bool uniform = true;
+  for (std::size_t i = 0; i < n; ++i)
+    uniform &= (p.mass[i] == p.mass[0]) & (p.radius[i] == p.radius[0]);
+  return uniform;
+}
+
+}  // namespace cvd::dem

@@ -1,0 +1,93 @@
+#pragma once
+// The pair loop of the time step, on the half list laid out for vector code.
+//
+// Particles sit in blocks of 8 consecutive indices, one per vector lane; a
+// block's half-list entries (pairs i < j) are in slots, slot k holding every
+// lane's k-th neighbour. So a lane loads its own particle's data contiguous
+// with the other lanes', sums the pair's force on i in a register, and
+// writes the force on j into the slot's j-side buffer; the owner of j adds
+// those in afterwards, in the order of its reverse list (j_side_forces).
+// The neighbours' data come from a packed copy of each particle's position,
+// velocity and spin (8 doubles, one cache line: BodyRecords), which the
+// AVX-512 route reads with 8 loads and an in-register transpose instead of
+// 9 gathers (gathers were half the loop's time on this CPU).
+//
+// The canonical store stays the half list (PairList: shear[3 e]) that the
+// neighbour list builds and carries across rebuilds and that checkpoints
+// and the static routes read and write; the engine copies the histories in
+// (load_history) and out (store_history) around its runs.
+#include <cstdint>
+#include <vector>
+
+#include "dem/contact_law.hpp"
+#include "dem/forces.hpp"
+#include "dem/neighbour_list.hpp"
+#include "dem/particles.hpp"
+
+namespace cvd::dem {
+
+// The compiled variants of the kernel: the same source built for the
+// baseline instruction set, for AVX2 and for AVX-512, picked at run time by
+// what the CPU has (`automatic`). All use separate multiplies and adds
+// (-ffp-contract=off) and IEEE division and square root, so they give the
+// same bits.
+enum class KernelRoute { automatic, portable, avx2, avx512 };
+bool kernel_route_available(KernelRoute r);  // compiled in and supported by this CPU
+KernelRoute resolve_kernel_route(KernelRoute r);  // automatic -> the best available
+const char* kernel_route_name(KernelRoute r);
+
+// x y z vx vy vz wx wy of each particle in one 64-byte-aligned cache line
+// (wz is read from Particles).
+class BodyRecords {
+ public:
+  static constexpr int width = 8;
+  void resize(std::size_t n);
+  double* data() { return base_; }
+  const double* data() const { return base_; }
+  void pack(const Particles& p, int i) {
+    double* r = base_ + static_cast<std::size_t>(width) * i;
+    r[0] = p.x[i], r[1] = p.y[i], r[2] = p.z[i];
+    r[3] = p.vx[i], r[4] = p.vy[i], r[5] = p.vz[i];
+    r[6] = p.wx[i], r[7] = p.wy[i];
+  }
+
+ private:
+  std::vector<double> store_;
+  double* base_ = nullptr;
+};
+
+struct PairBlocks {
+  static constexpr int lanes = 8;
+  int particles = 0;
+  std::vector<int> slot_begin;  // block b's slots: [slot_begin[b], slot_begin[b + 1])
+  // lanes per slot: the neighbour j, or the lane's own particle (padding);
+  // 64-bit so that GCC vectorises the lane loop 8 wide, as the doubles.
+  std::vector<std::int64_t> nbr;
+  std::vector<double> shear;   // 3 lanes per slot: component c of lane l at lanes c + l
+  std::vector<double> j_side;  // 6 lanes per slot: fx fy fz tx ty tz to subtract from j
+  std::vector<int> position;   // per half-list entry e: lanes * slot + lane
+  // Per particle j: the positions where it is the neighbour, in list order.
+  std::vector<int> rev_offset, rev_position;
+
+  int blocks() const { return static_cast<int>(slot_begin.size()) - 1; }
+  // Layout from the half list's pairs (not its histories).
+  void build(const PairList& half, int particle_count);
+  void load_history(const PairList& half);
+  void store_history(PairList& half) const;
+};
+
+// Pair forces and torques on the particles of blocks [b0, b1) from their
+// own half-list entries, written (not added) into out, and their
+// neighbours' share into the j-side buffer; returns the largest overlap.
+// uniform: every particle has the radius and mass of particle 0.
+double pair_blocks_forces(KernelRoute route, const Particles& p, const BodyRecords& rec,
+                          PairBlocks& pb, const law::Params& lp, bool update, bool uniform,
+                          int b0, int b1, const ForceArrays& out);
+// Subtracts the j-side shares of particles [begin, end) (after every
+// block's pair_blocks_forces).
+void j_side_forces(const PairBlocks& pb, int begin, int end, const ForceArrays& out);
+
+// Equal radii and masses everywhere.
+bool uniform_spheres(const Particles& p);
+
+}  // namespace cvd::dem

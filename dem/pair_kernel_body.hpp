@@ -1,0 +1,235 @@
+// The pair kernel (pair_kernel.hpp), included once by each of
+// pair_kernel_{portable,avx2,avx512}.cpp, each compiled for its instruction
+// set and defining CVD_DEM_KERNEL_VARIANT as the name of its entry point.
+// No include guard on purpose: one inclusion per translation unit.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#if defined(__AVX512F__)
+// GCC 12 reports its own _mm512_undefined_pd() inside the unpack and gather
+// intrinsics as maybe uninitialised; the warning is about the header.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+#endif
+
+#include "dem/pair_kernel.hpp"
+
+#if !defined(CVD_DEM_KERNEL_VARIANT)
+#error "define CVD_DEM_KERNEL_VARIANT before including pair_kernel_body.hpp"
+#endif
+
+namespace cvd::dem::detail {
+namespace {
+
+constexpr int L = PairBlocks::lanes;
+constexpr int W = BodyRecords::width;
+
+// The neighbours of one slot's lanes: nj[c][l] is value c (x y z vx vy vz
+// wx wy wz) of lane l's neighbour.
+inline void load_neighbours(const double* __restrict rec, const double* __restrict wz,
+                            const std::int64_t* __restrict nb, double (*__restrict nj)[L]) {
+#if defined(__AVX512F__)
+  // Eight records (one cache line each), transposed in registers.
+  __m512d r[L];
+  for (int l = 0; l < L; ++l) r[l] = _mm512_load_pd(rec + W * nb[l]);
+  __m512d t[L], u[L];
+  for (int k = 0; k < L; k += 2) {
+    t[k] = _mm512_unpacklo_pd(r[k], r[k + 1]);      // elements 0 2 4 6 of k, k+1
+    t[k + 1] = _mm512_unpackhi_pd(r[k], r[k + 1]);  // elements 1 3 5 7
+  }
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  for (int k = 0; k < L; k += 4) {
+    u[k] = _mm512_permutex2var_pd(t[k], lo, t[k + 2]);          // element 0 | 4 of k..k+3
+    u[k + 1] = _mm512_permutex2var_pd(t[k], hi, t[k + 2]);      // 2 | 6
+    u[k + 2] = _mm512_permutex2var_pd(t[k + 1], lo, t[k + 3]);  // 1 | 5
+    u[k + 3] = _mm512_permutex2var_pd(t[k + 1], hi, t[k + 3]);  // 3 | 7
+  }
+  const __m512i first = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+  const __m512i second = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+  const int element[4][2] = {{0, 4}, {2, 6}, {1, 5}, {3, 7}};
+  for (int k = 0; k < 4; ++k) {
+    _mm512_store_pd(nj[element[k][0]], _mm512_permutex2var_pd(u[k], first, u[k + 4]));
+    _mm512_store_pd(nj[element[k][1]], _mm512_permutex2var_pd(u[k], second, u[k + 4]));
+  }
+  _mm512_store_pd(nj[8], _mm512_i64gather_pd(_mm512_loadu_si512(nb), wz, 8));
+#else
+  for (int l = 0; l < L; ++l) {
+    const double* r = rec + W * nb[l];
+    for (int c = 0; c < W; ++c) nj[c][l] = r[c];
+    nj[8][l] = wz[nb[l]];
+  }
+#endif
+}
+
+// One block of L particles: every slot's law in one branch-free vector loop
+// over the lanes (law::evaluate written out operation for operation, with
+// selects for the cap); the force on i is summed per lane, the force on j
+// goes to the slot's j-side buffer.
+// Tail: the last, partly filled block (its lanes are clamped to the last
+// particle and gathered instead of loaded).
+template <bool Update, bool Uniform, bool Tail>
+double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& pb,
+                    const law::Params& lp, int b, const ForceArrays& out) {
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict rad = p.radius.data();
+  const double* __restrict m = p.mass.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const double* __restrict rec = records.data();
+  // 64-bit indices, like nbr: GCC then vectorises the lane loop 8 wide.
+  const std::int64_t last = pb.particles - 1;
+  const std::int64_t i0 = static_cast<std::int64_t>(L) * b;
+  const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
+               dt = lp.dt;
+  // Equal spheres: one radius, and m_eff once by the per-pair formula.
+  const double rad_uniform = rad[0];
+  const double meff_uniform = law::effective_mass(m[0], m[0]);
+
+  alignas(64) double sfx[L] = {}, sfy[L] = {}, sfz[L] = {};
+  alignas(64) double stx[L] = {}, sty[L] = {}, stz[L] = {};
+  alignas(64) double sov[L] = {};
+  alignas(64) double nj[9][L];
+  const int s_end = pb.slot_begin[b + 1];
+  for (int s = pb.slot_begin[b]; s < s_end; ++s) {
+    const std::int64_t* __restrict nb = pb.nbr.data() + L * s;
+    double* __restrict sh = pb.shear.data() + 3 * L * s;
+    double* __restrict js = pb.j_side.data() + 6 * L * s;
+    load_neighbours(rec, wz, nb, nj);
+#pragma omp simd
+    for (std::int64_t l = 0; l < L; ++l) {
+      const std::int64_t i = Tail ? std::min(i0 + l, last) : i0 + l;
+      const std::int64_t j = nb[l];
+      const double dx = x[i] - nj[0][l], dy = y[i] - nj[1][l], dz = z[i] - nj[2][l];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radi = Uniform ? rad_uniform : rad[i], radj = Uniform ? rad_uniform : rad[j];
+      const double radsum = radi + radj;
+      // j == i pads a lane with fewer neighbours than the block's slots.
+      const bool touching = (j != i) & (rsq < radsum * radsum);
+      const double r = std::sqrt(rsq);
+      const double rinv = 1.0 / r;
+      const double rsqinv = 1.0 / rsq;
+      const double wr1 = (radi * wx[i] + radj * nj[6][l]) * rinv;
+      const double wr2 = (radi * wy[i] + radj * nj[7][l]) * rinv;
+      const double wr3 = (radi * wz[i] + radj * nj[8][l]) * rinv;
+      const double meff = Uniform ? meff_uniform : m[i] * m[j] / (m[i] + m[j]);
+      const double vr1 = vx[i] - nj[3][l], vr2 = vy[i] - nj[4][l], vr3 = vz[i] - nj[5][l];
+      // Normal: spring minus dashpot, as a coefficient of d.
+      const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
+      const double damp = meff * gamma_n * vnnr * rsqinv;
+      const double ccel = kn * (radsum - r) * rinv - damp;
+      // Tangential velocity at the contact.
+      const double vt1 = vr1 - dx * vnnr * rsqinv;
+      const double vt2 = vr2 - dy * vnnr * rsqinv;
+      const double vt3 = vr3 - dz * vnnr * rsqinv;
+      const double vtr1 = vt1 - (dz * wr2 - dy * wr3);
+      const double vtr2 = vt2 - (dx * wr3 - dz * wr1);
+      const double vtr3 = vt3 - (dy * wr1 - dx * wr2);
+      // History: increment, |s|^2, projection (law::advance_history).
+      double s0 = sh[l], s1 = sh[L + l], s2 = sh[2 * L + l];
+      if (Update) {
+        s0 += vtr1 * dt;
+        s1 += vtr2 * dt;
+        s2 += vtr3 * dt;
+      }
+      const double shrmag_sq = s0 * s0 + s1 * s1 + s2 * s2;
+      double rsht = s0 * dx + s1 * dy + s2 * dz;
+      rsht *= rsqinv;
+      if (Update) {
+        s0 -= rsht * dx;
+        s1 -= rsht * dy;
+        s2 -= rsht * dz;
+      }
+      // Tangential spring and dashpot, then the Coulomb cap (law::coulomb_cap:
+      // its early exit below (1 - 1e-12) fn^2 decides as fsmag > fn does).
+      double fs1 = -(kt * s0 + meff * gamma_t * vtr1);
+      double fs2 = -(kt * s1 + meff * gamma_t * vtr2);
+      double fs3 = -(kt * s2 + meff * gamma_t * vtr3);
+      const double fsmag = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
+      const double fn = mu * std::fabs(ccel * r);
+      const bool sliding = fsmag > fn;
+      const bool history = shrmag_sq != 0.0;
+      const double ratio = fn / fsmag;
+      const double cd = meff * gamma_t;
+      const double c1 = cd * vtr1 / kt, c2 = cd * vtr2 / kt, c3 = cd * vtr3 / kt;
+      const bool rescale = sliding && history;
+      s0 = rescale ? ratio * (s0 + c1) - c1 : s0;
+      s1 = rescale ? ratio * (s1 + c2) - c2 : s1;
+      s2 = rescale ? ratio * (s2 + c3) - c3 : s2;
+      fs1 = sliding ? (history ? fs1 * ratio : 0.0) : fs1;
+      fs2 = sliding ? (history ? fs2 * ratio : 0.0) : fs2;
+      fs3 = sliding ? (history ? fs3 * ratio : 0.0) : fs3;
+      // A pair not touching loses its history.
+      sh[l] = touching ? s0 : 0.0;
+      sh[L + l] = touching ? s1 : 0.0;
+      sh[2 * L + l] = touching ? s2 : 0.0;
+      const double fx = touching ? dx * ccel + fs1 : 0.0;
+      const double fy = touching ? dy * ccel + fs2 : 0.0;
+      const double fz = touching ? dz * ccel + fs3 : 0.0;
+      // (d x F_t) / r: the torque on i is -R_i times it, on j -R_j times it.
+      const double t1 = touching ? rinv * (dy * fs3 - dz * fs2) : 0.0;
+      const double t2 = touching ? rinv * (dz * fs1 - dx * fs3) : 0.0;
+      const double t3 = touching ? rinv * (dx * fs2 - dy * fs1) : 0.0;
+      sfx[l] += fx;
+      sfy[l] += fy;
+      sfz[l] += fz;
+      stx[l] -= radi * t1;
+      sty[l] -= radi * t2;
+      stz[l] -= radi * t3;
+      js[l] = fx;
+      js[L + l] = fy;
+      js[2 * L + l] = fz;
+      js[3 * L + l] = radj * t1;
+      js[4 * L + l] = radj * t2;
+      js[5 * L + l] = radj * t3;
+      sov[l] = std::max(sov[l], touching ? radsum - r : 0.0);
+    }
+  }
+  const int count = Tail ? static_cast<int>(pb.particles - i0) : L;
+  double max_overlap = 0;
+  for (int l = 0; l < count; ++l) {
+    out.fx[i0 + l] = sfx[l];
+    out.fy[i0 + l] = sfy[l];
+    out.fz[i0 + l] = sfz[l];
+    out.tx[i0 + l] = stx[l];
+    out.ty[i0 + l] = sty[l];
+    out.tz[i0 + l] = stz[l];
+    max_overlap = std::max(max_overlap, sov[l]);
+  }
+  return max_overlap;
+}
+
+template <bool Update, bool Uniform>
+double blocks_forces(const Particles& p, const BodyRecords& rec, PairBlocks& pb,
+                     const law::Params& lp, int b0, int b1, const ForceArrays& out) {
+  double max_overlap = 0;
+  const int full_blocks = pb.particles / L;  // blocks with every lane a particle
+  for (int b = b0; b < b1; ++b)
+    max_overlap =
+        std::max(max_overlap, b < full_blocks
+                                  ? block_forces<Update, Uniform, false>(p, rec, pb, lp, b, out)
+                                  : block_forces<Update, Uniform, true>(p, rec, pb, lp, b, out));
+  return max_overlap;
+}
+
+}  // namespace
+
+double CVD_DEM_KERNEL_VARIANT(const Particles& p, const BodyRecords& rec, PairBlocks& pb,
+                              const law::Params& lp, bool update, bool uniform, int b0, int b1,
+                              const ForceArrays& out) {
+  if (update)
+    return uniform ? blocks_forces<true, true>(p, rec, pb, lp, b0, b1, out)
+                   : blocks_forces<true, false>(p, rec, pb, lp, b0, b1, out);
+  return uniform ? blocks_forces<false, true>(p, rec, pb, lp, b0, b1, out)
+                 : blocks_forces<false, false>(p, rec, pb, lp, b0, b1, out);
+}
+
+}  // namespace cvd::dem::detail

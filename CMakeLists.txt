@@ -19,7 +19,6 @@ option(CVD_BUILD_BENCH "Build the benchmarks" ON)
 # machine's CPU (AVX-512 here); OFF for a binary that runs on any x86-64.
 # Only files that include neither Eigen nor deal.II get the flag (their
 # alignment ABI depends on it).
-option(CVD_DEM_AVX2 "Build the AVX2 variant of the DEM pair kernel (run-time dispatch)" ON)
 option(CVD_DEM_AVX512 "Build the AVX-512 variant of the DEM pair kernel (run-time dispatch)" ON)
 option(CVD_WERROR "Treat warnings in the project's own code as errors" OFF)
 

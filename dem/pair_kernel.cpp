@@ -7,13 +7,12 @@
 namespace cvd::dem {
 
 namespace detail {
-// The variants (pair_kernel_body.hpp); the AVX2 and AVX-512 ones exist only
-// when CMake built them (CVD_DEM_AVX2, CVD_DEM_AVX512).
+// The variants (pair_kernel_body.hpp); the AVX-512 one exists only when
+// CMake built it (CVD_DEM_AVX512).
 #define CVD_DEM_KERNEL_DECLARE(name)                                                     \
   double name(const Particles&, const BodyRecords&, PairBlocks&, const law::Params&, bool, bool, \
               int, int, const ForceArrays&);
 CVD_DEM_KERNEL_DECLARE(pair_kernel_portable)
-CVD_DEM_KERNEL_DECLARE(pair_kernel_avx2)
 CVD_DEM_KERNEL_DECLARE(pair_kernel_avx512)
 #undef CVD_DEM_KERNEL_DECLARE
 }  // namespace detail
@@ -23,12 +22,6 @@ bool kernel_route_available(KernelRoute r) {
     case KernelRoute::automatic:
     case KernelRoute::portable:
       return true;
-    case KernelRoute::avx2:
-#if defined(CVD_DEM_AVX2_VARIANT)
-      return __builtin_cpu_supports("avx2");
-#else
-      return false;
-#endif
     case KernelRoute::avx512:
 #if defined(CVD_DEM_AVX512_VARIANT)
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
@@ -47,16 +40,13 @@ KernelRoute resolve_kernel_route(KernelRoute r) {
                                   " is not built or not supported by this CPU");
     return r;
   }
-  for (KernelRoute best : {KernelRoute::avx512, KernelRoute::avx2})
-    if (kernel_route_available(best)) return best;
-  return KernelRoute::portable;
+  return kernel_route_available(KernelRoute::avx512) ? KernelRoute::avx512 : KernelRoute::portable;
 }
 
 const char* kernel_route_name(KernelRoute r) {
   switch (r) {
     case KernelRoute::automatic: return "automatic";
     case KernelRoute::portable: return "portable";
-    case KernelRoute::avx2: return "avx2";
     case KernelRoute::avx512: return "avx512";
   }
   return "?";
@@ -135,10 +125,6 @@ double pair_blocks_forces(KernelRoute route, const Particles& p, const BodyRecor
 #if defined(CVD_DEM_AVX512_VARIANT)
     case KernelRoute::avx512:
       return detail::pair_kernel_avx512(p, rec, pb, lp, update, uniform, b0, b1, out);
-#endif
-#if defined(CVD_DEM_AVX2_VARIANT)
-    case KernelRoute::avx2:
-      return detail::pair_kernel_avx2(p, rec, pb, lp, update, uniform, b0, b1, out);
 #endif
     default:
       return detail::pair_kernel_portable(p, rec, pb, lp, update, uniform, b0, b1, out);

@@ -27,11 +27,15 @@
 namespace cvd::dem {
 
 // The compiled variants of the kernel: the same source built for the
-// baseline instruction set, for AVX2 and for AVX-512, picked at run time by
-// what the CPU has (`automatic`). All use separate multiplies and adds
-// (-ffp-contract=off) and IEEE division and square root, so they give the
-// same bits.
-enum class KernelRoute { automatic, portable, avx2, avx512 };
+// baseline instruction set (lanes one by one, law::evaluate) and for
+// AVX-512 (8 lanes at once, branch-free), picked at run time by what the CPU
+// has (`automatic`). Both use separate multiplies and adds
+// (-ffp-contract=off) and IEEE division and square root, and the vector
+// form is law::evaluate operation for operation, so they give the same
+// bits. (An AVX2 build of the portable form measured no faster than the
+// baseline one, and GCC 12 does not vectorise the lane loop without
+// AVX-512's masks.)
+enum class KernelRoute { automatic, portable, avx512 };
 bool kernel_route_available(KernelRoute r);  // compiled in and supported by this CPU
 KernelRoute resolve_kernel_route(KernelRoute r);  // automatic -> the best available
 const char* kernel_route_name(KernelRoute r);

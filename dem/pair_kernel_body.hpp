@@ -1,6 +1,6 @@
 // The pair kernel (pair_kernel.hpp), included once by each of
-// pair_kernel_{portable,avx2,avx512}.cpp, each compiled for its instruction
-// set and defining CVD_DEM_KERNEL_VARIANT as the name of its entry point.
+// pair_kernel_{portable,avx512}.cpp, each compiled for its instruction set
+// and defining CVD_DEM_KERNEL_VARIANT as the name of its entry point.
 // No include guard on purpose: one inclusion per translation unit.
 #include <algorithm>
 #include <cmath>
@@ -26,11 +26,11 @@ namespace {
 constexpr int L = PairBlocks::lanes;
 constexpr int W = BodyRecords::width;
 
+#if defined(__AVX512F__)
 // The neighbours of one slot's lanes: nj[c][l] is value c (x y z vx vy vz
 // wx wy wz) of lane l's neighbour.
 inline void load_neighbours(const double* __restrict rec, const double* __restrict wz,
                             const std::int64_t* __restrict nb, double (*__restrict nj)[L]) {
-#if defined(__AVX512F__)
   // Eight records (one cache line each), transposed in registers.
   __m512d r[L];
   for (int l = 0; l < L; ++l) r[l] = _mm512_load_pd(rec + W * nb[l]);
@@ -55,14 +55,8 @@ inline void load_neighbours(const double* __restrict rec, const double* __restri
     _mm512_store_pd(nj[element[k][1]], _mm512_permutex2var_pd(u[k], second, u[k + 4]));
   }
   _mm512_store_pd(nj[8], _mm512_i64gather_pd(_mm512_loadu_si512(nb), wz, 8));
-#else
-  for (int l = 0; l < L; ++l) {
-    const double* r = rec + W * nb[l];
-    for (int c = 0; c < W; ++c) nj[c][l] = r[c];
-    nj[8][l] = wz[nb[l]];
-  }
-#endif
 }
+#endif
 
 // One block of L particles: every slot's law in one branch-free vector loop
 // over the lanes (law::evaluate written out operation for operation, with
@@ -88,8 +82,10 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   // 64-bit indices, like nbr: GCC then vectorises the lane loop 8 wide.
   const std::int64_t last = pb.particles - 1;
   const std::int64_t i0 = static_cast<std::int64_t>(L) * b;
+#if defined(__AVX512F__)
   const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
                dt = lp.dt;
+#endif
   // Equal spheres: one radius, and m_eff once by the per-pair formula.
   const double rad_uniform = rad[0];
   const double meff_uniform = law::effective_mass(m[0], m[0]);
@@ -97,18 +93,62 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   alignas(64) double sfx[L] = {}, sfy[L] = {}, sfz[L] = {};
   alignas(64) double stx[L] = {}, sty[L] = {}, stz[L] = {};
   alignas(64) double sov[L] = {};
+#if defined(__AVX512F__)
   alignas(64) double nj[9][L];
+#endif
   const int s_end = pb.slot_begin[b + 1];
   for (int s = pb.slot_begin[b]; s < s_end; ++s) {
     const std::int64_t* __restrict nb = pb.nbr.data() + L * s;
     double* __restrict sh = pb.shear.data() + 3 * L * s;
     double* __restrict js = pb.j_side.data() + 6 * L * s;
+#if !defined(__AVX512F__)
+    // Without AVX-512 (no masked operations, emulated or slow gathers) the
+    // lanes are evaluated one by one by law::evaluate, which skips the cap
+    // below the Coulomb limit; the same arithmetic, so the same bits.
+    for (std::int64_t l = 0; l < L; ++l) {
+      const std::int64_t i = Tail ? std::min(i0 + l, last) : i0 + l;
+      const std::int64_t j = nb[l];
+      const double* rj = rec + W * j;
+      const double dx = x[i] - rj[0], dy = y[i] - rj[1], dz = z[i] - rj[2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radi = Uniform ? rad_uniform : rad[i], radj = Uniform ? rad_uniform : rad[j];
+      const double radsum = radi + radj;
+      if (j == i || !(rsq < radsum * radsum)) {
+        sh[l] = sh[L + l] = sh[2 * L + l] = 0.0;
+        for (int c = 0; c < 6; ++c) js[c * L + l] = 0.0;
+        continue;
+      }
+      const law::Geometry g = law::make_geometry(dx, dy, dz);
+      const law::Vec wr = law::rotation_rate(radi, wx[i], wy[i], wz[i], radj, rj[6], rj[7], wz[j], g);
+      const double meff = Uniform ? meff_uniform : law::effective_mass(m[i], m[j]);
+      double s3[3] = {sh[l], sh[L + l], sh[2 * L + l]};
+      const law::Result res = law::evaluate(lp, g, radsum, meff, vx[i] - rj[3], vy[i] - rj[4],
+                                            vz[i] - rj[5], wr.x, wr.y, wr.z, s3, Update);
+      sh[l] = s3[0], sh[L + l] = s3[1], sh[2 * L + l] = s3[2];
+      sfx[l] += res.fx;
+      sfy[l] += res.fy;
+      sfz[l] += res.fz;
+      stx[l] -= radi * res.tor1;
+      sty[l] -= radi * res.tor2;
+      stz[l] -= radi * res.tor3;
+      js[l] = res.fx;
+      js[L + l] = res.fy;
+      js[2 * L + l] = res.fz;
+      js[3 * L + l] = radj * res.tor1;
+      js[4 * L + l] = radj * res.tor2;
+      js[5 * L + l] = radj * res.tor3;
+      sov[l] = std::max(sov[l], radsum - g.r);
+    }
+#else
     load_neighbours(rec, wz, nb, nj);
 #pragma omp simd
     for (std::int64_t l = 0; l < L; ++l) {
       const std::int64_t i = Tail ? std::min(i0 + l, last) : i0 + l;
       const std::int64_t j = nb[l];
-      const double dx = x[i] - nj[0][l], dy = y[i] - nj[1][l], dz = z[i] - nj[2][l];
+      const double xj = nj[0][l], yj = nj[1][l], zj = nj[2][l];
+      const double vxj = nj[3][l], vyj = nj[4][l], vzj = nj[5][l];
+      const double wxj = nj[6][l], wyj = nj[7][l], wzj = nj[8][l];
+      const double dx = x[i] - xj, dy = y[i] - yj, dz = z[i] - zj;
       const double rsq = dx * dx + dy * dy + dz * dz;
       const double radi = Uniform ? rad_uniform : rad[i], radj = Uniform ? rad_uniform : rad[j];
       const double radsum = radi + radj;
@@ -117,11 +157,11 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
       const double r = std::sqrt(rsq);
       const double rinv = 1.0 / r;
       const double rsqinv = 1.0 / rsq;
-      const double wr1 = (radi * wx[i] + radj * nj[6][l]) * rinv;
-      const double wr2 = (radi * wy[i] + radj * nj[7][l]) * rinv;
-      const double wr3 = (radi * wz[i] + radj * nj[8][l]) * rinv;
+      const double wr1 = (radi * wx[i] + radj * wxj) * rinv;
+      const double wr2 = (radi * wy[i] + radj * wyj) * rinv;
+      const double wr3 = (radi * wz[i] + radj * wzj) * rinv;
       const double meff = Uniform ? meff_uniform : m[i] * m[j] / (m[i] + m[j]);
-      const double vr1 = vx[i] - nj[3][l], vr2 = vy[i] - nj[4][l], vr3 = vz[i] - nj[5][l];
+      const double vr1 = vx[i] - vxj, vr2 = vy[i] - vyj, vr3 = vz[i] - vzj;
       // Normal: spring minus dashpot, as a coefficient of d.
       const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
       const double damp = meff * gamma_n * vnnr * rsqinv;
@@ -192,6 +232,7 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
       js[5 * L + l] = radj * t3;
       sov[l] = std::max(sov[l], touching ? radsum - r : 0.0);
     }
+#endif
   }
   const int count = Tail ? static_cast<int>(pb.particles - i0) : L;
   double max_overlap = 0;

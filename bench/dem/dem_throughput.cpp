@@ -3,6 +3,8 @@
 // comparison scene), T threads. Prints particle-steps per second and the
 // peak memory.
 //   dem_throughput N LAYERS MU STEPS THREADS
+// CVD_DEM_KERNEL=portable|avx512 picks the pair kernel's variant
+// (default: the best this CPU has).
 #include <sys/resource.h>
 
 #include <chrono>
@@ -25,6 +27,13 @@ int main(int argc, char** argv) {
   const long steps = std::atol(argv[4]);
   const int threads = std::atoi(argv[5]);
   cvd::dem::Engine e(scene.dem, cvd::dem::fcc_packing(scene.dem), threads);
+  if (const char* k = std::getenv("CVD_DEM_KERNEL")) {
+    const std::string route = k;
+    using cvd::dem::KernelRoute;
+    e.set_kernel_route(route == "portable" ? KernelRoute::portable
+                       : route == "avx512" ? KernelRoute::avx512
+                                           : KernelRoute::automatic);
+  }
   e.setup();
   const auto t0 = std::chrono::steady_clock::now();
   e.run(steps);
@@ -33,8 +42,9 @@ int main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &ru);
   const double n = static_cast<double>(e.particles().size());
   std::printf("cvd: %.0f particles, %ld steps, %d threads: %.3f s, %.4g particle-steps/s, "
-              "%ld list builds, peak memory %.1f MiB\n",
+              "%ld list builds, peak memory %.1f MiB, %s kernel\n",
               n, steps, e.threads(), s, n * static_cast<double>(steps) / s, e.neighbours().builds(),
-              static_cast<double>(ru.ru_maxrss) / 1024.0);
+              static_cast<double>(ru.ru_maxrss) / 1024.0,
+              cvd::dem::kernel_route_name(e.kernel_route()));
   return 0;
 }

@@ -98,7 +98,7 @@ TEST(Engine, KernelRoutesAndThreadCountsGiveTheSameBits) {
   };
   const Particles ref = run(1, KernelRoute::portable);
   int checked = 0;
-  for (KernelRoute route : {KernelRoute::portable, KernelRoute::avx2, KernelRoute::avx512}) {
+  for (KernelRoute route : {KernelRoute::portable, KernelRoute::avx512}) {
     if (!kernel_route_available(route)) continue;
     for (int threads : {1, 2, 3, 4}) {
       const Particles a = run(threads, route);

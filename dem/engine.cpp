@@ -147,13 +147,15 @@ void Engine::run_threaded(std::int64_t steps) {
         begin = std::min(np, lanes * b0);
         end = std::min(np, lanes * b1);
       }
-      // My particles' pairs: their own forces, their neighbours' shares.
+      // My particles' pairs: their own forces, their neighbours' shares, and
+      // the shares of my particles whose pairs all lie in my range.
       my_overlap = std::max(my_overlap, pair_blocks_forces(route_, p, records_, blocks_, ff_.pair,
                                                            true, uniform, b0, b1, f));
 #pragma omp barrier
-      // Every pair is done: add my particles' shares, then walls, gravity and
-      // load, and finish my step (no one reads my velocities until barrier one).
-      j_side_forces(blocks_, begin, end, f);
+      // Every pair is done: add my particles' shares from earlier ranges, then
+      // walls, gravity and load, and finish my step (no one reads my
+      // velocities until barrier one).
+      remaining_j_side_forces(blocks_, b0, b1, f);
       my_overlap = std::max(my_overlap, body_forces(p, nl_, ff_, true, begin, end));
       for (int i = begin; i < end; ++i) final_integrate_particle(p, i, dt_);
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <tuple>
 
 #include "dem/derived.hpp"
 
@@ -16,17 +17,29 @@ std::array<WallPlane, wall_count> box_walls(const DemConfig& c) {
 
 namespace {
 // Site (i, j, layer) with 0 <= i < 2 nx, 0 <= j < 2 ny; occupied when
-// i + j + layer is even. Index order: layer, then j, then i (i fastest).
+// i + j + layer is even.
 struct Site {
   int i, j, layer;
 };
+// Sites per strip along y (about): see sites().
+constexpr int strip_sites = 20;
+// Index order: strips of about strip_sites rows along y, and in each strip
+// layer by layer from the base, then j, then i (i fastest). A particle's
+// neighbours then lie within one strip-layer of its index (rather than one
+// whole layer): the force loop finds them in cache on the large boxes. A
+// box up to 10 lattice constants deep is a single strip (layer, j, i).
 std::vector<Site> sites(const BoxParameters& b) {
   std::vector<Site> s;
   s.reserve(static_cast<std::size_t>(particle_count(b)));
-  for (int k = 0; k < b.layers; ++k)
-    for (int j = 0; j < 2 * b.ny; ++j)
-      for (int i = 0; i < 2 * b.nx; ++i)
-        if ((i + j + k) % 2 == 0) s.push_back({i, j, k});
+  const int rows = 2 * b.ny;
+  const int strips = std::max(1, (rows + strip_sites - 1) / strip_sites);
+  for (int st = 0; st < strips; ++st) {
+    const int j0 = rows * st / strips, j1 = rows * (st + 1) / strips;
+    for (int k = 0; k < b.layers; ++k)
+      for (int j = j0; j < j1; ++j)
+        for (int i = 0; i < 2 * b.nx; ++i)
+          if ((i + j + k) % 2 == 0) s.push_back({i, j, k});
+  }
   return s;
 }
 }  // namespace
@@ -51,24 +64,23 @@ Particles fcc_packing(const DemConfig& c) {
 }
 
 int layer_from_top(const BoxParameters& b, long index) {
-  return b.layers - static_cast<int>(index / top_layer_count(b));
+  return b.layers - sites(b)[static_cast<std::size_t>(index)].layer;
 }
 
 std::vector<long> loaded_particles(const BoxParameters& b, int count) {
-  const long per_layer = top_layer_count(b);
-  const long first = (b.layers - 1) * per_layer;
   const auto s = sites(b);
-  std::vector<long> idx(static_cast<std::size_t>(per_layer));
-  std::iota(idx.begin(), idx.end(), first);
-  // Twice the distance from the axis in units of a/2 along each axis.
-  auto dist2 = [&](long n) {
+  std::vector<long> idx;
+  for (std::size_t n = 0; n < s.size(); ++n)
+    if (s[n].layer == b.layers - 1) idx.push_back(static_cast<long>(n));
+  // Twice the distance from the axis in units of a/2 along each axis; ties
+  // go to the smaller (j, i), whatever the index order.
+  auto key = [&](long n) {
     const auto& q = s[static_cast<std::size_t>(n)];
     const long ex = 2L * q.i - (2L * b.nx - 1), ey = 2L * q.j - (2L * b.ny - 1);
-    return ex * ex + ey * ey;
+    return std::make_tuple(ex * ex + ey * ey, q.j, q.i);
   };
-  std::stable_sort(idx.begin(), idx.end(),
-                   [&](long u, long v) { return dist2(u) < dist2(v); });
-  idx.resize(static_cast<std::size_t>(std::min<long>(count, per_layer)));
+  std::sort(idx.begin(), idx.end(), [&](long u, long v) { return key(u) < key(v); });
+  idx.resize(static_cast<std::size_t>(std::min<long>(count, static_cast<long>(idx.size()))));
   std::sort(idx.begin(), idx.end());
   return idx;
 }

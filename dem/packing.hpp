@@ -19,16 +19,18 @@ struct WallPlane {
 // The five walls in dem::Wall order: base z = 0, sides at x, y = -+ L/2.
 std::array<WallPlane, wall_count> box_walls(const DemConfig& c);
 
-// Particles on the FCC sites at rest: layer by layer from the base, (001)
-// layers a/2 apart, the bottom layer touching the base, the outer lattice
+// Particles on the FCC sites at rest (index order: strips along y, each
+// layer by layer from the base; see packing.cpp), (001) layers a/2 apart, the bottom layer touching the base, the outer lattice
 // planes touching the side walls, box centred on x = y = 0.
 Particles fcc_packing(const DemConfig& c);
 
-// The layer (1 = top) a particle of the packing belongs to, from its index.
+// The layer (1 = top) a particle of the packing belongs to, from its index
+// (rebuilds the site list: for tests and setup, not loops).
 int layer_from_top(const BoxParameters& b, long index);
 
 // Indices of the `count` top-layer particles nearest the axis x = y = 0
-// (ties broken by index), chosen on the exact integer lattice coordinates.
+// (ties broken by the smaller row j, then column i), chosen on the exact
+// integer lattice coordinates; ascending.
 std::vector<long> loaded_particles(const BoxParameters& b, int count);
 
 }  // namespace cvd::dem

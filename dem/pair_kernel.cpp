@@ -52,13 +52,6 @@ const char* kernel_route_name(KernelRoute r) {
   return "?";
 }
 
-void BodyRecords::resize(std::size_t n) {
-  // One spare record's worth for the 64-byte alignment.
-  store_.assign(static_cast<std::size_t>(width) * (n + 1), 0.0);
-  const auto addr = reinterpret_cast<std::uintptr_t>(store_.data());
-  base_ = store_.data() + ((64 - addr % 64) % 64) / sizeof(double);
-}
-
 namespace {
 constexpr int L = PairBlocks::lanes;
 // Index of component c of the entry at position q = lanes * slot + lane.
@@ -99,6 +92,12 @@ void PairBlocks::build(const PairList& half, int particle_count) {
   std::vector<int> fill(rev_offset.begin(), rev_offset.end() - 1);
   for (int i = 0; i < np; ++i)
     for (int e = half.offset[i]; e < half.offset[i + 1]; ++e) rev_position[fill[half.j[e]]++] = position[e];
+  rev_first.assign(static_cast<std::size_t>(nb), np);
+  for (int i = 0; i < np; ++i)
+    for (int e = half.offset[i]; e < half.offset[i + 1]; ++e) {
+      int& first = rev_first[half.j[e] / L];
+      first = std::min(first, i);
+    }
   shear.assign(3 * total, 0.0);
   j_side.assign(6 * total, 0.0);
 }
@@ -117,20 +116,20 @@ void PairBlocks::store_history(PairList& half) const {
       half.shear[3 * static_cast<std::size_t>(e) + c] = shear[shear_index(position[e], c)];
 }
 
-double pair_blocks_forces(KernelRoute route, const Particles& p, const BodyRecords& rec,
-                          PairBlocks& pb, const law::Params& lp, bool update, bool uniform,
-                          int b0, int b1, const ForceArrays& out) {
-  if (b0 >= b1) return 0;
-  switch (route) {
+namespace {
+
+using Kernel = double (*)(const Particles&, const BodyRecords&, PairBlocks&, const law::Params&,
+                          bool, bool, int, int, const ForceArrays&);
+
+Kernel kernel_of(KernelRoute route) {
 #if defined(CVD_DEM_AVX512_VARIANT)
-    case KernelRoute::avx512:
-      return detail::pair_kernel_avx512(p, rec, pb, lp, update, uniform, b0, b1, out);
+  if (route == KernelRoute::avx512) return detail::pair_kernel_avx512;
 #endif
-    default:
-      return detail::pair_kernel_portable(p, rec, pb, lp, update, uniform, b0, b1, out);
-  }
+  (void)route;
+  return detail::pair_kernel_portable;
 }
 
+// Subtracts the j-side shares of particles [begin, end).
 void j_side_forces(const PairBlocks& pb, int begin, int end, const ForceArrays& out) {
   const double* js = pb.j_side.data();
   for (int j = begin; j < end; ++j) {
@@ -143,6 +142,27 @@ void j_side_forces(const PairBlocks& pb, int begin, int end, const ForceArrays& 
     out.fx[j] = f[0], out.fy[j] = f[1], out.fz[j] = f[2];
     out.tx[j] = f[3], out.ty[j] = f[4], out.tz[j] = f[5];
   }
+}
+
+}  // namespace
+
+double pair_blocks_forces(KernelRoute route, const Particles& p, const BodyRecords& rec,
+                          PairBlocks& pb, const law::Params& lp, bool update, bool uniform,
+                          int b0, int b1, const ForceArrays& out) {
+  const Kernel kernel = kernel_of(route);
+  double max_overlap = 0;
+  for (int b = b0; b < b1; ++b) {
+    max_overlap = std::max(max_overlap, kernel(p, rec, pb, lp, update, uniform, b, b + 1, out));
+    // A block's reverse entries come from i < j, so from blocks up to itself:
+    // done now if they all lie in this range.
+    if (pb.rev_first[b] >= L * b0) j_side_forces(pb, L * b, std::min(pb.particles, L * b + L), out);
+  }
+  return max_overlap;
+}
+
+void remaining_j_side_forces(const PairBlocks& pb, int b0, int b1, const ForceArrays& out) {
+  for (int b = b0; b < b1; ++b)
+    if (pb.rev_first[b] < L * b0) j_side_forces(pb, L * b, std::min(pb.particles, L * b + L), out);
 }
 
 bool uniform_spheres(const Particles& p) {

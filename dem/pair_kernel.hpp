@@ -40,16 +40,24 @@ bool kernel_route_available(KernelRoute r);  // compiled in and supported by thi
 KernelRoute resolve_kernel_route(KernelRoute r);  // automatic -> the best available
 const char* kernel_route_name(KernelRoute r);
 
+// The first 64-byte boundary at or after p (within a buffer with 56 bytes
+// to spare).
+inline double* aligned64(double* p) {
+  const auto addr = reinterpret_cast<std::uintptr_t>(p);
+  return p + ((64 - addr % 64) % 64) / sizeof(double);
+}
+
 // x y z vx vy vz wx wy of each particle in one 64-byte-aligned cache line
 // (wz is read from Particles).
 class BodyRecords {
  public:
   static constexpr int width = 8;
-  void resize(std::size_t n);
-  double* data() { return base_; }
-  const double* data() const { return base_; }
+  // One spare record for the alignment.
+  void resize(std::size_t n) { store_.assign(static_cast<std::size_t>(width) * (n + 1), 0.0); }
+  double* data() { return aligned64(store_.data()); }
+  const double* data() const { return aligned64(const_cast<double*>(store_.data())); }
   void pack(const Particles& p, int i) {
-    double* r = base_ + static_cast<std::size_t>(width) * i;
+    double* r = data() + static_cast<std::size_t>(width) * i;
     r[0] = p.x[i], r[1] = p.y[i], r[2] = p.z[i];
     r[3] = p.vx[i], r[4] = p.vy[i], r[5] = p.vz[i];
     r[6] = p.wx[i], r[7] = p.wy[i];
@@ -57,7 +65,6 @@ class BodyRecords {
 
  private:
   std::vector<double> store_;
-  double* base_ = nullptr;
 };
 
 struct PairBlocks {
@@ -72,6 +79,10 @@ struct PairBlocks {
   std::vector<int> position;   // per half-list entry e: lanes * slot + lane
   // Per particle j: the positions where it is the neighbour, in list order.
   std::vector<int> rev_offset, rev_position;
+  // Per block: the smallest i of its particles' reverse entries (the
+  // number of particles if none). Its shares are all in once the blocks
+  // from that i's on have been evaluated.
+  std::vector<int> rev_first;
 
   int blocks() const { return static_cast<int>(slot_begin.size()) - 1; }
   // Layout from the half list's pairs (not its histories).
@@ -80,16 +91,18 @@ struct PairBlocks {
   void store_history(PairList& half) const;
 };
 
-// Pair forces and torques on the particles of blocks [b0, b1) from their
-// own half-list entries, written (not added) into out, and their
-// neighbours' share into the j-side buffer; returns the largest overlap.
-// uniform: every particle has the radius and mass of particle 0.
+// Pair forces and torques on the particles of blocks [b0, b1) (one
+// thread's range): each block's own half-list entries, written (not added)
+// into out, their neighbours' shares into the j-side buffer; and right
+// after each block, while the shares are still in cache, the shares of the
+// blocks whose reverse entries all lie in [b0, b1). Returns the largest
+// overlap. uniform: every particle has the radius and mass of particle 0.
 double pair_blocks_forces(KernelRoute route, const Particles& p, const BodyRecords& rec,
                           PairBlocks& pb, const law::Params& lp, bool update, bool uniform,
                           int b0, int b1, const ForceArrays& out);
-// Subtracts the j-side shares of particles [begin, end) (after every
-// block's pair_blocks_forces).
-void j_side_forces(const PairBlocks& pb, int begin, int end, const ForceArrays& out);
+// The rest of [b0, b1)'s shares, from the ranges before it: once every
+// range's pair_blocks_forces is done.
+void remaining_j_side_forces(const PairBlocks& pb, int b0, int b1, const ForceArrays& out);
 
 // Equal radii and masses everywhere.
 bool uniform_spheres(const Particles& p);

@@ -228,7 +228,7 @@ void Engine::run_threaded(std::int64_t steps) {
       // walls, gravity and load, and finish my step (no one reads my
       // velocities until barrier one).
       remaining_j_side_forces(blocks_, b0, b1, f);
-      my_overlap = std::max(my_overlap, body_forces(p, nl_, ff_, true, begin, end));
+      my_overlap = std::max(my_overlap, body_blocks_forces(route_, p, nl_, ff_, true, begin, end));
       final_integrate_block(p, dt_, begin, end);
     }
     shared[t].overlap = my_overlap;

@@ -161,8 +161,12 @@ double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool u
     for (auto it = lo; it != hi; ++it)
       max_overlap = std::max(max_overlap, wall_force(p, wl, ff.wall[w], ff.planes[w], update, *it));
   }
-  for (int i = begin; i < end; ++i) gravity_and_load(p, ff.gravity, i);
+  gravity_and_load(p, ff.gravity, begin, end);
   return max_overlap;
+}
+
+void gravity_and_load(Particles& p, double gravity, int begin, int end) {
+  for (int i = begin; i < end; ++i) gravity_and_load(p, gravity, i);
 }
 
 ForceStats compute_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update,

@@ -55,6 +55,9 @@ double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool u
 double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update,
                    int begin, int end);
 
+// Gravity (fix gravity) and the load (fix addforce) on particles [begin, end).
+void gravity_and_load(Particles& p, double gravity, int begin, int end);
+
 // The signed distance vector from wall w's plane to particle i's centre
 // (LAMMPS fix wall/gran dx, dy, dz), zero off the wall's axis.
 inline std::array<double, 3> wall_offset(const WallPlane& w, double x, double y, double z) {

@@ -15,6 +15,8 @@ namespace detail {
 CVD_DEM_KERNEL_DECLARE(pair_kernel_portable)
 CVD_DEM_KERNEL_DECLARE(pair_kernel_avx512)
 #undef CVD_DEM_KERNEL_DECLARE
+double wall_kernel_avx512(Particles&, WallList&, const law::Params&, const WallPlane&, bool,
+                          const int*, int);
 }  // namespace detail
 
 bool kernel_route_available(KernelRoute r) {
@@ -163,6 +165,29 @@ double pair_blocks_forces(KernelRoute route, const Particles& p, const BodyRecor
 void remaining_j_side_forces(const PairBlocks& pb, int b0, int b1, const ForceArrays& out) {
   for (int b = b0; b < b1; ++b)
     if (pb.rev_first[b] < L * b0) j_side_forces(pb, L * b, std::min(pb.particles, L * b + L), out);
+}
+
+double body_blocks_forces(KernelRoute route, Particles& p, NeighbourList& nl, const ForceField& ff,
+                          bool update, int begin, int end) {
+#if defined(CVD_DEM_AVX512_VARIANT)
+  if (route == KernelRoute::avx512) {
+    // Each wall over its listed particles in [begin, end), in wall order,
+    // then gravity and the load: per particle the additions of body_forces.
+    double max_overlap = 0;
+    for (int w = 0; w < wall_count; ++w) {
+      WallList& wl = nl.walls()[w];
+      const auto lo = std::lower_bound(wl.near.begin(), wl.near.end(), begin);
+      const auto hi = std::lower_bound(lo, wl.near.end(), end);
+      if (lo == hi) continue;
+      max_overlap = std::max(max_overlap, detail::wall_kernel_avx512(p, wl, ff.wall[w], ff.planes[w], update,
+                                                                     &*lo, static_cast<int>(hi - lo)));
+    }
+    gravity_and_load(p, ff.gravity, begin, end);
+    return max_overlap;
+  }
+#endif
+  (void)route;
+  return body_forces(p, nl, ff, update, begin, end);
 }
 
 bool uniform_spheres(const Particles& p) {

@@ -104,6 +104,12 @@ double pair_blocks_forces(KernelRoute route, const Particles& p, const BodyRecor
 // range's pair_blocks_forces is done.
 void remaining_j_side_forces(const PairBlocks& pb, int b0, int b1, const ForceArrays& out);
 
+// Walls (each over its list, in wall order), gravity and the load on the
+// particles [begin, end), after their pair forces: body_forces, with the
+// walls 8 lanes at a time on the AVX-512 route (the same bits).
+double body_blocks_forces(KernelRoute route, Particles& p, NeighbourList& nl, const ForceField& ff,
+                          bool update, int begin, int end);
+
 // Equal radii and masses everywhere.
 bool uniform_spheres(const Particles& p);
 

@@ -4,4 +4,5 @@
 #error "pair_kernel_avx512.cpp needs -mavx512f -mavx512dq"
 #endif
 #define CVD_DEM_KERNEL_VARIANT pair_kernel_avx512
+#define CVD_DEM_WALL_VARIANT wall_kernel_avx512
 #include "dem/pair_kernel_body.hpp"

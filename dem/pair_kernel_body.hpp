@@ -248,6 +248,115 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   return max_overlap;
 }
 
+#if defined(__AVX512F__)
+// Wall w on its listed particles idx[0 .. n) (ascending, distinct), as
+// wall_force in forces.cpp does it one at a time: law::evaluate with the
+// wall's radius 0, velocity 0 and m_eff = m_i, here branch-free over 8
+// lanes (gathers and scatters: a wall list is short), adding into p.f, p.t.
+template <bool Update>
+double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallPlane& plane,
+                  const int* __restrict idx, int n) {
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict rad = p.radius.data();
+  const double* __restrict m = p.mass.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  double* __restrict fxa = p.fx.data();
+  double* __restrict fya = p.fy.data();
+  double* __restrict fza = p.fz.data();
+  double* __restrict txa = p.tx.data();
+  double* __restrict tya = p.ty.data();
+  double* __restrict tza = p.tz.data();
+  double* __restrict shear = wl.shear.data();
+  const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
+               dt = lp.dt;
+  const int axis = plane.axis;
+  const double* __restrict coord = axis == 0 ? x : axis == 1 ? y : z;
+  const double position = plane.position;
+  const bool above = plane.sign > 0;
+  double max_overlap = 0;
+#pragma omp simd reduction(max : max_overlap)
+  for (int k = 0; k < n; ++k) {
+    const std::int64_t i = idx[k];
+    // wall_offset: the distance vector from the plane, zero off its axis.
+    const double c = coord[i];
+    const double d = above ? c - position : -(position - c);
+    const double dx = axis == 0 ? d : 0.0, dy = axis == 1 ? d : 0.0, dz = axis == 2 ? d : 0.0;
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double radi = rad[i];
+    const bool touching = !(rsq > radi * radi);
+    const double r = std::sqrt(rsq);
+    const double rinv = 1.0 / r;
+    const double rsqinv = 1.0 / rsq;
+    const double wr1 = radi * wx[i] * rinv;
+    const double wr2 = radi * wy[i] * rinv;
+    const double wr3 = radi * wz[i] * rinv;
+    const double meff = m[i];
+    const double vr1 = vx[i], vr2 = vy[i], vr3 = vz[i];
+    const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
+    const double damp = meff * gamma_n * vnnr * rsqinv;
+    const double ccel = kn * (radi - r) * rinv - damp;
+    const double vt1 = vr1 - dx * vnnr * rsqinv;
+    const double vt2 = vr2 - dy * vnnr * rsqinv;
+    const double vt3 = vr3 - dz * vnnr * rsqinv;
+    const double vtr1 = vt1 - (dz * wr2 - dy * wr3);
+    const double vtr2 = vt2 - (dx * wr3 - dz * wr1);
+    const double vtr3 = vt3 - (dy * wr1 - dx * wr2);
+    double* sh = shear + 3 * i;
+    double s0 = sh[0], s1 = sh[1], s2 = sh[2];
+    if (Update) {
+      s0 += vtr1 * dt;
+      s1 += vtr2 * dt;
+      s2 += vtr3 * dt;
+    }
+    const double shrmag_sq = s0 * s0 + s1 * s1 + s2 * s2;
+    double rsht = s0 * dx + s1 * dy + s2 * dz;
+    rsht *= rsqinv;
+    if (Update) {
+      s0 -= rsht * dx;
+      s1 -= rsht * dy;
+      s2 -= rsht * dz;
+    }
+    double fs1 = -(kt * s0 + meff * gamma_t * vtr1);
+    double fs2 = -(kt * s1 + meff * gamma_t * vtr2);
+    double fs3 = -(kt * s2 + meff * gamma_t * vtr3);
+    const double fsmag = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
+    const double fn = mu * std::fabs(ccel * r);
+    const bool sliding = fsmag > fn;
+    const bool history = shrmag_sq != 0.0;
+    const double ratio = fn / fsmag;
+    const double cd = meff * gamma_t;
+    const double c1 = cd * vtr1 / kt, c2 = cd * vtr2 / kt, c3 = cd * vtr3 / kt;
+    const bool rescale = sliding && history;
+    s0 = rescale ? ratio * (s0 + c1) - c1 : s0;
+    s1 = rescale ? ratio * (s1 + c2) - c2 : s1;
+    s2 = rescale ? ratio * (s2 + c3) - c3 : s2;
+    fs1 = sliding ? (history ? fs1 * ratio : 0.0) : fs1;
+    fs2 = sliding ? (history ? fs2 * ratio : 0.0) : fs2;
+    fs3 = sliding ? (history ? fs3 * ratio : 0.0) : fs3;
+    sh[0] = touching ? s0 : 0.0;
+    sh[1] = touching ? s1 : 0.0;
+    sh[2] = touching ? s2 : 0.0;
+    if (touching) {
+      fxa[i] += dx * ccel + fs1;
+      fya[i] += dy * ccel + fs2;
+      fza[i] += dz * ccel + fs3;
+      txa[i] -= radi * (rinv * (dy * fs3 - dz * fs2));
+      tya[i] -= radi * (rinv * (dz * fs1 - dx * fs3));
+      tza[i] -= radi * (rinv * (dx * fs2 - dy * fs1));
+    }
+    max_overlap = std::max(max_overlap, touching ? radi - r : 0.0);
+  }
+  return max_overlap;
+}
+#endif
+
 template <bool Update, bool Uniform>
 double blocks_forces(const Particles& p, const BodyRecords& rec, PairBlocks& pb,
                      const law::Params& lp, int b0, int b1, const ForceArrays& out) {
@@ -272,5 +381,13 @@ double CVD_DEM_KERNEL_VARIANT(const Particles& p, const BodyRecords& rec, PairBl
   return uniform ? blocks_forces<false, true>(p, rec, pb, lp, b0, b1, out)
                  : blocks_forces<false, false>(p, rec, pb, lp, b0, b1, out);
 }
+
+#if defined(__AVX512F__)
+double CVD_DEM_WALL_VARIANT(Particles& p, WallList& wl, const law::Params& lp,
+                            const WallPlane& plane, bool update, const int* idx, int n) {
+  return update ? wall_lanes<true>(p, wl, lp, plane, idx, n)
+                : wall_lanes<false>(p, wl, lp, plane, idx, n);
+}
+#endif
 
 }  // namespace cvd::dem::detail

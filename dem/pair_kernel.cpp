@@ -90,10 +90,11 @@ void PairBlocks::build(const PairList& half, int particle_count) {
     }
   for (int i = 0; i < np; ++i) rev_offset[i + 1] += rev_offset[i];
   // Reverse entries in list order (ascending i for each j).
-  rev_position.resize(half.pairs());
+  rev_share.resize(half.pairs());
   std::vector<int> fill(rev_offset.begin(), rev_offset.end() - 1);
   for (int i = 0; i < np; ++i)
-    for (int e = half.offset[i]; e < half.offset[i + 1]; ++e) rev_position[fill[half.j[e]]++] = position[e];
+    for (int e = half.offset[i]; e < half.offset[i + 1]; ++e)
+      rev_share[fill[half.j[e]]++] = (position[e] / L) * 6 * L + position[e] % L;
   rev_first.assign(static_cast<std::size_t>(nb), np);
   for (int i = 0; i < np; ++i)
     for (int e = half.offset[i]; e < half.offset[i + 1]; ++e) {
@@ -137,8 +138,7 @@ void j_side_forces(const PairBlocks& pb, int begin, int end, const ForceArrays& 
   for (int j = begin; j < end; ++j) {
     double f[6] = {out.fx[j], out.fy[j], out.fz[j], out.tx[j], out.ty[j], out.tz[j]};
     for (int k = pb.rev_offset[j]; k < pb.rev_offset[j + 1]; ++k) {
-      const int q = pb.rev_position[k];
-      const double* e = js + static_cast<std::size_t>(q / L) * 6 * L + q % L;
+      const double* e = js + pb.rev_share[k];
       for (int c = 0; c < 6; ++c) f[c] -= e[c * L];
     }
     out.fx[j] = f[0], out.fy[j] = f[1], out.fz[j] = f[2];

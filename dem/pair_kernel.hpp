@@ -77,8 +77,9 @@ struct PairBlocks {
   std::vector<double> shear;   // 3 lanes per slot: component c of lane l at lanes c + l
   std::vector<double> j_side;  // 6 lanes per slot: fx fy fz tx ty tz to subtract from j
   std::vector<int> position;   // per half-list entry e: lanes * slot + lane
-  // Per particle j: the positions where it is the neighbour, in list order.
-  std::vector<int> rev_offset, rev_position;
+  // Per particle j, in list order, where its shares start in j_side (the
+  // entries in which it is the neighbour).
+  std::vector<int> rev_offset, rev_share;
   // Per block: the smallest i of its particles' reverse entries (the
   // number of particles if none). Its shares are all in once the blocks
   // from that i's on have been evaluated.

@@ -155,7 +155,7 @@ void Engine::run_threaded(std::int64_t steps) {
   const int nt = threads_;
   const int lanes = PairBlocks::lanes;
   // The kernel's blocks from the canonical half list, if that may have changed.
-  if (!layout_valid_) {
+  if (!layout_valid_ || blocks_.particles != np) {
     blocks_.build(nl_.pairs(), np);
     layout_valid_ = true;
     history_loaded_ = false;

@@ -109,7 +109,10 @@ bool initial_integrate_block(Particles& p, BodyRecords& records, const Neighbour
     wy[i] += dtirotate * ty[i];
     wz[i] += dtirotate * tz[i];
     const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-    moved |= !(dx * dx + dy * dy + dz * dz <= trigger);
+    moved |= !(dx * dx + dy * dy + dz * dz <= trigger) ? 1 : 0;
+  }
+  // A second loop: with the strided stores in it the first would not vectorise.
+  for (int i = begin; i < end; ++i) {
     double* r = rec + static_cast<std::ptrdiff_t>(W) * i;
     r[0] = x[i], r[1] = y[i], r[2] = z[i];
     r[3] = vx[i], r[4] = vy[i], r[5] = vz[i];

@@ -15,6 +15,12 @@ namespace detail {
 CVD_DEM_KERNEL_DECLARE(pair_kernel_portable)
 CVD_DEM_KERNEL_DECLARE(pair_kernel_avx512)
 #undef CVD_DEM_KERNEL_DECLARE
+bool initial_integrate_portable(Particles&, BodyRecords&, const NeighbourList&, double, double, int,
+                                int);
+bool initial_integrate_avx512(Particles&, BodyRecords&, const NeighbourList&, double, double, int,
+                              int);
+void final_integrate_portable(Particles&, double, int, int);
+void final_integrate_avx512(Particles&, double, int, int);
 double wall_kernel_avx512(Particles&, WallList&, const law::Params&, const WallPlane&, bool,
                           const int*, int);
 }  // namespace detail
@@ -188,6 +194,25 @@ double body_blocks_forces(KernelRoute route, Particles& p, NeighbourList& nl, co
 #endif
   (void)route;
   return body_forces(p, nl, ff, update, begin, end);
+}
+
+bool initial_integrate_blocks(KernelRoute route, Particles& p, BodyRecords& records,
+                              const NeighbourList& nl, double trigger, double dt, int begin,
+                              int end) {
+#if defined(CVD_DEM_AVX512_VARIANT)
+  if (route == KernelRoute::avx512)
+    return detail::initial_integrate_avx512(p, records, nl, trigger, dt, begin, end);
+#endif
+  (void)route;
+  return detail::initial_integrate_portable(p, records, nl, trigger, dt, begin, end);
+}
+
+void final_integrate_blocks(KernelRoute route, Particles& p, double dt, int begin, int end) {
+#if defined(CVD_DEM_AVX512_VARIANT)
+  if (route == KernelRoute::avx512) return detail::final_integrate_avx512(p, dt, begin, end);
+#endif
+  (void)route;
+  detail::final_integrate_portable(p, dt, begin, end);
 }
 
 bool uniform_spheres(const Particles& p) {

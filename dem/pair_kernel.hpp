@@ -111,6 +111,15 @@ void remaining_j_side_forces(const PairBlocks& pb, int b0, int b1, const ForceAr
 double body_blocks_forces(KernelRoute route, Particles& p, NeighbourList& nl, const ForceField& ff,
                           bool update, int begin, int end);
 
+// fix nve/sphere of particles [begin, end), compiled with the kernel (same
+// operations as integrator.hpp). The initial half packs their records and
+// returns true when one of them moved more than the skin allows (squared
+// displacement from the last build above trigger, or not finite).
+bool initial_integrate_blocks(KernelRoute route, Particles& p, BodyRecords& records,
+                              const NeighbourList& nl, double trigger, double dt, int begin,
+                              int end);
+void final_integrate_blocks(KernelRoute route, Particles& p, double dt, int begin, int end);
+
 // Equal radii and masses everywhere.
 bool uniform_spheres(const Particles& p);
 

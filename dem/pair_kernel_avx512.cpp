@@ -5,4 +5,6 @@
 #endif
 #define CVD_DEM_KERNEL_VARIANT pair_kernel_avx512
 #define CVD_DEM_WALL_VARIANT wall_kernel_avx512
+#define CVD_DEM_INITIAL_VARIANT initial_integrate_avx512
+#define CVD_DEM_FINAL_VARIANT final_integrate_avx512
 #include "dem/pair_kernel_body.hpp"

@@ -14,6 +14,7 @@
 #pragma GCC diagnostic pop
 #endif
 
+#include "dem/integrate_blocks.hpp"
 #include "dem/pair_kernel.hpp"
 
 #if !defined(CVD_DEM_KERNEL_VARIANT)
@@ -389,5 +390,14 @@ double CVD_DEM_WALL_VARIANT(Particles& p, WallList& wl, const law::Params& lp,
                 : wall_lanes<false>(p, wl, lp, plane, idx, n);
 }
 #endif
+
+bool CVD_DEM_INITIAL_VARIANT(Particles& p, BodyRecords& records, const NeighbourList& nl,
+                             double trigger, double dt, int begin, int end) {
+  return initial_integrate_block(p, records, nl, trigger, dt, begin, end);
+}
+
+void CVD_DEM_FINAL_VARIANT(Particles& p, double dt, int begin, int end) {
+  final_integrate_block(p, dt, begin, end);
+}
 
 }  // namespace cvd::dem::detail

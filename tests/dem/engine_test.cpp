@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
 
 #include "app/scene.hpp"
 #include "dem/derived.hpp"
@@ -72,10 +74,17 @@ TEST(Engine, SameThreadCountGivesTheSameBitsEveryRun) {
 }
 
 // A sheared frictional 3x3x4 box with a tiny skin: many list rebuilds, and
-// sliding contacts (which amplify any round-off difference).
-Particles sheared_packing(const DemConfig& c) {
-  Particles p = fcc_packing(c);
-  for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = 0.2 * std::sin(3.0 * p.z[i]);
+// sliding contacts (which amplify any round-off difference). drop: leave
+// out the last particles (144 is a multiple of the kernel's 8 lanes; 141
+// leaves a partly filled last block).
+Particles sheared_packing(const DemConfig& c, std::size_t drop = 0) {
+  Particles all = fcc_packing(c);
+  for (std::size_t i = 0; i < all.size(); ++i) all.vx[i] = 0.2 * std::sin(3.0 * all.z[i]);
+  Particles p;
+  p.resize(all.size() - drop);
+  for (auto [to, from] : {std::pair{&p.x, &all.x}, {&p.y, &all.y}, {&p.z, &all.z}, {&p.vx, &all.vx},
+                          {&p.radius, &all.radius}, {&p.mass, &all.mass}})
+    std::copy(from->begin(), from->begin() + static_cast<std::ptrdiff_t>(p.size()), to->begin());
   return p;
 }
 
@@ -88,39 +97,45 @@ TEST(Engine, KernelRoutesAndThreadCountsGiveTheSameBits) {
   // neighbour's range.
   DemConfig c = scene("[box]\nn = 3\nlayers = 4\n[contact]\nmu = 0.5\n");
   c.protocol.skin = 0.002;
-  auto run = [&](int threads, KernelRoute route) {
-    Engine e(c, sheared_packing(c), threads);
-    e.set_kernel_route(route);
-    e.setup();
-    e.run(1500);
-    EXPECT_GT(e.neighbours().builds(), 5);
-    return e.particles();
-  };
-  const Particles ref = run(1, KernelRoute::portable);
   int checked = 0;
-  for (KernelRoute route : {KernelRoute::portable, KernelRoute::avx512}) {
-    if (!kernel_route_available(route)) continue;
-    for (int threads : {1, 2, 3, 4}) {
-      const Particles a = run(threads, route);
-      for (std::size_t i = 0; i < ref.size(); ++i) {
-        ASSERT_EQ(a.x[i], ref.x[i]) << kernel_route_name(route) << ", " << threads << " threads";
-        ASSERT_EQ(a.z[i], ref.z[i]) << kernel_route_name(route) << ", " << threads << " threads";
-        ASSERT_EQ(a.wy[i], ref.wy[i]) << kernel_route_name(route) << ", " << threads << " threads";
-        ASSERT_EQ(a.fx[i], ref.fx[i]) << kernel_route_name(route) << ", " << threads << " threads";
+  for (std::size_t drop : {0, 3}) {
+    auto run = [&](int threads, KernelRoute route) {
+      Engine e(c, sheared_packing(c, drop), threads);
+      e.set_kernel_route(route);
+      e.setup();
+      e.run(1500);
+      EXPECT_GT(e.neighbours().builds(), 5);
+      return e.particles();
+    };
+    const Particles ref = run(1, KernelRoute::portable);
+    for (KernelRoute route : {KernelRoute::portable, KernelRoute::avx512}) {
+      if (!kernel_route_available(route)) continue;
+      for (int threads : {1, 2, 3, 4}) {
+        const Particles a = run(threads, route);
+        const std::string what = std::string(kernel_route_name(route)) + ", " +
+                                 std::to_string(threads) + " threads, " +
+                                 std::to_string(a.size()) + " particles";
+        for (std::size_t i = 0; i < ref.size(); ++i) {
+          ASSERT_EQ(a.x[i], ref.x[i]) << what;
+          ASSERT_EQ(a.z[i], ref.z[i]) << what;
+          ASSERT_EQ(a.wy[i], ref.wy[i]) << what;
+          ASSERT_EQ(a.fx[i], ref.fx[i]) << what;
+        }
+        ++checked;
       }
-      ++checked;
     }
   }
-  EXPECT_GE(checked, 4);
+  EXPECT_GE(checked, 8);
 }
 
 TEST(Engine, VectorKernelStepsAsTheScalarLawDoes) {
   // The time step against velocity Verlet written out here with the serial
   // half-list path (law::evaluate contact by contact), on unequal spheres
-  // (the kernel gathers radii and masses then), sliding, with rebuilds.
+  // (the kernel gathers radii and masses then), sliding, with rebuilds, and a
+  // partly filled last block.
   DemConfig c = scene("[box]\nn = 3\nlayers = 4\n[contact]\nmu = 0.5\n");
   c.protocol.skin = 0.002;
-  Particles start = sheared_packing(c);
+  Particles start = sheared_packing(c, 3);
   for (std::size_t i = 0; i < start.size(); i += 3) {
     start.radius[i] *= 0.98;
     start.mass[i] *= 0.98 * 0.98 * 0.98;

@@ -22,13 +22,9 @@ struct ForceField {
 
 ForceField make_force_field(const DemConfig& c, double dt);
 
-// Per-thread overflow buffers of the threaded step (Engine::run_threaded):
-// the forces a thread's pairs put on particles beyond its block, added in by
-// their owners in thread order, so that the result is the same bit for bit
-// from run to run for a given thread count.
+// Scratch of the serial force call (kept for its callers; holds nothing now).
 struct ForceScratch {
   int threads = 1;
-  std::vector<std::vector<double>> buf;  // per thread: fx fy fz tx ty tz, span each
 };
 
 struct ForceStats {
@@ -51,13 +47,6 @@ struct ForceArrays {
   double *fx, *fy, *fz, *tx, *ty, *tz;
 };
 
-// The same, with the forces on particles j >= split going to overflow at
-// index j - split (a thread owning [begin, split) keeps its neighbours'
-// share apart until they add it in).
-double pair_forces(const Particles& p, PairList& pl, const law::Params& lp, bool update,
-                   int begin, int end, const ForceArrays& out, const ForceArrays& overflow,
-                   int split);
-
 // Walls (in wall order), gravity and the load on particle i, added to p.f
 // and p.t after its pair forces; returns the largest wall overlap.
 double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update, int i);
@@ -65,6 +54,9 @@ double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool u
 // and the load (per particle the same operations in the same order).
 double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool update,
                    int begin, int end);
+
+// Gravity (fix gravity) and the load (fix addforce) on particles [begin, end).
+void gravity_and_load(Particles& p, double gravity, int begin, int end);
 
 // The signed distance vector from wall w's plane to particle i's centre
 // (LAMMPS fix wall/gran dx, dy, dz), zero off the wall's axis.

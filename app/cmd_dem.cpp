@@ -5,6 +5,13 @@
 // DIR/dem/checkpoint.bin as it goes; started again with the same command
 // after being killed, it resumes from there and ends in the same state bit
 // for bit.
+//
+// --keep-settled also writes DIR/dem/settled.bin, the engine's full state at
+// the recorded settled state (the checkpoint format, shear histories
+// included). --settled-from SRC starts from SRC/dem/settled.bin instead of
+// settling: the response of another load or route from the very same
+// settled state (bench/static/routes_vs_dynamics.py settles each box once).
+// The two scenes must agree in everything the settle depends on.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -13,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
@@ -79,11 +87,44 @@ class ProgressLine {
   std::int64_t last_step_ = 0;
 };
 
+// The scene a settled state from `src_scene` stands for when the run of
+// `scene` takes it over: everything the response alone reads (the load, the
+// route, the relax tolerances and limits, threads, the later stages) is the
+// current scene's. Equal resolved texts mean the same settle.
+void check_same_settle(const Scene& scene, const std::string& src_text, const std::string& src_path) {
+  Scene probe = parse_scene_string(src_text, src_path);
+  probe.source = scene.source;
+  probe.name = scene.name;
+  probe.cg = scene.cg;
+  probe.fem = scene.fem;
+  probe.compare = scene.compare;
+  probe.output = scene.output;
+  probe.dem.load = scene.dem.load;
+  auto& p = probe.dem.protocol;
+  const auto& q = scene.dem.protocol;
+  p.relax_ke_tol = q.relax_ke_tol;
+  p.force_tol = q.force_tol;
+  p.max_steps = q.max_steps;
+  p.check_every = q.check_every;
+  p.checkpoint_every = q.checkpoint_every;
+  p.threads = q.threads;
+  p.route = q.route;
+  const std::string a = resolved_scene_toml(probe), b = resolved_scene_toml(scene);
+  if (a == b) return;
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  while (std::getline(sa, la) && std::getline(sb, lb) && la == lb) {
+  }
+  throw UsageError(fmt::format("{} was settled with another scene: it has '{}' where this scene has '{}'",
+                               src_path, la, lb));
+}
+
 dem::StageNumbers numbers(const dem::StageSummary& s) {
   return {s.steps, s.end_step, s.ke_per_particle, s.max_force};
 }
 
-int run_dem(const std::string& scene_path, const std::string& out_dir, int threads_arg) {
+int run_dem(const std::string& scene_path, const std::string& out_dir, int threads_arg, bool keep_settled,
+            const std::string& settled_from) {
   const Scene scene = parse_scene_file(scene_path);
   for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   const dem::DemConfig& c = scene.dem;
@@ -127,6 +168,21 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
                              checkpoint_path.string());
   }
 
+  // Another run's settled state instead of a settle.
+  dem::Checkpoint source;
+  const fs::path source_path = fs::path(settled_from) / "dem" / "settled.bin";
+  if (!settled_from.empty()) {
+    if (resuming)
+      throw UsageError(checkpoint_path.string() + ": a run from another run's settled state does not resume; delete it");
+    try {
+      source = dem::read_checkpoint(source_path.string());
+    } catch (const std::exception& e) {
+      throw UsageError(std::string(e.what()) + " (write it with `cvd dem SCENE -o " + settled_from +
+                       " --keep-settled`)");
+    }
+    check_same_settle(scene, source.scene, source_path.string());
+  }
+
   const auto d = dem::derive(c);
   if (!resuming)
     fmt::print("dem: {} particles, dt = {:.6g} (t_c/dt = {:.3g}), {} thread(s)\n", d.particles, d.dt,
@@ -143,11 +199,16 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     last_checkpoint = e.step_count();
   };
   // A checkpoint taken in the relax stage relies on initial.snap, written here.
-  hooks.initial_recorded = [&](const dem::Snapshot& s, const dem::StageSummary&) {
+  const auto t0 = Clock::now();
+  auto t_settled = t0;
+  hooks.initial_recorded = [&](const dem::Snapshot& s, const dem::StageSummary& settle) {
+    t_settled = Clock::now();
     dem::write_snapshot((dem_dir / "initial.snap").string(), s);
+    if (keep_settled)
+      dem::write_checkpoint((dem_dir / "settled.bin").string(),
+                            dem::capture_checkpoint(engine, resolved, dem::Stage::relax, settle));
   };
 
-  const auto t0 = Clock::now();
   dem::ProtocolResult r;
   dem::LinearRouteResult linear;
   dem::StaticRouteResult statics;
@@ -158,14 +219,38 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     if ((linear_route || static_route) && resuming)
       throw UsageError(checkpoint_path.string() + ": the " +
                        (linear_route ? "linear" : "static") + " routes do not resume checkpoints; delete it");
-    if (linear_route) {
+    const auto note = [&](const std::string& line) {
+      progress.finish();
+      std::cerr << line << "\n";
+    };
+    if (!settled_from.empty()) {
+      dem::restore_checkpoint(engine, source);
+      engine.setup();
+      dem::ProtocolResult settled;
+      settled.settle = source.settle;
+      settled.initial = engine.snapshot();
+      hooks.initial_recorded(settled.initial, settled.settle);
+      t_settled = t0;
+      if (linear_route) {
+        linear = dem::linear_response_of_settled(c, loaded, settled);
+        r = linear.states;
+      } else if (static_route) {
+        dem::StaticRouteResult taken;
+        taken.states = settled;
+        dem::DemSummary::RouteStage settle_info;
+        settle_info.stage = "settle";
+        settle_info.method = "taken from " + source_path.string();
+        taken.stages.push_back(settle_info);
+        statics = dem::static_response_of_settled(engine, c, loaded, hooks, note, taken);
+        r = statics.states;
+      } else {
+        r = dem::perturb_and_relax(engine, c, loaded, hooks, settled);
+      }
+    } else if (linear_route) {
       linear = dem::run_linear_route(engine, c, loaded, hooks);
       r = linear.states;
     } else if (static_route) {
-      statics = dem::run_static_route(engine, c, loaded, hooks, [&](const std::string& line) {
-        progress.finish();
-        std::cerr << line << "\n";
-      });
+      statics = dem::run_static_route(engine, c, loaded, hooks, note);
       r = statics.states;
     } else {
       r = dem::run_protocol(engine, c, loaded, hooks, from, resumed, resuming);
@@ -205,6 +290,9 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   s.settle = numbers(r.settle);
   s.relax = numbers(r.relax);
   s.wall_seconds = seconds;
+  s.settle_seconds = std::chrono::duration<double>(t_settled - t0).count();
+  s.response_seconds = seconds - s.settle_seconds;
+  if (!settled_from.empty()) s.settled_from = fs::absolute(settled_from).lexically_normal().string();
   s.final_ke_per_particle = r.relax.ke_per_particle;
   for (const auto& f : r.final_state.force)
     s.max_residual_force = std::max(s.max_residual_force, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
@@ -220,6 +308,10 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     s.linear_residual = linear.response.residual;
     s.linear_seconds = linear.solve_seconds;
     s.linear_unknowns = linear.response.dofs;
+    s.linear_rounds = linear.response.active_set_rounds;
+    s.linear_set_converged = linear.response.active_set_converged;
+    s.linear_opened = linear.response.opened;
+    s.linear_slid = linear.response.slid;
   }
   if (static_route) {
     s.route = c.protocol.route == dem::Route::minimiser ? "minimiser" : "auto";
@@ -247,12 +339,20 @@ bool registered = register_command(
        auto scene_path = std::make_shared<std::string>();
        auto out = std::make_shared<std::string>();
        auto threads = std::make_shared<int>(0);
+       auto keep_settled = std::make_shared<bool>(false);
+       auto settled_from = std::make_shared<std::string>();
        sub.add_option("scene", *scene_path, "Scene file (TOML)")->required();
        sub.add_option("-o,--output", *out, "Run directory")->required();
        sub.add_option("-j,--threads", *threads, "OpenMP threads (default: dem.threads, 0 = all cores)");
-       return [scene_path, out, threads] {
+       sub.add_flag("--keep-settled", *keep_settled,
+                    "Also write DIR/dem/settled.bin, the full settled state, for --settled-from");
+       sub.add_option("--settled-from", *settled_from,
+                      "Start from the settled state of run directory SRC (SRC/dem/settled.bin, written "
+                      "with --keep-settled) instead of settling; the scenes must agree but for the load, "
+                      "the route and the relax settings");
+       return [scene_path, out, threads, keep_settled, settled_from] {
          try {
-           return run_dem(*scene_path, *out, *threads);
+           return run_dem(*scene_path, *out, *threads, *keep_settled, *settled_from);
          } catch (const dem::SnapshotReadError& e) {
            throw UsageError(e.what());
          } catch (const std::runtime_error& e) {

@@ -170,6 +170,8 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
       {"settle", stage(s.settle)},
       {"relax", stage(s.relax)},
       {"wall_time_s", s.wall_seconds},
+      {"settle_time_s", s.settle_seconds},
+      {"response_time_s", s.response_seconds},
       {"final_ke_per_particle", s.final_ke_per_particle},
       {"max_residual_force", s.max_residual_force},
       {"wall_forces", walls},
@@ -183,7 +185,12 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
     j["linear_response"] = {{"unknowns", s.linear_unknowns},
                             {"relative_residual", s.linear_residual},
                             {"solve_s", s.linear_seconds},
-                            {"note", "relax stage replaced by one linear solve; final = settled + response"}};
+                            {"active_set", {{"solves", s.linear_rounds},
+                                            {"converged", s.linear_set_converged},
+                                            {"opened", s.linear_opened},
+                                            {"slid", s.linear_slid}}},
+                            {"note", "relax stage replaced by linear solves of the settled contact network (active set: contacts that open or slide); final = settled + response"}};
+  if (!s.settled_from.empty()) j["settled_from"] = s.settled_from;
   if (!s.route_reason.empty()) j["route_reason"] = s.route_reason;
   for (const auto& r : s.route_stages)
     j["route_stages"].push_back({{"stage", r.stage}, {"method", r.method}, {"reason", r.reason},

@@ -34,6 +34,11 @@ struct DemSummary {
   double dt = 0;
   StageNumbers settle, relax;
   double wall_seconds = 0;
+  // The wall time split at the recorded settled state: the settle, and the
+  // perturbation and response (settle_seconds = 0 for a run started from
+  // another run's settled state, `settled_from`, that run's directory).
+  double settle_seconds = 0, response_seconds = 0;
+  std::string settled_from;
   double final_ke_per_particle = 0;
   double max_residual_force = 0;  // largest |net force| on a particle, final state
   std::array<Vec3, wall_count> wall_force_initial{}, wall_force_final{};
@@ -46,6 +51,9 @@ struct DemSummary {
   std::string route = "dynamics";
   double linear_residual = 0, linear_seconds = 0;
   long linear_unknowns = 0;
+  int linear_rounds = 0;             // solves of the active-set iteration
+  bool linear_set_converged = true;  // the last solve changed no contact
+  long linear_opened = 0, linear_slid = 0;
   // The static routes (minimiser, auto; dem/static/): why this route, and
   // how each stage (settle, response) was solved.
   struct RouteStage {

@@ -93,6 +93,23 @@ StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol
       stage_name(stage), pr.max_steps, s.ke_per_particle, ke_tol, s.max_force, pr.force_tol));
 }
 
+namespace {
+
+// The perturb-and-relax half of the protocol (physics.md §5) from the
+// settled state standing in the engine.
+ProtocolResult relax_loaded(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
+                            const ProtocolHooks& hooks, double bound, ProtocolResult r) {
+  apply_load(e.particles(), c, loaded);
+  e.setup();
+  r.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle,
+                      r.settle.end_step);
+  e.setup();
+  r.final_state = e.snapshot();
+  return r;
+}
+
+}  // namespace
+
 ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
                             const ProtocolHooks& hooks, Stage from, ProtocolResult r,
                             bool resuming) {
@@ -105,14 +122,20 @@ ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<lon
     e.setup();
     r.initial = e.snapshot();
     if (hooks.initial_recorded) hooks.initial_recorded(r.initial, r.settle);
-    apply_load(e.particles(), c, loaded);
-    e.setup();
+    return relax_loaded(e, c, loaded, hooks, bound, std::move(r));
   }
   r.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle,
                       r.settle.end_step);
   e.setup();
   r.final_state = e.snapshot();
   return r;
+}
+
+ProtocolResult perturb_and_relax(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
+                                 const ProtocolHooks& hooks, ProtocolResult settled) {
+  // The energy bound of a run from the lattice is the same to within the
+  // settle's compaction (a fraction of a percent of it).
+  return relax_loaded(e, c, loaded, hooks, kinetic_energy_bound(c, e.particles()), std::move(settled));
 }
 
 }  // namespace cvd::dem

@@ -73,6 +73,13 @@ ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<lon
                             const ProtocolHooks& hooks, Stage from = Stage::settle,
                             ProtocolResult resumed = {}, bool resuming = false);
 
+// The perturb-and-relax half of the protocol from a settled state already
+// standing in the engine at rest, with no load (e.g. restored from another
+// run's DIR/dem/settled.bin): `settled.initial` and `settled.settle` are
+// that state and its settle; adds the load, relaxes, records the final state.
+ProtocolResult perturb_and_relax(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
+                                 const ProtocolHooks& hooks, ProtocolResult settled);
+
 // One stage of damped dynamics: integrate until the kinetic energy per
 // particle is below ke_tol and the largest net force below force_tol, checked
 // at multiples of check_every of the global step count; `start` is the global

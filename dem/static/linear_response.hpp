@@ -26,13 +26,29 @@ struct LinearResponse {
   int corrections = 0;       // defect-correction sweeps
   double residual = 0;       // |K u - f| / |f| of the full system
   std::string factorisation; // which solver factorised the symmetric part
+  // The active set: solves made, and whether the last one changed nothing;
+  // contacts of the settled state that opened, and that slid.
+  int active_set_rounds = 0;
+  bool active_set_converged = true;
+  long opened = 0, slid = 0;
+};
+
+struct LinearOptions {
+  // Open the contacts the answer puts in tension and let those beyond the
+  // Coulomb cone slide, and solve again, until no contact changes (off: the
+  // plain linear answer about the settled network).
+  bool active_set = true;
+  int max_rounds = 30;
+  double force_tol = 1e-12;  // [mg] a sliding contact's force has settled when it moves less
 };
 
 // Solves K u = f for the extra external forces `load` (one per particle,
-// [mg]) about the state `settled`. Throws std::runtime_error with the
-// reason when the network is singular or the correction does not converge.
+// [mg]) about the state `settled`, with the active set of `options`. Throws
+// std::runtime_error with the reason when the network is singular or the
+// correction does not converge. The increments of opened contacts take
+// their whole force away; those of sliding ones leave mu F_n.
 LinearResponse linear_response(const Snapshot& settled, const DemConfig& config,
-                               const std::vector<Vec3>& load);
+                               const std::vector<Vec3>& load, const LinearOptions& options = {});
 
 // The state reached by adding the response to the settled one: positions
 // moved, contact forces incremented (the first-order final state).

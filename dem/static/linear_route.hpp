@@ -19,4 +19,9 @@ struct LinearRouteResult {
 LinearRouteResult run_linear_route(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
                                    const ProtocolHooks& hooks);
 
+// The response half alone, about a settled state (`settled.initial`, e.g.
+// restored from another run's DIR/dem/settled.bin); `settled.relax` is kept.
+LinearRouteResult linear_response_of_settled(const DemConfig& c, const std::vector<long>& loaded,
+                                             ProtocolResult settled);
+
 }  // namespace cvd::dem

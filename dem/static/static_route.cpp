@@ -168,16 +168,25 @@ StaticRouteResult run_static_route(Engine& e, const DemConfig& c, const std::vec
                                    const std::function<void(const std::string&)>& note) {
   StaticRouteResult out;
   ProtocolResult& r = out.states;
-  const double bound = kinetic_energy_bound(c, e.particles());
   apply_load(e.particles(), c, {});
 
   DemSummary::RouteStage settle_info;
-  r.settle = static_stage(e, c, Stage::settle, bound, hooks, {}, settle_info, note);
+  r.settle = static_stage(e, c, Stage::settle, kinetic_energy_bound(c, e.particles()), hooks, {},
+                          settle_info, note);
   out.stages.push_back(settle_info);
   e.setup();
   r.initial = e.snapshot();
   if (hooks.initial_recorded) hooks.initial_recorded(r.initial, r.settle);
+  return static_response_of_settled(e, c, loaded, hooks, note, std::move(out));
+}
 
+StaticRouteResult static_response_of_settled(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
+                                             const ProtocolHooks& hooks,
+                                             const std::function<void(const std::string&)>& note,
+                                             StaticRouteResult settled) {
+  StaticRouteResult out = std::move(settled);
+  ProtocolResult& r = out.states;
+  const double bound = kinetic_energy_bound(c, e.particles());
   DemSummary::RouteStage response_info;
   response_info.stage = "response";
   out.reason = c.protocol.route == Route::minimiser

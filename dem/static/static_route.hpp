@@ -33,4 +33,12 @@ StaticRouteResult run_static_route(Engine& e, const DemConfig& c, const std::vec
                                    const ProtocolHooks& hooks,
                                    const std::function<void(const std::string&)>& note);
 
+// The response half alone, from a settled state standing in the engine at
+// rest with no load (e.g. restored from another run's DIR/dem/settled.bin);
+// `settled` holds its states and stages so far (the settle's, if any).
+StaticRouteResult static_response_of_settled(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
+                                             const ProtocolHooks& hooks,
+                                             const std::function<void(const std::string&)>& note,
+                                             StaticRouteResult settled);
+
 }  // namespace cvd::dem

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "app/scene.hpp"
 #include "dem/engine.hpp"
@@ -41,9 +42,10 @@ double wall_fz(const std::vector<WallContact>& w, int wall) {
 struct Comparison {
   double displacement_error;  // relative L2 over particles
   double base_force_error;    // relative L2 of the base contact force changes
+  long changed = 0;           // contacts the active set opened or let slide
 };
 
-Comparison compare_routes(const std::string& toml) {
+Comparison compare_routes(const std::string& toml, const LinearOptions& options = {}) {
   const DemConfig c = scene(toml);
   Engine e(c, fcc_packing(c), 1);  // 72 particles: one thread is fastest
   const auto loaded = loaded_particles(c.box, c.load.particles);
@@ -51,7 +53,7 @@ Comparison compare_routes(const std::string& toml) {
 
   std::vector<Vec3> load(dyn.initial.size(), Vec3{0, 0, 0});
   for (long p : loaded) load[p][2] = -c.load.force / static_cast<double>(loaded.size());
-  const LinearResponse lin = linear_response(dyn.initial, c, load);
+  const LinearResponse lin = linear_response(dyn.initial, c, load, options);
   EXPECT_LT(lin.residual, 1e-10);
 
   // The load is carried to the walls: the base takes all of it in a frictionless box
@@ -81,9 +83,11 @@ Comparison compare_routes(const std::string& toml) {
     den += d_dyn * d_dyn;
   }
   out.base_force_error = std::sqrt(num / den);
-  std::printf("linear vs dynamics: %ld unknowns, %ld sticking, %ld sliding, %d corrections, "
+  out.changed = lin.opened + lin.slid;
+  std::printf("%s: ", options.active_set ? "active set" : "plain");
+  std::printf("linear vs dynamics: %ld opened %ld slid, %ld unknowns, %ld sticking, %ld sliding, %d corrections, "
               "residual %.2e; displacement error %.3e, base force error %.3e\n",
-              lin.dofs, lin.sticking, lin.sliding, lin.corrections, lin.residual,
+              lin.opened, lin.slid, lin.dofs, lin.sticking, lin.sliding, lin.corrections, lin.residual,
               out.displacement_error, out.base_force_error);
   return out;
 }
@@ -100,4 +104,22 @@ TEST(LinearResponse, EqualsDynamicsAtSmallForceFrictional) {
   const auto r = compare_routes(std::string(small_box) + "[contact]\nmu = 1\n");
   EXPECT_LT(r.displacement_error, 1e-5);
   EXPECT_LT(r.base_force_error, 1e-5);
+}
+
+TEST(LinearResponse, ActiveSetFollowsDynamicsWhereWeakContactsGive) {
+  // A settled 4 x 4 x 8 frictional box holds contacts of every strength,
+  // some with overlaps near 1e-11 d carrying 1e-6 mg; a 0.1 mg load asks
+  // more of them than they can give. Damped dynamics lets them open or slip;
+  // the plain linear answer keeps them as springs (in tension, or beyond the
+  // Coulomb cone). Measured: base force error 6.0e-5 with the active set
+  // (4 contacts opened), 5.8e-3 without.
+  const std::string box =
+      "[box]\nn = 4\nlayers = 8\n[contact]\nmu = 1\n[load]\nforce = 0.1\n[dem]\n"
+      "settle_ke_tol = 1e-24\nrelax_ke_tol = 1e-26\nforce_tol = 1e-11\ncheck_every = 500\n";
+  LinearOptions plain;
+  plain.active_set = false;
+  const Comparison with = compare_routes(box), without = compare_routes(box, plain);
+  EXPECT_GT(with.changed, 0);
+  EXPECT_LT(with.base_force_error, 2e-4);
+  EXPECT_GT(without.base_force_error, 10 * with.base_force_error);
 }

@@ -1,6 +1,8 @@
 // `cvd report DIR`: DIR/compare/metrics.json and the run's maps ->
 // DIR/report.html, one self-contained page (charts by matplotlib, embedded
-// as base64 PNGs; nothing is fetched when it is viewed).
+// as base64 PNGs; nothing is fetched when it is viewed). With
+// DIR/bench/routes_vs_dynamics.csv it adds the section "Static routes:
+// accuracy against time".
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
@@ -9,7 +11,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
@@ -62,6 +67,47 @@ void validate_inputs(const fs::path& dir) {
   }
 }
 
+// DIR/bench/routes_vs_dynamics.csv, when there is one (the static routes'
+// accuracy against time, bench/static/routes_vs_dynamics.py -o DIR/bench):
+// the columns the report's section reads, and numbers where it needs them.
+void validate_routes_csv(const fs::path& path) {
+  if (!fs::exists(path)) return;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  const auto split = [](const std::string& text) {
+    std::vector<std::string> cells;
+    std::stringstream ss(text);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    return cells;
+  };
+  const std::vector<std::string> header = split(line);
+  const std::vector<std::string> numeric = {"n", "mu", "force", "settle_s", "response_s", "l2_misfit"};
+  std::vector<long> columns;
+  for (const std::string& name : numeric) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw UsageError(fmt::format("{}:1: no column '{}'", path.string(), name));
+    columns.push_back(it - header.begin());
+  }
+  for (const char* name : {"route", "settle_route", "fell_back"})
+    if (std::find(header.begin(), header.end(), name) == header.end())
+      throw UsageError(fmt::format("{}:1: no column '{}'", path.string(), name));
+  for (long row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    // The last column (methods) may hold commas only when quoted; the numbers come first.
+    const std::vector<std::string> cells = split(line);
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      const long c = columns[k];
+      char* end = nullptr;
+      const std::string cell = c < static_cast<long>(cells.size()) ? cells[c] : "";
+      std::strtod(cell.c_str(), &end);
+      if (cell.empty() || *end != '\0')
+        throw UsageError(fmt::format("{}:{}: '{}' is not a number ({})", path.string(), row, cell, numeric[k]));
+    }
+  }
+}
+
 // Runs python3 SCRIPT DIR OUT without a shell; returns its exit status.
 int run_python(const std::string& script, const std::string& dir, const std::string& out) {
   const pid_t pid = fork();
@@ -82,6 +128,7 @@ std::string run_report_stage(const std::string& dir_arg) {
   const fs::path dir(dir_arg);
   if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
   validate_inputs(dir);
+  validate_routes_csv(dir / "bench" / "routes_vs_dynamics.csv");
   const fs::path script = dir / "compare" / ".report.py";
   {
     std::ofstream f(script);

@@ -314,6 +314,71 @@ for side in ("side_xlo", "side_xhi", "side_ylo", "side_yhi"):
 if side_imgs:
     sections.append("<h2>Side-wall normal stress</h2>" + "".join(side_imgs))
 
+def routes_section(path):
+    """Static routes: accuracy against time, from DIR/bench/routes_vs_dynamics.csv
+    (bench/static/routes_vs_dynamics.py -o DIR/bench); '' when there is none."""
+    import csv
+    if not os.path.exists(path):
+        return ""
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return ""
+    goal = 1e-3
+    routes = ("dynamics", "linear", "minimiser", "auto")
+    markers = {"dynamics": "D", "linear": "s", "minimiser": "o", "auto": "^"}
+    forces = sorted({float(r["force"]) for r in rows})
+    colours = dict(zip(forces, plt.cm.viridis(np.linspace(0, 1, max(2, len(forces)))[:len(forces)])))
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    for r in rows:
+        if r["route"] not in markers:
+            continue
+        f, err, t = float(r["force"]), max(float(r["l2_misfit"]), 1e-9), max(float(r["response_s"]), 1e-3)
+        c = colours[f]
+        ax.loglog(t, err, markers[r["route"]], ms=7, color=c, mfc=c if float(r["mu"]) > 0 else "none")
+        if err > goal or r["fell_back"] == "True":  # a failure: ringed in red
+            ax.loglog(t, err, "o", ms=13, mfc="none", color="red", lw=0.8)
+    for route, m in markers.items():
+        ax.plot([], [], m, color="k", mfc="none", label=route if route != "dynamics" else "dynamics (default tolerances)")
+    for f in forces:
+        ax.plot([], [], "o", color=colours[f], label=f"F = {f:g} mg")
+    ax.plot([], [], "o", ms=10, mfc="none", color="red", label=f"above {goal:g} or fell back")
+    ax.axhline(goal, color="grey", ls=":")
+    ax.set_xlabel("response wall time [s] (one thread; the shared settle not included)")
+    ax.set_ylabel("rel. L2 misfit of the base map vs reference")
+    ax.set_title("filled: mu = 1, open: mu = 0; reference: damped dynamics at tolerances scaled with F", fontsize=9)
+    ax.legend(fontsize=7, ncol=2)
+    img = png(fig)
+    head = ("<tr><th>box n</th><th>mu</th><th>F [mg]</th><th>settle</th><th>reference response</th>" +
+            "".join(f"<th>{r}</th>" for r in routes) + "</tr>")
+    body = ""
+    keys = sorted({(int(r["n"]), float(r["mu"]), float(r["force"])) for r in rows})
+    for key in keys:
+        sel = {r["route"]: r for r in rows if (int(r["n"]), float(r["mu"]), float(r["force"])) == key}
+        any_row = next(iter(sel.values()))
+        ref = sel.get("reference")
+        cells = ""
+        for route in routes:
+            r = sel.get(route)
+            if r is None:
+                cells += "<td>–</td>"
+                continue
+            err = float(r["l2_misfit"])
+            bad = err > goal or r["fell_back"] == "True"
+            text = f"{err:.2e} ({float(r['response_s']):.3g} s)" + (" fell back" if r["fell_back"] == "True" else "")
+            cells += f"<td>{'<b>' + text + '</b>' if bad else text}</td>"
+        body += (f"<tr><td>{key[0]}</td><td>{key[1]:g}</td><td>{key[2]:g}</td>"
+                 f"<td>{html.escape(any_row['settle_route'])} {float(any_row['settle_s']):.3g} s</td>"
+                 f"<td>{'–' if ref is None else format(float(ref['response_s']), '.3g') + ' s'}</td>{cells}</tr>")
+    return ("<h2>Static routes: accuracy against time</h2>"
+            f"<p>From {html.escape(os.path.relpath(path, RUN))}: each box and friction settled once, every route's "
+            "response from that state; misfit of the base sigma_zz response map against the reference (bold: above "
+            f"{goal:g} or fell back to dynamics), response wall time in brackets.</p>"
+            f'<img alt="static routes" src="{img}"><table>{head}{body}</table>')
+
+
+sections.append(routes_section(os.path.join(RUN, "bench", "routes_vs_dynamics.csv")))
+
 # ---- times and versions ---------------------------------------------------------
 t = M.get("timings_seconds", {})
 sections.append("<h2>Time of each stage</h2><table>" + "".join(

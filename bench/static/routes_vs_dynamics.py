@@ -1,20 +1,32 @@
 #!/usr/bin/env python3
 """Accuracy against time of the static routes (issue 7).
 
-For each box size, friction and force, runs `cvd dem` with the damped-dynamics
-route (the reference) and with each static route (linear, minimiser, auto) on
-the same scene, coarse-grains every run with `cvd cg`, and prints the relative
-L2 and max misfit of each route's base sigma_zz response map against the
-dynamics one, with the wall time of each route and its ratio to the dynamics
-run of the same scene (the peer, timed in the same run of this script).
-Writes routes.csv and, with matplotlib (Debian's /usr/bin/python3), routes.png:
-misfit against wall time, one marker per route, one colour per force.
+For each box size and friction the packing is settled ONCE (`cvd dem
+--keep-settled`, load 0): by damped dynamics with friction, by the auto
+route's FIRE without (the frictionless dynamics settle takes ~15 minutes on
+the 7 box and lands on the same state to 4e-15 d, tests/static/minimiser_test).
+Every route's response to every force then starts from that same settled
+state (`cvd dem --settled-from`), so the misfits measure the response alone:
 
-  /usr/bin/python3 bench/static/routes_vs_dynamics.py --cvd build/bin/cvd --sizes 7 \\
-      --mu 0 1 --forces 0.01 1 10 100 -o bench-routes
+  reference   damped dynamics relaxed to tolerances scaled with the load
+              (dem.force_tol = 1e-8 F_app, dem.relax_ke_tol = 1e-20 F_app^2)
+  dynamics    the protocol as a scene runs it by default (force_tol 1e-6 mg,
+              relax_ke_tol 1e-16 mgd): its misfit is the dynamics' noise floor
+  linear, minimiser, auto   with the reference's tolerances
 
-Timings on a loaded machine are noise: read the ratios, and say the load
-(the script prints the load average at the start and the end).
+Each run is coarse-grained with `cvd cg`; the misfit is the relative L2 (and
+max) of its base sigma_zz response map against the reference's. Settle time
+and response time (summary.json settle_time_s / response_time_s) are reported
+separately. Writes OUT/routes_vs_dynamics.csv and, with matplotlib (Debian's
+/usr/bin/python3), OUT/routes_vs_dynamics.png (misfit against response wall
+time); the last lines printed are the table. `cvd report DIR` shows both when
+the CSV is at DIR/bench/routes_vs_dynamics.csv (or given with --routes).
+
+  timeout 3h /usr/bin/python3 bench/static/routes_vs_dynamics.py --cvd build/bin/cvd \\
+      --sizes 7 14 28 --mu 0 1 --forces 0.01 1 10 100 -o bench-routes
+
+Timings on a loaded machine are noise: the script runs every route with one
+thread and prints the load average at the start and the end.
 """
 import argparse
 import csv
@@ -25,6 +37,8 @@ import subprocess
 import time
 
 ROUTES = ("dynamics", "linear", "minimiser", "auto")
+FIELDS = ["n", "mu", "force", "route", "settle_route", "settle_s", "response_s", "wall_s", "l2_misfit",
+          "max_misfit", "methods", "fell_back"]
 
 
 def run(cmd):
@@ -33,10 +47,9 @@ def run(cmd):
     return time.monotonic() - t0
 
 
-def base_map(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return [float(r["s_zz"]) for r in rows]
+def base_map(run_dir):
+    with open(os.path.join(run_dir, "cg", "base.csv")) as f:
+        return [float(r["s_zz"]) for r in csv.DictReader(f)]
 
 
 def misfit(a, b):
@@ -46,39 +59,84 @@ def misfit(a, b):
     return num / den, mx
 
 
-def methods(summary_path):
-    with open(summary_path) as f:
-        s = json.load(f)
+def summary(run_dir):
+    with open(os.path.join(run_dir, "dem", "summary.json")) as f:
+        return json.load(f)
+
+
+def methods(s):
     stages = s.get("route_stages", [])
-    fell_back = any(st.get("fell_back_to_dynamics") for st in stages)
-    return "; ".join(f"{st['stage']}: {st['method']}" for st in stages), fell_back
+    how = "; ".join(f"{st['stage']}: {st['method']}" for st in stages if not st["method"].startswith("taken from"))
+    if s.get("route") == "linear":
+        a = s["linear_response"]["active_set"]
+        how = f"{a['solves']} solves, {a['opened']} opened, {a['slid']} slid"
+    return how, any(st.get("fell_back_to_dynamics") for st in stages)
+
+
+def scene_text(tag, n, mu, force, route, settle, response):
+    lines = [f'name = "{tag}"', "[box]", f"n = {n}", "[contact]", f"mu = {mu}", "[load]", f"force = {force}",
+             "[dem]", f'route = "{route}"', "threads = 1"]
+    lines += [f"{k} = {v:.17g}" for k, v in {**settle, **response}.items()]
+    lines += ["[cg]", "central_slice = false", "[output]", "vtk = false"]
+    return "\n".join(lines) + "\n"
+
+
+def settle_settings(mu):
+    # Tight enough for the smallest load (its residual 1e-8 of 0.01 mg with
+    # friction); FIRE without friction stops at ~5e-10 mg, hence 1e-8 there.
+    return {"settle_ke_tol": 1e-24, "force_tol": 1e-10} if mu > 0 else {"settle_ke_tol": 1e-16, "force_tol": 1e-8}
+
+
+def response_settings(force, reference):
+    if not reference:
+        return {"force_tol": 1e-6, "relax_ke_tol": 1e-16}  # the protocol's defaults
+    return {"force_tol": 1e-8 * force, "relax_ke_tol": 1e-20 * force * force}
 
 
 def chart(rows, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    markers = {"linear": "s", "minimiser": "o", "auto": "^"}
-    forces = sorted({r["force"] for r in rows})
+    markers = {"dynamics": "D", "linear": "s", "minimiser": "o", "auto": "^"}
+    forces = sorted({float(r["force"]) for r in rows})
     colours = dict(zip(forces, plt.cm.viridis([i / max(1, len(forces) - 1) for i in range(len(forces))])))
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
     for r in rows:
-        if r["route"] == "dynamics":
+        if r["route"] == "reference":
             continue
-        filled = r["mu"] > 0
-        ax.loglog(r["time_ratio"], max(r["l2_misfit"], 1e-12), markers[r["route"]], ms=7,
-                  color=colours[r["force"]], mfc=colours[r["force"]] if filled else "none")
+        f = float(r["force"])
+        ax.loglog(max(float(r["response_s"]), 1e-3), max(float(r["l2_misfit"]), 1e-9), markers[r["route"]], ms=7,
+                  color=colours[f], mfc=colours[f] if float(r["mu"]) > 0 else "none")
     for route, m in markers.items():
-        ax.plot([], [], m, color="k", mfc="none", label=route)
+        ax.plot([], [], m, color="k", mfc="none", label=route if route != "dynamics" else "dynamics (default tol.)")
     for f in forces:
         ax.plot([], [], "o", color=colours[f], label=f"F = {f:g} mg")
     ax.axhline(1e-3, color="grey", ls=":", label="1e-3 goal")
-    ax.set_xlabel("wall time / damped-dynamics wall time (same scene, same run)")
-    ax.set_ylabel("rel. L2 misfit of the base map vs dynamics")
-    ax.set_title("static routes: filled mu = 1, open mu = 0", fontsize=10)
+    ax.set_xlabel("response wall time [s] (1 thread; settle shared, not included)")
+    ax.set_ylabel("rel. L2 misfit of the base map vs reference")
+    sizes = sorted({int(r["n"]) for r in rows})
+    ax.set_title(f"static routes, boxes {', '.join(map(str, sizes))}: filled mu = 1, open mu = 0", fontsize=10)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
+
+
+def table(rows):
+    lines = ["| n | mu | F [mg] | settle [s] | reference [s] | " + " | ".join(ROUTES) + " |",
+             "|---|---|---|---|---|" + "---|" * len(ROUTES)]
+    keys = sorted({(int(r["n"]), float(r["mu"]), float(r["force"])) for r in rows})
+    for n, mu, f in keys:
+        sel = {r["route"]: r for r in rows if (int(r["n"]), float(r["mu"]), float(r["force"])) == (n, mu, f)}
+        ref = sel.get("reference")
+        cells = []
+        for route in ROUTES:
+            r = sel.get(route)
+            cells.append("-" if r is None else f"{float(r['l2_misfit']):.1e} ({float(r['response_s']):.3g} s)"
+                         + (" fell back" if str(r["fell_back"]) == "True" else ""))
+        settle = next(iter(sel.values()))["settle_s"]
+        lines.append(f"| {n} | {mu:g} | {f:g} | {float(settle):.3g} | "
+                     f"{'-' if ref is None else format(float(ref['response_s']), '.3g')} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main():
@@ -87,64 +145,68 @@ def main():
     p.add_argument("--sizes", type=int, nargs="+", default=[7])
     p.add_argument("--mu", type=float, nargs="+", default=[0.0, 1.0])
     p.add_argument("--forces", type=float, nargs="+", default=[0.01, 1, 10, 100])
-    p.add_argument("--routes", nargs="+", default=list(ROUTES[1:]), choices=ROUTES[1:])
-    p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--reuse", action="store_true",
-                   help="reuse the dynamics references already in the output folder (timed when they ran)")
+    p.add_argument("--routes", nargs="+", default=list(ROUTES), choices=ROUTES)
     p.add_argument("-o", "--out", default="bench-routes")
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    print(f"load average at start: {os.getloadavg()}")
+    csv_path = os.path.join(a.out, "routes_vs_dynamics.csv")
+    print(f"load average at start: {os.getloadavg()}", flush=True)
     rows = []
-    print(f"{'n':>3} {'mu':>4} {'F':>7} {'route':>10} {'t[s]':>8} {'t/t_dyn':>8} {'L2 misfit':>10} "
-          f"{'max misfit':>10}  methods")
+
+    def save():
+        with open(csv_path, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=FIELDS)
+            w.writeheader()
+            w.writerows(rows)
+
     for n in a.sizes:
         for mu in a.mu:
+            settle_route = "dynamics" if mu > 0 else "auto"
+            settled = os.path.join(a.out, f"n{n}_mu{mu:g}_settle")
+            settle = settle_settings(mu)
+            scene = settled + ".toml"
+            with open(scene, "w") as f:
+                f.write(scene_text(os.path.basename(settled), n, mu, 0, settle_route, settle, {}))
+            subprocess.run(["rm", "-rf", settled], check=True)
+            run([a.cvd, "dem", scene, "-o", settled, "--keep-settled"])
+            settle_s = summary(settled)["settle_time_s"]
+            print(f"n = {n}, mu = {mu:g}: settled by {settle_route} in {settle_s:.3g} s", flush=True)
             for force in a.forces:
-                maps, times = {}, {}
-                for route in ("dynamics", *a.routes):
+                ref_map = None
+                for route in ("reference", *a.routes):
                     tag = f"n{n}_mu{mu:g}_F{force:g}_{route}"
-                    scene = os.path.join(a.out, tag + ".toml")
-                    with open(scene, "w") as f:
-                        f.write(f"name = \"{tag}\"\n[box]\nn = {n}\n[contact]\nmu = {mu}\n[load]\nforce = {force}\n"
-                                f"[dem]\nroute = \"{route}\"\nthreads = {a.threads}\n[cg]\ncentral_slice = false\n"
-                                "[output]\nvtk = false\n")
                     d = os.path.join(a.out, tag)
-                    if route == "dynamics" and a.reuse and os.path.exists(os.path.join(d, "cg", "base.csv")):
-                        # The reference of an earlier run of this script (its wall time as recorded then).
-                        timing = os.path.join(d, "bench_wall_s")
-                        times[route] = float(open(timing).read()) if os.path.exists(timing) else \
-                            json.load(open(os.path.join(d, "dem", "summary.json")))["wall_time_s"]
-                    else:
-                        subprocess.run(["rm", "-rf", d], check=True)
-                        try:
-                            times[route] = run([a.cvd, "dem", scene, "-o", d])
-                        except subprocess.CalledProcessError as e:
-                            print(f"{n:>3} {mu:>4g} {force:>7g} {route:>10} failed (exit {e.returncode})", flush=True)
-                            continue
-                        with open(os.path.join(d, "bench_wall_s"), "w") as f:
-                            f.write(f"{times[route]}\n")
+                    with open(d + ".toml", "w") as f:
+                        f.write(scene_text(tag, n, mu, force, "dynamics" if route == "reference" else route, settle,
+                                           response_settings(force, route != "dynamics")))
+                    subprocess.run(["rm", "-rf", d], check=True)
+                    try:
+                        wall = run([a.cvd, "dem", d + ".toml", "-o", d, "--settled-from", settled])
                         run([a.cvd, "cg", d])
-                    maps[route] = base_map(os.path.join(d, "cg", "base.csv"))
-                    how, fell_back = methods(os.path.join(d, "dem", "summary.json"))
-                    if "dynamics" not in maps:
-                        break
-                    l2, mx = misfit(maps[route], maps["dynamics"]) if route != "dynamics" else (0.0, 0.0)
-                    row = dict(n=n, mu=mu, force=force, route=route, wall_s=times[route],
-                               time_ratio=times[route] / times["dynamics"], l2_misfit=l2, max_misfit=mx,
-                               methods=how, fell_back=fell_back)
-                    rows.append(row)
-                    print(f"{n:>3} {mu:>4g} {force:>7g} {route:>10} {row['wall_s']:>8.2f} {row['time_ratio']:>8.3f} "
-                          f"{l2:>10.3e} {mx:>10.3e}  {how}{' (fell back)' if fell_back else ''}", flush=True)
-                    with open(os.path.join(a.out, "routes.csv"), "w", newline="") as f:
-                        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-                        w.writeheader()
-                        w.writerows(rows)
+                    except subprocess.CalledProcessError as e:
+                        print(f"{n:>3} {mu:>4g} {force:>7g} {route:>10} failed (exit {e.returncode})", flush=True)
+                        if route == "reference":
+                            break
+                        continue
+                    s = summary(d)
+                    m = base_map(d)
+                    if route == "reference":
+                        ref_map = m
+                    l2, mx = misfit(m, ref_map)
+                    how, fell_back = methods(s)
+                    rows.append(dict(n=n, mu=mu, force=force, route=route, settle_route=settle_route, settle_s=settle_s,
+                                     response_s=s["response_time_s"], wall_s=wall, l2_misfit=l2, max_misfit=mx,
+                                     methods=how, fell_back=fell_back))
+                    print(f"{n:>3} {mu:>4g} {force:>7g} {route:>10} response {s['response_time_s']:>8.3f} s  "
+                          f"L2 {l2:.3e} max {mx:.3e}  {how}{' (fell back)' if fell_back else ''}", flush=True)
+                    save()
     print(f"load average at end: {os.getloadavg()}")
     try:
-        chart(rows, os.path.join(a.out, "routes.png"))
+        chart(rows, os.path.join(a.out, "routes_vs_dynamics.png"))
     except ImportError:
         print("matplotlib not available: no chart (use /usr/bin/python3)")
+    print(f"wrote {csv_path}")
+    print(table(rows))
 
 
 if __name__ == "__main__":

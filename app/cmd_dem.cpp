@@ -232,7 +232,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
       hooks.initial_recorded(settled.initial, settled.settle);
       t_settled = t0;
       if (linear_route) {
-        linear = dem::linear_response_of_settled(c, loaded, settled);
+        linear = dem::linear_response_of_settled(engine, c, loaded, hooks, note, settled);
         r = linear.states;
       } else if (static_route) {
         dem::StaticRouteResult taken;
@@ -247,7 +247,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
         r = dem::perturb_and_relax(engine, c, loaded, hooks, settled);
       }
     } else if (linear_route) {
-      linear = dem::run_linear_route(engine, c, loaded, hooks);
+      linear = dem::run_linear_route(engine, c, loaded, hooks, note);
       r = linear.states;
     } else if (static_route) {
       statics = dem::run_static_route(engine, c, loaded, hooks, note);
@@ -312,6 +312,18 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     s.linear_set_converged = linear.response.active_set_converged;
     s.linear_opened = linear.response.opened;
     s.linear_slid = linear.response.slid;
+    if (!linear.fallback_reason.empty()) {
+      s.linear_set_converged = false;
+      s.route_reason = "linear response failed (" + linear.fallback_reason + "); fell back to damped dynamics";
+      dem::DemSummary::RouteStage st;
+      st.stage = "response";
+      st.method = "dynamics";
+      st.reason = linear.fallback_reason;
+      st.fell_back = true;
+      st.seconds = s.response_seconds;
+      s.route_stages.push_back(st);
+      fmt::print("dem: response by dynamics: {}\n", s.route_reason);
+    }
   }
   if (static_route) {
     s.route = c.protocol.route == dem::Route::minimiser ? "minimiser" : "auto";

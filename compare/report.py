@@ -333,16 +333,18 @@ def routes_section(path):
     for r in rows:
         if r["route"] not in markers:
             continue
-        f, err, t = float(r["force"]), max(float(r["l2_misfit"]), 1e-9), max(float(r["response_s"]), 1e-3)
+        f, err, t = float(r["force"]), float(r["l2_misfit"]), max(float(r["response_s"]), 1e-3)
+        failed = r["fell_back"] not in ("True", "False")  # no answer at all: drawn at the top
+        err = 1.0 if failed or err != err else max(err, 1e-9)
         c = colours[f]
         ax.loglog(t, err, markers[r["route"]], ms=7, color=c, mfc=c if float(r["mu"]) > 0 else "none")
-        if err > goal or r["fell_back"] == "True":  # a failure: ringed in red
+        if err > goal or r["fell_back"] != "False":  # a failure: ringed in red
             ax.loglog(t, err, "o", ms=13, mfc="none", color="red", lw=0.8)
     for route, m in markers.items():
         ax.plot([], [], m, color="k", mfc="none", label=route if route != "dynamics" else "dynamics (default tolerances)")
     for f in forces:
         ax.plot([], [], "o", color=colours[f], label=f"F = {f:g} mg")
-    ax.plot([], [], "o", ms=10, mfc="none", color="red", label=f"above {goal:g} or fell back")
+    ax.plot([], [], "o", ms=10, mfc="none", color="red", label=f"above {goal:g}, fell back (failed: at 1)")
     ax.axhline(goal, color="grey", ls=":")
     ax.set_xlabel("response wall time [s] (one thread; the shared settle not included)")
     ax.set_ylabel("rel. L2 misfit of the base map vs reference")
@@ -364,8 +366,9 @@ def routes_section(path):
                 cells += "<td>–</td>"
                 continue
             err = float(r["l2_misfit"])
-            bad = err > goal or r["fell_back"] == "True"
-            text = f"{err:.2e} ({float(r['response_s']):.3g} s)" + (" fell back" if r["fell_back"] == "True" else "")
+            bad = not err <= goal or r["fell_back"] != "False"
+            text = ("failed" if err != err else f"{err:.2e}") + f" ({float(r['response_s']):.3g} s)" + \
+                {"True": " fell back", "False": ""}.get(r["fell_back"], "")
             cells += f"<td>{'<b>' + text + '</b>' if bad else text}</td>"
         body += (f"<tr><td>{key[0]}</td><td>{key[1]:g}</td><td>{key[2]:g}</td>"
                  f"<td>{html.escape(any_row['settle_route'])} {float(any_row['settle_s']):.3g} s</td>"

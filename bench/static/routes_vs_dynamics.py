@@ -102,7 +102,7 @@ def chart(rows, path):
     colours = dict(zip(forces, plt.cm.viridis([i / max(1, len(forces) - 1) for i in range(len(forces))])))
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     for r in rows:
-        if r["route"] == "reference":
+        if r["route"] == "reference" or math.isnan(float(r["l2_misfit"])):
             continue
         f = float(r["force"])
         ax.loglog(max(float(r["response_s"]), 1e-3), max(float(r["l2_misfit"]), 1e-9), markers[r["route"]], ms=7,
@@ -132,7 +132,7 @@ def table(rows):
         for route in ROUTES:
             r = sel.get(route)
             cells.append("-" if r is None else f"{float(r['l2_misfit']):.1e} ({float(r['response_s']):.3g} s)"
-                         + (" fell back" if str(r["fell_back"]) == "True" else ""))
+                         + {"True": " fell back", "failed": " failed"}.get(str(r["fell_back"]), ""))
         settle = next(iter(sel.values()))["settle_s"]
         lines.append(f"| {n} | {mu:g} | {f:g} | {float(settle):.3g} | "
                      f"{'-' if ref is None else format(float(ref['response_s']), '.3g')} | " + " | ".join(cells) + " |")
@@ -180,6 +180,7 @@ def main():
                         f.write(scene_text(tag, n, mu, force, "dynamics" if route == "reference" else route, settle,
                                            response_settings(force, route != "dynamics")))
                     subprocess.run(["rm", "-rf", d], check=True)
+                    t_route = time.monotonic()
                     try:
                         wall = run([a.cvd, "dem", d + ".toml", "-o", d, "--settled-from", settled])
                         run([a.cvd, "cg", d])
@@ -187,6 +188,12 @@ def main():
                         print(f"{n:>3} {mu:>4g} {force:>7g} {route:>10} failed (exit {e.returncode})", flush=True)
                         if route == "reference":
                             break
+                        # A failure is a result too: no misfit, its time, fell_back = "failed".
+                        rows.append(dict(n=n, mu=mu, force=force, route=route, settle_route=settle_route,
+                                         settle_s=settle_s, response_s=time.monotonic() - t_route, wall_s="nan",
+                                         l2_misfit="nan", max_misfit="nan", methods=f"failed (exit {e.returncode})",
+                                         fell_back="failed"))
+                        save()
                         continue
                     s = summary(d)
                     m = base_map(d)

@@ -63,6 +63,7 @@ TEST_F(RoutesReport, SectionShowsTheChartAndTheTableAndABadCsvIsRefused) {
          "7,1.0,0.01,linear,dynamics,55.7,1.75,2,0.00017,0.0003,\"2 solves, 4 opened, 0 slid\",False\n"
          "7,1.0,100,reference,dynamics,55.7,30,31,0,0,,False\n"
          "7,1.0,100,linear,dynamics,55.7,1.5,2,0.4,0.5,\"1 solves, 0 opened, 0 slid\",False\n"
+         "7,1.0,100,minimiser,dynamics,55.7,3,nan,nan,nan,failed (exit 1),failed\n"
          "7,0.0,1,minimiser,auto,1.6,0.5,1,2.5e-4,3e-4,response: minimiser (FIRE),True\n";
   const auto r = report();
   ASSERT_EQ(r.status, 0) << r.output;
@@ -75,6 +76,7 @@ TEST_F(RoutesReport, SectionShowsTheChartAndTheTableAndABadCsvIsRefused) {
   EXPECT_NE(page.find("<b>6.60e-02 (12.2 s)</b>"), std::string::npos);
   EXPECT_NE(page.find("<b>4.00e-01 (1.5 s)</b>"), std::string::npos);
   EXPECT_NE(page.find("<b>2.50e-04 (0.5 s) fell back</b>"), std::string::npos);
+  EXPECT_NE(page.find("<b>failed (3 s)</b>"), std::string::npos);  // a route that gave no answer
   EXPECT_NE(page.find("<td>dynamics 55.7 s</td><td>25.5 s</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>auto 1.6 s</td><td>–</td>"), std::string::npos);
 }

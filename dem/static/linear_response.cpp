@@ -129,6 +129,8 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config,
     sol = solver.solve(b, 1e-12, 50);
   };
 
+  double total_load = 0;
+  for (const auto& f : load) total_load += std::sqrt(stiffness::dot(f, f));
   NetworkSolver::Solution sol;
   out.displacement.assign(n, Vec3{0, 0, 0});
   out.rotation.assign(n, Vec3{0, 0, 0});
@@ -182,7 +184,7 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config,
           // mu F_n along the trial direction, lagged by one solve.
           const V3 cap = trial_mag > 0 ? stiffness::scale(t.mu * fn / trial_mag, trial) : zero;
           const V3 moved = stiffness::sub(cap, t.cap_force);
-          if (std::sqrt(stiffness::dot(moved, moved)) > options.force_tol) ++changes;
+          if (std::sqrt(stiffness::dot(moved, moved)) > options.relative_force_tol * total_load) ++changes;
           t.cap_force = cap;
         }
       }

@@ -38,8 +38,10 @@ struct LinearOptions {
   // Coulomb cone slide, and solve again, until no contact changes (off: the
   // plain linear answer about the settled network).
   bool active_set = true;
-  int max_rounds = 30;
-  double force_tol = 1e-12;  // [mg] a sliding contact's force has settled when it moves less
+  int max_rounds = 10;  // 2 on the 7 box at 0.01-1 mg; a set that has not settled by then rarely does
+  // A sliding contact's force has settled when it moves by less than this
+  // fraction of the total load between solves.
+  double relative_force_tol = 1e-9;
 };
 
 // Solves K u = f for the extra external forces `load` (one per particle,

@@ -59,6 +59,66 @@ inline void load_neighbours(const double* __restrict rec, const double* __restri
 }
 #endif
 
+#if defined(__AVX512F__)
+struct TangentialForce {
+  double fs1, fs2, fs3;
+};
+
+// law::evaluate's tangential part for one lane, written out operation for
+// operation and branch-free, for the pair and the wall lanes: the relative
+// tangential velocity at the contact, the history step and the spring and
+// dashpot capped at the Coulomb limit. (s0, s1, s2) is the stored shear,
+// updated in place.
+template <bool Update>
+inline TangentialForce tangential_lane(double dx, double dy, double dz, double rsqinv, double r,
+                                       double vr1, double vr2, double vr3, double vnnr, double wr1,
+                                       double wr2, double wr3, double ccel, double meff, double kt,
+                                       double gamma_t, double mu, double dt, double& s0,
+                                       double& s1, double& s2) {
+  // Tangential velocity at the contact.
+  const double vt1 = vr1 - dx * vnnr * rsqinv;
+  const double vt2 = vr2 - dy * vnnr * rsqinv;
+  const double vt3 = vr3 - dz * vnnr * rsqinv;
+  const double vtr1 = vt1 - (dz * wr2 - dy * wr3);
+  const double vtr2 = vt2 - (dx * wr3 - dz * wr1);
+  const double vtr3 = vt3 - (dy * wr1 - dx * wr2);
+  // History: increment, |s|^2, projection (law::advance_history).
+  if (Update) {
+    s0 += vtr1 * dt;
+    s1 += vtr2 * dt;
+    s2 += vtr3 * dt;
+  }
+  const double shrmag_sq = s0 * s0 + s1 * s1 + s2 * s2;
+  double rsht = s0 * dx + s1 * dy + s2 * dz;
+  rsht *= rsqinv;
+  if (Update) {
+    s0 -= rsht * dx;
+    s1 -= rsht * dy;
+    s2 -= rsht * dz;
+  }
+  // Tangential spring and dashpot, then the Coulomb cap (law::coulomb_cap:
+  // its early exit below (1 - 1e-12) fn^2 decides as fsmag > fn does).
+  double fs1 = -(kt * s0 + meff * gamma_t * vtr1);
+  double fs2 = -(kt * s1 + meff * gamma_t * vtr2);
+  double fs3 = -(kt * s2 + meff * gamma_t * vtr3);
+  const double fsmag = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
+  const double fn = mu * std::fabs(ccel * r);
+  const bool sliding = fsmag > fn;
+  const bool history = shrmag_sq != 0.0;
+  const double ratio = fn / fsmag;
+  const double cd = meff * gamma_t;
+  const double c1 = cd * vtr1 / kt, c2 = cd * vtr2 / kt, c3 = cd * vtr3 / kt;
+  const bool rescale = sliding && history;
+  s0 = rescale ? ratio * (s0 + c1) - c1 : s0;
+  s1 = rescale ? ratio * (s1 + c2) - c2 : s1;
+  s2 = rescale ? ratio * (s2 + c3) - c3 : s2;
+  fs1 = sliding ? (history ? fs1 * ratio : 0.0) : fs1;
+  fs2 = sliding ? (history ? fs2 * ratio : 0.0) : fs2;
+  fs3 = sliding ? (history ? fs3 * ratio : 0.0) : fs3;
+  return {fs1, fs2, fs3};
+}
+#endif
+
 // One block of L particles: every slot's law in one branch-free vector loop
 // over the lanes (law::evaluate written out operation for operation, with
 // selects for the cap); the force on i is summed per lane, the force on j
@@ -167,47 +227,11 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
       const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
       const double damp = meff * gamma_n * vnnr * rsqinv;
       const double ccel = kn * (radsum - r) * rinv - damp;
-      // Tangential velocity at the contact.
-      const double vt1 = vr1 - dx * vnnr * rsqinv;
-      const double vt2 = vr2 - dy * vnnr * rsqinv;
-      const double vt3 = vr3 - dz * vnnr * rsqinv;
-      const double vtr1 = vt1 - (dz * wr2 - dy * wr3);
-      const double vtr2 = vt2 - (dx * wr3 - dz * wr1);
-      const double vtr3 = vt3 - (dy * wr1 - dx * wr2);
-      // History: increment, |s|^2, projection (law::advance_history).
       double s0 = sh[l], s1 = sh[L + l], s2 = sh[2 * L + l];
-      if (Update) {
-        s0 += vtr1 * dt;
-        s1 += vtr2 * dt;
-        s2 += vtr3 * dt;
-      }
-      const double shrmag_sq = s0 * s0 + s1 * s1 + s2 * s2;
-      double rsht = s0 * dx + s1 * dy + s2 * dz;
-      rsht *= rsqinv;
-      if (Update) {
-        s0 -= rsht * dx;
-        s1 -= rsht * dy;
-        s2 -= rsht * dz;
-      }
-      // Tangential spring and dashpot, then the Coulomb cap (law::coulomb_cap:
-      // its early exit below (1 - 1e-12) fn^2 decides as fsmag > fn does).
-      double fs1 = -(kt * s0 + meff * gamma_t * vtr1);
-      double fs2 = -(kt * s1 + meff * gamma_t * vtr2);
-      double fs3 = -(kt * s2 + meff * gamma_t * vtr3);
-      const double fsmag = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
-      const double fn = mu * std::fabs(ccel * r);
-      const bool sliding = fsmag > fn;
-      const bool history = shrmag_sq != 0.0;
-      const double ratio = fn / fsmag;
-      const double cd = meff * gamma_t;
-      const double c1 = cd * vtr1 / kt, c2 = cd * vtr2 / kt, c3 = cd * vtr3 / kt;
-      const bool rescale = sliding && history;
-      s0 = rescale ? ratio * (s0 + c1) - c1 : s0;
-      s1 = rescale ? ratio * (s1 + c2) - c2 : s1;
-      s2 = rescale ? ratio * (s2 + c3) - c3 : s2;
-      fs1 = sliding ? (history ? fs1 * ratio : 0.0) : fs1;
-      fs2 = sliding ? (history ? fs2 * ratio : 0.0) : fs2;
-      fs3 = sliding ? (history ? fs3 * ratio : 0.0) : fs3;
+      const TangentialForce ft = tangential_lane<Update>(dx, dy, dz, rsqinv, r, vr1, vr2, vr3, vnnr,
+                                                         wr1, wr2, wr3, ccel, meff, kt, gamma_t,
+                                                         mu, dt, s0, s1, s2);
+      const double fs1 = ft.fs1, fs2 = ft.fs2, fs3 = ft.fs3;
       // A pair not touching loses its history.
       sh[l] = touching ? s0 : 0.0;
       sh[L + l] = touching ? s1 : 0.0;
@@ -303,44 +327,12 @@ double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallP
     const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
     const double damp = meff * gamma_n * vnnr * rsqinv;
     const double ccel = kn * (radi - r) * rinv - damp;
-    const double vt1 = vr1 - dx * vnnr * rsqinv;
-    const double vt2 = vr2 - dy * vnnr * rsqinv;
-    const double vt3 = vr3 - dz * vnnr * rsqinv;
-    const double vtr1 = vt1 - (dz * wr2 - dy * wr3);
-    const double vtr2 = vt2 - (dx * wr3 - dz * wr1);
-    const double vtr3 = vt3 - (dy * wr1 - dx * wr2);
     double* sh = shear + 3 * i;
     double s0 = sh[0], s1 = sh[1], s2 = sh[2];
-    if (Update) {
-      s0 += vtr1 * dt;
-      s1 += vtr2 * dt;
-      s2 += vtr3 * dt;
-    }
-    const double shrmag_sq = s0 * s0 + s1 * s1 + s2 * s2;
-    double rsht = s0 * dx + s1 * dy + s2 * dz;
-    rsht *= rsqinv;
-    if (Update) {
-      s0 -= rsht * dx;
-      s1 -= rsht * dy;
-      s2 -= rsht * dz;
-    }
-    double fs1 = -(kt * s0 + meff * gamma_t * vtr1);
-    double fs2 = -(kt * s1 + meff * gamma_t * vtr2);
-    double fs3 = -(kt * s2 + meff * gamma_t * vtr3);
-    const double fsmag = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
-    const double fn = mu * std::fabs(ccel * r);
-    const bool sliding = fsmag > fn;
-    const bool history = shrmag_sq != 0.0;
-    const double ratio = fn / fsmag;
-    const double cd = meff * gamma_t;
-    const double c1 = cd * vtr1 / kt, c2 = cd * vtr2 / kt, c3 = cd * vtr3 / kt;
-    const bool rescale = sliding && history;
-    s0 = rescale ? ratio * (s0 + c1) - c1 : s0;
-    s1 = rescale ? ratio * (s1 + c2) - c2 : s1;
-    s2 = rescale ? ratio * (s2 + c3) - c3 : s2;
-    fs1 = sliding ? (history ? fs1 * ratio : 0.0) : fs1;
-    fs2 = sliding ? (history ? fs2 * ratio : 0.0) : fs2;
-    fs3 = sliding ? (history ? fs3 * ratio : 0.0) : fs3;
+    const TangentialForce ft = tangential_lane<Update>(dx, dy, dz, rsqinv, r, vr1, vr2, vr3, vnnr,
+                                                       wr1, wr2, wr3, ccel, meff, kt, gamma_t, mu,
+                                                       dt, s0, s1, s2);
+    const double fs1 = ft.fs1, fs2 = ft.fs2, fs3 = ft.fs3;
     sh[0] = touching ? s0 : 0.0;
     sh[1] = touching ? s1 : 0.0;
     sh[2] = touching ? s2 : 0.0;

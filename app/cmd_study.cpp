@@ -267,6 +267,11 @@ bool registered = register_command(
            const StudyRun& r = study.runs[k];
            run["value"] = r.value;
            run["metrics"] = run_metrics(runs[k]);
+           // Why the DEM stage took another route than asked (a linear
+           // response beyond its regime falls back to dynamics); "" when none.
+           const nlohmann::json dem_summary =
+               compare::read_json((fs::path(runs[k]) / "dem" / "summary.json").string());
+           run["dem_route_reason"] = dem_summary.value("route_reason", std::string());
            const nlohmann::json m = compare::read_json((fs::path(runs[k]) / "compare" / "metrics.json").string());
            run["profile"] = (fs::path(run_dir_name(study.key, r)) / "compare" /
                              ("profile_" + m.at("plane").at("plane").get<std::string>() + "_dem.csv"))

@@ -49,12 +49,15 @@ class Study : public ::testing::Test {
   fs::path work_;
 };
 
-// On the linear route the response is the contact network's linear solve,
-// so F_B/F_app is the same at every force (to the hold's rest tolerance),
-// and the linear regime spans the whole sweep.
+// On the linear route, inside its regime, the response is one linear solve of
+// the contact network, so F_B/F_app is the same at every force (to the hold's
+// rest tolerance) and the linear regime spans the whole sweep. This 72-particle
+// box leaves that regime near 1 mg (the active set does not settle and the
+// route falls back to dynamics), so the forces stay below it and the test
+// checks that no run fell back.
 TEST_F(Study, LinearRouteSweepIsLinearAndItsRegimeSpansEveryForce) {
   const fs::path out = work_ / "out";
-  const auto r = study("scene = \"tiny.toml\"\nforces = [2, 0.5, 1]\nroute = \"linear\"\n", out);
+  const auto r = study("scene = \"tiny.toml\"\nforces = [0.2, 0.05, 0.1]\nroute = \"linear\"\n", out);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find((out / "study.html").string()), std::string::npos);
   const json s = json::parse(slurp(out / "study.json"));
@@ -70,14 +73,19 @@ TEST_F(Study, LinearRouteSweepIsLinearAndItsRegimeSpansEveryForce) {
     EXPECT_DOUBLE_EQ(run_entry["dem"].get<double>(),
                      m["plane"]["sources"]["dem"]["fitted_force_over_applied"].get<double>());
     EXPECT_FALSE(fs::exists(run_dir / "report.html"));  // one page for the study
+    EXPECT_EQ(run_entry["dem_route_reason"], "");
+    const json dem = json::parse(slurp(run_dir / "dem" / "summary.json"));
+    EXPECT_EQ(dem["route"], "linear");
+    EXPECT_FALSE(dem.contains("route_reason")) << "fell back: " << dem["route_reason"];
+    EXPECT_EQ(dem["linear_response"]["active_set"]["solves"], 1);
     lo = std::min(lo, run_entry["dem"].get<double>()), hi = std::max(hi, run_entry["dem"].get<double>());
   }
   EXPECT_GT(lo, 0.5);
   EXPECT_LT(hi / lo - 1, 1e-5);
   const json& lin = s["linear_regime"]["dem"];
   EXPECT_EQ(lin["runs"], 3);
-  EXPECT_DOUBLE_EQ(lin["force_lo"].get<double>(), 0.5);
-  EXPECT_DOUBLE_EQ(lin["force_hi"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(lin["force_lo"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(lin["force_hi"].get<double>(), 0.2);
   const std::string page = slurp(out / "study.html");
   EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_NE(page.find("data:image/png;base64,"), std::string::npos);

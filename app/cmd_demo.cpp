@@ -33,7 +33,9 @@ bool registered = register_command(
            fmt::print("{}\n", resolved_scene_toml(scene));
            return 0;
          }
-         const std::string report = run_pipeline(scene, *out, {*np, true});
+         PipelineOptions options;
+         options.fem_ranks = *np;
+         const std::string report = run_pipeline(scene, *out, options);
          fmt::print("{}\n", report);
          return 0;
        };

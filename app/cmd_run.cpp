@@ -120,7 +120,10 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
     need("dem");
     say("dem ...");
     const auto t0 = std::chrono::steady_clock::now();
-    run_stage_process("dem", {self, "dem", scene_file.string(), "-o", dir.string()});
+    std::vector<std::string> dem_args = {self, "dem", scene_file.string(), "-o", dir.string()};
+    if (o.keep_settled) dem_args.push_back("--keep-settled");
+    if (!o.settled_from.empty()) dem_args.insert(dem_args.end(), {"--settled-from", o.settled_from});
+    run_stage_process("dem", dem_args);
     times["dem"] = seconds_since(t0);
   }
   if (fs::exists(dir / "cg" / (plane + ".csv")) && fs::exists(dir / "cg" / "base_force.csv")) {
@@ -195,7 +198,10 @@ bool registered = register_command(
          const Scene s = parse_scene_file(*scene);
          for (const auto& w : s.warnings) std::cerr << "warning: " << w << "\n";
          const std::string dir = out->empty() ? "run_" + s.name : *out;
-         const std::string report = run_pipeline(s, dir, {*np, !*no_variants});
+         PipelineOptions options;
+         options.fem_ranks = *np;
+         options.fem_variants = !*no_variants;
+         const std::string report = run_pipeline(s, dir, options);
          fmt::print("{}\n", report.empty() ? (fs::path(dir) / "compare" / "metrics.json").string() : report);
          return 0;
        };

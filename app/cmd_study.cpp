@@ -248,11 +248,24 @@ bool registered = register_command(
          }
          fs::create_directories(dir);
          std::vector<std::string> runs;
+         // A force sweep settles once: the force does not enter the settle, so
+         // every later run starts from the first run's settled state (cvd dem
+         // --settled-from, bit for bit the state it would settle to itself).
+         const bool share_settle = study.key == "load.force";
+         std::string settled_from;
          for (const StudyRun& r : study.runs) {
            const std::string run_dir = (dir / run_dir_name(study.key, r)).string();
            fmt::print("study: {} = {} -> {}\n", study.key, r.value_text, run_dir);
            std::cout.flush();
-           run_pipeline(r.scene, run_dir, {*np, false});
+           PipelineOptions options;
+           options.fem_ranks = *np;
+           options.fem_variants = false;
+           options.keep_settled = share_settle && settled_from.empty();
+           options.settled_from = settled_from;
+           run_pipeline(r.scene, run_dir, options);
+           // A reused first run may have kept no settled state: then each settles.
+           if (options.keep_settled && fs::exists(fs::path(run_dir) / "dem" / "settled.bin"))
+             settled_from = run_dir;
            runs.push_back(run_dir);
          }
          nlohmann::json summary;

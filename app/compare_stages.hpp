@@ -41,6 +41,8 @@ namespace cvd::app {
 struct PipelineOptions {
   int fem_ranks = 1;        // > 1: the FEM stages run under mpirun with this many ranks
   bool fem_variants = true; // also the cubic (lattice) and the fitted-nu isotropic FEM
+  bool keep_settled = false; // the DEM stage keeps DIR/dem/settled.bin (cvd dem --keep-settled)
+  std::string settled_from;  // non-empty: the DEM stage starts from that run's settled state
 };
 
 // `cvd run` / `cvd demo`: DEM, coarse-graining, FEM (the scene's material,

@@ -82,6 +82,16 @@ TEST_F(Study, LinearRouteSweepIsLinearAndItsRegimeSpansEveryForce) {
   }
   EXPECT_GT(lo, 0.5);
   EXPECT_LT(hi / lo - 1, 1e-5);
+  // One settle for the sweep: the first run (the smallest force; the study
+  // runs them in order) keeps its settled state and the others start from
+  // it, so all three start from the same bits.
+  const fs::path first = out / "force_0.05";
+  EXPECT_TRUE(fs::exists(first / "dem" / "settled.bin"));
+  for (const char* later : {"force_0.1", "force_0.2"}) {
+    const json dem = json::parse(slurp(out / later / "dem" / "summary.json"));
+    EXPECT_EQ(fs::path(dem["settled_from"].get<std::string>()), fs::absolute(first).lexically_normal()) << later;
+    EXPECT_EQ(slurp(out / later / "dem" / "initial.snap"), slurp(first / "dem" / "initial.snap")) << later;
+  }
   const json& lin = s["linear_regime"]["dem"];
   EXPECT_EQ(lin["runs"], 3);
   EXPECT_DOUBLE_EQ(lin["force_lo"].get<double>(), 0.05);

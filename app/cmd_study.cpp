@@ -192,8 +192,7 @@ std::string run_dir_name(const std::string& key, const StudyRun& r) {
 
 // The per-run numbers of physics.md §8 from a run's metrics.json: per source
 // (dem, fem, ...) width, width ratio, F_B/F_app, shape class and dip, misfits.
-nlohmann::json run_metrics(const std::string& dir) {
-  const nlohmann::json m = compare::read_json((fs::path(dir) / "compare" / "metrics.json").string());
+nlohmann::json run_metrics(const nlohmann::json& m) {
   nlohmann::json out = nlohmann::json::object();
   const nlohmann::json& plane = m.at("plane");
   for (auto it = plane.at("sources").begin(); it != plane.at("sources").end(); ++it) {
@@ -279,13 +278,13 @@ bool registered = register_command(
            nlohmann::json& run = summary["runs"][k];
            const StudyRun& r = study.runs[k];
            run["value"] = r.value;
-           run["metrics"] = run_metrics(runs[k]);
+           const nlohmann::json m = compare::read_json((fs::path(runs[k]) / "compare" / "metrics.json").string());
+           run["metrics"] = run_metrics(m);
            // Why the DEM stage took another route than asked (a linear
            // response beyond its regime falls back to dynamics); "" when none.
            const nlohmann::json dem_summary =
                compare::read_json((fs::path(runs[k]) / "dem" / "summary.json").string());
            run["dem_route_reason"] = dem_summary.value("route_reason", std::string());
-           const nlohmann::json m = compare::read_json((fs::path(runs[k]) / "compare" / "metrics.json").string());
            run["profile"] = (fs::path(run_dir_name(study.key, r)) / "compare" /
                              ("profile_" + m.at("plane").at("plane").get<std::string>() + "_dem.csv"))
                                 .string();

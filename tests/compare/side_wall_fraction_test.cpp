@@ -25,24 +25,16 @@
 #include "dem/cg/coarse_grain.hpp"
 #include "dem/cg/grid.hpp"
 #include "dem/snapshot.hpp"
+#include "tests/cg/synthetic.hpp"
 
 namespace {
+using cvd::cg::test::add_particle;
 using cvd::dem::Vec3;
 
 struct Rows {
   cvd::dem::Snapshot snap;
   double x_wall = 0, ly = 0, z_top = 0;
 };
-
-void add_particle(cvd::dem::Snapshot& s, const Vec3& x) {
-  s.position.push_back(x);
-  s.velocity.push_back({0, 0, 0});
-  s.omega.push_back({0, 0, 0});
-  s.force.push_back({0, 0, 0});
-  s.torque.push_back({0, 0, 0});
-  s.radius.push_back(0.5);
-  s.mass.push_back(1.0);
-}
 
 // Rows of nx spheres; row (j, k) carries the compressive force p[k].
 Rows pressed_rows(int nx, int ny, const std::vector<double>& p) {

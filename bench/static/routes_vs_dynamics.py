@@ -41,6 +41,14 @@ FIELDS = ["n", "mu", "force", "route", "settle_route", "settle_s", "response_s",
           "max_misfit", "methods", "fell_back"]
 
 
+def reusable(run_dir, scene, text, needs):
+    """A run made before (--reuse): its scene text is the one this call would
+    write and the files it produced are there."""
+    if not os.path.exists(scene) or open(scene).read() != text:
+        return False
+    return all(os.path.exists(os.path.join(run_dir, f)) for f in needs)
+
+
 def run(cmd):
     t0 = time.monotonic()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -146,6 +154,10 @@ def main():
     p.add_argument("--mu", type=float, nargs="+", default=[0.0, 1.0])
     p.add_argument("--forces", type=float, nargs="+", default=[0.01, 1, 10, 100])
     p.add_argument("--routes", nargs="+", default=list(ROUTES), choices=ROUTES)
+    p.add_argument("--settle-route", choices=("dynamics", "auto"),
+                   help="how each (box, mu) is settled (default: dynamics with friction, auto without)")
+    p.add_argument("--reuse", action="store_true",
+                   help="keep the settles and runs in OUT whose scene is unchanged (e.g. the expensive references)")
     p.add_argument("-o", "--out", default="bench-routes")
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -161,14 +173,18 @@ def main():
 
     for n in a.sizes:
         for mu in a.mu:
-            settle_route = "dynamics" if mu > 0 else "auto"
+            settle_route = a.settle_route or ("dynamics" if mu > 0 else "auto")
             settled = os.path.join(a.out, f"n{n}_mu{mu:g}_settle")
             settle = settle_settings(mu)
             scene = settled + ".toml"
-            with open(scene, "w") as f:
-                f.write(scene_text(os.path.basename(settled), n, mu, 0, settle_route, settle, {}))
-            subprocess.run(["rm", "-rf", settled], check=True)
-            run([a.cvd, "dem", scene, "-o", settled, "--keep-settled"])
+            text = scene_text(os.path.basename(settled), n, mu, 0, settle_route, settle, {})
+            # A new settle makes every response made from the old one stale.
+            reuse = a.reuse and reusable(settled, scene, text, ["dem/settled.bin", "dem/summary.json"])
+            if not reuse:
+                with open(scene, "w") as f:
+                    f.write(text)
+                subprocess.run(["rm", "-rf", settled], check=True)
+                run([a.cvd, "dem", scene, "-o", settled, "--keep-settled"])
             settle_s = summary(settled)["settle_time_s"]
             print(f"n = {n}, mu = {mu:g}: settled by {settle_route} in {settle_s:.3g} s", flush=True)
             for force in a.forces:
@@ -176,14 +192,18 @@ def main():
                 for route in ("reference", *a.routes):
                     tag = f"n{n}_mu{mu:g}_F{force:g}_{route}"
                     d = os.path.join(a.out, tag)
-                    with open(d + ".toml", "w") as f:
-                        f.write(scene_text(tag, n, mu, force, "dynamics" if route == "reference" else route, settle,
-                                           response_settings(force, route != "dynamics")))
-                    subprocess.run(["rm", "-rf", d], check=True)
+                    text = scene_text(tag, n, mu, force, "dynamics" if route == "reference" else route, settle,
+                                      response_settings(force, route != "dynamics"))
                     t_route = time.monotonic()
                     try:
-                        wall = run([a.cvd, "dem", d + ".toml", "-o", d, "--settled-from", settled])
-                        run([a.cvd, "cg", d])
+                        if reuse and reusable(d, d + ".toml", text, ["dem/summary.json", "cg/base.csv"]):
+                            wall = summary(d)["wall_time_s"]
+                        else:
+                            with open(d + ".toml", "w") as f:
+                                f.write(text)
+                            subprocess.run(["rm", "-rf", d], check=True)
+                            wall = run([a.cvd, "dem", d + ".toml", "-o", d, "--settled-from", settled])
+                            run([a.cvd, "cg", d])
                     except subprocess.CalledProcessError as e:
                         print(f"{n:>3} {mu:>4g} {force:>7g} {route:>10} failed (exit {e.returncode})", flush=True)
                         if route == "reference":

@@ -8,6 +8,7 @@ add_library(cvd_static STATIC
   fire.cpp
   minimiser.cpp
   network_solver.cpp
+  network_stiffness.cpp
   static_route.cpp
 )
 target_include_directories(cvd_static PUBLIC ${CVD_INCLUDE_ROOT} SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})

@@ -15,14 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "dem/static/contact_stiffness.hpp"
+#include "dem/static/network_stiffness.hpp"
 
 namespace cvd::dem {
-
-struct NetworkContact {
-  stiffness::ContactState state;
-  long i = 0, j = -1;  // j = -1: a wall
-};
 
 class NetworkSolver {
  public:

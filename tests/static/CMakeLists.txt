@@ -1,8 +1,10 @@
 add_executable(cvd_static_tests
+  cluster_null_space_test.cpp
   contact_stiffness_test.cpp
   linear_response_test.cpp
   linear_route_cli_test.cpp
   minimiser_test.cpp
+  network_stiffness_test.cpp
   settled_from_cli_test.cpp
   static_route_cli_test.cpp
 )

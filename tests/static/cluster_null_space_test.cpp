@@ -246,11 +246,15 @@ TEST(ClusterNullSpace, OverlapsBreakObjectivityAtOrderDeltaOverD) {
   // With overlaps delta and tangential forces (not an equilibrium: see the
   // top), a rigid rotation by theta should turn every standing force and
   // torque with it: -K u = theta x (F_i, T_i). The LAMMPS law misses that at
-  // O(delta/d): its rotation term uses the radii, so the spins shear a
-  // contact by (r - R_i - R_j) theta x n = -delta theta x n, and the history
-  // is projected, not turned, so a twist about n leaves F_t where it was.
-  // Per contact the residual force is k_t delta theta x n - theta_n n x F_t,
-  // bounded by (k_t + mu k_n) delta |theta|. Translations stay exact.
+  // O(delta/d), in two ways: its rotation term uses the radii, not the
+  // contact distances, so the spins shear a contact by
+  // (r - R_i - R_j) theta x n = -delta theta x n; and the history is
+  // projected onto the new tangent plane, not turned, so a twist about n
+  // leaves F_t where it was. Per contact the miss is the force
+  //   nu = k_t delta theta x n - (theta . n) n x F_t
+  // on i (-nu on j) with the torques -R_i n x nu, -R_j n x nu; the check
+  // is that K holds exactly this, and that it is a finite part of k_n delta.
+  // Translations stay exact.
   const auto residuals = [&](double delta0) {
     std::mt19937 rng(9);
     std::uniform_real_distribution<double> spread(0.5, 1.5);
@@ -269,7 +273,7 @@ TEST(ClusterNullSpace, OverlapsBreakObjectivityAtOrderDeltaOverD) {
       t[nc.i] = stiffness::sub(t[nc.i], stiffness::scale(nc.state.ri, lever));
       t[nc.j] = stiffness::sub(t[nc.j], stiffness::scale(nc.state.rj, lever));
     }
-    double translation = 0, rotation = 0, turned = 0;
+    double translation = 0, miss = 0, turned = 0, unexplained = 0;
     for (int mode = 0; mode < 6; ++mode) {
       const Eigen::VectorXd ku = k * rigid_mode(c, mode);
       if (mode < 3) {
@@ -278,46 +282,47 @@ TEST(ClusterNullSpace, OverlapsBreakObjectivityAtOrderDeltaOverD) {
       }
       V3 e{0, 0, 0};
       e[mode % 3] = 1;
-      Eigen::VectorXd objective(6 * c.size());
+      Eigen::VectorXd objective(6 * c.size()), nu = Eigen::VectorXd::Zero(6 * c.size());
       for (long p = 0; p < c.size(); ++p) {
         const V3 df = stiffness::cross(e, f[p]), dt = stiffness::cross(e, t[p]);
         for (int a = 0; a < 3; ++a) objective[6 * p + a] = df[a], objective[6 * p + 3 + a] = dt[a];
       }
-      rotation = std::max(rotation, (ku + objective).cwiseAbs().maxCoeff());
+      for (const auto& nc : contacts) {
+        const auto& s = nc.state;
+        const V3 v = stiffness::sub(stiffness::scale(kt * (s.ri + s.rj - s.r), stiffness::cross(e, s.n)),
+                                    stiffness::scale(stiffness::dot(e, s.n), stiffness::cross(s.n, s.f_tangential)));
+        const V3 lever = stiffness::cross(s.n, v);
+        for (int a = 0; a < 3; ++a) {
+          nu[6 * nc.i + a] += v[a];
+          nu[6 * nc.j + a] -= v[a];
+          nu[6 * nc.i + 3 + a] -= s.ri * lever[a];
+          nu[6 * nc.j + 3 + a] -= s.rj * lever[a];
+        }
+      }
+      // -K u = objective + nu.
+      miss = std::max(miss, (ku + objective).cwiseAbs().maxCoeff());
+      unexplained = std::max(unexplained, (ku + objective + nu).cwiseAbs().maxCoeff());
       turned = std::max(turned, objective.cwiseAbs().maxCoeff());
     }
-    // The bound: each particle's residual force (and torque / R) sums its
-    // contacts' (k_t + mu k_n) delta; at most 9 contacts here.
-    double bound = 0;
-    std::vector<double> per(c.size(), 0.0);
-    for (const auto& nc : contacts) {
-      const double d = nc.state.ri + nc.state.rj - nc.state.r;
-      per[nc.i] += (kt + mu * kn) * d;
-      per[nc.j] += (kt + mu * kn) * d;
-    }
-    for (double b : per) bound = std::max(bound, b);
-    const Eigen::VectorXd lambda = symmetric_eigenvalues(k);
-    std::printf("overlaps %.0e: |K t| %.1e, rotations turn the loads by %.3e and miss by %.3e mg/d "
-                "(%.3f k_n delta; bound %.3e), sym. eigenvalues: %ld below 1e-9 k_n, next three up to %.2e k_n, "
-                "then %.3e k_n\n",
-                delta0, translation, turned, rotation, rotation / (kn * delta0), bound,
-                count_below(lambda, zero), [&] {
-                  Eigen::VectorXd a = lambda.cwiseAbs();
-                  std::sort(a.data(), a.data() + a.size());
-                  return a[5] / kn;
-                }(),
-                [&] {
-                  Eigen::VectorXd a = lambda.cwiseAbs();
-                  std::sort(a.data(), a.data() + a.size());
-                  return a[6] / kn;
-                }());
+    Eigen::VectorXd lambda = symmetric_eigenvalues(k).cwiseAbs();
+    std::sort(lambda.data(), lambda.data() + lambda.size());
+    std::printf("overlaps %.0e: |K t| %.1e; rotations turn the loads by %.3e mg/d and miss that by %.3e "
+                "(%.3f k_n delta), of which %.1e is not the LAMMPS law's delta and twist terms; "
+                "|eigenvalues| of the symmetric part: 3 below %.0e, then %.2e, %.2e, %.2e, then %.3e k_n\n",
+                delta0, translation, turned, miss, miss / (kn * delta0), unexplained, zero / kn, lambda[3] / kn,
+                lambda[4] / kn, lambda[5] / kn, lambda[6] / kn);
     EXPECT_LT(translation, zero);
-    EXPECT_LT(rotation, bound);
-    EXPECT_EQ(count_below(lambda, zero), 3);  // the translations (and K^T: Newton's third law)
-    return rotation;
+    EXPECT_LT(unexplained, 1e-9 * turned);
+    // The translations are null on both sides (K^T too: Newton's third law);
+    // the rotations cost O(k_n delta), the deformations O(k_n).
+    EXPECT_LT(lambda[2], zero);
+    EXPECT_GT(lambda[3], 1e-2 * kn * delta0);
+    EXPECT_LT(lambda[5], 10 * kn * delta0);
+    EXPECT_GT(lambda[6], 1e-2 * kn);
+    return miss;
   };
   const double coarse = residuals(1e-3), fine = residuals(1e-4);
   // Not hidden: the miss is a finite fraction of k_n delta, and linear in delta.
-  EXPECT_GT(coarse, 0.05 * kn * 1e-3);
+  EXPECT_GT(coarse, 0.1 * kn * 1e-3);
   EXPECT_NEAR(coarse / fine, 10.0, 0.1);
 }

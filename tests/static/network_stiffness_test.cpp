@@ -117,7 +117,7 @@ Packing make_packing() {
       const double overlap = k.p.radius[i] + k.p.radius[j] - std::sqrt(stiffness::dot(d, d));
       if (overlap <= 0) continue;
       EXPECT_GT(overlap, 1e-3);
-      // The pair contact in the top layer's middle slides.
+      // The first pair contact within the top layer slides.
       const bool slides = sliding_pair_i < 0 && k.p.z[i] > 1.5 && k.p.z[j] > 1.5;
       if (slides) sliding_pair_i = i, sliding_pair_j = j;
       history(unit(d), kn * overlap, slides ? 1.5 : frac(rng), &pl.shear[3 * e]);

@@ -10,9 +10,11 @@
 // 0.8e-3 to 1.2e-3 d (all far above the step h, none near opening), with
 // random tangential histories inside the Coulomb cone, and one pair and one
 // side-wall contact put at the cone (history beyond it, capped by a setup
-// force call as LAMMPS does). Damping is off: at rest only the springs
-// count, and the finite-difference velocities v = h/dt then only advance the
-// histories, s += v_t dt, as the integrator would for that displacement.
+// force call as LAMMPS does); mu = 1. Damping is off: at rest only the
+// springs count, and the finite-difference velocities v = h/dt then only
+// advance the histories, s += v_t dt, as the integrator would for that
+// displacement. A second packing is the same box settled under gravity by
+// the engine: realistic overlaps (4e-7 to 1e-5 d), all contacts sticking.
 //
 // A sliding contact has no derivative: its force follows the cap on one
 // side of the kink and the spring on the other. Each column that moves one
@@ -28,6 +30,7 @@
 #include <random>
 
 #include "app/scene.hpp"
+#include "dem/engine.hpp"
 #include "dem/forces.hpp"
 #include "dem/neighbour_list.hpp"
 #include "dem/packing.hpp"
@@ -50,6 +53,7 @@ struct Packing {
   std::vector<NetworkContact> contacts;
   std::vector<char> sliding;
   long pair_contacts = 0, base_contacts = 0, side_contacts = 0;
+  double min_overlap = INFINITY;
 };
 
 V3 unit(const V3& v) { return stiffness::scale(1.0 / std::sqrt(stiffness::dot(v, v)), v); }
@@ -75,8 +79,49 @@ stiffness::ContactState standing(const law::Params& lp, const V3& branch, double
   return c;
 }
 
-Packing make_packing() {
-  auto config = cvd::app::parse_scene_string("[box]\nn = 2\nlayers = 3\n", "<test>").dem;
+// The contact list of the standing state as the stiffness sees it, from
+// the DEM kernel; `pair_slides(i, j)` and `wall_slides(w, i)` say which
+// contacts are at the Coulomb limit (in list order, each asked once).
+template <class PairSlides, class WallSlides>
+void collect_contacts(Packing& k, PairSlides pair_slides, WallSlides wall_slides) {
+  const PairList& pl = k.nl.pairs();
+  const auto pr = [&](long i) { return V3{k.p.x[i], k.p.y[i], k.p.z[i]}; };
+  const auto add = [&](NetworkContact nc, bool slides, double overlap) {
+    if (slides) nc.state.slip = unit(stiffness::scale(-1.0, nc.state.f_tangential));
+    k.contacts.push_back(nc);
+    k.sliding.push_back(slides);
+    k.min_overlap = std::min(k.min_overlap, overlap);
+  };
+  for (int i = 0; i < k.n; ++i)
+    for (int e = pl.offset[i]; e < pl.offset[i + 1]; ++e) {
+      const int j = pl.j[e];
+      const V3 d = stiffness::sub(pr(i), pr(j));
+      const double overlap = k.p.radius[i] + k.p.radius[j] - std::sqrt(stiffness::dot(d, d));
+      if (overlap <= 0) continue;
+      add({standing(k.ff.pair, d, k.p.radius[i], k.p.radius[j], law::effective_mass(k.p.mass[i], k.p.mass[j]),
+                    &pl.shear[3 * e], false),
+           i, j},
+          pair_slides(i, j), overlap);
+      ++k.pair_contacts;
+    }
+  for (int w = 0; w < wall_count; ++w)
+    for (int i : k.nl.walls()[w].near) {
+      const auto d = wall_offset(k.ff.planes[w], k.p.x[i], k.p.y[i], k.p.z[i]);
+      const double overlap = k.p.radius[i] - std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (overlap <= 0) continue;
+      add({standing(k.ff.wall[w], {d[0], d[1], d[2]}, k.p.radius[i], 0.0, k.p.mass[i],
+                    &k.nl.walls()[w].shear[3 * static_cast<std::size_t>(i)], true),
+           i, -1},
+          wall_slides(w, i), overlap);
+      ++(w == 0 ? k.base_contacts : k.side_contacts);
+    }
+}
+
+// The config of the tests: the given scene with the springs of this file
+// and no damping (at rest only the springs count, and the finite-difference
+// velocities then only advance the histories).
+DemConfig undamped(const std::string& scene) {
+  auto config = cvd::app::parse_scene_string(scene, "<test>").dem;
   for (auto* l : {&config.contact, &config.wall[0], &config.wall[1], &config.wall[2], &config.wall[3],
                   &config.wall[4]}) {
     l->kn = kn;
@@ -84,6 +129,11 @@ Packing make_packing() {
     l->mu = mu;
     l->gamma_n = l->gamma_t = 0;
   }
+  return config;
+}
+
+Packing make_packing() {
+  const DemConfig config = undamped("[box]\nn = 2\nlayers = 3\n");
   Packing k;
   k.ff = make_force_field(config, config.protocol.dt);
   k.p = fcc_packing(config);
@@ -138,36 +188,41 @@ Packing make_packing() {
   ForceScratch scratch;
   compute_forces(k.p, k.nl, k.ff, false, scratch);
 
-  // The contact list, from the kernel at the standing state.
-  for (int i = 0; i < k.n; ++i)
-    for (int e = pl.offset[i]; e < pl.offset[i + 1]; ++e) {
-      const int j = pl.j[e];
-      const V3 d = stiffness::sub(pr(i), pr(j));
-      if (stiffness::dot(d, d) >= std::pow(k.p.radius[i] + k.p.radius[j], 2)) continue;
-      NetworkContact nc{standing(k.ff.pair, d, k.p.radius[i], k.p.radius[j],
-                                 law::effective_mass(k.p.mass[i], k.p.mass[j]), &pl.shear[3 * e], false),
-                        i, j};
-      const bool slides = i == sliding_pair_i && j == sliding_pair_j;
-      if (slides) nc.state.slip = unit(stiffness::scale(-1.0, nc.state.f_tangential));
-      k.contacts.push_back(nc);
-      k.sliding.push_back(slides);
-      ++k.pair_contacts;
-    }
-  side_slides = false;
-  for (int w = 0; w < wall_count; ++w)
-    for (int i : k.nl.walls()[w].near) {
-      const auto d = wall_offset(k.ff.planes[w], k.p.x[i], k.p.y[i], k.p.z[i]);
-      if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= k.p.radius[i] * k.p.radius[i]) continue;
-      NetworkContact nc{standing(k.ff.wall[w], {d[0], d[1], d[2]}, k.p.radius[i], 0.0, k.p.mass[i],
-                                 &k.nl.walls()[w].shear[3 * static_cast<std::size_t>(i)], true),
-                        i, -1};
-      const bool slides = !side_slides && w == 1 && i != sliding_pair_i && i != sliding_pair_j;
-      side_slides |= slides;
-      if (slides) nc.state.slip = unit(stiffness::scale(-1.0, nc.state.f_tangential));
-      k.contacts.push_back(nc);
-      k.sliding.push_back(slides);
-      ++(w == 0 ? k.base_contacts : k.side_contacts);
-    }
+  collect_contacts(k, [&](int i, int j) { return i == sliding_pair_i && j == sliding_pair_j; },
+                   [&, side = false](int w, int i) mutable {
+                     const bool slides = !side && w == 1 && i != sliding_pair_i && i != sliding_pair_j;
+                     side |= slides;
+                     return slides;
+                   });
+  return k;
+}
+
+// A 2 x 2 x 3 box settled under gravity by the engine (damped dynamics,
+// mu = 1, 2e4 steps), then held at rest with the damping off: the overlaps
+// gravity makes (4e-7 to 1.1e-5 d), every contact sticking.
+Packing settled_packing() {
+  const std::string scene = "[box]\nn = 2\nlayers = 3\n";
+  const DemConfig damped = cvd::app::parse_scene_string(scene, "<test>").dem;
+  Engine e(damped, fcc_packing(damped), 1);
+  e.setup();
+  for (int k = 0; k < 200 && !(e.kinetic_energy().total() < 1e-22 && e.max_force() < 1e-8); ++k) e.run(1000);
+  EXPECT_LT(e.max_force(), 1e-8);
+  const DemConfig config = undamped(scene);
+  Packing k;
+  k.ff = make_force_field(config, damped.protocol.dt);
+  k.p = e.particles();
+  k.n = static_cast<long>(k.p.size());
+  for (auto* v : {&k.p.vx, &k.p.vy, &k.p.vz, &k.p.wx, &k.p.wy, &k.p.wz}) std::fill(v->begin(), v->end(), 0.0);
+  k.nl = e.neighbours();
+  ForceScratch scratch;
+  compute_forces(k.p, k.nl, k.ff, false, scratch);
+  const auto at_cone = [](const NetworkContact& c) {
+    return std::sqrt(stiffness::dot(c.state.f_tangential, c.state.f_tangential)) >= mu * c.state.f_normal * (1 - 1e-9);
+  };
+  collect_contacts(k, [](int, int) { return false; }, [](int, int) { return false; });
+  for (std::size_t c = 0; c < k.contacts.size(); ++c) k.sliding[c] = at_cone(k.contacts[c]);
+  for (std::size_t c = 0; c < k.contacts.size(); ++c)
+    if (k.sliding[c]) k.contacts[c].state.slip = unit(stiffness::scale(-1.0, k.contacts[c].state.f_tangential));
   return k;
 }
 
@@ -185,7 +240,8 @@ Eigen::VectorXd dem_forces(const Packing& k, long dof, double h) {
     double* v[3] = {&p.vx[i], &p.vy[i], &p.vz[i]};
     double* w[3] = {&p.wx[i], &p.wy[i], &p.wz[i]};
     if (a < 3) {
-      // The displacement as the addition realises it, which the history then follows.
+      // The displacement as the addition realises it (h itself for the
+      // power-of-two steps used here), which the history then follows.
       const double moved = (*x[a] + h) - *x[a];
       *x[a] += h;
       *v[a] = moved / dt;
@@ -203,12 +259,12 @@ Eigen::VectorXd dem_forces(const Packing& k, long dof, double h) {
   return f;
 }
 
-// The first-order change of a sliding contact's trial tangential force
-// beyond its cap for a unit step of unknown `dof`: k_t (ds . slip) +
-// mu dF_n... positive means the contact slides for a step of +h. Its normal
-// force change dF_n = -k_n (n . du) (du = du_i - du_j).
+// Which side of a sliding contact's kink a unit step of unknown `dof`
+// takes: the trial tangential force grows by k_t (ds . slip) while the cap
+// mu F_n grows by mu dF_n, dF_n = -k_n (n . du) (du = du_i - du_j); the
+// contact slides for +h when the first outruns the second.
 struct SlideSide {
-  double drive = 0;    // k_t ds.slip + mu k_n (n.du): > 0 slides for +h
+  double drive = 0;    // k_t ds.slip - mu dF_n: > 0 slides for +h, < 0 for -h
   double dfn = 0;      // dF_n for the unit step
 };
 SlideSide slide_side(const NetworkContact& nc, long dof) {
@@ -398,4 +454,33 @@ TEST(NetworkStiffness, TheCheckSeesEveryTermOfTheLaw) {
   EXPECT_GT(geometric_normal, 1e4 * tolerance);
   EXPECT_GT(geometric_tangential, 1e3 * tolerance);
   EXPECT_GT(no_slip_tangent, 1e6 * tolerance);
+}
+
+TEST(NetworkStiffness, SettledPackingMatchesFiniteDifferencesOfTheDemForces) {
+  // The same check on a packing as dynamics leaves it: contact forces of
+  // 0.04-1 mg, so the geometric terms are small (f/r) and the step must stay
+  // far below the weakest overlap.
+  const Packing k = settled_packing();
+  long sliding = 0;
+  for (char c : k.sliding) sliding += c;
+  // The step: a tenth of the weakest overlap or less, so no contact opens;
+  // the round-off (k_n 2e-16 / 2h ~ 3e-4 mg/d) then dominates, and the
+  // tolerance is 5e-8 k_n = 5e-3 mg/d, ten times that and still far below
+  // the geometric normal term this packing holds (4 mg/d, measured).
+  const double step = 0x1p-25;  // 3e-8 d
+  const double settled_tolerance = 5e-8 * kn;
+  ASSERT_GT(k.min_overlap, 10 * step);
+  const Eigen::MatrixXd kmat = dense(k.n, k.contacts);
+  const Misfit m = compare(k, kmat, dense(k.n, all_sticking(k.contacts)), step);
+  auto bare = k.contacts;
+  for (auto& c : bare) c.state.f_normal = 0;
+  const Misfit without = compare(k, dense(k.n, bare), dense(k.n, all_sticking(bare)), step);
+  std::printf("settled packing: %ld spheres, %ld pair, %ld base, %ld side-wall contacts (%ld sliding), overlaps from "
+              "%.2e d; K vs DEM (h = %.2g): %.3e mg/d, %.3e without k_n delta/r P du\n",
+              k.n, k.pair_contacts, k.base_contacts, k.side_contacts, sliding, k.min_overlap, step, m.sticking,
+              without.sticking);
+  EXPECT_EQ(k.pair_contacts, 67);
+  EXPECT_GT(k.base_contacts + k.side_contacts, 12);
+  EXPECT_LT(m.sticking, settled_tolerance);
+  EXPECT_GT(without.sticking, 100 * settled_tolerance);
 }

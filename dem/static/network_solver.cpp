@@ -9,9 +9,7 @@
 
 namespace cvd::dem {
 namespace {
-
 using SparseMatrix = Eigen::SparseMatrix<double>;
-
 }  // namespace
 
 struct NetworkSolver::Impl {

@@ -1,6 +1,6 @@
 #pragma once
-// The stiffness of a contact network (the linearised law of
-// contact_stiffness.hpp summed over its contacts) in translations and
+// The stiffness of a contact network (network_stiffness.hpp: the linearised
+// law of contact_stiffness.hpp summed over its contacts) in translations and
 // rotations, factorised once and solved for force-and-torque right-hand
 // sides. Shared by the linear route (one solve about a settled state) and the
 // minimiser (Newton steps about the current iterate).

@@ -300,6 +300,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   s.wall_force_final = dem::wall_forces(r.final_state);
   s.loaded = loaded;
   s.load = c.load.force;
+  s.ramp_steps = c.load.ramp_steps;
   s.pair_contacts_final = static_cast<long>(r.final_state.contacts.size());
   s.wall_contacts_final = static_cast<long>(r.final_state.wall_contacts.size());
   s.resumed = resuming;

@@ -76,10 +76,11 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   dem.box.ny = static_cast<int>(box.integer("ny", box.has("nx") ? dem.box.nx : n, 2));
   dem.box.layers = static_cast<int>(box.integer("layers", 14, 1));
 
-  TomlSection load(file, root["load"].as_table(), "load", {"force", "particles"});
+  TomlSection load(file, root["load"].as_table(), "load", {"force", "particles", "ramp_steps"});
   load.reject_unknown_keys();
   dem.load.force = load.number("force", 1.0, Range::non_negative);
   dem.load.particles = static_cast<int>(load.integer("particles", 2, 1));
+  dem.load.ramp_steps = load.integer("ramp_steps", 0, 0);
   if (dem.load.particles > dem::top_layer_count(dem.box))
     load.fail("particles", fmt::format("the top layer holds only {} particles",
                                        dem::top_layer_count(dem.box)));
@@ -98,6 +99,9 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   p.relax_ke_tol = run.number("relax_ke_tol", 1e-16, Range::positive);
   p.force_tol = run.number("force_tol", 1e-6, Range::positive);
   p.max_steps = run.integer("max_steps", 20'000'000, 1);
+  // The ramp is part of the relax stage, whose steps max_steps bounds.
+  if (dem.load.ramp_steps >= p.max_steps)
+    load.fail("ramp_steps", fmt::format("must be less than dem.max_steps = {}", p.max_steps));
   p.check_every = static_cast<int>(run.integer("check_every", 1000, 1));
   p.checkpoint_every = run.integer("checkpoint_every", 0, 0);
   p.skin = run.number("skin", 0.1 * dem.particle.diameter, Range::positive);

@@ -10,6 +10,7 @@ add_library(cvd_dem STATIC
   lammps_deck.cpp
   lammps_dump.cpp
   protocol.cpp
+  load_ramp.cpp
   dem_output.cpp
   checkpoint.cpp
   snapshot_io.cpp

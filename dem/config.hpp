@@ -38,6 +38,9 @@ struct BoxParameters {
 struct LoadParameters {
   double force = 1.0;  // total downward force F_app [mg]
   int particles = 2;   // top-layer particles nearest the axis sharing it
+  // Time steps over which the load rises linearly from 0 to F_app after the
+  // settle (then stays); 0 = all at once, physics.md §5. Dynamics only.
+  std::int64_t ramp_steps = 0;
 };
 
 enum class Route { dynamics, minimiser, linear, automatic };

@@ -176,7 +176,7 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
       {"max_residual_force", s.max_residual_force},
       {"wall_forces", walls},
       {"wall_forces_note", "force each wall receives from the particles [mg]"},
-      {"load", {{"force", s.load}, {"particles", s.loaded}}},
+      {"load", {{"force", s.load}, {"particles", s.loaded}, {"ramp_steps", s.ramp_steps}}},
       {"contacts_final", {{"pairs", s.pair_contacts_final}, {"walls", s.wall_contacts_final}}},
       {"resumed_from_checkpoint", s.resumed},
       {"route", s.route},

@@ -44,6 +44,7 @@ struct DemSummary {
   std::array<Vec3, wall_count> wall_force_initial{}, wall_force_final{};
   std::vector<long> loaded;
   double load = 0;
+  std::int64_t ramp_steps = 0;  // load.ramp_steps: the steps the load rose over (0 = at once)
   long pair_contacts_final = 0, wall_contacts_final = 0;
   bool resumed = false;
   // How the response was obtained: "dynamics" (perturb and relax) or

@@ -48,16 +48,18 @@ void check_stability(const Engine& e, double max_overlap_seen, double ke_total,
 
 void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loaded) {
   std::fill(p.fext_z.begin(), p.fext_z.end(), 0.0);
-  if (loaded.empty()) return;
-  const double per = -(c.load.force / static_cast<double>(loaded.size()));
-  for (long i : loaded) p.fext_z[static_cast<std::size_t>(i)] = per;
+  set_load_on(p.fext_z, c.load.force, loaded);
+}
+
+LoadRamp load_ramp(const DemConfig& c, const std::vector<long>& loaded, std::int64_t settle_end) {
+  return {settle_end, c.load.ramp_steps, c.load.force, loaded};
 }
 
 // `start` is the global step the stage began at (the settle starts at 0,
 // the relax where the settle ended), so a resumed stage counts the same.
 StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
                        double energy_bound, const ProtocolHooks& hooks,
-                       const StageSummary& settle, std::int64_t start) {
+                       const StageSummary& settle, std::int64_t start, const LoadRamp* ramp) {
   const auto& pr = c.protocol;
   const double n = static_cast<double>(e.particles().size());
   const std::int64_t every = std::max(1, pr.check_every);
@@ -66,7 +68,12 @@ StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol
     // Up to the next check (a multiple of check_every in the global count).
     const std::int64_t to_check = every - e.step_count() % every;
     const std::int64_t left = pr.max_steps - (e.step_count() - start);
-    const std::int64_t chunk = std::min(to_check, std::max<std::int64_t>(left, 1));
+    std::int64_t chunk = std::min(to_check, std::max<std::int64_t>(left, 1));
+    // While the load rises, one step at a time, each with its own load.
+    if (ramp && ramp->rising_at(e.step_count())) {
+      set_load_on(e.particles().fext_z, ramped_load(*ramp, e.step_count() + 1), ramp->loaded);
+      chunk = 1;
+    }
     e.run(chunk);
     const double overlap_seen = e.max_overlap();
     if (!(overlap_seen <= blowup_overlap * c.particle.diameter))
@@ -83,7 +90,9 @@ StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol
     s.max_force = e.max_force();
     if (hooks.progress)
       hooks.progress({stage, e.step_count(), s.steps, s.ke_per_particle, s.max_force, ke_tol});
-    if (s.ke_per_particle < ke_tol && s.max_force < pr.force_tol) return s;
+    // The relax criterion holds only once the load stands at F_app.
+    const bool rising = ramp && ramp->rising_at(e.step_count());
+    if (!rising && s.ke_per_particle < ke_tol && s.max_force < pr.force_tol) return s;
     if (hooks.at_check) hooks.at_check(e, stage, settle);
     if (s.steps >= pr.max_steps) break;
   }
@@ -99,10 +108,15 @@ namespace {
 // settled state standing in the engine.
 ProtocolResult relax_loaded(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
                             const ProtocolHooks& hooks, double bound, ProtocolResult r) {
-  apply_load(e.particles(), c, loaded);
+  const LoadRamp ramp = load_ramp(c, loaded, r.settle.end_step);
+  // A ramped load starts from none: the settled state's own forces.
+  if (ramp.steps > 0)
+    std::fill(e.particles().fext_z.begin(), e.particles().fext_z.end(), 0.0);
+  else
+    apply_load(e.particles(), c, loaded);
   e.setup();
   r.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle,
-                      r.settle.end_step);
+                      r.settle.end_step, &ramp);
   e.setup();
   r.final_state = e.snapshot();
   return r;
@@ -124,8 +138,11 @@ ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<lon
     if (hooks.initial_recorded) hooks.initial_recorded(r.initial, r.settle);
     return relax_loaded(e, c, loaded, hooks, bound, std::move(r));
   }
+  // A resumed relax: the ramp's load at each step follows from the global
+  // step count, so a run resumed inside the ramp takes the same steps.
+  const LoadRamp ramp = load_ramp(c, loaded, r.settle.end_step);
   r.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle,
-                      r.settle.end_step);
+                      r.settle.end_step, &ramp);
   e.setup();
   r.final_state = e.snapshot();
   return r;

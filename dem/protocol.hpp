@@ -13,6 +13,7 @@
 #include "dem/config.hpp"
 #include "dem/engine.hpp"
 #include "dem/failure.hpp"
+#include "dem/load_ramp.hpp"
 #include "dem/snapshot.hpp"
 
 namespace cvd::dem {
@@ -73,6 +74,9 @@ ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<lon
                             const ProtocolHooks& hooks, Stage from = Stage::settle,
                             ProtocolResult resumed = {}, bool resuming = false);
 
+// The relax applies the load as the scene says: at once (physics.md §5), or
+// rising over load.ramp_steps steps (dem/load_ramp.hpp).
+//
 // The perturb-and-relax half of the protocol from a settled state already
 // standing in the engine at rest, with no load (e.g. restored from another
 // run's DIR/dem/settled.bin): `settled.initial` and `settled.settle` are
@@ -85,11 +89,19 @@ ProtocolResult perturb_and_relax(Engine& e, const DemConfig& c, const std::vecto
 // at multiples of check_every of the global step count; `start` is the global
 // step the stage began at. Throws SimulationFailure after max_steps or on a
 // blow-up. (The static routes use it to hold their end states at rest.)
+// With a `ramp`, the loaded particles' fext_z follows it step by step while
+// it rises, and the stage cannot end before it has risen (the ramp's steps
+// count towards max_steps).
 StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
                        double energy_bound, const ProtocolHooks& hooks,
-                       const StageSummary& settle, std::int64_t start);
+                       const StageSummary& settle, std::int64_t start,
+                       const LoadRamp* ramp = nullptr);
 
 // Puts the load F_app / count on the loaded particles (fext_z).
 void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loaded);
+
+// The scene's load path (load.ramp_steps) for a relax starting at global
+// step `settle_end`.
+LoadRamp load_ramp(const DemConfig& c, const std::vector<long>& loaded, std::int64_t settle_end);
 
 }  // namespace cvd::dem

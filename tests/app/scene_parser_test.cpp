@@ -20,6 +20,7 @@ TEST(SceneParser, EmptySceneTakesTheDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(s.dem.contact.gamma_t, 25);
   EXPECT_DOUBLE_EQ(s.dem.load.force, 1.0);
   EXPECT_EQ(s.dem.load.particles, 2);
+  EXPECT_EQ(s.dem.load.ramp_steps, 0);  // the sudden load of physics.md §5
   EXPECT_DOUBLE_EQ(s.cg.omega, 1.0);
   EXPECT_DOUBLE_EQ(s.cg.spacing, 0.1);
   // dt = t_c / 50 by default.
@@ -64,7 +65,7 @@ TEST(SceneParser, RectangularBox) {
 TEST(SceneParser, ResolvedSceneParsesBackToTheSameSettings) {
   const auto s = parse_scene_string(
       "name = \"rt\"\n[box]\nnx = 9\nny = 11\nlayers = 6\n[contact]\nmu = 0.4\nkn = 3e5\n"
-      "[walls.base]\nmu = 0\n[load]\nforce = 12.5\nparticles = 4\n[cg]\nlayers = [1, 3]\n"
+      "[walls.base]\nmu = 0\n[load]\nforce = 12.5\nparticles = 4\nramp_steps = 20000\n[cg]\nlayers = [1, 3]\n"
       "heights = [2.5]\nomega_sweep = [0.5, 1, 2]\n[fem]\nmaterial = \"cubic\"\nC11 = 3\n"
       "C12 = 1\nC44 = 0.7\ndegree = 2\n",
       "rt.toml");
@@ -73,6 +74,7 @@ TEST(SceneParser, ResolvedSceneParsesBackToTheSameSettings) {
   const std::string again = app::resolved_scene_toml(r);
   EXPECT_EQ(again.substr(again.find('\n')), text.substr(text.find('\n')));  // same after the header
   EXPECT_EQ(r.dem.box.ny, 11);
+  EXPECT_EQ(r.dem.load.ramp_steps, 20000);
   EXPECT_DOUBLE_EQ(r.dem.protocol.dt, s.dem.protocol.dt);
   EXPECT_DOUBLE_EQ(r.dem.wall[0].mu, 0.0);
   EXPECT_DOUBLE_EQ(r.dem.wall[1].mu, 0.4);

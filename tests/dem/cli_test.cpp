@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "dem/checkpoint.hpp"
 #include "dem/snapshot_io.hpp"
 #include "dem/lammps_dump.hpp"
 #include "lammps_support.hpp"
@@ -130,6 +131,33 @@ TEST(DemCli, KilledRunResumesToTheSameFinalStateBitForBit) {
   EXPECT_EQ(bytes(cut / "dem/initial.snap"), bytes(fs::path(dir) / "whole/dem/initial.snap"));
   const auto j = nlohmann::json::parse(std::ifstream(cut / "dem/summary.json"));
   EXPECT_TRUE(j["resumed_from_checkpoint"].get<bool>());
+}
+
+TEST(DemCli, RunKilledInsideTheLoadRampResumesToTheSameFinalStateBitForBit) {
+  // The ramp's load at each step follows from the global step count, so a
+  // run resumed from a checkpoint taken while the load rises takes the same steps.
+  const auto dir = testing::fresh_dir("cli_resume_ramp");
+  std::string ramped = small;
+  ramped.replace(ramped.find("force = 2"), 9, "force = 2\nramp_steps = 40000");
+  const auto scene = write_scene(dir, ramped);
+  ASSERT_EQ(run_cvd("dem " + scene + " -o " + dir + "/whole -j 2"), 0);
+
+  const fs::path cut = fs::path(dir) / "cut";
+  const fs::path ck = cut / "dem/checkpoint.bin";
+  kill_when(scene, cut.string(), [&] {
+    return fs::exists(cut / "dem/initial.snap") && fs::exists(ck) &&
+           fs::last_write_time(ck) > fs::last_write_time(cut / "dem/initial.snap");
+  });
+  ASSERT_TRUE(fs::exists(ck));
+  const Checkpoint taken = read_checkpoint(ck.string());
+  ASSERT_EQ(taken.stage, Stage::relax);
+  EXPECT_LT(taken.step, taken.settle.end_step + 40000) << "the checkpoint is not inside the ramp";
+  ASSERT_EQ(run_cvd("dem " + scene + " -o " + cut.string() + " -j 2"), 0);
+  EXPECT_EQ(bytes(cut / "dem/final.snap"), bytes(fs::path(dir) / "whole/dem/final.snap"));
+  const auto j = nlohmann::json::parse(std::ifstream(cut / "dem/summary.json"));
+  EXPECT_TRUE(j["resumed_from_checkpoint"].get<bool>());
+  EXPECT_EQ(j["load"]["ramp_steps"], 40000);
+  EXPECT_GE(j["relax"]["steps"].get<long>(), 40000);
 }
 
 TEST(LammpsCli, DeckRunsUnderMpirunAndMatchesCvd) {

@@ -5,6 +5,7 @@ add_executable(cvd_static_tests
   minimiser_test.cpp
   settled_from_cli_test.cpp
   static_route_cli_test.cpp
+  load_ramp_cli_test.cpp
 )
 target_link_libraries(cvd_static_tests PRIVATE cvd_static cvd_scene nlohmann_json::nlohmann_json GTest::gtest_main cvd_warnings)
 add_dependencies(cvd_static_tests cvd)

@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <algorithm>
 #include <fstream>
-#include <sstream>
 #include <vector>
 
 #include "app/command_registry.hpp"
@@ -75,11 +74,23 @@ void validate_routes_csv(const fs::path& path) {
   std::ifstream in(path);
   std::string line;
   std::getline(in, line);
+  // Cells of one CSV line; a quoted cell (methods) may hold commas and "" for a quote.
   const auto split = [](const std::string& text) {
-    std::vector<std::string> cells;
-    std::stringstream ss(text);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    std::vector<std::string> cells(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      const char ch = text[i];
+      if (ch == '"' && quoted && i + 1 < text.size() && text[i + 1] == '"') {
+        cells.back() += '"';
+        ++i;
+      } else if (ch == '"') {
+        quoted = !quoted;
+      } else if (ch == ',' && !quoted) {
+        cells.emplace_back();
+      } else if (ch != '\r') {
+        cells.back() += ch;
+      }
+    }
     return cells;
   };
   const std::vector<std::string> header = split(line);
@@ -93,9 +104,17 @@ void validate_routes_csv(const fs::path& path) {
   for (const char* name : {"route", "settle_route", "fell_back"})
     if (std::find(header.begin(), header.end(), name) == header.end())
       throw UsageError(fmt::format("{}:1: no column '{}'", path.string(), name));
+  // The misfits against the quasi-static reference: optional (older CSVs
+  // have none), numbers when there (nan where a force has no such reference).
+  std::vector<std::string> names = numeric;
+  for (const char* name : {"l2_vs_quasistatic", "max_vs_quasistatic"}) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) continue;
+    columns.push_back(it - header.begin());
+    names.emplace_back(name);
+  }
   for (long row = 2; std::getline(in, line); ++row) {
     if (line.empty()) continue;
-    // The last column (methods) may hold commas only when quoted; the numbers come first.
     const std::vector<std::string> cells = split(line);
     for (std::size_t k = 0; k < columns.size(); ++k) {
       const long c = columns[k];
@@ -103,7 +122,7 @@ void validate_routes_csv(const fs::path& path) {
       const std::string cell = c < static_cast<long>(cells.size()) ? cells[c] : "";
       std::strtod(cell.c_str(), &end);
       if (cell.empty() || *end != '\0')
-        throw UsageError(fmt::format("{}:{}: '{}' is not a number ({})", path.string(), row, cell, numeric[k]));
+        throw UsageError(fmt::format("{}:{}: '{}' is not a number ({})", path.string(), row, cell, names[k]));
     }
   }
 }

@@ -375,7 +375,9 @@ if side_imgs:
 
 def routes_section(path):
     """Static routes: accuracy against time, from DIR/bench/routes_vs_dynamics.csv
-    (bench/static/routes_vs_dynamics.py -o DIR/bench); '' when there is none."""
+    (bench/static/routes_vs_dynamics.py -o DIR/bench); '' when there is none.
+    A CSV with l2_vs_quasistatic (the quasi-static reference, load ramped) gets
+    a second panel and both misfits in each cell; older CSVs show one."""
     import csv
     if not os.path.exists(path):
         return ""
@@ -386,56 +388,94 @@ def routes_section(path):
     goal = 1e-3
     routes = ("dynamics", "linear", "minimiser", "auto")
     markers = {"dynamics": "D", "linear": "s", "minimiser": "o", "auto": "^"}
+
+    def num(r, key):
+        v = r.get(key)
+        return float("nan") if v in (None, "") else float(v)
+
+    quasi = any(num(r, "l2_vs_quasistatic") == num(r, "l2_vs_quasistatic") for r in rows)
+    # Against each reference the other is drawn too: their distance is the path dependence.
+    panels = [("l2_misfit", "the protocol reference (sudden load)", {**markers, "quasistatic": "*"})]
+    if quasi:
+        panels.append(("l2_vs_quasistatic", "the quasi-static reference (ramped load)", {**markers, "reference": "P"}))
+    names = {"dynamics": "dynamics (default tolerances)", "quasistatic": "quasi-static dynamics",
+             "reference": "protocol dynamics"}
     forces = sorted({float(r["force"]) for r in rows})
     colours = dict(zip(forces, plt.cm.viridis(np.linspace(0, 1, max(2, len(forces)))[:len(forces)])))
-    fig, ax = plt.subplots(figsize=(7.5, 4.8))
-    for r in rows:
-        if r["route"] not in markers:
-            continue
-        f, err, t = float(r["force"]), float(r["l2_misfit"]), max(float(r["response_s"]), 1e-3)
-        failed = r["fell_back"] not in ("True", "False")  # no answer at all: drawn at the top
-        err = 1.0 if failed or err != err else max(err, 1e-9)
-        c = colours[f]
-        ax.loglog(t, err, markers[r["route"]], ms=7, color=c, mfc=c if float(r["mu"]) > 0 else "none")
-        if err > goal or r["fell_back"] != "False":  # a failure: ringed in red
-            ax.loglog(t, err, "o", ms=13, mfc="none", color="red", lw=0.8)
-    for route, m in markers.items():
-        ax.plot([], [], m, color="k", mfc="none", label=route if route != "dynamics" else "dynamics (default tolerances)")
-    for f in forces:
-        ax.plot([], [], "o", color=colours[f], label=f"F = {f:g} mg")
-    ax.plot([], [], "o", ms=10, mfc="none", color="red", label=f"above {goal:g}, fell back (failed: at 1)")
-    ax.axhline(goal, color="grey", ls=":")
-    ax.set_xlabel("response wall time [s] (one thread; the shared settle not included)")
-    ax.set_ylabel("rel. L2 misfit of the base map vs reference")
-    ax.set_title("filled: mu = 1, open: mu = 0; reference: damped dynamics at tolerances scaled with F", fontsize=9)
-    ax.legend(fontsize=7, ncol=2)
+    fig, axes = plt.subplots(1, len(panels), figsize=(7.0 * len(panels), 4.8), sharey=True, squeeze=False)
+    for ax, (key, against, shown) in zip(axes[0], panels):
+        for r in rows:
+            if r["route"] not in shown:
+                continue
+            f, err, t = float(r["force"]), num(r, key), max(float(r["response_s"]), 1e-3)
+            failed = r["fell_back"] not in ("True", "False")  # no answer at all: drawn at the top
+            if err != err and not failed:
+                continue  # no such reference for this force
+            err = 1.0 if failed else max(err, 1e-9)
+            c = colours[f]
+            ax.loglog(t, err, shown[r["route"]], ms=7, color=c, mfc=c if float(r["mu"]) > 0 else "none")
+            if err > goal or r["fell_back"] != "False":  # a failure: ringed in red
+                ax.loglog(t, err, "o", ms=13, mfc="none", color="red", lw=0.8)
+        for route, m in shown.items():
+            if route in markers or any(r["route"] == route for r in rows):
+                ax.plot([], [], m, color="k", mfc="none", label=names.get(route, route))
+        for f in forces:
+            ax.plot([], [], "o", color=colours[f], label=f"F = {f:g} mg")
+        ax.plot([], [], "o", ms=10, mfc="none", color="red", label=f"above {goal:g}, fell back (failed: at 1)")
+        ax.axhline(goal, color="grey", ls=":")
+        ax.set_xlabel("response wall time [s] (one thread; the shared settle not included)")
+        ax.set_title(f"against {against}", fontsize=9)
+        ax.legend(fontsize=7, ncol=2)
+    axes[0][0].set_ylabel("rel. L2 misfit of the base map")
+    fig.suptitle("filled: mu = 1, open: mu = 0; references: damped dynamics at tolerances scaled with F", fontsize=9)
     img = png(fig)
+
+    def misfit_text(err):
+        text = f"{err:.2e}"
+        return f"<b>{text}</b>" if not err <= goal else text
+
     head = ("<tr><th>box n</th><th>mu</th><th>F [mg]</th><th>settle</th><th>reference response</th>" +
+            ("<th>quasi-static response</th><th>path: reference vs quasi-static</th>" if quasi else "") +
             "".join(f"<th>{r}</th>" for r in routes) + "</tr>")
     body = ""
     keys = sorted({(int(r["n"]), float(r["mu"]), float(r["force"])) for r in rows})
     for key in keys:
         sel = {r["route"]: r for r in rows if (int(r["n"]), float(r["mu"]), float(r["force"])) == key}
         any_row = next(iter(sel.values()))
-        ref = sel.get("reference")
+        ref, qs = sel.get("reference"), sel.get("quasistatic")
         cells = ""
         for route in routes:
             r = sel.get(route)
             if r is None:
                 cells += "<td>–</td>"
                 continue
-            err = float(r["l2_misfit"])
-            bad = not err <= goal or r["fell_back"] != "False"
-            text = ("failed" if err != err else f"{err:.2e}") + f" ({float(r['response_s']):.3g} s)" + \
-                {"True": " fell back", "False": ""}.get(r["fell_back"], "")
-            cells += f"<td>{'<b>' + text + '</b>' if bad else text}</td>"
+            err, err_qs = num(r, "l2_misfit"), num(r, "l2_vs_quasistatic")
+            fell = {"True": " fell back", "False": ""}.get(r["fell_back"], "")
+            when = f" ({float(r['response_s']):.3g} s)"
+            if err != err:
+                cells += f"<td><b>failed{when}</b></td>"
+            elif not quasi:
+                text = f"{err:.2e}{when}{fell}"
+                cells += f"<td>{'<b>' + text + '</b>' if not err <= goal or fell else text}</td>"
+            else:  # each misfit bold above the goal; the whole cell when it fell back
+                text = misfit_text(err) + " / " + ("–" if err_qs != err_qs else misfit_text(err_qs)) + when + fell
+                cells += f"<td>{'<b>' + text + '</b>' if fell else text}</td>"
+        extra = ""
+        if quasi:
+            path_err = float("nan") if ref is None else num(ref, "l2_vs_quasistatic")
+            extra = (f"<td>{'–' if qs is None else format(float(qs['response_s']), '.3g') + ' s'}</td>"
+                     f"<td>{'–' if path_err != path_err else format(path_err, '.2e')}</td>")
         body += (f"<tr><td>{key[0]}</td><td>{key[1]:g}</td><td>{key[2]:g}</td>"
                  f"<td>{html.escape(any_row['settle_route'])} {float(any_row['settle_s']):.3g} s</td>"
-                 f"<td>{'–' if ref is None else format(float(ref['response_s']), '.3g') + ' s'}</td>{cells}</tr>")
+                 f"<td>{'–' if ref is None else format(float(ref['response_s']), '.3g') + ' s'}</td>{extra}{cells}</tr>")
+    both = (" Where a force has a quasi-static reference (the same dynamics with the load ramped over "
+            "load.ramp_steps steps, the path the static routes follow by construction), each cell shows the "
+            "misfit against the protocol reference / against the quasi-static one, and the path column their "
+            "distance: how much the sudden load of physics.md §5 changes the answer.") if quasi else ""
     return ("<h2>Static routes: accuracy against time</h2>"
             f"<p>From {html.escape(os.path.relpath(path, RUN))}: each box and friction settled once, every route's "
             "response from that state; misfit of the base sigma_zz response map against the reference (bold: above "
-            f"{goal:g} or fell back to dynamics), response wall time in brackets.</p>"
+            f"{goal:g} or fell back to dynamics), response wall time in brackets.{both}</p>"
             f'<img alt="static routes" src="{img}"><table>{head}{body}</table>')
 
 

@@ -119,6 +119,23 @@ void check_same_settle(const Scene& scene, const std::string& src_text, const st
                                src_path, la, lb));
 }
 
+// A saved state (checkpoint or settled.bin) whose particles are not where
+// this build numbers them (an older version ordered big boxes differently)
+// would put the load on the wrong particles: refused, exit 2.
+void check_particle_order(const dem::Particles& sites, const dem::Particles& saved, double diameter,
+                          const fs::path& path) {
+  const long k = dem::first_particle_off_its_site(sites, saved, diameter);
+  if (k < 0) return;
+  if (saved.size() != sites.size())
+    throw UsageError(fmt::format("{}: holds {} particles, the scene {}", path.string(), saved.size(), sites.size()));
+  const auto ks = static_cast<std::size_t>(k);
+  const double off = std::hypot(saved.x[ks] - sites.x[ks], saved.y[ks] - sites.y[ks], saved.z[ks] - sites.z[ks]);
+  throw UsageError(fmt::format(
+      "{}: particle {} lies {:.3g} d from its lattice site, so the state numbers its particles otherwise than "
+      "this version of cvd (written by another version?); make it again with this one",
+      path.string(), k, off));
+}
+
 dem::StageNumbers numbers(const dem::StageSummary& s) {
   return {s.steps, s.end_step, s.ke_per_particle, s.max_force};
 }
@@ -153,6 +170,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     if (ck.scene != resolved)
       throw UsageError(checkpoint_path.string() +
                        " belongs to another scene; delete it or use another -o DIR");
+    check_particle_order(packing, ck.particles, c.particle.diameter, checkpoint_path);
     dem::restore_checkpoint(engine, ck);
     from = ck.stage;
     resumed.settle = ck.settle;
@@ -181,6 +199,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
                        " --keep-settled`)");
     }
     check_same_settle(scene, source.scene, source_path.string());
+    check_particle_order(packing, source.particles, c.particle.diameter, source_path);
   }
 
   const auto d = dem::derive(c);

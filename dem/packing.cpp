@@ -85,4 +85,14 @@ std::vector<long> loaded_particles(const BoxParameters& b, int count) {
   return idx;
 }
 
+long first_particle_off_its_site(const Particles& sites, const Particles& state, double diameter) {
+  if (sites.size() != state.size()) return static_cast<long>(std::min(sites.size(), state.size()));
+  const double limit2 = 0.25 * diameter * diameter;
+  for (std::size_t i = 0; i < sites.size(); ++i) {
+    const double dx = state.x[i] - sites.x[i], dy = state.y[i] - sites.y[i], dz = state.z[i] - sites.z[i];
+    if (!(dx * dx + dy * dy + dz * dz <= limit2)) return static_cast<long>(i);
+  }
+  return -1;
+}
+
 }  // namespace cvd::dem

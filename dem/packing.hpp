@@ -33,4 +33,12 @@ int layer_from_top(const BoxParameters& b, long index);
 // integer lattice coordinates; ascending.
 std::vector<long> loaded_particles(const BoxParameters& b, int count);
 
+// The first particle of `state` farther than half a diameter from the site
+// of the same index in `sites` (-1: none; the whole count when the sizes
+// differ). A settled or loaded packing stays within a small fraction of d of
+// its site and two sites are d apart, so this tells whether a saved state
+// numbers its particles as this build's packing does (the load and every
+// later stage find particles by index).
+long first_particle_off_its_site(const Particles& sites, const Particles& state, double diameter);
+
 }  // namespace cvd::dem

@@ -4,6 +4,9 @@
 // would have settled differently is refused with the key that differs.
 #include <gtest/gtest.h>
 
+#include <utility>
+
+#include "dem/checkpoint.hpp"
 #include "tests/static/dem_cli.hpp"
 
 using namespace cvd::static_tests;
@@ -78,4 +81,28 @@ TEST_F(SettledFrom, RefusesAStateThatAnotherSceneSettled) {
   EXPECT_EQ(missing.status, 2) << missing.output;
   EXPECT_NE(missing.output.find("--keep-settled"), std::string::npos) << missing.output;
   fs::remove_all(dir);
+}
+
+TEST_F(SettledFrom, RefusesAStateThatNumbersItsParticlesOtherwise) {
+  // The source's settled state with two particles' places swapped, as a state
+  // saved by a build that numbers the lattice in another order would look:
+  // the load would land on the wrong particles, so it is refused.
+  const fs::path other = fs::path(::testing::TempDir()) / "settled_renumbered";
+  fs::create_directories(other / "dem");
+  auto ck = cvd::dem::read_checkpoint((source() / "dem" / "settled.bin").string());
+  auto& p = ck.particles;
+  const std::size_t last = p.size() - 1;
+  std::swap(p.x[0], p.x[last]);
+  std::swap(p.y[0], p.y[last]);
+  std::swap(p.z[0], p.z[last]);
+  cvd::dem::write_checkpoint((other / "dem" / "settled.bin").string(), ck);
+  const fs::path dir = scene_dir("settled_renumbered_run", scene(1, 0.05, "dynamics"));
+  const auto r = run_dem(dir, "run", "--settled-from '" + other.string() + "'");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("particle 0 lies"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("settled.bin"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run" / "dem" / "final.snap"));
+  // The unswapped state passes the same check (the test above runs from it).
+  fs::remove_all(dir);
+  fs::remove_all(other);
 }

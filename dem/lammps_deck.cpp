@@ -175,12 +175,20 @@ std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o) {
   for (long i : o.loaded) ids += fmt::format(" {}", i + 1);
   line(fmt::format("group loaded id{}", ids));
   const double per = o.loaded.empty() ? 0.0 : c.load.force / static_cast<double>(o.loaded.size());
+  if (c.load.ramp_steps > 0) {
+    // load.ramp_steps: the load rises over one run (ramp() goes from 0 to
+    // the full load across it, step by step), then stays for the relax.
+    line(fmt::format("variable ramped_load equal ramp(0.0,{})", g17(-per)));
+    line("fix load loaded addforce 0.0 0.0 v_ramped_load");
+    line(fmt::format("run {}", c.load.ramp_steps));
+    line("unfix load");
+  }
   line(fmt::format("fix load loaded addforce 0.0 0.0 {}", g17(-per)));
   line(fmt::format("variable relaxed equal (v_ke_per_particle<{})*(c_fmax<{})",
                    g17(pr.relax_ke_tol), g17(pr.force_tol)));
   line(fmt::format("fix halt_relax all halt {} v_relaxed > 0.5 error continue",
                    std::max(1, pr.check_every)));
-  line(fmt::format("run {}", pr.max_steps));
+  line(fmt::format("run {}", pr.max_steps - c.load.ramp_steps));  // the ramp counts towards max_steps
   dumps("final");
   return s;
 }

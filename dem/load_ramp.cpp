@@ -2,16 +2,16 @@
 
 namespace cvd::dem {
 
-double ramped_load(const LoadRamp& r, std::int64_t step) {
+double ramp_fraction(const LoadRamp& r, std::int64_t step) {
   const std::int64_t k = step - r.start;
-  if (r.steps <= 0 || k >= r.steps) return r.force;
+  if (r.steps <= 0 || k >= r.steps) return 1.0;
   if (k <= 0) return 0.0;
-  return r.force * (static_cast<double>(k) / static_cast<double>(r.steps));
+  return static_cast<double>(k) / static_cast<double>(r.steps);
 }
 
-void set_load_on(std::vector<double>& fext_z, double total, const std::vector<long>& loaded) {
+void set_load_on(std::vector<double>& fext_z, double force, double fraction, const std::vector<long>& loaded) {
   if (loaded.empty()) return;
-  const double per = -(total / static_cast<double>(loaded.size()));
+  const double per = -(force / static_cast<double>(loaded.size())) * fraction;
   for (long i : loaded) fext_z[static_cast<std::size_t>(i)] = per;
 }
 

@@ -17,16 +17,21 @@ struct LoadRamp {
   double force = 0;           // F_app [mg], total
   std::vector<long> loaded;   // particles sharing it
   std::int64_t end() const { return start + steps; }
-  // True while the step that ends at global step `step` is still rising.
+  // True while the step that starts at global step `step` is inside the rise.
   bool rising_at(std::int64_t step) const { return step < end(); }
+  // True while the relax criterion waits: up to and including the ramp's
+  // last step, whose state a LAMMPS deck's next `run` starts from (its fix
+  // halt tests no step before that run's first).
+  bool holds_criterion_at(std::int64_t step) const { return steps > 0 && step <= end(); }
 };
 
-// The total load during the time step that ends at global step `step`:
-// F_app * k / ramp_steps for the k-th step after `start`, F_app (exactly)
-// from the ramp's last step on; LAMMPS' ramp(0, F) evaluated at that step.
-double ramped_load(const LoadRamp& r, std::int64_t step);
+// The fraction of F_app on during the time step that ends at global step
+// `step`: k / ramp_steps for the k-th step after `start`, 1 from the ramp's
+// last step on; LAMMPS' ramp() evaluated at that step.
+double ramp_fraction(const LoadRamp& r, std::int64_t step);
 
-// Puts `total` / count on the loaded particles' fext_z (the others keep theirs).
-void set_load_on(std::vector<double>& fext_z, double total, const std::vector<long>& loaded);
+// Puts -(force / count) * fraction on the loaded particles' fext_z (the
+// others keep theirs): the deck's `addforce` of ramp(0, -force / count).
+void set_load_on(std::vector<double>& fext_z, double force, double fraction, const std::vector<long>& loaded);
 
 }  // namespace cvd::dem

@@ -48,7 +48,7 @@ void check_stability(const Engine& e, double max_overlap_seen, double ke_total,
 
 void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loaded) {
   std::fill(p.fext_z.begin(), p.fext_z.end(), 0.0);
-  set_load_on(p.fext_z, c.load.force, loaded);
+  set_load_on(p.fext_z, c.load.force, 1.0, loaded);
 }
 
 LoadRamp load_ramp(const DemConfig& c, const std::vector<long>& loaded, std::int64_t settle_end) {
@@ -71,7 +71,7 @@ StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol
     std::int64_t chunk = std::min(to_check, std::max<std::int64_t>(left, 1));
     // While the load rises, one step at a time, each with its own load.
     if (ramp && ramp->rising_at(e.step_count())) {
-      set_load_on(e.particles().fext_z, ramped_load(*ramp, e.step_count() + 1), ramp->loaded);
+      set_load_on(e.particles().fext_z, ramp->force, ramp_fraction(*ramp, e.step_count() + 1), ramp->loaded);
       chunk = 1;
     }
     e.run(chunk);
@@ -91,7 +91,7 @@ StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol
     if (hooks.progress)
       hooks.progress({stage, e.step_count(), s.steps, s.ke_per_particle, s.max_force, ke_tol});
     // The relax criterion holds only once the load stands at F_app.
-    const bool rising = ramp && ramp->rising_at(e.step_count());
+    const bool rising = ramp && ramp->holds_criterion_at(e.step_count());
     if (!rising && s.ke_per_particle < ke_tol && s.max_force < pr.force_tol) return s;
     if (hooks.at_check) hooks.at_check(e, stage, settle);
     if (s.steps >= pr.max_steps) break;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -160,10 +161,11 @@ TEST(DemCli, RunKilledInsideTheLoadRampResumesToTheSameFinalStateBitForBit) {
   EXPECT_GE(j["relax"]["steps"].get<long>(), 40000);
 }
 
-TEST(LammpsCli, DeckRunsUnderMpirunAndMatchesCvd) {
-  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
-  const auto dir = testing::fresh_dir("cli_lammps");
-  const auto scene = write_scene(dir, small);
+// `cvd lammps` writes the deck of `scene_text`, lmp runs it, `cvd dem` runs
+// the scene: the final states agree to 1e-8 d at the same step.
+void deck_matches_cvd(const std::string& name, const std::string& scene_text) {
+  const auto dir = testing::fresh_dir(name);
+  const auto scene = write_scene(dir, scene_text);
   ASSERT_EQ(run_cvd("lammps " + scene + " -o " + dir + "/deck"), 0);
   ASSERT_EQ(testing::run_lammps(dir + "/deck", 2), 0);
   ASSERT_EQ(run_cvd("dem " + scene + " -o " + dir + "/run -j 1"), 0);
@@ -174,7 +176,23 @@ TEST(LammpsCli, DeckRunsUnderMpirunAndMatchesCvd) {
   double dmax = 0;
   for (std::size_t i = 0; i < ours.size(); ++i)
     for (int k = 0; k < 3; ++k) dmax = std::max(dmax, std::fabs(ours.position[i][k] - theirs.position[i][k]));
+  std::printf("%s: final states %ld steps, largest position difference %.3g d\n", name.c_str(),
+              static_cast<long>(ours.step), dmax);
   EXPECT_LT(dmax, 1e-8);
+}
+
+TEST(LammpsCli, DeckRunsUnderMpirunAndMatchesCvd) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  deck_matches_cvd("cli_lammps", small);
+}
+
+TEST(LammpsCli, RampedLoadDeckMatchesCvd) {
+  // load.ramp_steps in the deck: fix addforce of a ramp() variable over one
+  // run, then the relax; the same load at every step and the same end step.
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  std::string ramped = small;
+  ramped.replace(ramped.find("force = 2"), 9, "force = 2\nramp_steps = 3000");
+  deck_matches_cvd("cli_lammps_ramp", ramped);
 }
 
 }  // namespace

@@ -34,13 +34,16 @@ check_every = 200
 
 TEST(LoadRamp, TheLoadRisesLinearlyOverTheRampAndThenStays) {
   LoadRamp r{1000, 400, 3.0, {}};
-  EXPECT_EQ(ramped_load(r, 1000), 0.0);
-  EXPECT_DOUBLE_EQ(ramped_load(r, 1100), 0.75);
-  EXPECT_DOUBLE_EQ(ramped_load(r, 1399), 3.0 * 399 / 400);
-  EXPECT_EQ(ramped_load(r, 1400), 3.0);  // exactly F_app, as the sudden load puts it
-  EXPECT_EQ(ramped_load(r, 99999), 3.0);
+  EXPECT_EQ(ramp_fraction(r, 1000), 0.0);
+  EXPECT_EQ(ramp_fraction(r, 1100), 0.25);
+  EXPECT_EQ(ramp_fraction(r, 1399), 399.0 / 400.0);
+  EXPECT_EQ(ramp_fraction(r, 1400), 1.0);  // then exactly F_app, as the sudden load puts it
+  EXPECT_EQ(ramp_fraction(r, 99999), 1.0);
+  EXPECT_TRUE(r.holds_criterion_at(1400));
+  EXPECT_FALSE(r.holds_criterion_at(1401));
   r.steps = 0;
-  EXPECT_EQ(ramped_load(r, 1000), 3.0);
+  EXPECT_EQ(ramp_fraction(r, 1000), 1.0);
+  EXPECT_FALSE(r.holds_criterion_at(1000));
 }
 
 TEST(LoadRamp, RelaxFollowsTheRampAndIsNotTestedBeforeItsEnd) {
@@ -74,11 +77,12 @@ TEST(LoadRamp, RelaxFollowsTheRampAndIsNotTestedBeforeItsEnd) {
               static_cast<long>(checks_in_ramp), static_cast<long>(quiet_in_ramp), worst);
   EXPECT_EQ(r.settle.end_step, settle_end);
   EXPECT_LT(worst, 1e-14 * per);
-  EXPECT_EQ(checks_in_ramp, c.load.ramp_steps / c.protocol.check_every - 1);  // the last one ends it
+  EXPECT_EQ(checks_in_ramp, c.load.ramp_steps / c.protocol.check_every - 1);
   // The tolerances are loose enough that the packing meets them while the
   // load still rises (measured: at every check); the stage goes on regardless.
   EXPECT_GT(quiet_in_ramp, 0);
-  EXPECT_GE(r.relax.end_step, settle_end + c.load.ramp_steps);
+  // The first check the criterion may end it at is the one after the ramp's last step.
+  EXPECT_GE(r.relax.end_step, settle_end + c.load.ramp_steps + c.protocol.check_every);
   for (long i : loaded) EXPECT_EQ(e.particles().fext_z[static_cast<std::size_t>(i)], -per);
   // The walls carry the weight and the whole load at the end (to the
   // residual net forces, force_tol each).

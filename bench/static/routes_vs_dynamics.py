@@ -116,10 +116,14 @@ def settle_settings(mu):
     return {"settle_ke_tol": 1e-24, "force_tol": 1e-10} if mu > 0 else {"settle_ke_tol": 1e-16, "force_tol": 1e-8}
 
 
-def response_settings(force, reference):
+def response_settings(force, reference, mu):
     if not reference:
         return {"force_tol": 1e-6, "relax_ke_tol": 1e-16}  # the protocol's defaults
-    return {"force_tol": 1e-8 * force, "relax_ke_tol": 1e-20 * force * force}
+    # No tighter than the settle: the FIRE-settled frictionless state holds
+    # residual forces near 1e-8 mg, which no response relaxes further in
+    # reasonable time (it only binds at mu = 0 below 1 mg; 1e-6 of 0.01 mg).
+    force_tol = max(1e-8 * force, settle_settings(mu)["force_tol"])
+    return {"force_tol": force_tol, "relax_ke_tol": 1e-20 * force * force}
 
 
 def number(r, key):
@@ -249,7 +253,7 @@ def main():
                     d = os.path.join(a.out, tag)
                     reference = route in ("reference", "quasistatic")
                     text = scene_text(tag, n, mu, force, "dynamics" if reference else route, settle,
-                                      response_settings(force, route != "dynamics"),
+                                      response_settings(force, route != "dynamics", mu),
                                       a.ramp_steps if route == "quasistatic" else 0)
                     t_route = time.monotonic()
                     try:

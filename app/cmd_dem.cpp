@@ -312,6 +312,11 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     s.linear_set_converged = linear.response.active_set_converged;
     s.linear_opened = linear.response.opened;
     s.linear_slid = linear.response.slid;
+    s.linear_closed = linear.response.closed;
+    s.linear_frozen = linear.response.frozen;
+    s.linear_near = linear.response.candidates;
+    s.linear_increments = linear.response.increments;
+    s.linear_factorisations = linear.response.factorisations;
     if (!linear.fallback_reason.empty()) {
       s.linear_set_converged = false;
       s.route_reason = "linear response failed (" + linear.fallback_reason + "); fell back to damped dynamics";

@@ -188,7 +188,12 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
                             {"active_set", {{"solves", s.linear_rounds},
                                             {"converged", s.linear_set_converged},
                                             {"opened", s.linear_opened},
-                                            {"slid", s.linear_slid}}},
+                                            {"slid", s.linear_slid},
+                                            {"closed", s.linear_closed},
+                                            {"frozen", s.linear_frozen},
+                                            {"near_contacts", s.linear_near},
+                                            {"increments", s.linear_increments},
+                                            {"factorisations", s.linear_factorisations}}},
                             {"note", "relax stage replaced by linear solves of the settled contact network (active set: contacts that open or slide); final = settled + response"}};
   if (!s.settled_from.empty()) j["settled_from"] = s.settled_from;
   if (!s.route_reason.empty()) j["route_reason"] = s.route_reason;

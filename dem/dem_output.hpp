@@ -54,6 +54,9 @@ struct DemSummary {
   int linear_rounds = 0;             // solves of the active-set iteration
   bool linear_set_converged = true;  // the last solve changed no contact
   long linear_opened = 0, linear_slid = 0;
+  long linear_closed = 0, linear_near = 0;  // near contacts that closed, and watched
+  long linear_frozen = 0;  // contacts held at their increment's start status after cycling
+  int linear_increments = 0, linear_factorisations = 0;
   // The static routes (minimiser, auto; dem/static/): why this route, and
   // how each stage (settle, response) was solved.
   struct RouteStage {

@@ -5,6 +5,7 @@ find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 add_library(cvd_static STATIC
   linear_response.cpp
   linear_route.cpp
+  near_contacts.cpp
   fire.cpp
   minimiser.cpp
   network_solver.cpp

@@ -2,248 +2,571 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <functional>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "dem/static/contact_stiffness.hpp"
+#include "dem/static/near_contacts.hpp"
 #include "dem/static/network_solver.hpp"
 
 namespace cvd::dem {
 namespace {
 
+using stiffness::add;
 using stiffness::ContactState;
+using stiffness::cross;
+using stiffness::dot;
+using stiffness::project;
+using stiffness::scale;
+using stiffness::sub;
 using stiffness::V3;
 
-V3 unit(const Vec3& v) {
-  const double r = std::sqrt(stiffness::dot(v, v));
-  return stiffness::scale(1.0 / r, v);
-}
+double norm(const V3& v) { return std::sqrt(dot(v, v)); }
+V3 unit(const V3& v) { return scale(1.0 / norm(v), v); }
+const V3 zero{0, 0, 0};
 
-// The standing state of a contact from its recorded force and branch.
-ContactState state_of(const Vec3& force, const Vec3& branch, double ri, double rj,
-                      const ContactParameters& law, bool sliding, bool wall) {
-  ContactState c;
-  c.n = unit(branch);
-  c.r = std::sqrt(stiffness::dot(branch, branch));
-  c.f_normal = stiffness::dot(force, c.n);
-  c.f_tangential = stiffness::project(c.n, force);
-  c.ri = ri;
-  c.rj = rj;
-  c.kn = law.kn;
-  c.kt = (law.mu > 0 && !sliding) ? law.kt : 0.0;
-  c.wall = wall;
-  return c;
-}
-
-}  // namespace
-
-namespace {
-
-// One contact of the settled snapshot in the active-set iteration.
 enum class Status : char { stuck, sliding, open };
 
+// One contact along the load path: a contact of the settled snapshot or a
+// near contact that may close. Geometry and forces are those at the start
+// of the current increment; `working` and what follows it are the active
+// set's trial for the increment.
 struct Tracked {
-  ContactState state;  // standing state (kt as settled: 0 when sliding or frictionless)
-  long i, j;           // j = -1: a wall
-  double mu;
-  Status status = Status::stuck;
-  V3 cap_force{0, 0, 0};  // sliding: the tangential force it carries, mu F_n along the trial
+  long i = 0, j = -1;  // j = -1: a wall
+  int wall = -1;
+  long source = -1;    // index in the snapshot's list; -1: a near contact
+  double ri = 0, rj = 0, kn = 0, kt = 0, mu = 0;  // kt = 0: frictionless
+  V3 branch{};         // pair: x_i - x_j; wall: from the plane to the centre
+  double overlap = 0;  // [d]; negative: a gap
+  V3 f_tangential{};   // tangential force on i (its history), 0 when open
+  Status status = Status::open;
+  V3 force_dir{};      // sliding: unit direction of the tangential force
+  double cap_fn = 0;   // sliding: the normal force its cap mu F_n uses (lagged one solve)
+  V3 settled_force{};  // in the settled snapshot (0 for a near contact)
+
+  Status working = Status::open;
+  double closure = 1;  // closing from open: fraction of the increment after it closed
+  int toggles = 0;
+  bool frozen = false;  // cycled: held at its start status for the rest of the increment
+
+  V3 n() const { return unit(branch); }
+  bool closed_at_start() const { return status != Status::open; }
+  bool closing() const { return working != Status::open && !closed_at_start(); }
+  // Its force on i in the equilibrium at the start of the increment.
+  V3 standing() const { return closed_at_start() ? add(scale(kn * overlap, n()), f_tangential) : zero; }
+
+  // The linearised law of the working status (contact_stiffness.hpp).
+  ContactState state(bool sliding_tangent) const {
+    ContactState c;
+    c.n = n();
+    c.r = norm(branch);
+    c.f_normal = std::max(0.0, kn * overlap);
+    c.f_tangential = f_tangential;
+    c.ri = ri;
+    c.rj = rj;
+    c.kn = kn;
+    c.kt = mu > 0 ? kt * (closing() ? closure : 1.0) : 0.0;
+    c.wall = j < 0;
+    if (working == Status::sliding) {
+      if (sliding_tangent) c.slip = scale(-1.0, force_dir);
+      else c.kt = 0;
+    }
+    return c;
+  }
+  // The sliding cap's pull along its direction: mu F_n minus what the
+  // history already carries there.
+  V3 cap_correction(bool sliding_tangent) const {
+    if (working != Status::sliding) return zero;
+    // (Without its tangent the whole cap: mu F_n along the last trial.)
+    return sub(scale(mu * cap_fn, force_dir), sliding_tangent ? scale(dot(f_tangential, force_dir), force_dir) : f_tangential);
+  }
 };
 
-// The force and torques one contact adds to its bodies when its tangential
-// force changes by dft (torque_i = -R_i n x F_t, physics.md §3).
-void add_tangential(std::vector<double>& b, const Tracked& t, const V3& dft) {
-  const V3 lever = stiffness::cross(t.state.n, dft);
+// Adds a force dft on i (and -dft on j) applied at the contact point, with
+// its torques (torque_i = -R_i n x F_t, physics.md §3).
+void add_at_contact(std::vector<double>& b, const Tracked& t, const V3& n, const V3& dft) {
+  const V3 lever = cross(n, dft);
   for (int a = 0; a < 3; ++a) {
     b[6 * t.i + a] += dft[a];
-    b[6 * t.i + 3 + a] -= t.state.ri * lever[a];
+    b[6 * t.i + 3 + a] -= t.ri * lever[a];
     if (t.j >= 0) {
       b[6 * t.j + a] -= dft[a];
-      b[6 * t.j + 3 + a] -= t.state.rj * lever[a];
+      b[6 * t.j + 3 + a] -= t.rj * lever[a];
     }
   }
 }
 
+struct Motion {
+  V3 du_rel, ds;  // relative translation (i - j), tangential displacement
+  double approach;
+};
+
+Motion motion(const Tracked& t, const std::vector<double>& u) {
+  V3 du_i, dth_i, du_j = zero, dth_j = zero;
+  for (int a = 0; a < 3; ++a) {
+    du_i[a] = u[6 * t.i + a];
+    dth_i[a] = u[6 * t.i + 3 + a];
+    if (t.j >= 0) {
+      du_j[a] = u[6 * t.j + a];
+      dth_j[a] = u[6 * t.j + 3 + a];
+    }
+  }
+  const V3 n = t.n();
+  Motion m;
+  m.du_rel = sub(du_i, du_j);
+  m.approach = dot(n, m.du_rel);
+  const V3 spin = add(scale(t.ri, dth_i), scale(t.rj, dth_j));
+  m.ds = sub(project(n, m.du_rel), cross(spin, n));
+  return m;
+}
+
+class ActiveSet {
+ public:
+  ActiveSet(long n, std::vector<Tracked> tracked, const LinearOptions& options, double total_load,
+            LinearResponse& out)
+      : n_(n), tracked_(std::move(tracked)), options_(options), tol_(options.relative_force_tol * total_load),
+        out_(out) {}
+
+  std::vector<Tracked>& tracked() { return tracked_; }
+
+  // Solves one load increment from the current state; on success the state
+  // moves to its end and `u` holds the increment. False: it did not settle
+  // within max_rounds (the state is unchanged).
+  bool increment(const std::vector<Vec3>& load, std::vector<double>& u) {
+    for (auto& t : tracked_) {
+      t.working = t.status;
+      t.closure = 1;
+      t.toggles = 0;
+      t.frozen = false;
+      t.cap_fn = t.status == Status::sliding ? t.kn * t.overlap : 0.0;
+    }
+    solver_.reset();
+    for (int round = 0; round < options_.max_rounds; ++round) {
+      if (out_.active_set_rounds >= options_.max_solves) return false;
+      u = solve(load);
+      if (!options_.active_set) break;
+      bool again = update(u);
+      // Near contacts join open: they change nothing until one closes.
+      if (!again && before_accept && before_accept(u)) again = update(u);
+      if (!again) {
+        accept(u);
+        return true;
+      }
+    }
+    if (!options_.active_set) {
+      accept(u);
+      return true;
+    }
+    return false;
+  }
+
+  // Called when an increment has settled, before it is taken: true asks for
+  // another round (e.g. near contacts were added).
+  std::function<bool(const std::vector<double>&)> before_accept;
+
+  void watch(Tracked t) {
+    t.working = t.status;
+    tracked_.push_back(t);
+  }
+
+ private:
+  std::vector<double> solve(const std::vector<Vec3>& load) {
+    std::vector<NetworkContact> network;
+    std::vector<double> b(6 * n_, 0.0);
+    for (long p = 0; p < n_; ++p)
+      for (int a = 0; a < 3; ++a) b[6 * p + a] = load[p][a];
+    for (const auto& t : tracked_) {
+      // K u = load + (the linear law's force at u = 0) - (the standing force).
+      const V3 n = t.n();
+      const double fn_now = t.working != Status::open ? t.kn * t.overlap : 0.0;
+      const double fn_was = t.closed_at_start() ? t.kn * t.overlap : 0.0;
+      for (int a = 0; a < 3; ++a) {
+        b[6 * t.i + a] += (fn_now - fn_was) * n[a];
+        if (t.j >= 0) b[6 * t.j + a] -= (fn_now - fn_was) * n[a];
+      }
+      if (t.working == Status::open) {
+        if (t.closed_at_start()) add_at_contact(b, t, n, scale(-1.0, t.f_tangential));
+        continue;
+      }
+      add_at_contact(b, t, n, t.cap_correction(options_.sliding_tangent));
+      network.push_back({t.state(options_.sliding_tangent), t.i, t.j});
+    }
+    if (!solver_) {
+      solver_ = std::make_unique<NetworkSolver>(n_, network);
+      ++out_.factorisations;
+    }
+    out_.dofs = solver_->dofs();
+    out_.rattlers = solver_->rattlers();
+    out_.factorisation = solver_->factorisation();
+    // (A torque on a particle without rotational stiffness is dropped.)
+    for (long p = 0; p < n_; ++p)
+      for (int a = 0; a < 3; ++a)
+        if (std::abs(b[6 * p + a]) > 0 && !solver_->has_dof(p, a))
+          throw std::runtime_error(fmt::format("particle {} is loaded and has no contacts", p));
+    const auto sol = solver_->solve(b, 1e-12, 50);
+    ++out_.active_set_rounds;
+    out_.corrections = sol.corrections;
+    out_.residual = std::max(out_.residual, sol.residual);
+    return sol.u;
+  }
+
+  // The active-set step after a solve: status changes for the worst
+  // violators (tension, penetration, beyond or back inside the cone) and
+  // the lagged sliding caps and closure fractions. True: solve again.
+  bool update(const std::vector<double>& u) {
+    struct Violation {
+      std::size_t k;
+      double size;
+      Status to;
+    };
+    std::vector<Violation> violations;
+    bool again = false;
+    for (std::size_t k = 0; k < tracked_.size(); ++k) {
+      Tracked& t = tracked_[k];
+      if (t.frozen) continue;
+      const Motion m = motion(t, u);
+      const double overlap = t.overlap - m.approach;
+      if (t.working == Status::open) {
+        if (overlap * t.kn > tol_) violations.push_back({k, overlap * t.kn, Status::stuck});
+        continue;
+      }
+      if (overlap * t.kn < -tol_) {
+        violations.push_back({k, -overlap * t.kn, Status::open});
+        continue;
+      }
+      if (t.closing() && m.approach > 0 && options_.closing_tangent == ClosingTangent::after_closure) {
+        const double closure = std::clamp(overlap / m.approach, 0.0, 1.0);
+        if (std::abs(closure - t.closure) * t.kt * norm(m.ds) > tol_) {
+          t.closure = closure;
+          solver_.reset();
+          again = true;
+        }
+      }
+      if (t.mu <= 0) continue;
+      const double cap = t.mu * t.kn * std::max(overlap, 0.0);
+      const double kt = t.kt * (t.closing() ? t.closure : 1.0);
+      const V3 trial = sub(t.f_tangential, scale(kt, m.ds));
+      const double size = norm(trial);
+      if (t.working == Status::stuck) {
+        if (size - cap > tol_) violations.push_back({k, size - cap, Status::sliding});
+        continue;
+      }
+      if (cap - size > tol_) {
+        violations.push_back({k, cap - size, Status::stuck});
+        continue;
+      }
+      // Sliding on: its cap follows F_n (lagged) and its direction the trial.
+      if (std::abs(t.mu * t.kn * overlap - t.mu * t.cap_fn) > tol_) {
+        t.cap_fn = t.kn * overlap;
+        again = true;
+      }
+      if (size > 0 && norm(sub(unit(trial), t.force_dir)) * cap > tol_) {
+        t.force_dir = unit(trial);
+        if (options_.sliding_tangent) solver_.reset();
+        again = true;
+      }
+    }
+    if (violations.empty()) return again;
+    double worst = 0;
+    for (const auto& v : violations) worst = std::max(worst, v.size);
+    bool changed = false;
+    for (const auto& v : violations) {
+      Tracked& t = tracked_[v.k];
+      if (v.size < options_.worst_fraction * worst) continue;
+      changed = true;
+      if (t.toggles >= 2) {
+        // No re-entry cycling: a contact that would change a third time
+        // keeps the status it had at the start of the increment, for the
+        // rest of it (measured: near contacts of a particle the opened weak
+        // contacts leave nearly free, 4 x 4 x 8 box at 0.1 mg).
+        t.working = t.status;
+        t.frozen = true;
+        continue;
+      }
+      const Motion m = motion(t, u);
+      ++t.toggles;
+      t.working = v.to;
+      if (v.to == Status::sliding) {
+        const double kt = t.kt * (t.closing() ? t.closure : 1.0);
+        const V3 trial = sub(t.f_tangential, scale(kt, m.ds));
+        t.force_dir = unit(trial);
+        t.cap_fn = t.kn * (t.overlap - m.approach);
+      } else if (v.to == Status::stuck && t.closing()) {
+        t.closure = m.approach > 0 ? std::clamp((t.overlap - m.approach) / m.approach, 0.0, 1.0) : 1.0;
+        if (options_.closing_tangent == ClosingTangent::none) t.closure = 0;
+      }
+    }
+    if (!changed) return again;
+    solver_.reset();
+    return true;
+  }
+
+  // Moves the state to the end of the increment.
+  void accept(const std::vector<double>& u) {
+    for (auto& t : tracked_) {
+      out_.frozen += t.frozen;
+      const Motion m = motion(t, u);
+      const V3 n = t.n();
+      V3 force = zero;
+      if (t.working != Status::open) {
+        V3 du_i, dth_i, du_j = zero, dth_j = zero;
+        for (int a = 0; a < 3; ++a) {
+          du_i[a] = u[6 * t.i + a];
+          dth_i[a] = u[6 * t.i + 3 + a];
+          if (t.j >= 0) du_j[a] = u[6 * t.j + a], dth_j[a] = u[6 * t.j + 3 + a];
+        }
+        const auto inc = stiffness::increment(t.state(options_.sliding_tangent), du_i, dth_i, du_j, dth_j);
+        force = add(add(add(scale(t.kn * t.overlap, n), t.f_tangential), inc.force_i), t.cap_correction(options_.sliding_tangent));
+      }
+      t.branch = t.j >= 0 ? add(t.branch, m.du_rel) : add(t.branch, scale(m.approach, n));
+      t.overlap -= m.approach;
+      t.status = t.working;
+      if (t.status == Status::open) {
+        t.f_tangential = zero;
+        continue;
+      }
+      t.f_tangential = t.mu > 0 ? project(t.n(), force) : zero;
+      if (t.status == Status::sliding) {
+        const double cap = t.mu * t.kn * t.overlap, size = norm(t.f_tangential);
+        if (size > 0) {
+          t.force_dir = unit(t.f_tangential);
+          t.f_tangential = scale(cap, t.force_dir);
+        }
+      }
+    }
+  }
+
+  long n_;
+  std::vector<Tracked> tracked_;
+  LinearOptions options_;
+  double tol_;
+  LinearResponse& out_;
+  std::unique_ptr<NetworkSolver> solver_;
+};
+
+Tracked settled_contact(long source, long i, long j, int wall, const Vec3& force, const Vec3& branch, double ri,
+                        double rj, const ContactParameters& law, bool sliding) {
+  Tracked t;
+  t.i = i;
+  t.j = j;
+  t.wall = wall;
+  t.source = source;
+  t.ri = ri;
+  t.rj = rj;
+  t.kn = law.kn;
+  t.kt = law.mu > 0 ? law.kt : 0.0;
+  t.mu = law.mu;
+  t.branch = branch;
+  const V3 n = unit(branch);
+  t.overlap = dot(force, n) / law.kn;
+  t.f_tangential = law.mu > 0 ? project(n, force) : zero;
+  t.status = Status::stuck;
+  if (sliding && law.mu > 0 && norm(t.f_tangential) > 0) {
+    t.status = Status::sliding;
+    t.force_dir = unit(t.f_tangential);
+  }
+  t.settled_force = force;
+  return t;
+}
+
 }  // namespace
 
-LinearResponse linear_response(const Snapshot& s, const DemConfig& config,
-                               const std::vector<Vec3>& load, const LinearOptions& options) {
+LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const std::vector<Vec3>& load,
+                               const LinearOptions& options) {
   const long n = static_cast<long>(s.size());
   if (static_cast<long>(load.size()) != n) throw std::invalid_argument("linear_response: load size");
+  if (options.load_steps < 1) throw std::invalid_argument("linear_response: load_steps < 1");
   LinearResponse out;
 
   std::vector<Tracked> tracked;
-  for (const auto& c : s.contacts)
-    tracked.push_back({state_of(c.force, c.branch, s.radius[c.i], s.radius[c.j], config.contact,
-                                c.sliding, false),
-                       c.i, c.j, config.contact.mu});
-  for (const auto& c : s.wall_contacts)
-    tracked.push_back({state_of(c.force, c.branch, s.radius[c.i], 0.0, config.wall[c.wall],
-                                c.sliding, true),
-                       c.i, -1, config.wall[c.wall].mu});
-  for (const auto& t : tracked) (t.state.kt > 0 ? out.sticking : out.sliding) += 1;
+  for (std::size_t k = 0; k < s.contacts.size(); ++k) {
+    const auto& c = s.contacts[k];
+    tracked.push_back(settled_contact(static_cast<long>(k), c.i, c.j, -1, c.force, c.branch, s.radius[c.i],
+                                      s.radius[c.j], config.contact, c.sliding));
+  }
+  for (std::size_t k = 0; k < s.wall_contacts.size(); ++k) {
+    const auto& c = s.wall_contacts[k];
+    tracked.push_back(settled_contact(static_cast<long>(k), c.i, -1, c.wall, c.force, c.branch, s.radius[c.i], 0.0,
+                                      config.wall[c.wall], c.sliding));
+  }
+  for (const auto& t : tracked) (t.status == Status::stuck && t.kt > 0 ? out.sticking : out.sliding) += 1;
+  out.settled_contacts = static_cast<long>(s.contacts.size());
+  out.settled_wall_contacts = static_cast<long>(s.wall_contacts.size());
 
-  // The active set (issue 7: contacts that open, contacts that reach the
+  // The active set (issue 7: contacts that open, close from gaps, reach the
   // Coulomb limit). The settled network holds contacts of every strength,
   // down to overlaps of 1e-11 d carrying 1e-6 mg, far less than the force
-  // changes a 0.01 mg load brings (measured on the 7 x 7 x 14 box, mu = 1:
-  // top-layer contacts go to tension or beyond mu F_n by 10x in the plain
-  // linear answer, and its base map is 1e-3 from dynamics at every load from
-  // 0.01 to 0.1 mg). So: solve, open the contacts the answer puts in
-  // tension (their standing force is released onto their bodies), let the
-  // ones beyond the cone slide (no tangential stiffness; they carry mu F_n
-  // along the trial direction), and solve again until no contact changes.
-  const auto solve_set = [&](NetworkSolver::Solution& sol, std::string& factorisation) {
-    std::vector<NetworkContact> network;
-    std::vector<double> b(6 * n, 0.0);
-    for (long p = 0; p < n; ++p)
-      for (int a = 0; a < 3; ++a) b[6 * p + a] = load[p][a];
-    for (const auto& t : tracked) {
-      if (t.status == Status::open) {
-        // Its whole standing force and torque are released onto its bodies.
-        const V3 fn0 = stiffness::scale(t.state.f_normal, t.state.n);
-        for (int a = 0; a < 3; ++a) {
-          b[6 * t.i + a] -= fn0[a];
-          if (t.j >= 0) b[6 * t.j + a] += fn0[a];
-        }
-        add_tangential(b, t, stiffness::scale(-1.0, t.state.f_tangential));
-        continue;
-      }
-      NetworkContact nc{t.state, t.i, t.j};
-      if (t.status == Status::sliding) {
-        nc.state.kt = 0;
-        add_tangential(b, t, stiffness::sub(t.cap_force, t.state.f_tangential));
-      }
-      network.push_back(nc);
+  // changes a 0.01 mg load brings (the 7 x 7 x 14 box, mu = 1: the plain
+  // linear answer puts top-layer contacts into tension or 10x beyond mu F_n);
+  // and pairs a few 1e-6 d apart close under 1 mg (the frictionless 7 box:
+  // 9.3e-2 off dynamics without them).
+  double total_load = 0;
+  for (const auto& f : load) total_load += norm(f);
+  ActiveSet set(n, std::move(tracked), options, total_load, out);
+
+  // Near contacts, watched once the first solve tells how far things move.
+  const double steps = options.load_steps;
+  double near_gap = options.near_gap;
+  bool near_added = !options.active_set || !options.near_contacts;
+  const auto add_near = [&](double max_gap) {
+    const NearContacts near = near_contacts(s, config, max_gap);
+    for (const auto& c : near.pairs) {
+      Tracked t;
+      t.i = c.i;
+      t.j = c.j;
+      t.ri = s.radius[c.i];
+      t.rj = s.radius[c.j];
+      t.kn = config.contact.kn;
+      t.mu = config.contact.mu;
+      t.kt = t.mu > 0 ? config.contact.kt : 0.0;
+      t.branch = sub(s.position[c.i], s.position[c.j]);
+      t.overlap = -c.gap;
+      set.watch(t);
     }
-    const NetworkSolver solver(n, network);
-    out.dofs = solver.dofs();
-    out.rattlers = solver.rattlers();
-    factorisation = solver.factorisation();
-    // (A torque on a particle whose contacts all slide has nothing to hold
-    // it; it is dropped: such a particle spins until a contact sticks.)
-    for (long p = 0; p < n; ++p)
-      for (int a = 0; a < 3; ++a)
-        if (b[6 * p + a] != 0 && !solver.has_dof(p, a))
-          throw std::runtime_error(fmt::format("particle {} is loaded and has no contacts", p));
-    sol = solver.solve(b, 1e-12, 50);
+    for (const auto& c : near.walls) {
+      Tracked t;
+      t.i = c.i;
+      t.wall = c.wall;
+      t.ri = s.radius[c.i];
+      const auto& law = config.wall[c.wall];
+      t.kn = law.kn;
+      t.mu = law.mu;
+      t.kt = t.mu > 0 ? law.kt : 0.0;
+      t.branch = c.branch;
+      t.overlap = -c.gap;
+      set.watch(t);
+    }
+    out.candidates += static_cast<long>(near.pairs.size() + near.walls.size());
+  };
+  set.before_accept = [&](const std::vector<double>& u) {
+    if (near_added) return false;
+    near_added = true;
+    if (near_gap <= 0) {
+      double umax = 0;
+      for (long p = 0; p < n; ++p) umax = std::max(umax, std::hypot(u[6 * p], u[6 * p + 1], u[6 * p + 2]));
+      // Twice the largest displacement bounds any relative approach; the
+      // later increments move about as far again each.
+      near_gap = 4 * umax * steps;
+    }
+    add_near(near_gap);
+    return true;
   };
 
-  double total_load = 0;
-  for (const auto& f : load) total_load += std::sqrt(stiffness::dot(f, f));
-  NetworkSolver::Solution sol;
   out.displacement.assign(n, Vec3{0, 0, 0});
   out.rotation.assign(n, Vec3{0, 0, 0});
-  const V3 zero{0, 0, 0};
-  std::vector<stiffness::Increment> inc(tracked.size());
+  std::vector<double> u;
   try {
-    for (int round = 0;; ++round) {
-      solve_set(sol, out.factorisation);
-      out.corrections = sol.corrections;
-      out.residual = sol.residual;
+    // The quasi-static path: `load_steps` equal increments, each halved
+    // while its active set does not settle.
+    double done = 0, step = 1.0 / steps;
+    int halvings = 0;
+    while (done < 1 - 1e-12) {
+      step = std::min(step, 1 - done);
+      std::vector<Vec3> part(load.size());
+      for (std::size_t p = 0; p < load.size(); ++p) part[p] = scale(step, load[p]);
+      if (!set.increment(part, u)) {
+        if (halvings == options.max_halvings || out.active_set_rounds >= options.max_solves) {
+          out.active_set_converged = false;
+          break;
+        }
+        ++halvings;
+        step *= 0.5;
+        continue;
+      }
+      ++out.increments;
+      done += step;
       for (long p = 0; p < n; ++p)
         for (int a = 0; a < 3; ++a) {
-          out.displacement[p][a] = sol.u[6 * p + a];
-          out.rotation[p][a] = sol.u[6 * p + 3 + a];
+          out.displacement[p][a] += u[6 * p + a];
+          out.rotation[p][a] += u[6 * p + 3 + a];
         }
-      // The contacts' new forces, and what changes.
-      int changes = 0;
-      for (std::size_t k = 0; k < tracked.size(); ++k) {
-        Tracked& t = tracked[k];
-        ContactState st = t.state;
-        if (t.status != Status::stuck) st.kt = 0;
-        const V3 du_j = t.j >= 0 ? out.displacement[t.j] : zero, dth_j = t.j >= 0 ? out.rotation[t.j] : zero;
-        inc[k] = stiffness::increment(st, out.displacement[t.i], out.rotation[t.i], du_j, dth_j);
-        if (!options.active_set) continue;
-        const V3 du = stiffness::sub(out.displacement[t.i], du_j);
-        // Overlap after the response; the normal force follows it.
-        const double overlap = t.state.f_normal / t.state.kn - stiffness::dot(t.state.n, du);
-        if (t.status == Status::open) {
-          if (overlap > 0) t.status = Status::stuck, ++changes;
-          continue;
-        }
-        if (overlap <= 0) {
-          t.status = Status::open;
-          ++changes;
-          continue;
-        }
-        const double fn = t.state.kn * overlap;
-        if (t.mu <= 0 || t.state.kt <= 0) continue;  // no friction, or sliding since the settle
-        // The elastic trial of the tangential force: F_t0 - k_t ds,
-        // ds = P du - (R_i dth_i + R_j dth_j) x n (contact_stiffness.hpp).
-        const V3 spin = stiffness::add(stiffness::scale(t.state.ri, out.rotation[t.i]),
-                                       stiffness::scale(t.state.rj, dth_j));
-        const V3 ds = stiffness::sub(stiffness::project(t.state.n, du), stiffness::cross(spin, t.state.n));
-        const V3 trial = stiffness::sub(t.state.f_tangential, stiffness::scale(t.state.kt, ds));
-        const double trial_mag = std::sqrt(stiffness::dot(trial, trial));
-        if (t.status == Status::stuck && trial_mag > t.mu * fn) {
-          t.status = Status::sliding;
-          ++changes;
-        }
-        if (t.status == Status::sliding) {
-          // mu F_n along the trial direction, lagged by one solve.
-          const V3 cap = trial_mag > 0 ? stiffness::scale(t.mu * fn / trial_mag, trial) : zero;
-          const V3 moved = stiffness::sub(cap, t.cap_force);
-          if (std::sqrt(stiffness::dot(moved, moved)) > options.relative_force_tol * total_load) ++changes;
-          t.cap_force = cap;
-        }
-      }
-      out.active_set_rounds = round + 1;
-      if (changes == 0) break;
-      if (round + 1 == options.max_rounds) {
-        out.active_set_converged = false;
-        break;
-      }
     }
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string("linear response: ") + e.what() + "; use the dynamics route");
   }
-
-  out.opened = out.slid = 0;
-  for (std::size_t k = 0; k < tracked.size(); ++k) {
-    const Tracked& t = tracked[k];
-    V3 df = inc[k].force_i;
-    if (t.status == Status::open) {
-      df = stiffness::scale(-1.0, stiffness::add(stiffness::scale(t.state.f_normal, t.state.n), t.state.f_tangential));
-      ++out.opened;
-    } else if (t.status == Status::sliding) {
-      df = stiffness::add(df, stiffness::sub(t.cap_force, t.state.f_tangential));
-      ++out.slid;
+  if (out.active_set_converged && options.active_set && options.near_contacts && options.near_gap <= 0) {
+    double umax = 0;
+    for (const auto& d : out.displacement) umax = std::max(umax, norm(d));
+    if (2 * umax > near_gap) {
+      // Moved further than the watched gaps: once more with wider ones.
+      LinearOptions wider = options;
+      wider.near_gap = 4 * umax;
+      return linear_response(s, config, load, wider);
     }
-    if (k < s.contacts.size()) {
-      PairContact c = s.contacts[k];
+  }
+
+  for (const Tracked& t : set.tracked()) {
+    const bool closed = t.status != Status::open;
+    const V3 force = closed ? add(scale(t.kn * t.overlap, t.n()), t.f_tangential) : zero;
+    if (t.source < 0 && !closed) continue;
+    if (t.source >= 0 && !closed) ++out.opened;
+    if (t.source < 0) ++out.closed;
+    if (t.status == Status::sliding && t.source >= 0) ++out.slid;
+    const V3 df = sub(force, t.settled_force);
+    if (t.j >= 0) {
+      PairContact c;
+      if (t.source >= 0) {
+        c = s.contacts[t.source];
+      } else {
+        c.i = static_cast<std::int32_t>(t.i);
+        c.j = static_cast<std::int32_t>(t.j);
+        c.branch = t.branch;
+        // On the line of centres, where the overlap splits (physics.md §6).
+        c.point = sub(add(s.position[t.i], out.displacement[t.i]), scale(t.ri - 0.5 * t.overlap, t.n()));
+      }
       c.force = df;
       c.sliding = t.status == Status::sliding;
       out.contacts.push_back(c);
     } else {
-      WallContact c = s.wall_contacts[k - s.contacts.size()];
+      WallContact c;
+      if (t.source >= 0) {
+        c = s.wall_contacts[t.source];
+      } else {
+        c.i = static_cast<std::int32_t>(t.i);
+        c.wall = t.wall;
+        c.branch = t.branch;
+        c.point = sub(add(s.position[t.i], out.displacement[t.i]), t.branch);
+      }
       c.force = df;
       c.sliding = t.status == Status::sliding;
       out.wall_contacts.push_back(c);
     }
   }
+  // The snapshot's contacts first, in their order (tracked holds them so).
   return out;
 }
 
 Snapshot apply_response(const Snapshot& settled, const LinearResponse& r) {
   Snapshot s = settled;
-  for (std::size_t p = 0; p < s.size(); ++p)
-    s.position[p] = stiffness::add(s.position[p], r.displacement[p]);
-  for (std::size_t k = 0; k < s.contacts.size(); ++k) {
+  for (std::size_t p = 0; p < s.size(); ++p) s.position[p] = add(s.position[p], r.displacement[p]);
+  for (std::size_t k = 0; k < r.contacts.size(); ++k) {
+    if (k >= s.contacts.size()) {
+      s.contacts.push_back(r.contacts[k]);  // closed from a gap: whole force, current geometry
+      continue;
+    }
     auto& c = s.contacts[k];
-    c.force = stiffness::add(c.force, r.contacts[k].force);
-    const V3 du = stiffness::sub(r.displacement[c.i], r.displacement[c.j]);
-    c.branch = stiffness::add(c.branch, du);
-    c.point = stiffness::add(c.point, stiffness::scale(0.5, stiffness::add(r.displacement[c.i], r.displacement[c.j])));
+    c.force = add(c.force, r.contacts[k].force);
+    c.sliding = r.contacts[k].sliding;
+    const V3 du = sub(r.displacement[c.i], r.displacement[c.j]);
+    c.branch = add(c.branch, du);
+    c.point = add(c.point, scale(0.5, add(r.displacement[c.i], r.displacement[c.j])));
   }
-  for (std::size_t k = 0; k < s.wall_contacts.size(); ++k) {
+  for (std::size_t k = 0; k < r.wall_contacts.size(); ++k) {
+    if (k >= s.wall_contacts.size()) {
+      s.wall_contacts.push_back(r.wall_contacts[k]);
+      continue;
+    }
     auto& c = s.wall_contacts[k];
-    c.force = stiffness::add(c.force, r.wall_contacts[k].force);
+    c.force = add(c.force, r.wall_contacts[k].force);
+    c.sliding = r.wall_contacts[k].sliding;
     const V3 du = r.displacement[c.i];
     const V3 n = unit(c.branch);
     // The contact point slides with the particle on the plane; the branch follows the normal gap.
-    c.point = stiffness::add(c.point, stiffness::project(n, du));
-    c.branch = stiffness::add(c.branch, stiffness::scale(stiffness::dot(n, du), n));
+    c.point = add(c.point, project(n, du));
+    c.branch = add(c.branch, scale(dot(n, du), n));
   }
   return s;
 }

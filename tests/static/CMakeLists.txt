@@ -1,5 +1,6 @@
 add_executable(cvd_static_tests
   contact_stiffness_test.cpp
+  linear_path_test.cpp
   linear_response_test.cpp
   linear_route_cli_test.cpp
   minimiser_test.cpp

@@ -1,0 +1,140 @@
+// The linear route beyond weak contacts, against damped dynamics on small
+// boxes: gaps that the load closes (near contacts), and sliding contacts
+// whose active set settles only with the consistent tangent of the cap.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "app/scene.hpp"
+#include "dem/engine.hpp"
+#include "dem/packing.hpp"
+#include "dem/protocol.hpp"
+#include "dem/static/linear_response.hpp"
+
+using namespace cvd::dem;
+
+namespace {
+
+DemConfig scene(const std::string& toml) { return cvd::app::parse_scene_string(toml, "<test>").dem; }
+
+// The 3 x 3 x 4 box (72 particles) at 1 mg, tight tolerances.
+std::string small_box(double mu) {
+  return "[box]\nn = 3\nlayers = 4\n[contact]\nmu = " + std::to_string(mu) +
+         "\n[load]\nforce = 1.0\n[dem]\nsettle_ke_tol = 1e-22\nrelax_ke_tol = 1e-24\nforce_tol = 1e-10\n"
+         "check_every = 500\nmax_steps = 5000000\n";
+}
+
+// The base's force on each particle [mg] (z), new contacts included.
+std::vector<double> base_fz(const Snapshot& s) {
+  std::vector<double> f(s.size(), 0.0);
+  for (const auto& c : s.wall_contacts)
+    if (c.wall == static_cast<int>(Wall::base)) f[c.i] += c.force[2];
+  return f;
+}
+
+// Relative L2 distance of the base-force responses (final - initial).
+double base_response_error(const Snapshot& initial, const Snapshot& final_a, const Snapshot& final_b) {
+  const auto f0 = base_fz(initial), fa = base_fz(final_a), fb = base_fz(final_b);
+  double num = 0, den = 0;
+  for (std::size_t p = 0; p < f0.size(); ++p) {
+    num += std::pow((fa[p] - f0[p]) - (fb[p] - f0[p]), 2);
+    den += std::pow(fb[p] - f0[p], 2);
+  }
+  return std::sqrt(num / den);
+}
+
+std::vector<Vec3> load_of(const DemConfig& c, const Snapshot& s, const std::vector<long>& loaded) {
+  std::vector<Vec3> load(s.size(), Vec3{0, 0, 0});
+  for (long p : loaded) load[p][2] = -c.load.force / static_cast<double>(loaded.size());
+  return load;
+}
+
+// Damped dynamics with the load applied in `increments` equal steps, each
+// relaxed (the quasi-static path), from the settled state of a fresh engine.
+ProtocolResult ramped_dynamics(const DemConfig& c, int increments) {
+  Engine e(c, fcc_packing(c), 1);
+  ProtocolResult out;
+  e.setup();
+  out.settle = run_stage(e, c, Stage::settle, c.protocol.settle_ke_tol, kinetic_energy_bound(c, e.particles()), {},
+                         {}, 0);
+  e.setup();
+  out.initial = e.snapshot();
+  const auto loaded = loaded_particles(c.box, c.load.particles);
+  for (int k = 1; k <= increments; ++k) {
+    DemConfig level = c;
+    level.load.force = c.load.force * k / increments;
+    apply_load(e.particles(), level, loaded);
+    e.setup();
+    out.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, kinetic_energy_bound(c, e.particles()), {},
+                          out.settle, e.step_count());
+  }
+  e.setup();
+  out.final_state = e.snapshot();
+  return out;
+}
+
+}  // namespace
+
+TEST(LinearPath, GapsThatTheLoadClosesBecomeContacts) {
+  // Frictionless, 1 mg: in the settled box some neighbours sit a few 1e-6 d
+  // apart, and the load pushes them together. Measured (base forces, and
+  // the cg base map s_zz in brackets): with near contacts 10 closed, error
+  // 3.9e-6 [3.9e-6]; without them 1.0e-1 [1.0e-1].
+  const DemConfig c = scene(small_box(0.0));
+  Engine e(c, fcc_packing(c), 1);
+  const auto loaded = loaded_particles(c.box, c.load.particles);
+  const ProtocolResult dyn = run_protocol(e, c, loaded, {});
+  const auto load = load_of(c, dyn.initial, loaded);
+
+  const LinearResponse with = linear_response(dyn.initial, c, load);
+  LinearOptions without_near;
+  without_near.near_contacts = false;
+  const LinearResponse without = linear_response(dyn.initial, c, load, without_near);
+  ASSERT_TRUE(with.active_set_converged);
+  const double err_with = base_response_error(dyn.initial, apply_response(dyn.initial, with), dyn.final_state);
+  const double err_without = base_response_error(dyn.initial, apply_response(dyn.initial, without), dyn.final_state);
+  std::printf("near contacts: %ld watched, %ld closed, %d solves: base force error %.3e; without: %.3e\n",
+              with.candidates, with.closed, with.active_set_rounds, err_with, err_without);
+  EXPECT_GT(with.closed, 0);
+  EXPECT_EQ(without.closed, 0);
+  EXPECT_LT(err_with, 1e-4);
+  EXPECT_GT(err_without, 1e-2);
+  // The closed contacts appear in the final state, and every contact's
+  // force is non-negative along its normal (no tension left).
+  const Snapshot final_state = apply_response(dyn.initial, with);
+  EXPECT_EQ(final_state.contacts.size() + final_state.wall_contacts.size(),
+            dyn.initial.contacts.size() + dyn.initial.wall_contacts.size() + static_cast<std::size_t>(with.closed));
+  for (const auto& pc : final_state.contacts)
+    EXPECT_GE(pc.force[0] * pc.branch[0] + pc.force[1] * pc.branch[1] + pc.force[2] * pc.branch[2], -1e-12);
+}
+
+TEST(LinearPath, SlidingContactsSettleWithTheConsistentTangent) {
+  // mu = 1, 1 mg on the 3 x 3 x 4 box: four contacts slide. The session-3
+  // rule (no tangential stiffness, the cap lagged one solve) does not settle
+  // (63 solves with halved increments); the consistent tangent settles in 5.
+  // The answer is the quasi-static one: dynamics with the load ramped in
+  // finer increments comes closer to it (measured on the cg base map: 10
+  // increments 8.0e-3, 40 increments 2.0e-3; the sudden load 5.3e-2).
+  const DemConfig c = scene(small_box(1.0));
+  const ProtocolResult ramp10 = ramped_dynamics(c, 10), ramp40 = ramped_dynamics(c, 40);
+  const auto loaded = loaded_particles(c.box, c.load.particles);
+  const auto load = load_of(c, ramp40.initial, loaded);
+
+  const LinearResponse lin = linear_response(ramp40.initial, c, load);
+  LinearOptions lagged;
+  lagged.sliding_tangent = false;
+  const LinearResponse old_rule = linear_response(ramp40.initial, c, load, lagged);
+  const Snapshot lin_final = apply_response(ramp40.initial, lin);
+  const double err10 = base_response_error(ramp40.initial, lin_final, ramp10.final_state);
+  const double err40 = base_response_error(ramp40.initial, lin_final, ramp40.final_state);
+  std::printf("consistent tangent: %d solves, %ld slid, converged %d; lagged caps: %d solves, converged %d; "
+              "base force error vs 10-step ramp %.3e, vs 40-step ramp %.3e\n",
+              lin.active_set_rounds, lin.slid, lin.active_set_converged, old_rule.active_set_rounds,
+              old_rule.active_set_converged, err10, err40);
+  EXPECT_TRUE(lin.active_set_converged);
+  EXPECT_GT(lin.slid, 0);
+  EXPECT_FALSE(old_rule.active_set_converged);
+  EXPECT_LT(err40, 0.5 * err10);
+  EXPECT_LT(err40, 5e-3);
+}

@@ -1,16 +1,19 @@
 // The linear route beyond weak contacts, against damped dynamics on small
 // boxes: gaps that the load closes (near contacts), and sliding contacts
-// whose active set settles only with the consistent tangent of the cap.
+// whose active set settles only with the consistent tangent of the cap;
+// and the near-contact search against an all-pairs search.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 #include "app/scene.hpp"
 #include "dem/engine.hpp"
 #include "dem/packing.hpp"
 #include "dem/protocol.hpp"
 #include "dem/static/linear_response.hpp"
+#include "dem/static/near_contacts.hpp"
 
 using namespace cvd::dem;
 
@@ -137,4 +140,72 @@ TEST(LinearPath, SlidingContactsSettleWithTheConsistentTangent) {
   EXPECT_FALSE(old_rule.active_set_converged);
   EXPECT_LT(err40, 0.5 * err10);
   EXPECT_LT(err40, 5e-3);
+}
+
+TEST(NearContacts, CellListFindsWhatAllPairsFind) {
+  // The FCC box with every centre moved by up to 0.02 d (deterministic
+  // pseudo-random), one touching pair and one touching wall pair listed as
+  // contacts: the cell list returns exactly the pairs and wall pairs an
+  // all-pairs search finds with 0 < gap <= 0.03 d, the listed ones left out.
+  const DemConfig c = scene("[box]\nn = 3\nlayers = 4\n");
+  const Particles p = fcc_packing(c);
+  Snapshot s;
+  unsigned state = 12345;
+  const auto jitter = [&] {
+    state = state * 1103515245u + 12345u;
+    return 0.02 * (static_cast<double>((state >> 8) & 0xffff) / 65535.0 - 0.5) * 2;
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    s.position.push_back({p.x[i] + jitter(), p.y[i] + jitter(), p.z[i] + jitter()});
+    s.radius.push_back(p.radius[i]);
+  }
+  const double max_gap = 0.03;
+  const auto planes = box_walls(c);
+  std::set<std::pair<long, long>> pairs;
+  std::set<std::pair<long, int>> walls;
+  for (long i = 0; i < static_cast<long>(s.size()); ++i) {
+    for (long j = i + 1; j < static_cast<long>(s.size()); ++j) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += std::pow(s.position[i][a] - s.position[j][a], 2);
+      const double gap = std::sqrt(d2) - s.radius[i] - s.radius[j];
+      if (gap > 0 && gap <= max_gap) pairs.insert({i, j});
+      if (gap <= 0 && s.contacts.empty()) s.contacts.push_back(PairContact{static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)});
+    }
+    for (int w = 0; w < wall_count; ++w) {
+      const double gap = planes[w].sign * (s.position[i][planes[w].axis] - planes[w].position) - s.radius[i];
+      if (gap > 0 && gap <= max_gap) walls.insert({i, w});
+      if (gap <= 0 && s.wall_contacts.empty()) {
+        WallContact wc;
+        wc.i = static_cast<std::int32_t>(i);
+        wc.wall = w;
+        s.wall_contacts.push_back(wc);
+      }
+    }
+  }
+  // List one gap pair as a contact too: it must be left out.
+  ASSERT_FALSE(pairs.empty());
+  const auto listed = *pairs.begin();
+  s.contacts.push_back(PairContact{static_cast<std::int32_t>(listed.second), static_cast<std::int32_t>(listed.first)});
+  pairs.erase(pairs.begin());
+
+  const NearContacts near = near_contacts(s, c, max_gap);
+  std::set<std::pair<long, long>> found;
+  for (const auto& q : near.pairs) {
+    found.insert({q.i, q.j});
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) d2 += std::pow(s.position[q.i][a] - s.position[q.j][a], 2);
+    EXPECT_NEAR(q.gap, std::sqrt(d2) - s.radius[q.i] - s.radius[q.j], 1e-14);
+  }
+  std::set<std::pair<long, int>> found_walls;
+  for (const auto& q : near.walls) {
+    found_walls.insert({q.i, q.wall});
+    // The branch runs from the plane to the centre, as in WallContact.
+    const double norm_branch = std::sqrt(q.branch[0] * q.branch[0] + q.branch[1] * q.branch[1] + q.branch[2] * q.branch[2]);
+    EXPECT_NEAR(norm_branch - s.radius[q.i], q.gap, 1e-14);
+  }
+  std::printf("%zu gap pairs, %zu gap wall pairs within %.2g d\n", pairs.size(), walls.size(), max_gap);
+  EXPECT_GT(pairs.size(), 10u);
+  EXPECT_GT(walls.size(), 5u);
+  EXPECT_EQ(found, pairs);
+  EXPECT_EQ(found_walls, walls);
 }

@@ -408,7 +408,7 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const
   ActiveSet set(n, std::move(tracked), options, total_load, out);
 
   // Near contacts, watched once the first solve tells how far things move.
-  const double steps = options.load_steps;
+  double done = 0, step = 1.0 / options.load_steps;  // of the load, along the path
   double near_gap = options.near_gap;
   bool near_added = !options.active_set || !options.near_contacts;
   const auto add_near = [&](double max_gap) {
@@ -449,7 +449,7 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const
       for (long p = 0; p < n; ++p) umax = std::max(umax, std::hypot(u[6 * p], u[6 * p + 1], u[6 * p + 2]));
       // Twice the largest displacement bounds any relative approach; the
       // later increments move about as far again each.
-      near_gap = 4 * umax * steps;
+      near_gap = 4 * umax / step;
     }
     add_near(near_gap);
     return true;
@@ -461,7 +461,6 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const
   try {
     // The quasi-static path: `load_steps` equal increments, each halved
     // while its active set does not settle.
-    double done = 0, step = 1.0 / steps;
     int halvings = 0;
     while (done < 1 - 1e-12) {
       step = std::min(step, 1 - done);

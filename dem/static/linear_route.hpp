@@ -3,10 +3,12 @@
 // dynamics (the reference), then replace the perturb-and-relax stage by the
 // linear-response solves (with the active set of linear_response.hpp); when
 // they fail or their active set does not settle, damped dynamics from the
-// settled state gives the response, and the summary says so. The final state is the settled one plus the
-// first-order increments, so every later stage reads it as it reads a
-// dynamics run; its distance from the dynamics answer is what
-// tests/static/linear_response_test.cpp and bench/static/ measure.
+// settled state gives the response, and the summary says so. The final
+// state is the settled one plus the increments along the piecewise-linear
+// path (near contacts that closed added), so every later stage reads it as
+// it reads a dynamics run; its distance from the dynamics answer is what
+// tests/static/linear_response_test.cpp, linear_path_test.cpp and
+// bench/static/ measure.
 #include <functional>
 #include <string>
 

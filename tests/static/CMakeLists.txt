@@ -1,6 +1,7 @@
 add_executable(cvd_static_tests
   cluster_null_space_test.cpp
   contact_stiffness_test.cpp
+  linear_path_test.cpp
   linear_response_test.cpp
   linear_route_cli_test.cpp
   minimiser_test.cpp

@@ -207,15 +207,20 @@ def main():
     p.add_argument("--forces", type=float, nargs="+", default=[0.01, 1, 10, 100])
     p.add_argument("--routes", nargs="+", default=list(ROUTES), choices=ROUTES)
     p.add_argument("--settle-route", choices=("dynamics", "auto"),
-                   help="how each (box, mu) is settled (default: dynamics with friction, auto without)")
+                   help="how each (box, mu) is settled (default: dynamics with friction up to the 14 box, auto "
+                        "without friction or beyond: the 28 box's dynamics settle costs ~30 min of a core, FIRE 18 s)")
     p.add_argument("--ramp-steps", type=int, default=20000,
                    help="load.ramp_steps of the quasi-static reference (default 20000)")
     p.add_argument("--quasistatic-forces", type=float, nargs="*",
                    help="the forces that get a quasi-static reference (default: every force; none: no value)")
     p.add_argument("--reuse", action="store_true",
                    help="keep the settles and runs in OUT whose scene is unchanged (e.g. the expensive references)")
+    p.add_argument("--collect", action="store_true",
+                   help="run nothing: gather the runs already in OUT (as --reuse would keep them) into one CSV, "
+                        "chart and table")
     p.add_argument("-o", "--out", default="bench-routes")
     a = p.parse_args()
+    a.reuse = a.reuse or a.collect
     qs_forces = a.forces if a.quasistatic_forces is None else a.quasistatic_forces
     os.makedirs(a.out, exist_ok=True)
     csv_path = os.path.join(a.out, "routes_vs_dynamics.csv")
@@ -230,13 +235,15 @@ def main():
 
     for n in a.sizes:
         for mu in a.mu:
-            settle_route = a.settle_route or ("dynamics" if mu > 0 else "auto")
+            settle_route = a.settle_route or ("dynamics" if mu > 0 and n <= 14 else "auto")
             settled = os.path.join(a.out, f"n{n}_mu{mu:g}_settle")
             settle = settle_settings(mu)
             scene = settled + ".toml"
             text = scene_text(os.path.basename(settled), n, mu, 0, settle_route, settle, {})
             # A new settle makes every response made from the old one stale.
             reuse = a.reuse and reusable(settled, scene, text, ["dem/settled.bin", "dem/summary.json"])
+            if a.collect and not reuse:
+                continue
             if not reuse:
                 with open(scene, "w") as f:
                     f.write(text)
@@ -259,6 +266,10 @@ def main():
                     try:
                         if reuse and reusable(d, d + ".toml", text, ["dem/summary.json", "cg/base.csv"]):
                             wall = summary(d)["wall_time_s"]
+                        elif a.collect:
+                            if route == "reference":
+                                break
+                            continue
                         else:
                             with open(d + ".toml", "w") as f:
                                 f.write(text)

@@ -214,7 +214,8 @@ def main():
     p.add_argument("--quasistatic-forces", type=float, nargs="*",
                    help="the forces that get a quasi-static reference (default: every force; none: no value)")
     p.add_argument("--reuse", action="store_true",
-                   help="keep the settles and runs in OUT whose scene is unchanged (e.g. the expensive references)")
+                   help="keep the settles and runs in OUT whose scene is unchanged (e.g. the expensive references), "
+                        "whichever binary made them: delete a route's runs to make them again with another")
     p.add_argument("--collect", action="store_true",
                    help="run nothing: gather the runs already in OUT (as --reuse would keep them) into one CSV, "
                         "chart and table")

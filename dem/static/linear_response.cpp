@@ -57,6 +57,9 @@ struct Tracked {
   bool closing() const { return working != Status::open && !closed_at_start(); }
   // Its force on i in the equilibrium at the start of the increment.
   V3 standing() const { return closed_at_start() ? add(scale(kn * overlap, n()), f_tangential) : zero; }
+  // Tangential stiffness over the increment: a contact that closes during
+  // it carries k_t over the part after its closure only.
+  double working_kt() const { return kt * (closing() ? closure : 1.0); }
 
   // The linearised law of the working status (contact_stiffness.hpp).
   ContactState state(bool sliding_tangent) const {
@@ -68,7 +71,7 @@ struct Tracked {
     c.ri = ri;
     c.rj = rj;
     c.kn = kn;
-    c.kt = mu > 0 ? kt * (closing() ? closure : 1.0) : 0.0;
+    c.kt = mu > 0 ? working_kt() : 0.0;
     c.wall = j < 0;
     if (working == Status::sliding) {
       if (sliding_tangent) c.slip = scale(-1.0, force_dir);
@@ -99,29 +102,44 @@ void add_at_contact(std::vector<double>& b, const Tracked& t, const V3& n, const
   }
 }
 
+// The translations and rotations of a contact's two bodies in the solution
+// `u` (6 per particle); zero for the wall's side.
+struct BodyIncrements {
+  V3 du_i, dth_i, du_j = zero, dth_j = zero;
+};
+
+BodyIncrements body_increments(const Tracked& t, const std::vector<double>& u) {
+  BodyIncrements b;
+  for (int a = 0; a < 3; ++a) {
+    b.du_i[a] = u[6 * t.i + a];
+    b.dth_i[a] = u[6 * t.i + 3 + a];
+    if (t.j >= 0) {
+      b.du_j[a] = u[6 * t.j + a];
+      b.dth_j[a] = u[6 * t.j + 3 + a];
+    }
+  }
+  return b;
+}
+
 struct Motion {
   V3 du_rel, ds;  // relative translation (i - j), tangential displacement
   double approach;
 };
 
 Motion motion(const Tracked& t, const std::vector<double>& u) {
-  V3 du_i, dth_i, du_j = zero, dth_j = zero;
-  for (int a = 0; a < 3; ++a) {
-    du_i[a] = u[6 * t.i + a];
-    dth_i[a] = u[6 * t.i + 3 + a];
-    if (t.j >= 0) {
-      du_j[a] = u[6 * t.j + a];
-      dth_j[a] = u[6 * t.j + 3 + a];
-    }
-  }
+  const BodyIncrements b = body_increments(t, u);
   const V3 n = t.n();
   Motion m;
-  m.du_rel = sub(du_i, du_j);
+  m.du_rel = sub(b.du_i, b.du_j);
   m.approach = dot(n, m.du_rel);
-  const V3 spin = add(scale(t.ri, dth_i), scale(t.rj, dth_j));
+  const V3 spin = add(scale(t.ri, b.dth_i), scale(t.rj, b.dth_j));
   m.ds = sub(project(n, m.du_rel), cross(spin, n));
   return m;
 }
+
+// The elastic trial tangential force after the motion m: the history plus
+// the working tangential spring.
+V3 trial_force(const Tracked& t, const Motion& m) { return sub(t.f_tangential, scale(t.working_kt(), m.ds)); }
 
 class ActiveSet {
  public:
@@ -247,8 +265,7 @@ class ActiveSet {
       }
       if (t.mu <= 0) continue;
       const double cap = t.mu * t.kn * std::max(overlap, 0.0);
-      const double kt = t.kt * (t.closing() ? t.closure : 1.0);
-      const V3 trial = sub(t.f_tangential, scale(kt, m.ds));
+      const V3 trial = trial_force(t, m);
       const double size = norm(trial);
       if (t.working == Status::stuck) {
         if (size - cap > tol_) violations.push_back({k, size - cap, Status::sliding});
@@ -290,9 +307,7 @@ class ActiveSet {
       ++t.toggles;
       t.working = v.to;
       if (v.to == Status::sliding) {
-        const double kt = t.kt * (t.closing() ? t.closure : 1.0);
-        const V3 trial = sub(t.f_tangential, scale(kt, m.ds));
-        t.force_dir = unit(trial);
+        t.force_dir = unit(trial_force(t, m));
         t.cap_fn = t.kn * (t.overlap - m.approach);
       } else if (v.to == Status::stuck && t.closing()) {
         t.closure = m.approach > 0 ? std::clamp((t.overlap - m.approach) / m.approach, 0.0, 1.0) : 1.0;
@@ -312,13 +327,8 @@ class ActiveSet {
       const V3 n = t.n();
       V3 force = zero;
       if (t.working != Status::open) {
-        V3 du_i, dth_i, du_j = zero, dth_j = zero;
-        for (int a = 0; a < 3; ++a) {
-          du_i[a] = u[6 * t.i + a];
-          dth_i[a] = u[6 * t.i + 3 + a];
-          if (t.j >= 0) du_j[a] = u[6 * t.j + a], dth_j[a] = u[6 * t.j + 3 + a];
-        }
-        const auto inc = stiffness::increment(t.state(options_.sliding_tangent), du_i, dth_i, du_j, dth_j);
+        const BodyIncrements b = body_increments(t, u);
+        const auto inc = stiffness::increment(t.state(options_.sliding_tangent), b.du_i, b.dth_i, b.du_j, b.dth_j);
         force = add(add(add(scale(t.kn * t.overlap, n), t.f_tangential), inc.force_i), t.cap_correction(options_.sliding_tangent));
       }
       t.branch = t.j >= 0 ? add(t.branch, m.du_rel) : add(t.branch, scale(m.approach, n));

@@ -1,4 +1,4 @@
-// `cvd cg DIR`: coarse-grain the two recorded states of a run (physics.md §6)
+// `cvd cg DIR`: coarse-grain the two recorded states of a run (docs/model.md §6)
 // and write the response fields and wall maps to DIR/cg/.
 //
 // Inputs: DIR/dem/initial.snap and DIR/dem/final.snap (a native run), or the

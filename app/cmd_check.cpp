@@ -1,5 +1,5 @@
 // `cvd check SCENE`: validate a scene and print the resolved settings and the
-// numbers derived from them (physics.md §1-§2). Writes nothing.
+// numbers derived from them (docs/model.md §1-§2). Writes nothing.
 #include <fmt/format.h>
 
 #include <iostream>

@@ -1,5 +1,5 @@
 // `cvd compare DIR`: set the run's DEM and FEM fields beside each other and
-// beside the analytic references (physics.md §7-§8); writes DIR/compare/.
+// beside the analytic references (docs/model.md §7-§8); writes DIR/compare/.
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 

@@ -1,4 +1,4 @@
-// `cvd fem SCENE -o DIR`: the finite-element stage (physics.md §7). Meshes
+// `cvd fem SCENE -o DIR`: the finite-element stage (docs/model.md §7). Meshes
 // the scene's box (gmsh on meshes/box.geo, or deal.II's generator), solves
 // the elastic problem (MPI through deal.II when started under mpirun) and
 // writes DIR/fem/: the stress on the CG grids (<grid>.csv), the slice

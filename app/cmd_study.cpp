@@ -1,4 +1,4 @@
-// `cvd study STUDY [-o DIR]`: a sweep of one scene key (design.md, physics.md
+// `cvd study STUDY [-o DIR]`: a sweep of one scene key (docs/design.md, docs/model.md
 // §8's reference study). One run directory per value (each a `cvd run` of the
 // scene with that key set), the per-run metrics (width, width ratio, F_B/F_app,
 // shape class, dip, misfits) in DIR/study.json and a page DIR/study.html with
@@ -190,7 +190,7 @@ std::string run_dir_name(const std::string& key, const StudyRun& r) {
   return name;
 }
 
-// The per-run numbers of physics.md §8 from a run's metrics.json: per source
+// The per-run numbers of docs/model.md §8 from a run's metrics.json: per source
 // (dem, fem, ...) width, width ratio, F_B/F_app, shape class and dip, misfits.
 nlohmann::json run_metrics(const nlohmann::json& m) {
   nlohmann::json out = nlohmann::json::object();

@@ -19,7 +19,7 @@ using StageTimes = std::map<std::string, double>;
 void run_compare_stage(const std::string& dir, const StageTimes& times = {});
 
 // A force sweep over run directories already compared: each run's F_B/F_app
-// per source and the linear regime (physics.md §8, compare::linear_regime)
+// per source and the linear regime (docs/model.md §8, compare::linear_regime)
 // of the DEM and each FEM variant. Throws InputFileError / json::exception
 // on a missing or unexpected metrics.json.
 nlohmann::json force_sweep_summary(const std::vector<std::string>& dirs, double tolerance);

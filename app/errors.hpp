@@ -1,5 +1,5 @@
 #pragma once
-// Error kinds that decide the exit status of `cvd` (design.md): 2 for bad
+// Error kinds that decide the exit status of `cvd` (docs/design.md): 2 for bad
 // input, 1 for a failure while running.
 #include <stdexcept>
 #include <string>

@@ -1,6 +1,6 @@
 #pragma once
 // The DEM base-force map's own smoothing, applied to its continuum partners
-// (like with like on the base, physics.md §6 and §8).
+// (like with like on the base, docs/model.md §6 and §8).
 //
 // cg/base_force.csv is the base's wall-contact forces smoothed IN THE PLANE
 // (dem/cg/wall_force.cpp) with

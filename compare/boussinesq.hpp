@@ -1,6 +1,6 @@
 #pragma once
 // Boussinesq: a point force F pushing down on an elastic half-space
-// (physics.md §7). Compression positive. The load point is the origin of the
+// (docs/model.md §7). Compression positive. The load point is the origin of the
 // local frame; x, y are horizontal offsets and zeta >= 0 the depth below the
 // load point. Tensor and vector components are returned in the toolkit frame
 // (z up, so u_z = -u_zeta and sigma_xz = -sigma_{x zeta}).
@@ -25,15 +25,15 @@ struct HalfSpace {
   double shear_modulus = 1.0;  // G [mg/d^2]
 };
 
-// sigma_zz = 3 F zeta^3 / (2 pi rho^5)   (physics.md §7)
+// sigma_zz = 3 F zeta^3 / (2 pi rho^5)   (docs/model.md §7)
 double boussinesq_szz(double force, double r, double zeta);
 
-// All six components (physics.md §7; Johnson, Contact Mechanics, eq. 3.18a
+// All six components (docs/model.md §7; Johnson, Contact Mechanics, eq. 3.18a
 // with compression positive). Defined for zeta > 0 or r > 0.
 Stress boussinesq_stress(const HalfSpace& h, double x, double y, double zeta);
 
 // u_zeta = (F/4 pi G)[zeta^2/rho^3 + 2(1-nu)/rho],
-// u_x    = (F/4 pi G)[x zeta/rho^3 - (1-2nu) x/(rho(rho+zeta))]   (physics.md §7)
+// u_x    = (F/4 pi G)[x zeta/rho^3 - (1-2nu) x/(rho(rho+zeta))]   (docs/model.md §7)
 Displacement boussinesq_displacement(const HalfSpace& h, double x, double y, double zeta);
 
 // Full width at half maximum of sigma_zz on the plane at depth H:

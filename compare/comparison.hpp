@@ -1,5 +1,5 @@
 #pragma once
-// The comparison of one run (physics.md §8): every measured map set beside
+// The comparison of one run (docs/model.md §8): every measured map set beside
 // its references, like with like, and every number of compare/metrics.json.
 // Typed inputs (the app layer reads the files), results as a JSON value plus
 // the reference fields the report draws.

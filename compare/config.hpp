@@ -1,5 +1,5 @@
 #pragma once
-// Typed settings of the comparison stage (physics.md §8).
+// Typed settings of the comparison stage (docs/model.md §8).
 #include <string>
 
 namespace cvd::compare {

@@ -1,5 +1,5 @@
 #pragma once
-// Fits of the continuum references to measured fields (physics.md §8): the
+// Fits of the continuum references to measured fields (docs/model.md §8): the
 // Boussinesq force F_B of a stress map, the effective Poisson ratio and shear
 // modulus of a displacement field, and the linear regime of a force sweep.
 #include <functional>
@@ -51,7 +51,7 @@ struct ElasticFit {
 };
 
 // Boussinesq displacements are linear in a = 1/G and b = (1 - 2nu)/G, since
-// 2(1 - nu) = 1 + (1 - 2nu) (physics.md §7):
+// 2(1 - nu) = 1 + (1 - 2nu) (docs/model.md §7):
 //   u_x = (F/4pi) [ a x zeta/rho^3 - b x/(rho (rho + zeta)) ]        (u_y alike)
 //   u_z = -(F/4pi) [ a (zeta^2/rho^3 + 1/rho) + b/rho ]   (+ c, a rigid offset, optional)
 // so (a, b[, c]) follow from linear least squares over every component of

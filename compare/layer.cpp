@@ -30,7 +30,7 @@
 // u_zeta = 0 and either tau = 0 (smooth) or u_r = 0 (bonded).
 //
 // Bonded-base transfer function: solving those four equations symbolically
-// (sympy; the smooth case reproduces physics.md's K(s) exactly) and putting
+// (sympy; the smooth case reproduces docs/model.md's K(s) exactly) and putting
 // K = -sigma_zz(H) / (F/2pi) gives, with k = 3 - 4 nu and s = xi H,
 //   K(s) = 8 (1-nu) [2 (1-nu) cosh s + s sinh s] / [2 k cosh 2s + 1 + k^2 + 4 s^2].
 // K(0) = 16 (1-nu)^2 / (1+k)^2 = 1 (force balance); the numerical 4 x 4 solve

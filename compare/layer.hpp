@@ -1,6 +1,6 @@
 #pragma once
 // Point force F on an elastic layer of thickness H over a rigid base
-// (physics.md §7), by Hankel transform of Love's strain function. The
+// (docs/model.md §7), by Hankel transform of Love's strain function. The
 // infinite-L limit of the confined box, and a check on the FEM.
 //
 // Frame as compare/boussinesq.hpp: zeta is the depth below the load point,
@@ -23,7 +23,7 @@ struct Layer {
 
 // Transfer function of the base normal stress, s = xi H:
 //   sigma_zz(r, H) = (F/2pi) integral_0^inf xi K(xi H) J0(xi r) dxi.
-// Smooth base (physics.md §7): K(s) = 2 (sinh s + s cosh s) / (sinh 2s + 2s).
+// Smooth base (docs/model.md §7): K(s) = 2 (sinh s + s cosh s) / (sinh 2s + 2s).
 double base_transfer_smooth(double s);
 // Bonded base, derived here (see layer.cpp for the derivation):
 //   K(s) = 8 (1-nu) [2 (1-nu) cosh s + s sinh s] / [2 k cosh 2s + 1 + k^2 + 4 s^2],  k = 3 - 4 nu.

@@ -1,6 +1,6 @@
 #pragma once
 // Maps on a horizontal plane, their circular profiles about the load axis,
-// the width at half maximum and the shape class (physics.md §8).
+// the width at half maximum and the shape class (docs/model.md §8).
 #include <functional>
 #include <string>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 // Quadrature used by the analytic references: Gauss-Legendre rules and the
 // Hankel-type integral  I = integral_0^inf f(xi) J_n(xi r) dxi  of a smooth,
-// decaying f (physics.md §7 layer solution, coarse-grained Boussinesq).
+// decaying f (docs/model.md §7 layer solution, coarse-grained Boussinesq).
 #include <functional>
 #include <vector>
 

@@ -471,7 +471,7 @@ def routes_section(path):
     both = (" Where a force has a quasi-static reference (the same dynamics with the load ramped over "
             "load.ramp_steps steps, the path the static routes follow by construction), each cell shows the "
             "misfit against the protocol reference / against the quasi-static one, and the path column their "
-            "distance: how much the sudden load of physics.md §5 changes the answer.") if quasi else ""
+            "distance: how much the sudden load of docs/model.md §5 changes the answer.") if quasi else ""
     return ("<h2>Static routes: accuracy against time</h2>"
             f"<p>From {html.escape(os.path.relpath(path, RUN))}: each box and friction settled once, every route's "
             "response from that state; misfit of the base sigma_zz response map against the reference (bold: above "

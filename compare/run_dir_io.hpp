@@ -1,6 +1,6 @@
 #pragma once
 // Reading and writing the comparison's files in the run directory (the
-// contract in design.md / COMMON.md). The only files of compare/ that touch
+// contract in docs/design.md, docs/output.md). The only files of compare/ that touch
 // the file system. A missing, empty or corrupt file raises InputFileError
 // naming the file (and the line), which the command line turns into exit 2.
 #include <nlohmann/json.hpp>
@@ -40,7 +40,7 @@ Table read_table_one_of(const std::string& path, const std::vector<std::vector<s
 
 extern const std::vector<std::string> stress_columns;        // x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz
 extern const std::vector<std::string> displacement_columns;  // x,y,z,u_x,u_y,u_z
-// fem*/base_traction.csv: x,y,t_z,f_z (the nodal reaction f_z since session 3), or x,y,t_z.
+// fem*/base_traction.csv: x,y,t_z,f_z (with the nodal reaction f_z), or x,y,t_z (older files).
 extern const std::vector<std::vector<std::string>> base_traction_headers;
 
 // The map of one column of a stress table on its points (x, y); for a

@@ -120,7 +120,7 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
         throw InputFileError(fmt::format("{}: not the points of {}", smoothed.string(),
                                          (fd / (L.plane_grid + ".csv")).string()));
     }
-    // f_z (the nodal reactions) since session 3; older files have t_z only.
+    // f_z (the nodal reactions) where written; older files have t_z only.
     const Table bt =
         read_table_one_of((fd / "base_traction.csv").string(), base_traction_headers);
     in.base_force.fem[v] = ScalarMap{bt.column("x"), bt.column("y"), bt.column("t_z")};

@@ -1,5 +1,5 @@
 #pragma once
-// Gathers a comparison's inputs from a run directory (design.md contract):
+// Gathers a comparison's inputs from a run directory (docs/design.md contract):
 // cg/<plane>.csv, cg/base_force.csv, cg/side_*.csv, and for each FEM variant
 // directory present (fem, fem_lattice, fem_fitted) its <plane>.csv,
 // base_traction.csv, side_*.csv and slice_y0_displacement.csv. A file that

@@ -1,5 +1,5 @@
 #pragma once
-// The Boussinesq field coarse-grained with the DEM kernel (physics.md §6-§7),
+// The Boussinesq field coarse-grained with the DEM kernel (docs/model.md §6-§7),
 // so that a coarse-grained DEM field is compared like with like:
 //   sigma_bar(x) = integral phi(x - y) sigma(y) dy,
 //   phi(R) = exp(-|R|^2/w^2) / (pi^(3/2) w^3),

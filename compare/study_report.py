@@ -151,7 +151,7 @@ page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd s
         "table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:2px 8px;font-size:13px}}</style></head>"
         "<body><h1>cvd study: {name}</h1><p>Sweep of {sweep} over one scene (DEM route: {route}). F_B is the "
         "Boussinesq force fitted to each run's map, the width the profile's full width at half maximum, the dip "
-        "the central dip of a two-peak profile (physics.md §8).</p>{imgs}{lin}"
+        "the central dip of a two-peak profile (docs/model.md §8).</p>{imgs}{lin}"
         "<h2>Runs</h2><table>{mhead}{mbody}</table></body></html>").format(
     name=html.escape(str(S.get("scene", ""))), sweep=html.escape(SWEEP), route=html.escape(str(S.get("route", ""))),
     imgs=imgs, lin=lin_section, mhead=mhead, mbody=mbody)

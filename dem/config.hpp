@@ -1,13 +1,13 @@
 #pragma once
 // Typed settings of the discrete-element stage. Filled by app/scene_parser,
-// consumed by dem/; no text parsing here. Units: d, m, g (physics.md §1).
+// consumed by dem/; no text parsing here. Units: d, m, g (docs/model.md §1).
 #include <array>
 #include <cstdint>
 #include <string>
 
 namespace cvd::dem {
 
-// One linear spring-dashpot contact law with a Coulomb cap (physics.md §3).
+// One linear spring-dashpot contact law with a Coulomb cap (docs/model.md §3).
 struct ContactParameters {
   double kn = 1e5;       // normal stiffness [mg/d]
   double kt = 1e5;       // tangential stiffness [mg/d]
@@ -27,19 +27,19 @@ struct ParticleParameters {
   double mass = 1.0;      // [m]
 };
 
-// FCC array in the box (physics.md §2): sides in cubic lattice constants.
+// FCC array in the box (docs/model.md §2): sides in cubic lattice constants.
 struct BoxParameters {
   int nx = 7;       // lattice constants along x
   int ny = 7;       // lattice constants along y
   int layers = 14;  // (001) particle layers
 };
 
-// The perturbation (physics.md §5).
+// The perturbation (docs/model.md §5).
 struct LoadParameters {
   double force = 1.0;  // total downward force F_app [mg]
   int particles = 2;   // top-layer particles nearest the axis sharing it
   // Time steps over which the load rises linearly from 0 to F_app after the
-  // settle (then stays); 0 = all at once, physics.md §5. Dynamics only.
+  // settle (then stays); 0 = all at once, docs/model.md §5. Dynamics only.
   std::int64_t ramp_steps = 0;
 };
 

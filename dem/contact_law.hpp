@@ -1,6 +1,6 @@
 #pragma once
 // The linear spring-dashpot contact with tangential history and a Coulomb
-// cap (physics.md §3), split into small stateless kernels that the force
+// cap (docs/model.md §3), split into small stateless kernels that the force
 // loop and the tests call directly.
 //
 // Reference: LAMMPS 29 Sep 2021 (Update 2), pair gran/hooke/history

@@ -1,6 +1,6 @@
 #pragma once
 // Numbers that follow from a DemConfig and that every scene prints
-// (physics.md §1-§2): geometry, collision times, restitution, stability.
+// (docs/model.md §1-§2): geometry, collision times, restitution, stability.
 #include "dem/config.hpp"
 
 namespace cvd::dem {
@@ -14,7 +14,7 @@ double box_side(int n, const ParticleParameters& p);
 // Height of the top particle centres above the base: d/2 + (layers-1) a/2.
 double top_centre_height(const BoxParameters& b, const ParticleParameters& p);
 
-// Particles in the array: 2 n_x n_y per layer (physics.md §2: 28 n^2 for 14 layers).
+// Particles in the array: 2 n_x n_y per layer (docs/model.md §2: 28 n^2 for 14 layers).
 long particle_count(const BoxParameters& b);
 
 // Sites in the top layer.

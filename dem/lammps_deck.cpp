@@ -84,7 +84,7 @@ std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o) {
   std::string s;
   auto line = [&s](const std::string& l) { s += l + "\n"; };
   line("# LAMMPS deck written by `cvd lammps` (reference: LAMMPS 29 Sep 2021).");
-  line("# Units: lj with d = m = g = 1 as in cvd (physics.md section 1).");
+  line("# Units: lj with d = m = g = 1 as in cvd (docs/model.md section 1).");
   line("units lj");
   line("atom_style sphere");
   line("atom_modify map array");

@@ -1,5 +1,5 @@
 #pragma once
-// The load's path in time (scene key load.ramp_steps). physics.md §5 puts
+// The load's path in time (scene key load.ramp_steps). docs/model.md §5 puts
 // F_app on at once after the settle; with friction the answer depends on the
 // path (the sudden load overshoots and slips contacts that a slow rise keeps
 // stuck), so a scene may instead raise it linearly over ramp_steps time

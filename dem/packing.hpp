@@ -1,5 +1,5 @@
 #pragma once
-// The FCC array in the open-top box (physics.md §2) and the box's walls.
+// The FCC array in the open-top box (docs/model.md §2) and the box's walls.
 #include <array>
 #include <vector>
 

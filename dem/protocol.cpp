@@ -104,7 +104,7 @@ StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol
 
 namespace {
 
-// The perturb-and-relax half of the protocol (physics.md §5) from the
+// The perturb-and-relax half of the protocol (docs/model.md §5) from the
 // settled state standing in the engine.
 ProtocolResult relax_loaded(Engine& e, const DemConfig& c, const std::vector<long>& loaded,
                             const ProtocolHooks& hooks, double bound, ProtocolResult r) {

@@ -1,5 +1,5 @@
 #pragma once
-// The settle / perturb / relax protocol (physics.md §5): integrate from rest
+// The settle / perturb / relax protocol (docs/model.md §5): integrate from rest
 // until the kinetic energy per particle and the largest net force are below
 // their tolerances (checked every check_every steps of the global step
 // count, as the LAMMPS deck's fix halt does), record the state, add the load
@@ -74,7 +74,7 @@ ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<lon
                             const ProtocolHooks& hooks, Stage from = Stage::settle,
                             ProtocolResult resumed = {}, bool resuming = false);
 
-// The relax applies the load as the scene says: at once (physics.md §5), or
+// The relax applies the load as the scene says: at once (docs/model.md §5), or
 // rising over load.ramp_steps steps (dem/load_ramp.hpp).
 //
 // The perturb-and-relax half of the protocol from a settled state already

@@ -1,6 +1,6 @@
 #pragma once
 // A recorded state of the packing: what the DEM writes before and after the
-// perturbation and what the coarse-graining reads (physics.md §5-§6).
+// perturbation and what the coarse-graining reads (docs/model.md §5-§6).
 // Plain data; reading and writing it is the job of the I/O files.
 #include <array>
 #include <cstdint>
@@ -19,7 +19,7 @@ struct PairContact {
 };
 
 // A particle-wall contact. force is the force on the particle; branch runs
-// from the contact point to the particle centre (physics.md §6).
+// from the contact point to the particle centre (docs/model.md §6).
 struct WallContact {
   std::int32_t i = 0;
   std::int32_t wall = 0;  // index into dem::Wall

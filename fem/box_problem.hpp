@@ -1,5 +1,5 @@
 #pragma once
-// The elastic problem of a scene's box (physics.md §7), from the typed
+// The elastic problem of a scene's box (docs/model.md §7), from the typed
 // configs: the box of the DEM scene with the height of its load point, the
 // wall conditions from the DEM walls' friction, the material, the load disc.
 #include <string>

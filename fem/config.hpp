@@ -1,5 +1,5 @@
 #pragma once
-// Typed settings of the finite-element stage (physics.md §7).
+// Typed settings of the finite-element stage (docs/model.md §7).
 #include <string>
 
 namespace cvd::fem {

@@ -1,5 +1,5 @@
 #pragma once
-// Linear elasticity of the box (physics.md §7) with deal.II: a distributed
+// Linear elasticity of the box (docs/model.md §7) with deal.II: a distributed
 // (p4est) hexahedral mesh, Q1 or Q2 elements, CG + ML AMG with the six
 // rigid-body modes or a direct solver, the reaction forces, and stresses at
 // arbitrary points. deal.II stays behind this header (pimpl), so the command

@@ -23,7 +23,7 @@ std::vector<double> graded_side_steps(double side, double h0, double h1, double 
 // positive (fem.vertical_element_size), else element_size but no more than
 // H / 12. The base stress is sampled from the displacement gradient at the
 // boundary, whose error goes as the square of the element thickness there:
-// with H/6 (session 1) the 100 d box's base sigma_zz sat 1.8 % (sliding) and
+// with H/6 the 100 d box's base sigma_zz sat 1.8 % (sliding) and
 // 1.1 % (bonded) off the analytic layer near the axis; with H/12, 0.47 % and
 // 0.53 % (bench/fem/convergence.py --layer). The lateral size alone does not
 // refine the base, so convergence studies must refine this one too.

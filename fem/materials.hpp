@@ -1,5 +1,5 @@
 #pragma once
-// Elastic stiffness of the FEM box (physics.md §7): isotropic, cubic along
+// Elastic stiffness of the FEM box (docs/model.md §7): isotropic, cubic along
 // the box axes, and the affine (Born) constants of the FCC contact network.
 // Plain arrays, no deal.II, so that the physics is testable on its own.
 //
@@ -29,7 +29,7 @@ struct CubicConstants {
 // C11 = lambda + 2G, C12 = lambda, C44 = G.
 CubicConstants isotropic_constants(double youngs_modulus, double poisson_ratio);
 
-// Affine FCC constants (physics.md §7):
+// Affine FCC constants (docs/model.md §7):
 //   C_ijkl = (n_p d^2 / 2) sum_n [(k_n - k_t) n_i n_j n_k n_l + k_t sym(delta_ik n_j n_l)],
 //   n_p = sqrt(2)/d^3, 12 directions n = (+-1, +-1, 0)/sqrt(2) and permutations.
 // Lattice sums over those directions: sum n_x^4 = 2, sum n_x^2 n_y^2 = 1,

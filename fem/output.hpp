@@ -1,5 +1,5 @@
 #pragma once
-// The FEM's text outputs in the run directory (design.md): sampled stress
+// The FEM's text outputs in the run directory (docs/design.md): sampled stress
 // on the CG grids, the slice displacement, the base traction map and
 // fem/summary.json. Each file is written under a temporary name and renamed.
 #include <string>

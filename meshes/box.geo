@@ -1,4 +1,4 @@
-// The FEM box of a cvd scene (physics.md §7), all hexahedra: a structured
+// The FEM box of a cvd scene (docs/model.md §7), all hexahedra: a structured
 // extrusion (Layers + Recombine, i.e. transfinite) graded toward the load
 // axis x = y = 0 and toward the loaded top, so that p4est can take it as its
 // coarse mesh. Run by `cvd fem` (fem/gmsh_mesh.cpp) as

@@ -1,4 +1,4 @@
-// Speed of the base-plane response map (issue 4): both states coarse-grained
+// Speed of the base-plane response map (bench/cg/RESULTS.md): both states coarse-grained
 // on the base grid of the reference box, against the 10 s target for the
 // largest box (n = 70, 137200 particles, 994 x 994 points at 0.1 d) on two
 // cores, and how the time grows with particles and grid points.

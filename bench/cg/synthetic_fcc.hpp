@@ -1,5 +1,5 @@
 #pragma once
-// The FCC packing of physics.md §2 (n lattice constants square, given
+// The FCC packing of docs/model.md §2 (n lattice constants square, given
 // layers) with a contact on all 12 neighbour pairs and wall contacts on the
 // particles touching the base and the side walls; forces synthetic (the
 // weight carried, plus noise), as the benchmark needs the DEM's contact

@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
-"""FEM speed against accuracy (issue 5 benchmark; not a test).
+"""FEM speed against accuracy (a benchmark, not a test).
 
 Three studies, each printing one line per `cvd fem` run:
 
 layer  (the goal) The 100 d box (n = 70, 14 layers, base 99.3 d, height
        H = 9.69 d) against an independent reference: the analytic layer on a
        rigid base with the SAME boundary conditions and the SAME load -- the
-       bonded base of physics.md sec. 7 (u = 0; the K(s) of compare/layer.cpp,
+       bonded base of docs/model.md §7 (u = 0; the K(s) of compare/layer.cpp,
        which depends on nu) for mu = 1, the smooth base (u_z = 0, no shear)
        for mu = 0, and the uniform disc of radius 0.5 d (Hankel factor
        2 J1(xi a)/(xi a)) rather than a point force -- integrated here with
@@ -30,7 +30,7 @@ size   (--sizes) boxes of n lattice constants, Q1 levels 0..L and Q2 levels
 All runs sample the base grid at cg.spacing = 0.5 d. Prints a table and
 writes OUT/convergence.csv (and OUT/convergence.png when matplotlib is there).
 
-The lead's speed figure: run on the quiet machine with
+The speed figure of bench/fem/RESULTS.md: run on an otherwise idle machine with
   /usr/bin/python3 bench/fem/convergence.py --cvd build/bin/cvd --out OUT --study layer
 """
 import argparse
@@ -114,7 +114,7 @@ def run_case(args, n, degree, level, nu, ranks=1, mu=1):
 # ---------------------------------------------------------------- the layer
 def layer_transfer(s, base, nu):
     """K(s), s = xi H: sigma_zz(r, H) = F/(2 pi) int xi K(xi H) J0(xi r) dxi
-    (compression positive). Smooth: physics.md sec. 7. Bonded: compare/layer.hpp
+    (compression positive). Smooth: docs/model.md §7. Bonded: compare/layer.hpp
     (derived there, checked there against the 4 x 4 boundary-value solve)."""
     import numpy as np
     if base == "smooth":

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Accuracy against time of the static routes (issue 7).
+"""Accuracy against time of the static routes (docs/static_routes.md).
 
 For each box size and friction the packing is settled ONCE (`cvd dem
 --keep-settled`, load 0): by damped dynamics with friction, by the auto
@@ -10,7 +10,7 @@ state (`cvd dem --settled-from`), so the misfits measure the response alone:
 
   reference   damped dynamics relaxed to tolerances scaled with the load
               (dem.force_tol = 1e-8 F_app, dem.relax_ke_tol = 1e-20 F_app^2),
-              the load applied at once as physics.md §5 says
+              the load applied at once as docs/model.md §5 says
   quasistatic the same with the load rising over load.ramp_steps steps
               (--ramp-steps, default 20000): the quasi-static path the static
               routes follow by construction. With friction the two differ

@@ -1,5 +1,5 @@
 #pragma once
-// The coarse-graining stage on two snapshots (physics.md §5-§6): every
+// The coarse-graining stage on two snapshots (docs/model.md §5-§6): every
 // requested grid (dem/cg/grid.hpp) and wall map, initial and final, and the
 // omega sweep. Values only; cg_output writes them.
 #include <functional>

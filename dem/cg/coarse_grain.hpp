@@ -1,6 +1,6 @@
 #pragma once
 // Coarse-grained fields of one snapshot at a set of sample points
-// (physics.md §6). Compression positive, mg/d^2.
+// (docs/model.md §6). Compression positive, mg/d^2.
 //
 //   contact stress   sigma_ab(r) = sum_c f_a b_b psi_c(r)       (kernel.hpp line term)
 //   density          rho(r)      = sum_i m_i phi(r - x_i)
@@ -63,7 +63,7 @@ void engine_line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, 
 // Whether the AVX-512 route is built and this CPU runs it.
 bool engine_row_is_vectorised();
 
-// final - initial, for every array both hold (physics.md §5).
+// final - initial, for every array both hold (docs/model.md §5).
 Fields response(const Fields& final_state, const Fields& initial_state);
 
 }  // namespace cvd::cg

@@ -1,5 +1,5 @@
 #pragma once
-// Typed settings of the coarse-graining stage (physics.md §6).
+// Typed settings of the coarse-graining stage (docs/model.md §6).
 #include <vector>
 
 namespace cvd::cg {

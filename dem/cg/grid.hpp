@@ -1,6 +1,6 @@
 #pragma once
 // The named sampling grids shared by the coarse-graining and the FEM, so
-// that both evaluate stress at exactly the same points (physics.md §6, §8).
+// that both evaluate stress at exactly the same points (docs/model.md §6, §8).
 // Nodes are vertex-centred: a side of length L at spacing h holds
 // n = max(1, round(L/h)) intervals of L/n, both ends included.
 #include <array>

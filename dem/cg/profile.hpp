@@ -1,5 +1,5 @@
 #pragma once
-// Measures of a base map used by the omega sweep (physics.md §8): the
+// Measures of a base map used by the omega sweep (docs/model.md §8): the
 // circular average about the load axis x = y = 0, its peak and its full
 // width at half maximum.
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// What a snapshot contributes to the coarse-grained fields (physics.md §6),
+// What a snapshot contributes to the coarse-grained fields (docs/model.md §6),
 // flattened for the evaluation loops: one segment per contact carrying the
 // dyad f (x) b, one point per particle carrying mass, momentum and m v v.
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// Force density maps of the walls (physics.md §6): what each wall carries,
+// Force density maps of the walls (docs/model.md §6): what each wall carries,
 // from its wall contacts, per unit area of the wall.
 //
 // Value: the force the wall exerts on the packing per area (3 components);

@@ -1,4 +1,4 @@
-# Fast routes to the static states (issue 7): linear response of the
+# Fast routes to the static states (docs/static_routes.md): linear response of the
 # contact network, beside the damped-dynamics reference of cvd_dem.
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)

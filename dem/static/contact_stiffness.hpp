@@ -1,10 +1,10 @@
 #pragma once
-// Linearised contact law about a static state (physics.md §3-§4): how the
+// Linearised contact law about a static state (docs/model.md §3-§4): how the
 // force and torques of one contact change when the bodies move by small
 // translations and rotations. The damping vanishes at rest; what is left is
 // the spring part of LAMMPS gran/hooke/history to first order:
 //   normal      dF_n = -k_n (n.du) n + (k_n delta / r) P du          (the force turns with n)
-//   tangential  ds   = P du - (R_i dth_i + R_j dth_j) x n             (s += v_t dt, v_t of physics.md §3)
+//   tangential  ds   = P du - (R_i dth_i + R_j dth_j) x n             (s += v_t dt, v_t of docs/model.md §3)
 //               dF_t = -k_t ds - (F_t0 . dn) n                        (projection of s onto the new plane)
 //   torques     dT_i = -R_i (dn x F_t0 + n x dF_t),  dT_j likewise with R_j
 // with du = du_i - du_j, P = I - n n^T, dn = P du / r, F_t0 the standing

@@ -89,7 +89,7 @@ struct Tracked {
 };
 
 // Adds a force dft on i (and -dft on j) applied at the contact point, with
-// its torques (torque_i = -R_i n x F_t, physics.md §3).
+// its torques (torque_i = -R_i n x F_t, docs/model.md §3).
 void add_at_contact(std::vector<double>& b, const Tracked& t, const V3& n, const V3& dft) {
   const V3 lever = cross(n, dft);
   for (int a = 0; a < 3; ++a) {
@@ -406,7 +406,7 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const
   out.settled_contacts = static_cast<long>(s.contacts.size());
   out.settled_wall_contacts = static_cast<long>(s.wall_contacts.size());
 
-  // The active set (issue 7: contacts that open, close from gaps, reach the
+  // The active set (docs/static_routes.md: contacts that open, close from gaps, reach the
   // Coulomb limit). The settled network holds contacts of every strength,
   // down to overlaps of 1e-11 d carrying 1e-6 mg, far less than the force
   // changes a 0.01 mg load brings (the 7 x 7 x 14 box, mu = 1: the plain
@@ -523,7 +523,7 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const
         c.i = static_cast<std::int32_t>(t.i);
         c.j = static_cast<std::int32_t>(t.j);
         c.branch = t.branch;
-        // On the line of centres, where the overlap splits (physics.md §6).
+        // On the line of centres, where the overlap splits (docs/model.md §6).
         c.point = sub(add(s.position[t.i], out.displacement[t.i]), scale(t.ri - 0.5 * t.overlap, t.n()));
       }
       c.force = df;

@@ -1,5 +1,5 @@
 #pragma once
-// The linear-response route (issue 7): the static response of a settled
+// The linear-response route (docs/static_routes.md): the static response of a settled
 // packing to a small extra load, from the stiffness of its contact network
 // instead of damped dynamics. The stiffness is the linearised contact law
 // of dem/contact_stiffness.hpp over the contacts of the settled snapshot and
@@ -81,7 +81,7 @@ struct LinearOptions {
   // A sliding contact keeps k_t across its slip (the consistent tangent of
   // the Coulomb cap: its force turns with the motion); off: no tangential
   // stiffness, its force set along the trial of the previous solve (the
-  // session-3 rule, which converges slowly).
+  // lagged-cap rule, which converges slowly).
   bool sliding_tangent = true;
 };
 

@@ -42,7 +42,7 @@ LinearRouteResult linear_response_of_settled(Engine& e, const DemConfig& c, cons
     out.states.final_state = apply_response(settled_state, out.response);
     return out;
   }
-  // Beyond the linear regime (issue 7): damped dynamics from the settled
+  // Beyond the linear regime (docs/static_routes.md): damped dynamics from the settled
   // state, which the engine still holds.
   note("dem: the linear response failed (" + out.fallback_reason + "); falling back to damped dynamics");
   out.states = perturb_and_relax(e, c, loaded, hooks, std::move(out.states));

@@ -1,5 +1,5 @@
 #pragma once
-// The static minimiser (issue 7): Newton's method on the full static
+// The static minimiser (docs/static_routes.md): Newton's method on the full static
 // equilibrium of the DEM, sum of forces and torques = 0 on every particle,
 // evaluated by the DEM's own force call (dem/forces.hpp) at rest.
 //

@@ -53,7 +53,7 @@ NearContacts near_contacts(const Snapshot& s, const DemConfig& config, double ma
         }
   }
 
-  // Walls: the plane distance of each centre (physics.md §3, fix wall/gran).
+  // Walls: the plane distance of each centre (docs/model.md §3, fix wall/gran).
   const auto planes = box_walls(config);
   for (int w = 0; w < wall_count; ++w)
     for (long p = 0; p < n; ++p) {

@@ -1,7 +1,7 @@
 #pragma once
 // Pairs and particle-wall pairs of a settled snapshot that do not touch but
 // lie within a small gap of each other: the contacts a response may close
-// (issue 7). Found by a cell list over the snapshot's positions, not the
+// (docs/static_routes.md). Found by a cell list over the snapshot's positions, not the
 // engine's neighbour list: the linear route works on a Snapshot alone (a
 // restored or test state has no engine), and its gap threshold comes from
 // the solved displacements, which may exceed the engine's skin.

@@ -1,5 +1,5 @@
 #pragma once
-// The `minimiser` and `auto` routes of a scene (issue 7).
+// The `minimiser` and `auto` routes of a scene (docs/static_routes.md).
 //
 // minimiser: the settle is a static solve from the lattice under gravity,
 // the response another from the settled state under the load. Each end state is then held by damped dynamics until the

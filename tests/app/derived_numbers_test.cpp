@@ -1,4 +1,4 @@
-// Derived numbers of physics.md §1-§2, checked against the values the
+// Derived numbers of docs/model.md §1-§2, checked against the values the
 // specification states and against an independent stability computation.
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@ TEST(DerivedNumbers, DefaultCollisionTimeAndRestitution) {
   DemConfig c;
   c.protocol.dt = 1e-4;
   const auto n = derive(c);
-  EXPECT_NEAR(n.t_c_pair, 0.00704, 5e-6);  // physics.md §1
+  EXPECT_NEAR(n.t_c_pair, 0.00704, 5e-6);  // docs/model.md §1
   EXPECT_NEAR(n.e_pair, 0.839, 5e-4);
   // Wall: m_eff = m.
   EXPECT_NEAR(n.t_c_wall, M_PI / std::sqrt(1e5 - 625.0), 1e-15);
@@ -21,7 +21,7 @@ TEST(DerivedNumbers, DefaultCollisionTimeAndRestitution) {
 
 TEST(DerivedNumbers, RestitutionOf088AtTwiceTheStiffness) {
   const double tc = collision_time(2e5, 50, 0.5);
-  EXPECT_NEAR(restitution(50, tc), 0.88, 5e-3);  // physics.md §1
+  EXPECT_NEAR(restitution(50, tc), 0.88, 5e-3);  // docs/model.md §1
 }
 
 TEST(DerivedNumbers, BoxSidesAndParticleCounts) {

@@ -20,7 +20,7 @@ TEST(SceneParser, EmptySceneTakesTheDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(s.dem.contact.gamma_t, 25);
   EXPECT_DOUBLE_EQ(s.dem.load.force, 1.0);
   EXPECT_EQ(s.dem.load.particles, 2);
-  EXPECT_EQ(s.dem.load.ramp_steps, 0);  // the sudden load of physics.md §5
+  EXPECT_EQ(s.dem.load.ramp_steps, 0);  // the sudden load of docs/model.md §5
   EXPECT_DOUBLE_EQ(s.cg.omega, 1.0);
   EXPECT_DOUBLE_EQ(s.cg.spacing, 0.1);
   // dt = t_c / 50 by default.

@@ -1,4 +1,4 @@
-// Momentum balance of the coarse-grained stress (physics.md §6).
+// Momentum balance of the coarse-grained stress (docs/model.md §6).
 //
 // For any contact forces, r_ij . grad psi_ij = phi(r - x_j) - phi(r - x_i),
 // so div sigma (compression positive, d_b sigma_ab) equals minus the

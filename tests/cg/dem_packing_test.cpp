@@ -34,7 +34,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Small frictional box, settled to the reference tolerances of physics.md §5.
+// Small frictional box, settled to the reference tolerances of docs/model.md §5.
 const char* settled_scene = R"(
 [box]
 n = 3

@@ -1,5 +1,5 @@
 // The closed-form line integral against adaptive quadrature of the truncated
-// kernel (physics.md §6), over near, far, short-branch, long-branch and
+// kernel (docs/model.md §6), over near, far, short-branch, long-branch and
 // cutoff cases. The quadrature finds the cutoff crossings itself (sampling
 // and bisection on |p + s b| - c), so it shares nothing with the closed form
 // but the kernel's definition.

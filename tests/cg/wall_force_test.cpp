@@ -1,5 +1,5 @@
 // Wall force density maps: their integrals over the wall equal the total
-// force the wall carries (physics.md §6), binned exactly and smoothed to the
+// force the wall carries (docs/model.md §6), binned exactly and smoothed to the
 // accuracy of the trapezoidal rule on the 0.1 d grid (the truncated kernel
 // jumps by about 1e-4 of its peak at the cutoff circle, which the rule
 // resolves only to O(h): a few 1e-5 relative); the response is final - initial.

@@ -1,6 +1,6 @@
 // Boussinesq half-space: checked against equilibrium, Hooke's law linking the
 // independent stress and displacement formulae, force balance, the free
-// surface and the FWHM formula (physics.md §7).
+// surface and the FWHM formula (docs/model.md §7).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,6 +1,6 @@
 // `cvd demo`: the built-in scene is scenes/demo.toml (the same resolved
 // scene; about 7 lattice constants square, frictional), and the demo runs
-// end to end, under the issue's 5 minutes, ending with the report's path,
+// end to end, in under 5 minutes, ending with the report's path,
 // with the comparison's like-with-like maps and explanations in metrics.json.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -32,7 +32,7 @@ TEST(Demo, BuiltInSceneIsScenesDemoToml) {
   ASSERT_EQ(printed.status, 0) << printed.output;
   const std::string builtin = checked((work / "demo.toml").string());
   EXPECT_EQ(builtin, checked(std::string(CVD_SOURCE_DIR) + "/scenes/demo.toml"));
-  // What the issue asks of it: about 7 lattice constants square, frictional.
+  // What the demo promises: about 7 lattice constants square, frictional.
   EXPECT_NE(builtin.find("1372  (7 x 7 lattice constants, 14 layers"), std::string::npos) << builtin;
   EXPECT_NE(builtin.find("10.1924 d x 10.1924 d"), std::string::npos) << builtin;
   EXPECT_NE(builtin.find("[contact]"), std::string::npos);

@@ -1,4 +1,4 @@
-// Metrics on synthetic maps with known answers (physics.md §8).
+// Metrics on synthetic maps with known answers (docs/model.md §8).
 #include <gtest/gtest.h>
 
 #include <cmath>

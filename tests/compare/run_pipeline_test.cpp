@@ -1,4 +1,4 @@
-// `cvd run` on a tiny scene: every file of the run directory (design.md),
+// `cvd run` on a tiny scene: every file of the run directory (docs/design.md),
 // reuse of results already there, refusal of a directory holding another
 // scene. In a build without the `cvd dem` subcommand the DEM states are made
 // here with the DEM library (dem::run_protocol) and `cvd run` runs every

@@ -1,5 +1,5 @@
 // Coarse-grained Boussinesq: the Hankel/erfc route against brute-force 3-D
-// quadrature of the kernel times the point-force field (physics.md §6-§7).
+// quadrature of the kernel times the point-force field (docs/model.md §6-§7).
 #include <gtest/gtest.h>
 
 #include <cmath>

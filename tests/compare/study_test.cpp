@@ -164,7 +164,7 @@ TEST_F(Study, FrictionSweepCollectsEachRunsMetricsAndItsScaledProfile) {
   EXPECT_EQ(images, 2u);
 }
 
-// The shipped studies (scenes/studies/, one per row of physics.md §8's
+// The shipped studies (scenes/studies/, one per row of docs/model.md §8's
 // reference study) all pass the scene parser for every value; --dry-run lists
 // the runs and writes nothing.
 TEST_F(Study, ShippedStudiesAreValidForEveryValue) {

@@ -1,5 +1,5 @@
 #pragma once
-// A run directory written in the documented formats (COMMON.md contract)
+// A run directory written in the documented formats (docs/output.md)
 // from known fields, so that `cvd compare` / `cvd report` can be tested
 // before, and independently of, the DEM, CG and FEM stages:
 //   DEM (cg/)   = 1.3 x the coarse-grained Boussinesq on the base, base force

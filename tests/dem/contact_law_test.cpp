@@ -1,4 +1,4 @@
-// The contact kernels against closed forms (physics.md §3).
+// The contact kernels against closed forms (docs/model.md §3).
 #include <gtest/gtest.h>
 
 #include <cmath>

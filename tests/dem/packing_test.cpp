@@ -1,4 +1,4 @@
-// The FCC packing against physics.md §2.
+// The FCC packing against docs/model.md §2.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 // The Boussinesq point-force solution for the FEM tests, written here from
-// physics.md §7 (independent of compare/): displacement in closed form, the
+// docs/model.md §7 (independent of compare/): displacement in closed form, the
 // stress from it by Hooke's law with a 4th-order central-difference gradient
 // (so that the test of sigma_zz against its own closed form checks the
 // displacement formula too).
@@ -15,7 +15,7 @@ struct Boussinesq {
   double E = 1, nu = 0.25;
   double load_z = 0;    // height of the load point; the solid lies below it
 
-  // u_zeta (into the solid, i.e. -z) and u_x, u_y (physics.md §7).
+  // u_zeta (into the solid, i.e. -z) and u_x, u_y (docs/model.md §7).
   Vec3 displacement(const Vec3& p) const {
     const double pi = std::acos(-1.0);
     const double x = p[0], y = p[1], zeta = load_z - p[2];
@@ -48,7 +48,7 @@ struct Boussinesq {
     return s;
   }
 
-  // physics.md §7, compression positive.
+  // docs/model.md §7, compression positive.
   double sigma_zz(const Vec3& p) const {
     const double pi = std::acos(-1.0);
     const double zeta = load_z - p[2];

@@ -92,7 +92,7 @@ TEST(Materials, LatticeConstantsAgreeWithFiniteDifferenceEnergy) {
   EXPECT_NEAR(second(2, 2, 2, 2), c.c11, 1e-6 * c.c11);
   EXPECT_NEAR(second(1, 2, 1, 2), c.c44, 1e-6 * c.c11);
   EXPECT_NEAR(second(0, 0, 1, 2), 0.0, 1e-6 * c.c11);
-  // physics.md §7's special cases: kt = kn -> C12 = 0 (nu = 0), kt = 0 -> Cauchy C12 = C44.
+  // docs/model.md §7's special cases: kt = kn -> C12 = 0 (nu = 0), kt = 0 -> Cauchy C12 = C44.
   const CubicConstants equal = lattice_constants(kn, kn, d);
   EXPECT_NEAR(equal.c12, 0.0, 1e-9 * equal.c11);
   EXPECT_NEAR(equal.c11, equal.c12 + 2 * equal.c44, 1e-9 * equal.c11);

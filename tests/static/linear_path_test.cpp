@@ -113,7 +113,7 @@ TEST(LinearPath, GapsThatTheLoadClosesBecomeContacts) {
 }
 
 TEST(LinearPath, SlidingContactsSettleWithTheConsistentTangent) {
-  // mu = 1, 1 mg on the 3 x 3 x 4 box: four contacts slide. The session-3
+  // mu = 1, 1 mg on the 3 x 3 x 4 box: four contacts slide. The lagged-cap
   // rule (no tangential stiffness, the cap lagged one solve) does not settle
   // (63 solves with halved increments); the consistent tangent settles in 5.
   // The answer is the quasi-static one: dynamics with the load ramped in

@@ -1,6 +1,6 @@
 // The quasi-static damped-dynamics reference (load.ramp_steps) on a small
 // frictional box, from one settled state: at 1 mg the sudden load of
-// physics.md §5 overshoots and slips contacts that a rising load keeps stuck,
+// docs/model.md §5 overshoots and slips contacts that a rising load keeps stuck,
 // so the two dynamics answers differ and the ramped one is the static
 // (linear-route) answer; at 0.01 mg, in the linear regime, the path does not
 // matter and all three agree.

@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Shared test helpers live in tests/support/ (#include "tests/support/...").
+# Code shared by the test suites lives in tests/support/ (#include "tests/support/...").
 include_directories(${PROJECT_SOURCE_DIR})
 
 # Test data and tools the suites need, passed as compile definitions.
@@ -14,7 +14,7 @@ set(CVD_TEST_DEFINITIONS
   CVD_GMSH="${GMSH_EXECUTABLE}")
 
 # One folder per module, each with its own CMakeLists.txt.
-foreach(suite app dem cg static fem compare)
+foreach(suite app dem cg static fem compare python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt)
     add_subdirectory(${suite})
   endif()

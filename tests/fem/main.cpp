@@ -1,4 +1,4 @@
-// MPI (through deal.II) must outlive every ElasticBox: one session for the run.
+// MPI (through deal.II) must outlive every ElasticBox: one MpiSession for the run.
 #include <gtest/gtest.h>
 
 #include "fem/mpi_session.hpp"

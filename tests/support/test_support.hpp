@@ -1,5 +1,5 @@
 #pragma once
-// Helpers shared by the test suites: running a command and reading the
+// Shared by the test suites: running a command and reading the
 // numeric CSV tables the stages write.
 #include <sys/wait.h>
 

@@ -84,7 +84,7 @@ class _Cursor:
 def read_snapshot(path, verify=True):
     """Reads a .snap file into a Snapshot.
 
-    verify=False skips the checksum (it costs about a second per 10 MB in
+    verify=False skips the checksum (it costs about 2-3 s per 10 MB in
     pure Python); the structure is still checked.
     """
     path = str(path)

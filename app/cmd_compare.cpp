@@ -141,7 +141,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
 
   compare::RunDirLayout layout{dir.string(), plane_grid(scene.compare.plane), scene.fem.enabled,
                                scene.cg.side_walls};
-  json timings = json::object(), versions = json::object(), labels = json::object();
+  json timings = json::object(), versions = json::object(), labels = json::object(), constants = json::object();
   compare::ComparisonInput input;
   try {
     input = compare::read_comparison_input(layout, s);
@@ -153,6 +153,12 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
       if (auto secs = summary_seconds(j)) timings[stage] = *secs;
       collect_versions(j, stage, versions);
       if (j.contains("material") && j["material"].is_string()) labels[stage] = j["material"];
+      // Which elastic constants each FEM variant solved with, and why (the lattice's kt).
+      if (j.contains("C11")) {
+        json c = {{"material", j.value("material", "")}, {"C11", j["C11"]}, {"C12", j["C12"]}, {"C44", j["C44"]}};
+        if (j.contains("lattice")) c["lattice"] = j["lattice"];
+        constants[stage] = c;
+      }
     }
   } catch (const compare::InputFileError& e) {
     throw UsageError(e.what());
@@ -210,7 +216,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
                      {"cg_omega", scene.cg.omega}};
   if (result.fitted_nu) scene_info["fitted_nu"] = *result.fitted_nu;
   json extra = {{"scene", scene_info}, {"timings_seconds", timings}, {"versions", versions},
-                {"fem_labels", labels}};
+                {"fem_labels", labels}, {"fem_constants", constants}};
   // Whether the fitted nu made the fem_fitted variant, and why not.
   if (result.fitted_nu) {
     const std::string refusal = fitted_nu_refusal(*result.fitted_nu);

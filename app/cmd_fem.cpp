@@ -234,6 +234,7 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     info.material = scene.fem.material == fem::Material::isotropic ? "isotropic"
                     : scene.fem.material == fem::Material::cubic   ? "cubic" : "lattice";
     info.constants = {problem.stiffness[0][0], problem.stiffness[0][1], problem.stiffness[3][3]};
+    if (scene.fem.material == fem::Material::lattice) info.lattice = fem::lattice_network(scene.dem);
     info.degree = problem.degree;
     info.mesh = scene.fem.mesh == fem::MeshSource::gmsh ? "gmsh" : "dealii";
     info.box = box;

@@ -19,12 +19,15 @@ FaceCondition face_condition(WallCondition requested, double wall_friction) {
   return wall_friction > 0 ? FaceCondition::bonded : FaceCondition::sliding;
 }
 
+LatticeParameters lattice_network(const dem::DemConfig& dem) {
+  return lattice_parameters(dem.contact.kn, dem.contact.kt, dem.contact.mu, dem.particle.diameter);
+}
+
 ElasticProblem box_problem(const dem::DemConfig& dem, const FemConfig& config,
                            const std::string& msh_file, std::vector<std::string>& warnings) {
   ElasticProblem p;
   p.box = box_of(dem);
-  p.stiffness = stiffness_for(config, {dem.contact.kn, dem.contact.kt, dem.particle.diameter},
-                              warnings);
+  p.stiffness = stiffness_for(config, lattice_network(dem), warnings);
   p.degree = config.degree;
   auto wall_mu = [&](dem::Wall w) { return dem.wall[static_cast<int>(w)].mu; };
   p.faces[BoundaryId::base] = face_condition(config.base, wall_mu(dem::Wall::base));

@@ -8,6 +8,7 @@
 #include "dem/config.hpp"
 #include "fem/config.hpp"
 #include "fem/elastic_box.hpp"
+#include "fem/materials.hpp"
 
 namespace cvd::fem {
 
@@ -20,6 +21,10 @@ BoxSize box_of(const dem::DemConfig& dem);
 // A wall is bonded (u = 0) where the DEM wall has friction, sliding (u.n = 0)
 // where it has none, unless fem.base / fem.sides say otherwise.
 FaceCondition face_condition(WallCondition requested, double wall_friction);
+
+// The contact network behind fem.material = "lattice": the scene's contact
+// law with the tangential stiffness its contacts carry (lattice_parameters).
+LatticeParameters lattice_network(const dem::DemConfig& dem);
 
 // Throws MaterialError for a stiffness that is not positive definite.
 // `msh_file` is the gmsh mesh when config.mesh is gmsh (made by the caller).

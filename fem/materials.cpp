@@ -48,6 +48,17 @@ CubicConstants lattice_constants(double kn, double kt, double d) {
   return {A * (2 * kn + 2 * kt), A * (kn - kt), A * (kn + kt)};
 }
 
+LatticeParameters lattice_parameters(double kn, double kt, double mu, double d) {
+  LatticeParameters p{kn, kt, d, kt, ""};
+  if (mu > 0) {
+    p.kt_reason = "kt = contact.kt: mu > 0, every contact taken as sticking (no sliding contacts, no rattlers)";
+  } else {
+    p.kt = 0;
+    p.kt_reason = "kt = 0: mu = 0, contacts carry no tangential force";
+  }
+  return p;
+}
+
 Tensor4 lattice_tensor_by_sum(double kn, double kt, double d) {
   Tensor4 c{};
   const double A = fcc_number_density(d) * d * d / 2;

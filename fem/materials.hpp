@@ -29,14 +29,16 @@ struct CubicConstants {
 // C11 = lambda + 2G, C12 = lambda, C44 = G.
 CubicConstants isotropic_constants(double youngs_modulus, double poisson_ratio);
 
-// Affine FCC constants (physics.md §7):
+// Affine FCC constants (docs/model.md §7, derived in docs/fem.md "Lattice
+// constants"):
 //   C_ijkl = (n_p d^2 / 2) sum_n [(k_n - k_t) n_i n_j n_k n_l + k_t sym(delta_ik n_j n_l)],
 //   n_p = sqrt(2)/d^3, 12 directions n = (+-1, +-1, 0)/sqrt(2) and permutations.
 // Lattice sums over those directions: sum n_x^4 = 2, sum n_x^2 n_y^2 = 1,
 // sum n_x^2 = 4, so with A = n_p d^2 / 2 = sqrt(2) / (2 d):
-//   C11 = A (2 k_n + 2 k_t),  C12 = A (k_n - k_t),  C44 = A (k_n + k_t).
-// k_t = 0 gives the Cauchy relation C12 = C44; k_t = k_n gives C12 = 0
-// and C11 = C12 + 2 C44 (isotropic, nu = 0).
+//   C11 = A (2 k_n + 2 k_t),  C12 = A (k_n - k_t),  C44 = A (k_n + k_t),
+//   Zener ratio 2 C44 / (C11 - C12) = 2 (k_n + k_t) / (k_n + 3 k_t).
+// k_t = 0 (frictionless contacts) gives the Cauchy relation C12 = C44 and
+// Zener ratio 2; k_t = k_n gives C12 = 0 and C11 = C12 + 2 C44 (isotropic, nu = 0).
 CubicConstants lattice_constants(double kn, double kt, double diameter);
 
 // The same constants by the direct lattice sum of the formula above (the
@@ -69,9 +71,20 @@ class MaterialError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+// The contact network the affine constants stand for. kt is the tangential
+// stiffness the contacts carry (what lattice_constants uses), contact_kt the
+// contact law's k_t, kt_reason why they differ or not.
 struct LatticeParameters {
   double kn = 1e5, kt = 1e5, diameter = 1;
+  double contact_kt = 1e5;
+  std::string kt_reason;
 };
+// The network of a DEM contact law (docs/fem.md "Lattice constants"): a
+// contact with mu = 0 carries no tangential force, so kt = 0 there; with
+// mu > 0 every contact is taken to stick (kt = the law's k_t) and every
+// site to have its 12 neighbours in contact (no rattlers, no open or sliding
+// contacts): the affine limit of the settled lattice.
+LatticeParameters lattice_parameters(double kn, double kt, double mu, double diameter);
 Voigt stiffness_for(const FemConfig& config, const LatticeParameters& lattice,
                     std::vector<std::string>& warnings);
 void require_positive_definite(const Voigt& v);

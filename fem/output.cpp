@@ -98,6 +98,14 @@ void write_summary_json(const std::string& path, const SolveReport& r, const Sum
                          {"sampling", info.sampling_seconds}, {"output", info.output_seconds}}},
       {"warnings", info.warnings},
   };
+  if (info.lattice) {
+    const LatticeParameters& l = *info.lattice;
+    j["lattice"] = {{"kn", l.kn}, {"kt", l.kt}, {"contact_kt", l.contact_kt}, {"diameter", l.diameter},
+                    {"kt_reason", l.kt_reason},
+                    {"zener_ratio", 2 * info.constants.c44 / (info.constants.c11 - info.constants.c12)},
+                    {"formula", "affine FCC: C11 = sqrt2 (kn + kt)/d, C12 = (kn - kt)/(sqrt2 d), "
+                                "C44 = (kn + kt)/(sqrt2 d)"}};
+  }
   write_atomically(path, [&](std::FILE* f) { fmt::print(f, "{}\n", j.dump(2)); });
 }
 

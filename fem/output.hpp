@@ -2,6 +2,7 @@
 // The FEM's text outputs in the run directory (design.md): sampled stress
 // on the CG grids, the slice displacement, the base traction map and
 // fem/summary.json. Each file is written under a temporary name and renamed.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,8 @@ void write_base_traction_csv(const std::string& path, const std::vector<BaseTrac
 struct SummaryInfo {
   std::string material;        // isotropic, cubic, lattice
   CubicConstants constants;    // C11, C12, C44 used [mg/d^2]
+  // For material = lattice: the contact network the constants stand for.
+  std::optional<LatticeParameters> lattice;
   int degree = 1;
   std::string mesh;            // gmsh or dealii
   BoxSize box;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "fem/box_problem.hpp"
 #include "fem/materials.hpp"
 
 namespace cvd::fem {
@@ -98,6 +99,58 @@ TEST(Materials, LatticeConstantsAgreeWithFiniteDifferenceEnergy) {
   EXPECT_NEAR(equal.c11, equal.c12 + 2 * equal.c44, 1e-9 * equal.c11);
   const CubicConstants central = lattice_constants(kn, 0, d);
   EXPECT_NEAR(central.c12, central.c44, 1e-9 * central.c11);
+}
+
+// The contact state decides the tangential stiffness (docs/fem.md "Lattice
+// constants"): the closed form at the carried kt against the direct lattice
+// sum, and the Zener ratio 2 (kn + kt) / (kn + 3 kt) of the general formula
+// against the ratio of the summed tensor's entries.
+TEST(Materials, LatticeConstantsFollowTheContactState) {
+  const double kn = 1e5, kt = 8e4, d = 1.0;
+  const LatticeParameters frictionless = lattice_parameters(kn, kt, 0.0, d);
+  EXPECT_EQ(frictionless.kt, 0.0);
+  EXPECT_EQ(frictionless.contact_kt, kt);
+  EXPECT_NE(frictionless.kt_reason.find("mu = 0"), std::string::npos) << frictionless.kt_reason;
+  const LatticeParameters frictional = lattice_parameters(kn, kt, 0.5, d);
+  EXPECT_EQ(frictional.kt, kt);
+  EXPECT_NE(frictional.kt_reason.find("sticking"), std::string::npos) << frictional.kt_reason;
+
+  for (const LatticeParameters& p : {frictionless, frictional}) {
+    const Voigt sum = voigt_from_tensor(lattice_tensor_by_sum(p.kn, p.kt, p.diameter));
+    const CubicConstants c = lattice_constants(p.kn, p.kt, p.diameter);
+    const double zener_sum = 2 * sum[3][3] / (sum[0][0] - sum[0][1]);
+    EXPECT_NEAR(zener_sum, 2 * (p.kn + p.kt) / (p.kn + 3 * p.kt), 1e-12) << p.kt;
+    EXPECT_NEAR(sum[0][0], c.c11, 1e-9 * c.c11);
+    EXPECT_NEAR(sum[0][1], c.c12, 1e-9 * c.c11);
+    EXPECT_NEAR(sum[3][3], c.c44, 1e-9 * c.c11);
+    // The bulk modulus (C11 + 2 C12) / 3 = 2 sqrt2 kn / (3 d) does not depend on kt.
+    EXPECT_NEAR((sum[0][0] + 2 * sum[0][1]) / 3, 2 * std::sqrt(2.0) * kn / (3 * d), 1e-9 * c.c11);
+  }
+  // mu = 0: C11 = sqrt2 kn/d, C12 = C44 = kn/(sqrt2 d), Zener ratio 2 (docs/model.md §7).
+  const Voigt central = voigt_from_tensor(lattice_tensor_by_sum(kn, frictionless.kt, d));
+  EXPECT_NEAR(central[0][0], std::sqrt(2.0) * kn / d, 1e-9 * kn);
+  EXPECT_NEAR(central[0][1], kn / (std::sqrt(2.0) * d), 1e-9 * kn);
+  EXPECT_NEAR(central[3][3], kn / (std::sqrt(2.0) * d), 1e-9 * kn);
+  EXPECT_NEAR(2 * central[3][3] / (central[0][0] - central[0][1]), 2.0, 1e-12);
+}
+
+// fem.material = "lattice" in a frictionless scene solves the kt = 0 solid.
+TEST(Materials, LatticeMaterialOfAFrictionlessSceneIsCubicWithZenerTwo) {
+  dem::DemConfig dem;
+  dem.contact.mu = 0;
+  FemConfig f;
+  f.material = Material::lattice;
+  std::vector<std::string> warnings;
+  const ElasticProblem p = box_problem(dem, f, "", warnings);
+  const double kn = dem.contact.kn, d = dem.particle.diameter;
+  EXPECT_NEAR(p.stiffness[0][0], std::sqrt(2.0) * kn / d, 1e-9 * kn);
+  EXPECT_NEAR(p.stiffness[0][1], kn / (std::sqrt(2.0) * d), 1e-9 * kn);
+  EXPECT_NEAR(p.stiffness[3][3], kn / (std::sqrt(2.0) * d), 1e-9 * kn);
+  dem.contact.mu = 1;
+  const ElasticProblem q = box_problem(dem, f, "", warnings);
+  const CubicConstants c = lattice_constants(kn, dem.contact.kt, d);
+  EXPECT_NEAR(q.stiffness[0][0], c.c11, 1e-9 * kn);
+  EXPECT_NEAR(q.stiffness[3][3], c.c44, 1e-9 * kn);
 }
 
 TEST(Materials, KelvinEigenvaluesOfCubic) {

@@ -232,7 +232,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
 
 void read_compare(const std::string& file, const toml::table& root, Scene& scene) {
   TomlSection cmp(file, root["compare"].as_table(), "compare",
-                  {"plane", "fit_depth", "profile_bin", "report"});
+                  {"plane", "fit_depth", "profile_bin", "four_fold_threshold", "report"});
   cmp.reject_unknown_keys();
   auto& c = scene.compare;
   c.plane = cmp.string("plane", "base");
@@ -246,6 +246,7 @@ void read_compare(const std::string& file, const toml::table& root, Scene& scene
   c.fit_depth = cmp.choice("fit_depth", "geometry", {"geometry", "free"}) == "geometry"
                     ? compare::FitDepth::geometry : compare::FitDepth::free;
   c.profile_bin = cmp.number("profile_bin", 0.1, Range::positive);
+  c.four_fold_threshold = cmp.number("four_fold_threshold", 0.1, Range::positive);
   c.report = cmp.boolean("report", true);
 
   TomlSection out(file, root["output"].as_table(), "output", {"vtk", "contact_network"});

@@ -93,6 +93,7 @@ std::string resolved_scene_toml(const Scene& s) {
   root.insert("compare", toml::table{{"plane", s.compare.plane},
                                      {"fit_depth", s.compare.fit_depth == compare::FitDepth::geometry ? "geometry" : "free"},
                                      {"profile_bin", s.compare.profile_bin},
+                                     {"four_fold_threshold", s.compare.four_fold_threshold},
                                      {"report", s.compare.report}});
   root.insert("output", toml::table{{"vtk", s.output.vtk}, {"contact_network", s.output.contact_network}});
   std::ostringstream out;

@@ -8,6 +8,7 @@ add_library(cvd_compare STATIC
   smoothed.cpp
   radial_table.cpp
   profile.cpp
+  anisotropy.cpp
   fit.cpp
   map_smoothing.cpp
   base_force_smoothing.cpp

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <tuple>
 
+#include "compare/anisotropy.hpp"
 #include "compare/base_force_smoothing.hpp"
 #include "compare/boussinesq.hpp"
 #include "compare/map_smoothing.hpp"
@@ -51,6 +52,46 @@ json shape_json(const Shape& s) {
           {"dip", s.dip}};
 }
 
+// The four-fold numbers of a map on its circle (compare/anisotropy.hpp).
+json anisotropy_json(const MapShape& s) {
+  json j = {{"circle_radius", s.circle.radius}, {"circle_chosen_as", s.circle.chosen_as}};
+  if (!s.anisotropy) {
+    j["amplitude"] = nullptr;
+    j["undefined_because"] = "too few map points near the circle";
+    return j;
+  }
+  const FourFold& f = *s.anisotropy;
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  j["amplitude"] = num(f.amplitude);
+  j["signed_cos4"] = num(f.signed_a4);
+  j["sin4"] = num(f.b4);
+  j["two_fold"] = num(f.a2);
+  j["mean_on_circle"] = f.mean;
+  j["annulus_half_width"] = f.half_width;
+  j["points"] = f.points;
+  j["maxima_along"] = !std::isfinite(f.signed_a4) ? "undefined"
+                      : std::abs(f.signed_a4) < 1e-3 ? "none"
+                      : f.signed_a4 > 0              ? "axes"
+                                                     : "diagonals";
+  if (!std::isfinite(f.amplitude)) j["undefined_because"] = "the mean on the circle is not positive";
+  return j;
+}
+
+// The profiles of a map along the x and y axes and both diagonals, as the
+// tables <name>_along_x, _along_y, _along_diagonal (x = y), _along_antidiagonal (x = -y):
+// strips half a bin (or half the grid spacing, if larger) either side of each line.
+void directional_tables(const std::string& name, const ScalarMap& m, const ComparisonSettings& s,
+                        std::vector<OutputTable>& tables) {
+  const double bin = s.config.profile_bin, rmax = inscribed_radius(s);
+  const double half_width = 0.5 * std::max(bin, map_spacing(m)) * (1 + 1e-6);
+  const DirectionalProfiles d = directional_profiles(m, bin, rmax, half_width);
+  for (auto [suffix, p] : {std::pair{"_along_x", &d.x_axis}, std::pair{"_along_y", &d.y_axis},
+                           std::pair{"_along_diagonal", &d.diagonal},
+                           std::pair{"_along_antidiagonal", &d.antidiagonal}})
+    tables.push_back({name + suffix, {"r", "value", "count"},
+                      {p->r, p->value, std::vector<double>(p->count.begin(), p->count.end())}});
+}
+
 // The references of sigma_zz at one depth, for unit force.
 struct References {
   RadialModel point, smoothed, layer;
@@ -71,8 +112,10 @@ References references(const ComparisonSettings& s, double layer_thickness) {
 
 // Everything measured on a map's profile p against its like reference's
 // profile ref (unit force, the same points and bins).
+// With the map itself, the shape class may be four-fold and the map's
+// anisotropy is recorded (compare/anisotropy.hpp).
 json analyse_profiles(const Profile& p, const Profile& ref, const std::string& like_name, double depth,
-                      const ComparisonSettings& s) {
+                      const ComparisonSettings& s, const ScalarMap* map = nullptr) {
   const double rmax = inscribed_radius(s);
   const double w = fwhm(p), w_ref = fwhm(ref), w_formula = boussinesq_fwhm(depth);
   const ForceFit fit = fit_force(p, ref);
@@ -89,6 +132,11 @@ json analyse_profiles(const Profile& p, const Profile& ref, const std::string& l
       {"fit_relative_residual", fit.relative_residual},
       {"fit_depth", depth},
   };
+  if (map) {
+    const MapShape ms = classify_map(*map, s.config.profile_bin, rmax, 0.02, s.config.four_fold_threshold);
+    j["shape"] = shape_json(ms.shape);
+    j["anisotropy"] = anisotropy_json(ms);
+  }
   // The reference may not fall to half inside the box (on the demo's base,
   // depth 9.69 d, Boussinesq's half-width 5.5 d exceeds the inscribed radius
   // 5.1 d). Then the widths are compared at three quarters of the maximum.
@@ -112,7 +160,7 @@ json analyse(const ScalarMap& map, const RadialModel& like, const std::string& l
   const double bin = s.config.profile_bin, rmax = inscribed_radius(s);
   const Profile p = circular_profile(map, bin, rmax);
   if (profile_out) *profile_out = p;
-  json j = analyse_profiles(p, model_profile(map, bin, rmax, like, depth), like_name, depth, s);
+  json j = analyse_profiles(p, model_profile(map, bin, rmax, like, depth), like_name, depth, s, &map);
   if (s.config.fit_depth == FitDepth::free) {
     const ForceFit f = fit_force_free_depth(map, bin, rmax, like, 0.25 * depth, 3.0 * depth);
     j["free_depth_fit"] = {{"depth", f.depth}, {"fitted_force", f.force},
@@ -202,6 +250,7 @@ json analyse_plane(const ComparisonInput& in, ComparisonResult& out) {
     d["point_reference_fit"] = analyse(*pm.dem, refs.point, "boussinesq", depth, s, nullptr)["fitted_force"];
     sources["dem"] = d;
     out.tables.push_back(profile_table("profile_" + pm.plane + "_dem", dem_profile));
+    directional_tables("profile_" + pm.plane + "_dem", *pm.dem, s, out.tables);
   }
   for (const auto& [name, map] : pm.fem) {
     Profile p;
@@ -221,11 +270,14 @@ json analyse_plane(const ComparisonInput& in, ComparisonResult& out) {
       auto in_plane = smooth_in_plane(map, s.omega);
       auto record = [&](const char* key, const ScalarMap& m, const std::string& table) {
         Profile ps = circular_profile(m, bin, rmax);
+        const MapShape ms = classify_map(m, bin, rmax, 0.02, s.config.four_fold_threshold);
         f[key] = {{"fwhm", number_or_null(fwhm(ps))},
-                  {"shape", shape_json(classify_shape(ps))},
+                  {"shape", shape_json(ms.shape)},
+                  {"anisotropy", anisotropy_json(ms)},
                   {"dem_misfit", m.size() == pm.dem->size() ? misfit_json(misfit(*pm.dem, m)) : json(nullptr)},
                   {"dem_to_fem_ratio", fit_force(dem_profile, ps).force}};
         out.tables.push_back(profile_table(table, ps));
+        directional_tables(table, m, s, out.tables);
       };
       if (in_3d) record("smoothed_3d", *smooth, "profile_" + pm.plane + "_" + name + "_smoothed");
       if (in_plane)
@@ -327,7 +379,7 @@ json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
   auto like_with_like = [&](const ScalarMap& m, Profile* p_out) {
     const Profile p = circular_profile(m, bin, rmax);
     if (p_out) *p_out = p;
-    json r = analyse_profiles(p, bous_cg_unit, "boussinesq_cg", depth, s);
+    json r = analyse_profiles(p, bous_cg_unit, "boussinesq_cg", depth, s, &m);
     const double total = map_integral(m);
     r["integral"] = total;
     r["integral_over_applied"] = total / s.force;
@@ -363,6 +415,7 @@ json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
       sources["dem"] = point_pair(*b.dem, &dem_p);
     }
     out.tables.push_back(profile_table("profile_base_force_dem", dem_p));
+    directional_tables("profile_base_force_dem", *b.dem, s, out.tables);
   }
   OutputTable fem_smoothed_maps{"base_force_fem_smoothed", {"x", "y"}, {points->x, points->y}};
   for (const auto& [name, m] : b.fem) {
@@ -387,6 +440,7 @@ json analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
       g["dem_to_fem_ratio"] = fit_force(dem_p, ps).force;
       f["smoothed"] = g;
       out.tables.push_back(profile_table("profile_base_force_" + name + "_smoothed", ps));
+      directional_tables("profile_base_force_" + name + "_smoothed", sm, s, out.tables);
       fem_smoothed_maps.columns.push_back(name);
       fem_smoothed_maps.data.push_back(sm.value);
     }
@@ -524,6 +578,12 @@ ComparisonResult run_comparison(const ComparisonInput& in) {
                    {"profile_range", inscribed_radius(s)},
                    {"fit_depth", s.config.fit_depth == FitDepth::geometry ? "geometry" : "free"},
                    {"layer_base", s.base == BaseCondition::bonded ? "bonded" : "smooth"},
+                   {"four_fold_threshold", s.config.four_fold_threshold},
+                   {"anisotropy_definition",
+                    "amplitude A4 = sqrt(a4^2 + b4^2)/a0 of the least-squares fit of sum_{m<=4} (a_m cos m theta + "
+                    "b_m sin m theta), each with a linear term in r - R, over the annulus |r - R| <= w: R the circular "
+                    "profile's maximum where off the axis, else where it falls to half (docs/comparison.md); "
+                    "shape four-fold where the maximum is off the axis and A4 >= four_fold_threshold"},
                    {"convention", "compression positive; depth = z_load - z; F_B fitted to the like reference "
                                   "(coarse-grained Boussinesq for the DEM, point Boussinesq for the FEM) "
                                   "profiled on the same points"}};

@@ -142,7 +142,14 @@ Shape classify_shape(const Profile& p, double dip_threshold) {
   return s;
 }
 
-std::string to_string(ShapeClass s) { return s == ShapeClass::one_peak ? "one-peak" : "two-peak"; }
+std::string to_string(ShapeClass s) {
+  switch (s) {
+    case ShapeClass::one_peak: return "one-peak";
+    case ShapeClass::two_peak: return "two-peak";
+    case ShapeClass::four_fold: return "four-fold";
+  }
+  return "?";
+}
 
 Misfit misfit(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() != b.size() || a.empty()) throw std::invalid_argument("misfit: sizes differ or are empty");

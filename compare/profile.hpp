@@ -44,7 +44,9 @@ double fwhm(const Profile& p);
 // `fraction` of its largest value (fwhm = full_width_at(p, 0.5)).
 double full_width_at(const Profile& p, double fraction);
 
-enum class ShapeClass { one_peak, two_peak };
+// four_fold is given by classify_map (compare/anisotropy.hpp), which sees the
+// whole map; classify_shape, which sees the circular profile only, never does.
+enum class ShapeClass { one_peak, two_peak, four_fold };
 struct Shape {
   ShapeClass shape = ShapeClass::one_peak;
   double peak = 0;         // the largest profile value (the axis value for one peak)

@@ -481,6 +481,86 @@ def routes_section(path):
 
 sections.append(routes_section(os.path.join(RUN, "bench", "routes_vs_dynamics.csv")))
 
+# ---- FEM constants and anisotropy ----------------------------------------------
+def constants_section():
+    """Which elastic constants each FEM variant solved with, and why (the lattice's kt)."""
+    rows = ""
+    for stage, c in M.get("fem_constants", {}).items():
+        lat = c.get("lattice", {})
+        why = lat.get("kt_reason", "")
+        if lat:
+            why = "k_n = {}, k_t used = {} (contact law's k_t = {}), Zener ratio {}: {}".format(
+                fmt(lat.get("kn")), fmt(lat.get("kt")), fmt(lat.get("contact_kt")), fmt(lat.get("zener_ratio")), why)
+        rows += "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>".format(
+            html.escape(LABELS.get(stage, stage)), html.escape(str(c.get("material", ""))), fmt(c.get("C11")),
+            fmt(c.get("C12")), fmt(c.get("C44")), html.escape(why))
+    if not rows:
+        return ""
+    return ("<h2>Elastic constants of the FEM variants</h2><table><tr><th>variant</th><th>material</th>"
+            "<th>C11 [mg/d²]</th><th>C12</th><th>C44</th><th>why</th></tr>" + rows + "</table>")
+
+
+def anisotropy_section():
+    """Shape class and the four-fold amplitude A4 of each map; the DEM base map's
+    profiles along the axes and the diagonals beside its circular average."""
+    rows = ""
+
+    def add(label, d):
+        nonlocal rows
+        a = d.get("anisotropy")
+        if not a:
+            return
+        rows += "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} d ({})</td></tr>".format(
+            html.escape(label), html.escape(d.get("shape", {}).get("class", "")), fmt(a.get("amplitude"), 3),
+            fmt(a.get("signed_cos4"), 3), html.escape(str(a.get("maxima_along", ""))), fmt(a.get("circle_radius"), 3),
+            html.escape(str(a.get("circle_chosen_as", ""))))
+
+    for k, v in M.get("base_force", {}).get("sources", {}).items():
+        if k == "dem":
+            add(LABELS[k] + " (base force)", v)
+        elif "smoothed" in v:
+            add(LABELS.get(k, k) + " (base reactions, DEM base kernel)", v["smoothed"])
+    for k, v in plane.get("sources", {}).items():
+        if k == "dem":
+            add(LABELS[k] + f" ({pname})", v)
+        elif "smoothed_3d" in v:
+            add(LABELS.get(k, k) + f" ({pname}, CG kernel 3-D)", v["smoothed_3d"])
+    if not rows:
+        return ""
+    imgs = []
+    for prefix, title in (("profile_base_force_dem", "DEM base force"),
+                          ("profile_base_force_fem_lattice_smoothed", LABELS["fem_lattice"] + " base reactions, DEM base kernel"),
+                          ("profile_base_force_fem_smoothed", LABELS["fem"] + " base reactions, DEM base kernel")):
+        circ = read_csv(f"compare/{prefix}.csv")
+        if circ is None:
+            continue
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+        ax.plot(circ["r"], circ["value"], "k-", lw=2, label="circular average")
+        for suffix, label, style in (("_along_x", "along x", dict(color="tab:blue")),
+                                     ("_along_y", "along y", dict(color="tab:blue", ls="--")),
+                                     ("_along_diagonal", "along x = y", dict(color="tab:orange")),
+                                     ("_along_antidiagonal", "along x = -y", dict(color="tab:orange", ls="--"))):
+            t = read_csv(f"compare/{prefix}{suffix}.csv")
+            if t is not None:
+                ax.plot(t["r"], t["value"], label=label, **style)
+        ax.set_xlabel("distance from the load axis [d]")
+        ax.set_ylabel("base normal stress [mg/d²]")
+        ax.set_title(title, fontsize=10)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        imgs.append(png(fig))
+    thr = M.get("settings", {}).get("four_fold_threshold")
+    return ("<h2>Anisotropy</h2><p>A4: the cos 4θ amplitude relative to the mean on the circle of the largest "
+            "response (the circular profile's maximum off the axis; for a one-peak map where it falls to half); "
+            "signed: positive with the maxima on the axes, negative on the diagonals. Four-fold: the maximum off "
+            "the axis and A4 at least {}.</p><table><tr><th>map</th><th>shape</th><th>A4</th><th>signed cos 4θ</th>"
+            "<th>maxima along</th><th>circle</th></tr>{}</table>{}").format(
+        fmt(thr), rows, "".join(f'<img alt="directional profiles" src="{i}">' for i in imgs))
+
+
+sections.append(constants_section())
+sections.append(anisotropy_section())
+
 # ---- times and versions ---------------------------------------------------------
 t = M.get("timings_seconds", {})
 sections.append("<h2>Time of each stage</h2><table>" + "".join(

@@ -155,10 +155,11 @@ TEST_F(RunDirectory, ReportIsOneSelfContainedPage) {
     ASSERT_NE(src, std::string::npos);
     EXPECT_EQ(page.compare(src + 5, 22, "data:image/png;base64,"), 0) << page.substr(at, 80);
   }
-  // maps, base maps (smoothed and raw), two profile charts, displacement, four side walls
-  EXPECT_EQ(images, 10);
+  // maps, base maps (smoothed and raw), two profile charts, displacement, four side walls, and the
+  // profiles along the axes and the diagonals of the three base maps (DEM, FEM lattice, FEM smoothed)
+  EXPECT_EQ(images, 13);
   for (const char* text : {"Widths, fitted forces, misfits", "Time of each stage", "Side-wall normal stress",
-                           "central slice", "matplotlib"})
+                           "central slice", "matplotlib", "Anisotropy", "signed cos 4θ"})
     EXPECT_NE(page.find(text), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(dir_ / "compare" / ".report.py"));
 }

@@ -9,6 +9,7 @@ add_library(cvd_compare STATIC
   radial_table.cpp
   profile.cpp
   anisotropy.cpp
+  constants_fit.cpp
   fit.cpp
   map_smoothing.cpp
   base_force_smoothing.cpp

@@ -9,8 +9,9 @@ add_executable(cvd_fem_tests
   reaction_test.cpp
   boussinesq_convergence_test.cpp
   vtu_output_test.cpp
+  constants_fit_test.cpp
 )
-target_link_libraries(cvd_fem_tests PRIVATE cvd_fem cvd_dem GTest::gtest VTK::CommonCore VTK::CommonDataModel
+target_link_libraries(cvd_fem_tests PRIVATE cvd_fem cvd_dem cvd_compare GTest::gtest VTK::CommonCore VTK::CommonDataModel
                       VTK::IOXML cvd_warnings)
 target_compile_definitions(cvd_fem_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 add_dependencies(cvd_fem_tests cvd)

@@ -215,8 +215,18 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
                      {"fem_nu", scene.fem.poisson_ratio},
                      {"cg_omega", scene.cg.omega}};
   if (result.fitted_nu) scene_info["fitted_nu"] = *result.fitted_nu;
+  // The solids fitted in the box (cvd fit), where that stage ran.
+  std::optional<json> fitted_in_box;
+  if (const fs::path f = dir / "fit" / "summary.json"; fs::exists(f)) {
+    try {
+      fitted_in_box = compare::read_json(f.string());
+    } catch (const compare::InputFileError& e) {
+      throw UsageError(e.what());
+    }
+  }
   json extra = {{"scene", scene_info}, {"timings_seconds", timings}, {"versions", versions},
                 {"fem_labels", labels}, {"fem_constants", constants}};
+  if (fitted_in_box) extra["fitted_in_box"] = *fitted_in_box;
   // Whether the fitted nu made the fem_fitted variant, and why not.
   if (result.fitted_nu) {
     const std::string refusal = fitted_nu_refusal(*result.fitted_nu);

@@ -173,6 +173,17 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
       say("fem_fitted: skipped, " + refusal);
     }
   }
+  if (o.fit && scene.fem.enabled) {
+    if (fs::exists(dir / "fit" / "summary.json")) {
+      say("fit: reusing");
+    } else {
+      need("fit");
+      say("fit (isotropic and cubic, FEM solves in the loop) ...");
+      const auto t0 = std::chrono::steady_clock::now();
+      run_stage_process("fit", {self, "fit", dir.string()});
+      times["fit"] = seconds_since(t0);
+    }
+  }
   say("compare ...");
   run_compare_stage(dir.string(), times);
   if (!scene.compare.report) return "";
@@ -188,19 +199,22 @@ bool registered = register_command(
        auto out = std::make_shared<std::string>();
        auto np = std::make_shared<int>(1);
        auto no_variants = std::make_shared<bool>(false);
+       auto fit = std::make_shared<bool>(false);
        // Listed by --help only once the build has every stage it drives.
        if (!has_command("dem") || !has_command("cg")) sub.group("");
        sub.add_option("scene", *scene, "Scene file (TOML)")->required();
        sub.add_option("-o,--output", *out, "Run directory (default: run_<scene name>)");
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
        sub.add_flag("--no-fem-variants", *no_variants, "Only the scene's FEM material (no cubic, no fitted nu)");
-       return [scene, out, np, no_variants] {
+       sub.add_flag("--fit", *fit, "Also fit isotropic and cubic constants in the box (cvd fit: many FEM solves)");
+       return [scene, out, np, no_variants, fit] {
          const Scene s = parse_scene_file(*scene);
          for (const auto& w : s.warnings) std::cerr << "warning: " << w << "\n";
          const std::string dir = out->empty() ? "run_" + s.name : *out;
          PipelineOptions options;
          options.fem_ranks = *np;
          options.fem_variants = !*no_variants;
+         options.fit = *fit;
          const std::string report = run_pipeline(s, dir, options);
          fmt::print("{}\n", report.empty() ? (fs::path(dir) / "compare" / "metrics.json").string() : report);
          return 0;

@@ -43,6 +43,7 @@ struct PipelineOptions {
   bool fem_variants = true; // also the cubic (lattice) and the fitted-nu isotropic FEM
   bool keep_settled = false; // the DEM stage keeps DIR/dem/settled.bin (cvd dem --keep-settled)
   std::string settled_from;  // non-empty: the DEM stage starts from that run's settled state
+  bool fit = false;          // also fit the isotropic and cubic constants in the box (cvd fit)
 };
 
 // `cvd run` / `cvd demo`: DEM, coarse-graining, FEM (the scene's material,

@@ -24,6 +24,13 @@
 namespace {
 namespace fs = std::filesystem;
 
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 using Result = cvd::testing_support::CommandResult;
 constexpr auto& run = cvd::testing_support::run_command;
 
@@ -86,6 +93,32 @@ TEST(RunPipeline, TinySceneProducesTheWholeRunDirectory) {
   const Result again = run(std::string(CVD_BINARY) + " run " + (work / "tiny.toml").string() + " -o " + dir.string());
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_EQ(fs::last_write_time(dir / "dem" / "final.snap"), stamp);
+
+  // With --fit: the solids fitted in the box (cvd fit), everything else reused.
+  const Result fitted = run("timeout 600 " + std::string(CVD_BINARY) + " run --fit " + (work / "tiny.toml").string() +
+                            " -o " + dir.string());
+  ASSERT_EQ(fitted.status, 0) << fitted.output;
+  EXPECT_EQ(fs::last_write_time(dir / "dem" / "final.snap"), stamp);
+  const nlohmann::json f = nlohmann::json::parse(std::ifstream(dir / "fit" / "summary.json"));
+  const nlohmann::json mf = nlohmann::json::parse(std::ifstream(dir / "compare" / "metrics.json"));
+  EXPECT_EQ(mf["fitted_in_box"], f);
+  const auto& iso = f["isotropic"];
+  // The best is the least misfit of all the solves, inside its +10 % range, inside [0, 0.45].
+  double least = 1e300;
+  for (const auto& s : iso["misfit_by_nu"]) least = std::min(least, s[1].get<double>());
+  EXPECT_EQ(iso["misfit"].get<double>(), least);
+  EXPECT_LE(iso["within_10_percent"][0].get<double>(), iso["nu"].get<double>());
+  EXPECT_GE(iso["within_10_percent"][1].get<double>(), iso["nu"].get<double>());
+  EXPECT_GE(iso["nu"].get<double>(), 0.0);
+  EXPECT_LE(iso["nu"].get<double>(), 0.45);
+  EXPECT_GT(iso["E"].get<double>(), 0.0);
+  const auto& cub = f["cubic"];
+  EXPECT_GT(cub["C11"].get<double>(), cub["C12"].get<double>());  // positive definite
+  EXPECT_GT(cub["C44"].get<double>(), 0.0);
+  EXPECT_GT(cub["C11"].get<double>() + 2 * cub["C12"].get<double>(), 0.0);
+  // Two ratios fit at least as well as one (the isotropic line lies in the cubic plane).
+  EXPECT_LE(cub["misfit"].get<double>(), iso["misfit"].get<double>() * (1 + 1e-3));
+  EXPECT_NE(read_text(dir / "report.html").find("Constants fitted in the box"), std::string::npos);
 
   // Another scene into the same directory is refused, naming the file.
   std::ofstream(work / "other.toml") << std::string(tiny_scene) + "[load]\nforce = 2\n";

@@ -8,6 +8,8 @@ add_library(cvd_compare STATIC
   smoothed.cpp
   radial_table.cpp
   profile.cpp
+  anisotropy.cpp
+  constants_fit.cpp
   fit.cpp
   map_smoothing.cpp
   base_force_smoothing.cpp

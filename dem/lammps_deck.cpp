@@ -22,12 +22,6 @@ std::string law_args(const ContactParameters& l) {
                      g17(l.mu));
 }
 
-const char* wall_fix_id(int w) {
-  static const char* ids[wall_count] = {"wall_base", "wall_xlo", "wall_xhi", "wall_ylo",
-                                        "wall_yhi"};
-  return ids[w];
-}
-
 std::string wall_geometry(const WallPlane& w) {
   static const char* style[3] = {"xplane", "yplane", "zplane"};
   // A lower wall (particles above it) is "lo NULL", an upper one "NULL hi".
@@ -47,6 +41,12 @@ void write_atomic(const std::filesystem::path& path, const std::string& text) {
 }
 
 }  // namespace
+
+const char* wall_fix_id(int w) {
+  static const char* ids[wall_count] = {"wall_base", "wall_xlo", "wall_xhi", "wall_ylo",
+                                        "wall_yhi"};
+  return ids[w];
+}
 
 std::string lammps_dump_name(const std::string& stage, const std::string& what) {
   return stage + "_" + what + ".dump";

@@ -33,6 +33,8 @@ inline constexpr const char* lammps_data_name = "data.cvd";
 //                       tangential force on i from j)
 //   <stage>_walls.dump  id f_<wall>[1..8] per wall (tag, force, point, radius)
 std::string lammps_dump_name(const std::string& stage, const std::string& what);
+// The id of wall w's fix wall/gran (f_<id>[k] in the walls dump).
+const char* wall_fix_id(int w);
 
 std::string lammps_data_file(const DemConfig& c, const Particles& p);
 std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o);

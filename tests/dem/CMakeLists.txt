@@ -3,6 +3,7 @@ add_executable(cvd_dem_tests
   packing_test.cpp
   engine_test.cpp
   lammps_compare_test.cpp
+  lammps_dump_test.cpp
   cli_test.cpp
   load_ramp_test.cpp
 )

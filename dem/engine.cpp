@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <omp.h>
 
 #include "dem/integrator.hpp"
@@ -100,6 +101,8 @@ void Engine::run_threaded(std::int64_t steps) {
   const ForceArrays f{p.fx.data(), p.fy.data(), p.fz.data(),
                       p.tx.data(), p.ty.data(), p.tz.data()};
 
+  std::exception_ptr failure;  // set inside the region by a failed list rebuild
+
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
@@ -124,13 +127,21 @@ void Engine::run_threaded(std::int64_t steps) {
 #pragma omp barrier
 #pragma omp single
         {
-          // The histories go back to the half list, which carries them over.
-          blocks_.store_history(nl_.pairs());
-          nl_.build(p, ff_.planes);
-          blocks_.build(nl_.pairs(), np);
-          blocks_.load_history(nl_.pairs());
-          balance_blocks(blocks_, nl_, first);
+          // An exception may not leave the parallel region (it would
+          // terminate the program): it is kept and rethrown after it.
+          try {
+            // The histories go back to the half list, which carries them over.
+            blocks_.store_history(nl_.pairs());
+            nl_.build(p, ff_.planes);
+            blocks_.build(nl_.pairs(), np);
+            blocks_.load_history(nl_.pairs());
+            balance_blocks(blocks_, nl_, first);
+          } catch (...) {
+            failure = std::current_exception();
+          }
         }
+        // The single's closing barrier made `failure` visible to every thread.
+        if (failure) break;
         b0 = first[t];
         b1 = first[t + 1];
         begin = std::min(np, lanes * b0);
@@ -150,6 +161,7 @@ void Engine::run_threaded(std::int64_t steps) {
     }
     shared[t].overlap = my_overlap;
   }
+  if (failure) std::rethrow_exception(failure);
   blocks_ahead_ = true;
   step_ += steps;
   stats_.max_overlap = 0;

@@ -17,6 +17,7 @@
 #include "dem/snapshot_io.hpp"
 #include "dem/lammps_dump.hpp"
 #include "lammps_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace cvd::dem {
 namespace {
@@ -87,6 +88,19 @@ TEST(DemCli, BlowUpExitsWithStatusOneAndWritesNoResult) {
   EXPECT_EQ(run_cvd("dem " + scene + " -o " + dir + "/run"), 1);
   EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/final.snap"));
   EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/summary.json"));
+}
+
+TEST(DemCli, BlowUpInsideTheThreadedStepsExitsOneWithItsMessage) {
+  // load.force = 1e9 flings the loaded particles out of the box: the failure
+  // is found by the list rebuild inside the parallel steps.
+  const auto dir = testing::fresh_dir("cli_huge_load");
+  const auto scene = write_scene(dir, "[box]\nn = 3\nlayers = 3\n[load]\nforce = 1e9\n"
+                                      "[dem]\nsettle_ke_tol = 1e-6\nforce_tol = 1e-2\n");
+  const auto r = testing_support::run_command(std::string(CVD_BINARY) + " dem " + scene + " -o " + dir + "/run -j 2");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("failed: dem: a particle left the box"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/final.snap"));
 }
 
 TEST(DemCli, TimeStepAboveTheBoundIsRefusedBeforeRunning) {

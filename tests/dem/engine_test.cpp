@@ -259,6 +259,30 @@ TEST(Engine, BlowUpIsDetectedAndExplained) {
   EXPECT_THROW(run_protocol(e, c, {}, {}), SimulationFailure);
 }
 
+TEST(Engine, FailureInsideTheParallelStepsLeavesAsAnException) {
+  // A particle flung 1e12 d per unit time: the list rebuild inside the
+  // threaded steps finds it far outside any box and fails; the failure must
+  // come out of run() (it used to end the program from the parallel region).
+  const DemConfig c = scene("[box]\nn = 2\nlayers = 1\n");
+  Particles p;
+  p.resize(2);  // zeroes every field
+  for (int i = 0; i < 2; ++i) {
+    p.x[i] = 2.0 * i;
+    p.z[i] = 0.5;
+    p.radius[i] = 0.5;
+    p.mass[i] = 1;
+  }
+  p.vx[1] = 1e12;
+  Engine e(c, p, 2);
+  e.setup();
+  try {
+    e.run(5);
+    ADD_FAILURE() << "no failure";
+  } catch (const SimulationFailure& f) {
+    EXPECT_NE(std::string(f.what()).find("blew up"), std::string::npos) << f.what();
+  }
+}
+
 }  // namespace
 }  // namespace cvd::dem
 

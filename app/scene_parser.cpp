@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "app/errors.hpp"
@@ -71,15 +72,21 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   box.reject_unknown_keys();
   if (box.has("n") && (box.has("nx") || box.has("ny")))
     box.fail(box.has("nx") ? "nx" : "ny", "contradicts box.n: give either n (square) or nx and ny");
-  const long n = box.integer("n", 7, 2);
-  dem.box.nx = static_cast<int>(box.integer("nx", n, 2));
-  dem.box.ny = static_cast<int>(box.integer("ny", box.has("nx") ? dem.box.nx : n, 2));
-  dem.box.layers = static_cast<int>(box.integer("layers", 14, 1));
+  const int n = box.integer<int>("n", 7, 2);
+  dem.box.nx = box.integer<int>("nx", n, 2);
+  dem.box.ny = box.integer<int>("ny", box.has("nx") ? dem.box.nx : n, 2);
+  dem.box.layers = box.integer<int>("layers", 14, 1);
+  // Snapshots and checkpoints index particles with 32-bit integers.
+  const double particle_count = 2.0 * dem.box.nx * dem.box.ny * dem.box.layers;
+  if (particle_count > std::numeric_limits<std::int32_t>::max())
+    box.fail(box.has("layers") ? "layers" : box.has("n") ? "n" : "nx",
+             fmt::format("the box would hold {:.4g} particles, more than the {} a run can index", particle_count,
+                         std::numeric_limits<std::int32_t>::max()));
 
   TomlSection load(file, root["load"].as_table(), "load", {"force", "particles", "ramp_steps"});
   load.reject_unknown_keys();
   dem.load.force = load.number("force", 1.0, Range::non_negative);
-  dem.load.particles = static_cast<int>(load.integer("particles", 2, 1));
+  dem.load.particles = load.integer<int>("particles", 2, 1);
   dem.load.ramp_steps = load.integer("ramp_steps", 0, 0);
   if (dem.load.particles > dem::top_layer_count(dem.box))
     load.fail("particles", fmt::format("the top layer holds only {} particles",
@@ -102,12 +109,12 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   // The ramp is part of the relax stage, whose steps max_steps bounds.
   if (dem.load.ramp_steps >= p.max_steps)
     load.fail("ramp_steps", fmt::format("must be less than dem.max_steps = {}", p.max_steps));
-  p.check_every = static_cast<int>(run.integer("check_every", 1000, 1));
+  p.check_every = run.integer<int>("check_every", 1000, 1);
   p.checkpoint_every = run.integer("checkpoint_every", 0, 0);
   p.skin = run.number("skin", 0.1 * dem.particle.diameter, Range::positive);
   if (p.skin >= dem.particle.diameter)
     run.fail("skin", fmt::format("must be smaller than the diameter {}", dem.particle.diameter));
-  p.threads = static_cast<int>(run.integer("threads", 0, 0));
+  p.threads = run.integer<int>("threads", 0, 0);
   const std::string route = run.choice("route", "dynamics", {"dynamics", "linear", "minimiser", "auto"});
   p.route = route == "dynamics" ? dem::Route::dynamics
             : route == "minimiser" ? dem::Route::minimiser
@@ -141,10 +148,10 @@ void read_cg(const std::string& file, const toml::table& root, Scene& scene) {
   if (c.cutoff < 1.0) cg.fail("cutoff", fmt::format("must be at least 1 (in units of omega; got {})", c.cutoff));
   c.spacing = cg.number("spacing", 0.1, Range::positive);
   c.base = cg.boolean("base", true);
-  for (long k : cg.integer_list("layers", 1)) {
+  for (int k : cg.integer_list<int>("layers", 1)) {
     if (k > scene.dem.box.layers)
       cg.fail("layers", fmt::format("layer {} does not exist: the box has {} layers", k, scene.dem.box.layers));
-    c.layers.push_back(static_cast<int>(k));
+    c.layers.push_back(k);
   }
   c.heights = cg.number_list("heights", Range::any);
   c.side_walls = cg.boolean("side_walls", false);
@@ -152,7 +159,7 @@ void read_cg(const std::string& file, const toml::table& root, Scene& scene) {
   c.kinetic = cg.boolean("kinetic", false);
   c.density = cg.boolean("density", false);
   c.omega_sweep = cg.number_list("omega_sweep", Range::positive);
-  c.threads = static_cast<int>(cg.integer("threads", 0, 0));
+  c.threads = cg.integer<int>("threads", 0, 0);
 }
 
 fem::WallCondition wall_condition(const std::string& s) {
@@ -197,7 +204,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   f.poisson_ratio = fem.number("nu", 0.25);
   if (!(f.poisson_ratio > -1.0 && f.poisson_ratio < 0.5))
     fem.fail("nu", fmt::format("must lie in (-1, 0.5) for a positive-definite isotropic solid (got {})", f.poisson_ratio));
-  f.degree = static_cast<int>(fem.integer("degree", 1, 1));
+  f.degree = fem.integer<int>("degree", 1, 1);
   if (f.degree > 2) fem.fail("degree", fmt::format("must be 1 or 2 (got {})", f.degree));
   if (f.poisson_ratio > 0.45)
     scene.warnings.push_back(fmt::format(
@@ -212,9 +219,9 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   if (f.load_element_size > f.element_size)
     fem.fail("load_element_size", fmt::format("must not exceed fem.element_size = {}", f.element_size));
   f.vertical_element_size = fem.number("vertical_element_size", 0.0, Range::non_negative);
-  f.global_refinements = static_cast<int>(fem.integer("global_refinements", 0, 0));
-  f.adaptive_cycles = static_cast<int>(fem.integer("adaptive_cycles", 0, 0));
-  f.load_refinements = static_cast<int>(fem.integer("load_refinements", 0, 0));
+  f.global_refinements = fem.integer<int>("global_refinements", 0, 0);
+  f.adaptive_cycles = fem.integer<int>("adaptive_cycles", 0, 0);
+  f.load_refinements = fem.integer<int>("load_refinements", 0, 0);
   f.load_radius = fem.number("load_radius", 0.5 * scene.dem.particle.diameter, Range::positive);
   const auto derived = dem::derive(scene.dem);
   if (2 * f.load_radius >= std::min(derived.lx, derived.ly))
@@ -227,7 +234,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
              : solver == "direct" ? fem::Solver::direct : fem::Solver::automatic;
   f.tolerance = fem.number("tolerance", 1e-10, Range::positive);
   if (f.tolerance >= 1) fem.fail("tolerance", fmt::format("must be below 1 (got {})", f.tolerance));
-  f.max_iterations = static_cast<int>(fem.integer("max_iterations", 10000, 1));
+  f.max_iterations = fem.integer<int>("max_iterations", 10000, 1);
 }
 
 void read_compare(const std::string& file, const toml::table& root, Scene& scene) {

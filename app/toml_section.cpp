@@ -86,13 +86,15 @@ double TomlSection::number(std::string_view key, double fallback, Range range) c
   return optional_number(key, range).value_or(fallback);
 }
 
-long TomlSection::integer(std::string_view key, long fallback, long min_value) const {
+std::int64_t TomlSection::checked_integer(std::string_view key, std::int64_t fallback, std::int64_t min_value,
+                                          std::int64_t max_value) const {
   const auto* n = node(key);
   if (!n) return fallback;
   auto v = n->value_exact<int64_t>();
   if (!v) fail(key, fmt::format("expected an integer, got {}", type_name(*n)));
   if (*v < min_value) fail(key, fmt::format("must be at least {} (got {})", min_value, *v));
-  return static_cast<long>(*v);
+  if (*v > max_value) fail(key, fmt::format("must be at most {} (got {})", max_value, *v));
+  return *v;
 }
 
 bool TomlSection::boolean(std::string_view key, bool fallback) const {
@@ -133,8 +135,9 @@ std::vector<double> TomlSection::number_list(std::string_view key, Range range) 
   return out;
 }
 
-std::vector<long> TomlSection::integer_list(std::string_view key, long min_value) const {
-  std::vector<long> out;
+std::vector<std::int64_t> TomlSection::checked_integer_list(std::string_view key, std::int64_t min_value,
+                                                           std::int64_t max_value) const {
+  std::vector<std::int64_t> out;
   const auto* n = node(key);
   if (!n) return out;
   const auto* arr = n->as_array();
@@ -143,7 +146,8 @@ std::vector<long> TomlSection::integer_list(std::string_view key, long min_value
     auto v = e.value_exact<int64_t>();
     if (!v) fail(key, "expected an array of integers");
     if (*v < min_value) fail(key, fmt::format("entries must be at least {} (got {})", min_value, *v));
-    out.push_back(static_cast<long>(*v));
+    if (*v > max_value) fail(key, fmt::format("entries must be at most {} (got {})", max_value, *v));
+    out.push_back(*v);
   }
   return out;
 }

@@ -4,6 +4,8 @@
 // suggests the nearest valid one. Used only by the scene parser.
 #include <toml++/toml.h>
 
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -12,6 +14,13 @@
 namespace cvd::app {
 
 enum class Range { any, positive, non_negative };
+
+// T as written, never deduced from an argument: integer<int>(...) is int
+// only when asked for, never because a default happened to be a small literal.
+template <class T>
+struct Exactly {
+  using type = T;
+};
 
 class TomlSection {
  public:
@@ -22,13 +31,26 @@ class TomlSection {
   bool has(std::string_view key) const;
   double number(std::string_view key, double fallback, Range range = Range::any) const;
   std::optional<double> optional_number(std::string_view key, Range range = Range::any) const;
-  long integer(std::string_view key, long fallback, long min_value) const;
+  // An integer key read as T: checked in 64 bits against min_value and
+  // max_value (by default T's largest value) before it is narrowed, so no
+  // value is ever cut to fit.
+  template <class T = std::int64_t>
+  T integer(std::string_view key, typename Exactly<T>::type fallback, std::int64_t min_value,
+            std::int64_t max_value = static_cast<std::int64_t>(std::numeric_limits<T>::max())) const {
+    return static_cast<T>(checked_integer(key, fallback, min_value, max_value));
+  }
   bool boolean(std::string_view key, bool fallback) const;
   std::string choice(std::string_view key, const std::string& fallback,
                      const std::vector<std::string>& allowed) const;
   std::string string(std::string_view key, const std::string& fallback) const;
   std::vector<double> number_list(std::string_view key, Range range) const;
-  std::vector<long> integer_list(std::string_view key, long min_value) const;
+  template <class T = std::int64_t>
+  std::vector<T> integer_list(std::string_view key, std::int64_t min_value) const {
+    std::vector<T> out;
+    for (std::int64_t v : checked_integer_list(key, min_value, std::numeric_limits<T>::max()))
+      out.push_back(static_cast<T>(v));
+    return out;
+  }
   const toml::table* table(std::string_view key) const;  // null when absent
 
   // Line of a key (or of the table when the key is absent).
@@ -43,6 +65,10 @@ class TomlSection {
  private:
   const toml::node* node(std::string_view key) const;
   double checked(std::string_view key, double v, Range range) const;
+  std::int64_t checked_integer(std::string_view key, std::int64_t fallback, std::int64_t min_value,
+                               std::int64_t max_value) const;
+  std::vector<std::int64_t> checked_integer_list(std::string_view key, std::int64_t min_value,
+                                                 std::int64_t max_value) const;
   std::string file_;
   const toml::table* tbl_;
   std::string path_;

@@ -4,6 +4,7 @@ add_executable(cvd_dem_tests
   engine_test.cpp
   lammps_compare_test.cpp
   lammps_dump_test.cpp
+  checkpoint_test.cpp
   cli_test.cpp
   load_ramp_test.cpp
 )

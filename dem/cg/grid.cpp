@@ -1,8 +1,11 @@
 #include "dem/cg/grid.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "dem/derived.hpp"
 
@@ -10,7 +13,11 @@ namespace cvd::cg {
 namespace {
 
 int intervals(double length, double spacing) {
-  return std::max(1, static_cast<int>(std::lround(length / spacing)));
+  const double n = grid_intervals(length, spacing);
+  if (!(n <= max_grid_intervals))
+    throw std::length_error(fmt::format("cg.spacing = {:g} puts {:.4g} intervals on a side of {:g} d, more than "
+                                        "the {} a grid can hold", spacing, n, length, max_grid_intervals));
+  return static_cast<int>(n);
 }
 
 std::string height_name(double z) {
@@ -20,6 +27,8 @@ std::string height_name(double z) {
 }
 
 }  // namespace
+
+double grid_intervals(double length, double spacing) { return std::max(1.0, std::round(length / spacing)); }
 
 Point Grid::point(int i, int j) const {
   return {origin[0] + i * du[0] + j * dv[0], origin[1] + i * du[1] + j * dv[1],

@@ -27,6 +27,12 @@ struct Grid {
   std::vector<Point> points() const;
 };
 
+// Intervals on a side of `length` at `spacing`, max(1, round(L/h)), in
+// double precision (so that an estimate never overflows). A grid refuses
+// more than max_grid_intervals on a side (std::length_error).
+double grid_intervals(double length, double spacing);
+inline constexpr int max_grid_intervals = 1 << 30;
+
 // The horizontal plane at height z over the whole base.
 Grid horizontal_plane(const std::string& name, double z, double lx, double ly, double spacing);
 

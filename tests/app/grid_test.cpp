@@ -42,3 +42,19 @@ TEST(SamplingGrid, LayersCountFromTheTopAndSlicesStopAtTheLoadPoint) {
   EXPECT_NEAR(top[2], dem::derive(dem).top_height, 1e-12);
   EXPECT_EQ(top[1], 0.0);
 }
+
+TEST(SamplingGrid, ASpacingTooFineForAGridIsRefusedNotWrapped) {
+  // L/h beyond what a grid's int counts hold used to overflow std::lround
+  // (or wrap in the cast to int) into a small grid: 2 x 2 at h = 1e-21,
+  // 41 x 41 at h = 1.0560112687973973e-09.
+  dem::DemConfig dem;
+  cg::CgConfig cg;
+  for (double h : {1e-21, 1.0560112687973973e-09, 1e-9}) {
+    cg.spacing = h;
+    EXPECT_THROW(cg::requested_grids(cg, dem), std::length_error) << h;
+  }
+  cg.spacing = 1e-6;  // 1e7 intervals a side: a (huge) grid, described exactly
+  const auto grids = cg::requested_grids(cg, dem);
+  EXPECT_EQ(grids[0].nu, static_cast<int>(std::lround(dem::derive(dem).lx / 1e-6)) + 1);
+  EXPECT_DOUBLE_EQ(cg::grid_intervals(1.0, 1e-300), 1e300);
+}

@@ -1,5 +1,6 @@
 # Scene parsing (a library, so tests can call it) and the `cvd` executable.
 add_library(cvd_scene STATIC
+  budget.cpp
   scene_parser.cpp
   scene_writer.cpp
   toml_section.cpp

@@ -4,6 +4,7 @@
 
 #include <iostream>
 
+#include "app/budget.hpp"
 #include "app/command_registry.hpp"
 #include "app/scene.hpp"
 #include "dem/derived.hpp"
@@ -31,6 +32,12 @@ void print_derived(const Scene& scene) {
              n.dt_over_bound);
   fmt::print("load                  {:.6g} mg shared by {} top particle(s)\n",
              scene.dem.load.force, scene.dem.load.particles);
+  fmt::print("\n# Work estimate (each stage within {})\n", format_bytes(memory_limit()));
+  for (const auto& stage : estimate_stages(scene)) {
+    std::string what;
+    for (const auto& i : stage.items) what += fmt::format("{}{:.3g} {}", what.empty() ? "" : ", ", i.count, i.quantity);
+    fmt::print("{:<21s} {}; about {}\n", stage.stage, what, format_bytes(stage.bytes()));
+  }
 }
 
 bool registered = register_command(

@@ -4,8 +4,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdlib>
 #include <iostream>
 
+#include "app/budget.hpp"
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
 #include "build_info.hpp"
@@ -16,6 +19,15 @@ int main(int argc, char** argv) {
                "stress inside a confined granular packing, and where does it fail?"};
   cli.set_version_flag("--version", std::string("cvd ") + cvd::build::version);
   cli.require_subcommand(1);
+  // --max-memory is accepted before or after the subcommand, and passed on
+  // to the stages `cvd run` starts through the environment.
+  cli.fallthrough();
+  std::uint64_t max_memory = 0;
+  cli.add_option("--max-memory", max_memory,
+                 "Refuse a scene whose stages would need more memory than this (e.g. 4GiB; default: the "
+                 "physical memory)")
+      ->transform(CLI::AsSizeValue(false))
+      ->envname("CVD_MAX_MEMORY");
 
   auto commands = command_registry();
   std::sort(commands.begin(), commands.end(),
@@ -38,6 +50,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     cli.exit(e);
     return 2;
+  }
+
+  if (max_memory > 0) {
+    set_memory_limit(static_cast<double>(max_memory));
+    setenv("CVD_MAX_MEMORY", std::to_string(max_memory).c_str(), 1);
   }
 
   try {

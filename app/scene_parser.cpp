@@ -12,6 +12,7 @@
 #include <limits>
 #include <sstream>
 
+#include "app/budget.hpp"
 #include "app/errors.hpp"
 #include "app/scene.hpp"
 #include "app/toml_section.hpp"
@@ -261,6 +262,31 @@ void read_compare(const std::string& file, const toml::table& root, Scene& scene
   scene.output.contact_network = out.boolean("contact_network", true);
 }
 
+// Every stage's estimated work within the memory limit (app/budget.hpp), or
+// a refusal naming the key that drives the largest item and its line.
+void check_budget(const std::string& file, const toml::table& root, const Scene& scene) {
+  const double limit = memory_limit();
+  for (const auto& stage : estimate_stages(scene)) {
+    if (stage.bytes() <= limit) continue;
+    const WorkItem& item = stage.largest();
+    std::string key = item.key;
+    // The particle count follows from whichever box key the file gives.
+    if (key == "box.layers")
+      for (const char* k : {"box.layers", "box.n", "box.nx", "box.ny"})
+        if (root.at_path(k)) {
+          key = k;
+          break;
+        }
+    const auto dot = key.find('.');
+    const std::string table = key.substr(0, dot), name = key.substr(dot + 1);
+    TomlSection where(file, root[table].as_table(), table, {}, 1);
+    where.fail(name, fmt::format("the {} stage would need about {:.3g} {} and {} of memory, more than the {} {}",
+                                 stage.stage, item.count, item.quantity, format_bytes(stage.bytes()),
+                                 format_bytes(limit),
+                                 memory_limit_is_set() ? "allowed by --max-memory" : "this machine has"));
+  }
+}
+
 Scene parse_table(const toml::table& root, const std::string& file) {
   TomlSection top(file, &root, "",
                   {"name", "particles", "contact", "walls", "box", "load", "dem", "cg", "fem",
@@ -276,6 +302,7 @@ Scene parse_table(const toml::table& root, const std::string& file) {
   read_cg(file, root, scene);
   read_fem(file, root, scene);
   read_compare(file, root, scene);
+  check_budget(file, root, scene);
   return scene;
 }
 

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <sys/wait.h>
@@ -40,4 +41,31 @@ TEST(CommandLine, CheckPrintsTheDerivedNumbersOfTheDefaults) {
   EXPECT_NE(out.text.find("e = 0.838706"), std::string::npos) << out.text;
   EXPECT_NE(out.text.find("20.0919 d x 20.0919 d"), std::string::npos) << out.text;
   EXPECT_NE(out.text.find("dt/dt_max = 0.06202"), std::string::npos) << out.text;
+}
+
+TEST(CommandLine, CheckPrintsTheWorkEstimateOfEachStage) {
+  const auto out = run("check '" CVD_SOURCE_DIR "/scenes/ref_L20_mu1.toml'");
+  ASSERT_EQ(out.status, 0) << out.text;
+  EXPECT_NE(out.text.find("# Work estimate"), std::string::npos) << out.text;
+  // 2 x 14 x 14 x 14 particles; base and slice grids of 201 x 201 and 201 x 98 points at spacing 0.1.
+  EXPECT_NE(out.text.find("dem                   5.49e+03 particles"), std::string::npos) << out.text;
+}
+
+TEST(CommandLine, MaxMemoryRefusesAnOverBudgetSceneBeforeAnythingIsWritten) {
+  // A 40 x 40 box of 14 layers: 44800 particles, about 175 MiB for the DEM.
+  const std::string dir = ::testing::TempDir() + "cvd_cli_max_memory";
+  ASSERT_EQ(std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "' && printf '[box]\\nn = 40\\n' > '" + dir +
+                         "/scene.toml'").c_str()), 0);
+  const std::string scene = "'" + dir + "/scene.toml'";
+  EXPECT_EQ(run("check " + scene).status, 0);
+  for (const std::string& args : {"--max-memory 100MiB check " + scene, "check " + scene + " --max-memory 100MiB",
+                                  "--max-memory 100MiB dem " + scene + " -o '" + dir + "/run'"}) {
+    const auto out = run(args);
+    EXPECT_EQ(out.status, 2) << args << "\n" << out.text;
+    EXPECT_NE(out.text.find("scene.toml:2: key 'box.n': the dem stage would need about 4.48e+04 particles"),
+              std::string::npos) << out.text;
+    EXPECT_NE(out.text.find("more than the 100 MiB allowed by --max-memory"), std::string::npos) << out.text;
+  }
+  EXPECT_EQ(run("check " + scene + " --max-memory 4GiB").status, 0);
+  EXPECT_NE(std::system(("test -e '" + dir + "/run'").c_str()), 0) << "the refused dem stage wrote its directory";
 }

@@ -18,6 +18,7 @@
 #include "compare/run_dir_io.hpp"
 #include "compare/run_dir_reader.hpp"
 #include "compare_versions.hpp"
+#include "dem/cg/grid.hpp"
 #include "dem/derived.hpp"
 #include "dem/snapshot_io.hpp"
 
@@ -140,7 +141,10 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   s.config = scene.compare;
 
   compare::RunDirLayout layout{dir.string(), plane_grid(scene.compare.plane), scene.fem.enabled,
-                               scene.cg.side_walls};
+                               scene.cg.side_walls, {}};
+  for (const auto& g : cg::requested_grids(scene.cg, scene.dem)) layout.grid_points[g.name] = g.size();
+  // The base's wall map (base_force.csv) is on the base grid whether or not cg.base asks for its stress.
+  layout.grid_points["base"] = cg::horizontal_plane("base", 0.0, d.lx, d.ly, scene.cg.spacing).size();
   json timings = json::object(), versions = json::object(), labels = json::object();
   compare::ComparisonInput input;
   try {

@@ -67,6 +67,14 @@ std::optional<std::array<double, 3>> support_reaction(const fs::path& summary, c
   if (!j.contains("reaction_force") || !j["reaction_force"].contains(wall)) return std::nullopt;
   return vector_at(j["reaction_force"][wall]);
 }
+// The table's rows against the points of the grid it samples.
+Table on_grid(Table t, const RunDirLayout& L, const std::string& grid) {
+  const auto it = L.grid_points.find(grid);
+  if (it != L.grid_points.end() && t.rows() != it->second)
+    throw InputFileError(fmt::format("{}: {} rows, but the scene's {} grid has {} points (a cut file, or one "
+                                     "written for another scene)", t.path, t.rows(), grid, it->second));
+  return t;
+}
 }  // namespace
 
 ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSettings& settings) {
@@ -77,18 +85,19 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
 
   // The DEM side (coarse-grained).
   {
-    const Table t = read_table((dir / "cg" / (L.plane_grid + ".csv")).string(), stress_columns);
+    const Table t = on_grid(read_table((dir / "cg" / (L.plane_grid + ".csv")).string(), stress_columns), L,
+                             L.plane_grid);
     in.plane.dem = stress_map(t, "s_zz", &in.plane.z);
   }
   {
-    const Table t = read_table((dir / "cg" / "base_force.csv").string(), {"x", "y", "f_z"});
+    const Table t = on_grid(read_table((dir / "cg" / "base_force.csv").string(), {"x", "y", "f_z"}), L, "base");
     in.base_force.dem = ScalarMap{t.column("x"), t.column("y"), t.column("f_z")};
   }
   if (L.side_walls)
     for (const char* s : side_names) {
       SideMaps side;
       side.name = s;
-      const Table t = read_table((dir / "cg" / (std::string(s) + ".csv")).string(), stress_columns);
+      const Table t = on_grid(read_table((dir / "cg" / (std::string(s) + ".csv")).string(), stress_columns), L, s);
       std::vector<double> v;
       double normal = 0;
       side_values(t, s, &side.a, &side.z, &side.px, &side.py, v, &normal);
@@ -108,7 +117,8 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
     const fs::path fd = dir / v;
     if (!fs::is_directory(fd)) continue;
     double z = 0;
-    in.plane.fem[v] = stress_map(read_table((fd / (L.plane_grid + ".csv")).string(), stress_columns), "s_zz", &z);
+    in.plane.fem[v] = stress_map(
+        on_grid(read_table((fd / (L.plane_grid + ".csv")).string(), stress_columns), L, L.plane_grid), "s_zz", &z);
     if (std::abs(z - in.plane.z) > 1e-6)
       throw InputFileError(fmt::format("{}: plane at z = {} but the CG plane is at z = {}",
                                        (fd / (L.plane_grid + ".csv")).string(), z, in.plane.z));

@@ -5,6 +5,8 @@
 // base_traction.csv, side_*.csv and slice_y0_displacement.csv. A file that
 // is required and missing, or present and corrupt, raises InputFileError
 // naming it.
+#include <cstddef>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,10 @@ struct RunDirLayout {
   std::string plane_grid = "base";  // base or layer_K
   bool fem_required = true;         // fem.enabled: DIR/fem/ must exist
   bool side_walls = false;          // cg.side_walls: side_*.csv must exist
+  // Points of each of the scene's sampling grids by name (base, layer_K,
+  // side_*): a table on a grid must hold exactly that many rows, so that a
+  // file cut at a row boundary or made for another scene is refused.
+  std::map<std::string, std::size_t> grid_points;
 };
 
 // The FEM variants looked for, in this order.

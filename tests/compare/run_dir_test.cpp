@@ -239,6 +239,24 @@ TEST_F(RunDirectory, CorruptStageFileIsNamedWithItsLine) {
   fs::remove_all(d);
 }
 
+TEST_F(RunDirectory, CorruptStageFileCutAtARowBoundaryIsRefused) {
+  // Every line whole, the header intact: only the row count against the
+  // scene's grid tells that rows are missing.
+  for (const std::string name : {"cg/base.csv", "cg/base_force.csv", "cg/side_xlo.csv", "fem/base.csv"}) {
+    const fs::path d = broken_copy(dir_, "cut_rows");
+    const std::string text = read_file(d / name);
+    std::size_t cut = text.size() - 1;
+    for (int k = 0; k < 3; ++k) cut = text.rfind('\n', cut - 1);  // drop the last three rows
+    std::ofstream(d / name) << text.substr(0, cut + 1);
+    const Result r = run(cvd() + " compare " + d.string());
+    EXPECT_EQ(r.status, 2) << name << ": " << r.output;
+    EXPECT_NE(r.output.find((d / name).string() + ": "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("rows, but the scene's"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(d / "compare" / "metrics.json"));
+    fs::remove_all(d);
+  }
+}
+
 TEST_F(RunDirectory, CorruptComparisonFilesStopTheReport) {
   ASSERT_EQ(compare_.status, 0);
   const fs::path d = broken_copy(dir_, "corrupt_report");

@@ -121,7 +121,7 @@ rows = [("name", scene.get("name")), ("scene file", scene.get("source")), ("part
                                                                             fmt(plane.get("depth")))),
         ("Boussinesq FWHM at that depth", fmt(plane.get("fwhm_boussinesq_formula")) + " d")]
 sections.append("<h2>Scene</h2><table>" + "".join(
-    f"<tr><th>{html.escape(k)}</th><td>{v if isinstance(v, str) else fmt(v)}</td></tr>" for k, v in rows) + "</table>")
+    f"<tr><th>{html.escape(k)}</th><td>{html.escape(v) if isinstance(v, str) else fmt(v)}</td></tr>" for k, v in rows) + "</table>")
 
 # ---- sigma_zz maps ----------------------------------------------------------
 def stress_panel(rel, title, column="s_zz"):

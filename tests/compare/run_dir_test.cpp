@@ -257,6 +257,28 @@ TEST_F(RunDirectory, CorruptStageFileCutAtARowBoundaryIsRefused) {
   }
 }
 
+TEST_F(RunDirectory, SceneStringsAreEscapedInThePage) {
+  // A scene name and a run-directory path that are markup: shown as text.
+  const fs::path d = broken_copy(dir_, "markup_<b>bold");
+  {
+    std::string text = read_file(d / "scene.resolved.toml");
+    const auto at = text.find("name = 'synthetic'");
+    ASSERT_NE(at, std::string::npos) << text;
+    text.replace(at, 18, "name = \"<script>alert(1)</script>\"");
+    std::ofstream(d / "scene.resolved.toml") << text;
+  }
+  const std::string q = "'" + d.string() + "'";
+  ASSERT_EQ(run(cvd() + " compare " + q).status, 0);
+  const Result r = run(cvd() + " report " + q);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string page = read_file(d / "report.html");
+  EXPECT_EQ(page.find("<script>alert(1)"), std::string::npos);
+  EXPECT_EQ(page.find("markup_<b>"), std::string::npos);
+  EXPECT_NE(page.find("<td>&lt;script&gt;alert(1)&lt;/script&gt;</td>"), std::string::npos);
+  EXPECT_NE(page.find("markup_&lt;b&gt;bold"), std::string::npos);
+  fs::remove_all(d);
+}
+
 TEST_F(RunDirectory, CorruptComparisonFilesStopTheReport) {
   ASSERT_EQ(compare_.status, 0);
   const fs::path d = broken_copy(dir_, "corrupt_report");

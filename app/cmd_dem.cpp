@@ -379,7 +379,8 @@ bool registered = register_command(
        auto keep_settled = std::make_shared<bool>(false);
        auto settled_from = std::make_shared<std::string>();
        sub.add_option("scene", *scene_path, "Scene file (TOML)")->required();
-       sub.add_option("-o,--output", *out, "Run directory")->required();
+       sub.add_option("-o,--output", *out, "Run directory")->required()
+           ->check(output_directory());
        sub.add_option("-j,--threads", *threads, "OpenMP threads (default: dem.threads, 0 = all cores)");
        sub.add_flag("--keep-settled", *keep_settled,
                     "Also write DIR/dem/settled.bin, the full settled state, for --settled-from");

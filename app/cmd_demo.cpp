@@ -24,7 +24,8 @@ bool registered = register_command(
        bool has_dem = false;
        for (const auto& c : command_registry()) has_dem = has_dem || c.name == "dem";
        if (!has_dem) sub.group("");
-       sub.add_option("-o,--output", *out, "Run directory (default: cvd_demo)");
+       sub.add_option("-o,--output", *out, "Run directory (default: cvd_demo)")
+           ->check(output_directory());
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
        sub.add_flag("--print-scene", *print_scene, "Print the built-in scene (resolved TOML) and exit");
        return [out, np, print_scene] {

@@ -261,7 +261,8 @@ bool registered = register_command(
        auto scene = std::make_shared<std::string>();
        auto out = std::make_shared<std::string>("run");
        sub.add_option("scene", *scene, "Scene file (TOML)")->required();
-       sub.add_option("-o,--output", *out, "Run directory (writes DIR/fem/)");
+       sub.add_option("-o,--output", *out, "Run directory (writes DIR/fem/)")
+           ->check(output_directory());
        return [scene, out] { return run_fem(*scene, *out); };
      }});
 

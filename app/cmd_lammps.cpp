@@ -41,7 +41,8 @@ bool registered = register_command(
        sub.add_option("--steps", *steps,
                       "Instead of the protocol: run this many steps from rest and dump the final state "
                       "(benchmarks, trajectory checks)");
-       sub.add_option("-o,--output", *out, "Directory for in.cvd, data.cvd and scene.resolved.toml")->required();
+       sub.add_option("-o,--output", *out, "Directory for in.cvd, data.cvd and scene.resolved.toml")->required()
+           ->check(output_directory());
        return [scene_path, out, steps] {
          const Scene scene = parse_scene_file(*scene_path);
          for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";

@@ -3,8 +3,12 @@
 // each stays the one implementation of its stage and the FEM may run under
 // mpirun; a stage whose results are already in DIR is not run again.
 #include <fmt/format.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
 
 #include <chrono>
 #include <filesystem>
@@ -14,6 +18,7 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/process_status.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
 
@@ -45,14 +50,17 @@ void run_stage_process(const std::string& stage, std::vector<std::string> argv) 
   const pid_t pid = fork();
   if (pid < 0) throw RunFailure("cannot start the " + stage + " stage");
   if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // the stage dies with cvd run
     execv(cargs[0], cargs.data());
     _exit(127);
   }
   int status = 0;
-  waitpid(pid, &status, 0);
-  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  if (rc == 2) throw UsageError(fmt::format("the {} stage refused its input (see above)", stage));
-  if (rc != 0) throw RunFailure(fmt::format("the {} stage failed (exit {})", stage, rc));
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 2)
+    throw UsageError(fmt::format("the {} stage refused its input (see above)", stage));
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw RunFailure(fmt::format("the {} stage failed ({})", stage, describe_wait_status(status)));
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -191,7 +199,8 @@ bool registered = register_command(
        // Listed by --help only once the build has every stage it drives.
        if (!has_command("dem") || !has_command("cg")) sub.group("");
        sub.add_option("scene", *scene, "Scene file (TOML)")->required();
-       sub.add_option("-o,--output", *out, "Run directory (default: run_<scene name>)");
+       sub.add_option("-o,--output", *out, "Run directory (default: run_<scene name>)")
+           ->check(output_directory());
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
        sub.add_flag("--no-fem-variants", *no_variants, "Only the scene's FEM material (no cubic, no fitted nu)");
        return [scene, out, np, no_variants] {

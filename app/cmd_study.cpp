@@ -232,7 +232,8 @@ bool registered = register_command(
        auto np = std::make_shared<int>(1);
        auto dry_run = std::make_shared<bool>(false);
        sub.add_option("study", *file, "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem)")->required();
-       sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>)");
+       sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>)")
+           ->check(output_directory());
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
        sub.add_flag("--dry-run", *dry_run, "Validate the study file and list its runs; run and write nothing");
        return [file, out, np, dry_run] {

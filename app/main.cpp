@@ -3,7 +3,11 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <csignal>
+#include <cstring>
 #include <cstdint>
 #include <cstdlib>
 #include <iostream>
@@ -13,8 +17,24 @@
 #include "app/errors.hpp"
 #include "build_info.hpp"
 
+namespace {
+
+// SIGINT and SIGTERM end cvd with a line saying so (only async-signal-safe
+// calls here) and the shell's status 128 + n. Result files are written
+// under temporary names and renamed, so none is left half-written.
+extern "C" void interrupted(int sig) {
+  const char* what = sig == SIGINT ? "\ncvd: interrupted by SIGINT\n"
+                                   : "\ncvd: terminated by SIGTERM\n";
+  [[maybe_unused]] const auto n = write(STDERR_FILENO, what, std::strlen(what));
+  _exit(128 + sig);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace cvd::app;
+  std::signal(SIGINT, interrupted);
+  std::signal(SIGTERM, interrupted);
   CLI::App cli{"cvd: continuum vs discrete. Where does classical elasticity describe the\n"
                "stress inside a confined granular packing, and where does it fail?"};
   cli.set_version_flag("--version", std::string("cvd ") + cvd::build::version);

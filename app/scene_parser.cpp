@@ -23,9 +23,12 @@ namespace {
 
 const std::vector<std::string> law_keys = {"kn", "kt", "gamma_n", "gamma_t", "mu"};
 
+// The range of elastic moduli the FEM accepts [mg/d^2].
+constexpr double min_modulus = 1e-100, max_modulus = 1e100;
+
 // A contact law read on top of `base`: kt follows kn and gamma_t follows
 // gamma_n / 2 when only the first is given.
-dem::ContactParameters read_law(const TomlSection& s, dem::ContactParameters law) {
+dem::ContactParameters read_law(const TomlSection& s, dem::ContactParameters law, double mass) {
   const bool kt_given = s.has("kt"), gamma_t_given = s.has("gamma_t");
   law.kn = s.number("kn", law.kn, Range::positive);
   law.kt = kt_given ? s.number("kt", law.kt, Range::non_negative) : (s.has("kn") ? law.kn : law.kt);
@@ -33,6 +36,13 @@ dem::ContactParameters read_law(const TomlSection& s, dem::ContactParameters law
   law.gamma_t = gamma_t_given ? s.number("gamma_t", law.gamma_t, Range::non_negative)
                               : (s.has("gamma_n") ? 0.5 * law.gamma_n : law.gamma_t);
   law.mu = s.number("mu", law.mu, Range::non_negative);
+  // The stiffest mode's k/m (tangential, mass m/7 with rotation; docs/model.md
+  // §3, dem/derived.hpp) must be a finite double, or no collision time or
+  // stability bound exists.
+  for (const auto& [key, k] : {std::pair<const char*, double>{"kn", law.kn}, {"kt", law.kt}})
+    if (s.has(key) && !std::isfinite(7 * k / mass))
+      s.fail(key, fmt::format("= {:g} is too stiff for the particle mass {:g}: k/m overflows double precision "
+                              "(no finite collision time or stability bound)", k, mass));
   return law;
 }
 
@@ -51,22 +61,22 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
 
   TomlSection contact(file, root["contact"].as_table(), "contact", law_keys);
   contact.reject_unknown_keys();
-  dem.contact = read_law(contact, dem::ContactParameters{});
+  dem.contact = read_law(contact, dem::ContactParameters{}, dem.particle.mass);
 
   // [walls] defaults to the particle law; [walls.sides] and [walls.<name>] refine it.
   std::vector<std::string> wall_keys = with(law_keys, {"sides"});
   for (const char* n : dem::wall_names) wall_keys.emplace_back(n);
   TomlSection walls(file, root["walls"].as_table(), "walls", wall_keys);
   walls.reject_unknown_keys();
-  const dem::ContactParameters all_walls = read_law(walls, dem.contact);
+  const dem::ContactParameters all_walls = read_law(walls, dem.contact, dem.particle.mass);
   TomlSection sides(file, walls.table("sides"), "walls.sides", law_keys, walls.line("sides"));
   sides.reject_unknown_keys();
-  const dem::ContactParameters side_law = read_law(sides, all_walls);
+  const dem::ContactParameters side_law = read_law(sides, all_walls, dem.particle.mass);
   for (int w = 0; w < dem::wall_count; ++w) {
     const char* n = dem::wall_names[w];
     TomlSection one(file, walls.table(n), std::string("walls.") + n, law_keys, walls.line(n));
     one.reject_unknown_keys();
-    dem.wall[w] = read_law(one, w == 0 ? all_walls : side_law);
+    dem.wall[w] = read_law(one, w == 0 ? all_walls : side_law, dem.particle.mass);
   }
 
   TomlSection box(file, root["box"].as_table(), "box", {"n", "nx", "ny", "layers"});
@@ -202,6 +212,18 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
     fem.fail(fem.has("E") ? "E" : "nu",
              fmt::format("contradicts fem.material = \"{}\": E and nu belong to the isotropic material", material));
   f.youngs_modulus = fem.number("E", 1.0, Range::positive);
+  // Moduli the solver can represent: the stiffness matrix (~E d) and the
+  // displacements (~F / (E d)) stay far inside double precision.
+  auto well_posed_modulus = [&](const char* key, double v) {
+    if (fem.has(key) && !(std::fabs(v) >= min_modulus && std::fabs(v) <= max_modulus))
+      fem.fail(key, fmt::format("= {:g} mg/d^2 is an ill-posed material: moduli must lie within [{:g}, {:g}] (the "
+                                "stiffness matrix or the displacements would overflow or underflow)",
+                                v, min_modulus, max_modulus));
+  };
+  well_posed_modulus("E", f.youngs_modulus);
+  well_posed_modulus("C11", f.c11);
+  well_posed_modulus("C44", f.c44);
+  if (f.c12 != 0) well_posed_modulus("C12", f.c12);
   f.poisson_ratio = fem.number("nu", 0.25);
   if (!(f.poisson_ratio > -1.0 && f.poisson_ratio < 0.5))
     fem.fail("nu", fmt::format("must lie in (-1, 0.5) for a positive-definite isotropic solid (got {})", f.poisson_ratio));

@@ -5,6 +5,7 @@ add_executable(cvd_app_tests
   snapshot_io_test.cpp
   grid_test.cpp
   cli_test.cpp
+  process_test.cpp
 )
 target_link_libraries(cvd_app_tests PRIVATE cvd_scene GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_app_tests PRIVATE ${CVD_TEST_DEFINITIONS})

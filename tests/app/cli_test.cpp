@@ -69,3 +69,17 @@ TEST(CommandLine, MaxMemoryRefusesAnOverBudgetSceneBeforeAnythingIsWritten) {
   EXPECT_EQ(run("check " + scene + " --max-memory 4GiB").status, 0);
   EXPECT_NE(std::system(("test -e '" + dir + "/run'").c_str()), 0) << "the refused dem stage wrote its directory";
 }
+
+TEST(CommandLine, OutputAtARegularFileIsBadInputInEverySubcommand) {
+  const std::string dir = ::testing::TempDir() + "cvd_cli_output_file";
+  ASSERT_EQ(std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "' && touch '" + dir + "/file'").c_str()), 0);
+  const std::string scene = "'" CVD_SOURCE_DIR "/scenes/minimal.toml'", file = "'" + dir + "/file'";
+  for (const std::string& args : {"dem " + scene + " -o " + file, "fem " + scene + " -o " + file,
+                                  "lammps " + scene + " -o " + file, "run " + scene + " -o " + file,
+                                  "demo -o " + file, "dem " + scene + " -o '" + dir + "/file/run'",
+                                  "cg " + file, "compare " + file, "report " + file}) {
+    const auto out = run(args);
+    EXPECT_EQ(out.status, 2) << args << "\n" << out.text;
+    EXPECT_NE(out.text.find(dir + "/file"), std::string::npos) << args << "\n" << out.text;
+  }
+}

@@ -19,6 +19,7 @@
 
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "dem/cg/cg_output.hpp"
 #include "dem/cg/cg_stage.hpp"
@@ -101,6 +102,7 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
            int threads, const Extras& extra) {
   const fs::path dir(dir_arg);
   if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
+  const RunDirectoryLock lock(dir);
   const fs::path scene_path = scene_arg.empty() ? dir / "scene.resolved.toml" : fs::path(scene_arg);
   if (!fs::exists(scene_path))
     throw UsageError(fmt::format("{}: no scene (give --scene SCENE for a directory without scene.resolved.toml)",

@@ -12,6 +12,7 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "build_info.hpp"
 #include "compare/comparison.hpp"
@@ -124,6 +125,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path dir(dir_arg);
   if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
+  const RunDirectoryLock lock(dir);
   const fs::path scene_path = dir / "scene.resolved.toml";
   if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
   const Scene scene = parse_scene_file(scene_path.string());

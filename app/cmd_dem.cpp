@@ -1,10 +1,11 @@
 // `cvd dem SCENE -o DIR`: the DEM stage. Builds the FCC packing, settles it,
 // records DIR/dem/initial.snap, loads the top particle(s) nearest the axis,
 // relaxes, records DIR/dem/final.snap, and writes ParaView files and
-// DIR/dem/summary.json. With dem.checkpoint_every > 0 it writes
-// DIR/dem/checkpoint.bin as it goes; started again with the same command
-// after being killed, it resumes from there and ends in the same state bit
-// for bit.
+// DIR/dem/summary.json. It writes into DIR/.dem.partial, renamed to DIR/dem
+// (and DIR/scene.resolved.toml written) only when it succeeds. With
+// dem.checkpoint_every > 0 it writes DIR/.dem.partial/checkpoint.bin as it
+// goes; started again with the same command after being killed, it resumes
+// from there and ends in the same state bit for bit.
 //
 // --keep-settled also writes DIR/dem/settled.bin, the engine's full state at
 // the recorded settled state (the checkpoint format, shear histories
@@ -24,6 +25,7 @@
 
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/dem_output.hpp"
@@ -48,6 +50,11 @@ void write_text_atomic(const fs::path& path, const std::string& text) {
     if (!f || !(f << text) || !f.flush()) throw RunFailure("cannot write " + tmp.string());
   }
   fs::rename(tmp, path);
+}
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
 }
 
 // Progress on a terminal: stage, step, kinetic energy per particle and the
@@ -146,10 +153,12 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   const dem::DemConfig& c = scene.dem;
   const std::string resolved = resolved_scene_toml(scene);
-  const fs::path dir(out_dir), dem_dir = dir / "dem";
+  // The stage writes into DIR/.dem.partial (its checkpoints too) and
+  // becomes DIR/dem only when it succeeds; nothing is written before every
+  // refusal (exit 2) has had its chance.
+  const fs::path dir(out_dir), dem_dir = partial_stage_directory(dir, "dem");
   const fs::path checkpoint_path = dem_dir / "checkpoint.bin";
-  fs::create_directories(dem_dir);
-  write_text_atomic(dir / "scene.resolved.toml", resolved);
+  const RunDirectoryLock lock(dir);
 
   const int threads = threads_arg > 0 ? threads_arg : c.protocol.threads;
   dem::Particles packing = dem::fcc_packing(c);
@@ -167,7 +176,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     } catch (const std::exception& e) {
       throw UsageError(std::string(e.what()) + " (delete it to start afresh)");
     }
-    if (ck.scene != resolved)
+    if (scene_content(ck.scene) != scene_content(resolved))
       throw UsageError(checkpoint_path.string() +
                        " belongs to another scene; delete it or use another -o DIR");
     check_particle_order(packing, ck.particles, c.particle.diameter, checkpoint_path);
@@ -201,6 +210,9 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     check_same_settle(scene, source.scene, source_path.string());
     check_particle_order(packing, source.particles, c.particle.diameter, source_path);
   }
+
+  if (!resuming) fs::remove_all(dem_dir);  // what a run killed before its first checkpoint left
+  fs::create_directories(dem_dir);
 
   const auto d = dem::derive(c);
   if (!resuming)
@@ -360,13 +372,25 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   }
   dem::write_summary_json((dem_dir / "summary.json").string(), s);
   fs::remove(checkpoint_path);
+  // Later stages' results of another scene would mix with this run: removed.
+  const fs::path scene_file = dir / "scene.resolved.toml";
+  if (fs::exists(scene_file)) {
+    std::ifstream in(scene_file);
+    std::stringstream before;
+    before << in.rdbuf();
+    if (trimmed(scene_content(before.str())) != trimmed(scene_content(resolved)))
+      for (const char* later : {"cg", "fem", "fem_lattice", "fem_fitted", "compare", "report.html"})
+        fs::remove_all(dir / later);
+  }
+  commit_stage_directory(dir, "dem");
+  write_text_atomic(scene_file, resolved);
 
   const double steps = static_cast<double>(r.relax.end_step);
   fmt::print("dem: settled in {} steps, relaxed in {} more; final KE/particle {:.3g} mgd, largest residual "
              "force {:.3g} mg; base carries {:.9g} mg; {:.3g} s ({:.3g} particle-steps/s); wrote {} files to {}\n",
              r.settle.steps, r.relax.steps, s.final_ke_per_particle, s.max_residual_force,
              -s.wall_force_final[0][2], seconds, s.particles * steps / std::max(seconds, 1e-9), files + 1,
-             dem_dir.string());
+             (dir / "dem").string());
   return 0;
 }
 

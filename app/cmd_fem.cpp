@@ -12,11 +12,13 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <iostream>
 
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "build_info.hpp"
 #include "compare/map_smoothing.hpp"
@@ -133,6 +135,8 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
 
   const fs::path dir = fs::path(out_dir) / "fem";
+  std::optional<RunDirectoryLock> lock;  // rank 0 writes, and holds the lock
+  if (rank == 0) lock.emplace(out_dir);
   if (rank == 0) {
     std::error_code ec;
     fs::create_directories(dir, ec);

@@ -18,6 +18,7 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
 #include "compare/run_dir_reader.hpp"
@@ -146,6 +147,7 @@ int run_python(const std::string& script, const std::string& dir, const std::str
 std::string run_report_stage(const std::string& dir_arg) {
   const fs::path dir(dir_arg);
   if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
+  const RunDirectoryLock lock(dir);
   validate_inputs(dir);
   validate_routes_csv(dir / "bench" / "routes_vs_dynamics.csv");
   const fs::path script = dir / "compare" / ".report.py";

@@ -18,6 +18,7 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "app/process_status.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
@@ -103,6 +104,8 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw UsageError(fmt::format("cannot create {}: {}", dir.string(), ec.message()));
+  const RunDirectoryLock lock(dir);
+  lock.hand_to_children();  // its stages write under this lock
   const std::string resolved = resolved_scene_toml(scene) + "\n";
   const fs::path scene_file = dir / "scene.resolved.toml";
   if (fs::exists(scene_file)) {

@@ -58,7 +58,7 @@ TEST(ProcessStatus, InterruptedCvdSaysSoAndExitsWith130) {
   }
   // Interrupted once it is running (it has written its directory).
   const auto t0 = std::chrono::steady_clock::now();
-  while (!std::filesystem::exists(dir + "/run/dem") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+  while (!std::filesystem::exists(dir + "/run/.dem.partial") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   kill(pid, SIGINT);

@@ -5,6 +5,7 @@ add_executable(cvd_dem_tests
   lammps_compare_test.cpp
   lammps_dump_test.cpp
   checkpoint_test.cpp
+  run_directory_test.cpp
   cli_test.cpp
   load_ramp_test.cpp
 )

@@ -120,15 +120,15 @@ TEST(Checkpoint, IndicesOutOfRangeAreRefusedEvenWithAValidChecksum) {
 TEST(Checkpoint, DemRefusesADamagedCheckpointWithExitTwo) {
   const auto dir = testing::fresh_dir("ckpt_cli");
   std::ofstream(dir + "/scene.toml") << small << "[dem]\nsettle_ke_tol = 1e-6\ncheckpoint_every = 200\n";
-  fs::create_directories(dir + "/run/dem");
-  write_checkpoint(dir + "/run/dem/checkpoint.bin", taken());
-  std::string b = bytes(dir + "/run/dem/checkpoint.bin");
+  fs::create_directories(dir + "/run/.dem.partial");
+  write_checkpoint(dir + "/run/.dem.partial/checkpoint.bin", taken());
+  std::string b = bytes(dir + "/run/.dem.partial/checkpoint.bin");
   b[b.size() / 2] = static_cast<char>(b[b.size() / 2] ^ 4);  // one bit in the histories
-  put_bytes(dir + "/run/dem/checkpoint.bin", b);
+  put_bytes(dir + "/run/.dem.partial/checkpoint.bin", b);
   const auto r = testing_support::run_command(std::string(CVD_BINARY) + " dem " + dir + "/scene.toml -o " + dir +
                                               "/run");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find(dir + "/run/dem/checkpoint.bin: checkpoint checksum mismatch"), std::string::npos)
+  EXPECT_NE(r.output.find(dir + "/run/.dem.partial/checkpoint.bin: checkpoint checksum mismatch"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir + "/run/dem/final.snap"));
   fs::remove_all(dir);

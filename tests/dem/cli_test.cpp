@@ -64,6 +64,7 @@ TEST(DemCli, WritesTheRunDirectory) {
                         "dem/particles_final.vtp", "dem/contacts_final.vtp"})
     EXPECT_TRUE(fs::exists(fs::path(dir) / "run" / f)) << f;
   EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/checkpoint.bin"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "run/.dem.partial"));
   const auto fin = read_snapshot(dir + "/run/dem/final.snap");
   EXPECT_EQ(fin.size(), 54u);
   EXPECT_GT(fin.contacts.size(), 100u);
@@ -133,13 +134,13 @@ TEST(DemCli, KilledRunResumesToTheSameFinalStateBitForBit) {
   ASSERT_EQ(run_cvd("dem " + scene + " -o " + dir + "/whole -j 2"), 0);
 
   const fs::path cut = fs::path(dir) / "cut";
-  const fs::path ck = cut / "dem/checkpoint.bin";
+  const fs::path ck = cut / ".dem.partial/checkpoint.bin";
   // Killed once while settling (after a checkpoint), once while relaxing.
   kill_when(scene, cut.string(), [&] { return fs::exists(ck); });
   EXPECT_FALSE(fs::exists(cut / "dem/final.snap"));
   kill_when(scene, cut.string(), [&] {
-    return fs::exists(cut / "dem/initial.snap") && fs::exists(ck) &&
-           fs::last_write_time(ck) > fs::last_write_time(cut / "dem/initial.snap");
+    return fs::exists(cut / ".dem.partial/initial.snap") && fs::exists(ck) &&
+           fs::last_write_time(ck) > fs::last_write_time(cut / ".dem.partial/initial.snap");
   });
   ASSERT_EQ(run_cvd("dem " + scene + " -o " + cut.string() + " -j 2"), 0);
   EXPECT_EQ(bytes(cut / "dem/final.snap"), bytes(fs::path(dir) / "whole/dem/final.snap"));
@@ -158,10 +159,10 @@ TEST(DemCli, RunKilledInsideTheLoadRampResumesToTheSameFinalStateBitForBit) {
   ASSERT_EQ(run_cvd("dem " + scene + " -o " + dir + "/whole -j 2"), 0);
 
   const fs::path cut = fs::path(dir) / "cut";
-  const fs::path ck = cut / "dem/checkpoint.bin";
+  const fs::path ck = cut / ".dem.partial/checkpoint.bin";
   kill_when(scene, cut.string(), [&] {
-    return fs::exists(cut / "dem/initial.snap") && fs::exists(ck) &&
-           fs::last_write_time(ck) > fs::last_write_time(cut / "dem/initial.snap");
+    return fs::exists(cut / ".dem.partial/initial.snap") && fs::exists(ck) &&
+           fs::last_write_time(ck) > fs::last_write_time(cut / ".dem.partial/initial.snap");
   });
   ASSERT_TRUE(fs::exists(ck));
   const Checkpoint taken = read_checkpoint(ck.string());

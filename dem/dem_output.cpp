@@ -4,6 +4,7 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
+#include <vtkErrorCode.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -34,7 +35,11 @@ void write_polydata(const std::string& path, vtkPolyData* data) {
   w->SetFileName(tmp.c_str());
   w->SetInputData(data);
   w->SetDataModeToAppended();
-  if (w->Write() != 1) throw std::runtime_error("cannot write " + tmp);
+  // VTK may return 1 from a write the disk cut short; its error code says so.
+  if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write " + tmp + " (disk full?)");
+  }
   rename_into_place(tmp, path);
 }
 

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <vtkDoubleArray.h>
+#include <vtkErrorCode.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -97,9 +98,10 @@ void write_image(const std::string& path, vtkImageData* image) {
   // No compression: VTK's default zlib took a third of the CPU of `cvd cg`
   // on the largest box and saved 6% (double fields hardly compress).
   w->SetCompressorTypeToNone();
-  if (w->Write() != 1) {
+  // VTK may return 1 from a write the disk cut short; its error code says so.
+  if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError) {
     std::remove(tmp.c_str());
-    throw std::runtime_error("VTK could not write " + tmp);
+    throw std::runtime_error("VTK could not write " + tmp + " (disk full?)");
   }
   commit(tmp, path);
 }

@@ -6,6 +6,7 @@ add_executable(cvd_dem_tests
   lammps_dump_test.cpp
   checkpoint_test.cpp
   run_directory_test.cpp
+  vtk_output_test.cpp
   cli_test.cpp
   load_ramp_test.cpp
 )

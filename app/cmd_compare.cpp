@@ -12,12 +12,14 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "build_info.hpp"
 #include "compare/comparison.hpp"
 #include "compare/run_dir_io.hpp"
 #include "compare/run_dir_reader.hpp"
 #include "compare_versions.hpp"
+#include "dem/cg/grid.hpp"
 #include "dem/derived.hpp"
 #include "dem/snapshot_io.hpp"
 
@@ -123,6 +125,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path dir(dir_arg);
   if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
+  const RunDirectoryLock lock(dir);
   const fs::path scene_path = dir / "scene.resolved.toml";
   if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
   const Scene scene = parse_scene_file(scene_path.string());
@@ -140,7 +143,10 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   s.config = scene.compare;
 
   compare::RunDirLayout layout{dir.string(), plane_grid(scene.compare.plane), scene.fem.enabled,
-                               scene.cg.side_walls};
+                               scene.cg.side_walls, {}};
+  for (const auto& g : cg::requested_grids(scene.cg, scene.dem)) layout.grid_points[g.name] = g.size();
+  // The base's wall map (base_force.csv) is on the base grid whether or not cg.base asks for its stress.
+  layout.grid_points["base"] = cg::horizontal_plane("base", 0.0, d.lx, d.ly, scene.cg.spacing).size();
   json timings = json::object(), versions = json::object(), labels = json::object(), constants = json::object();
   compare::ComparisonInput input;
   try {

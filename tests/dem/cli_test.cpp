@@ -17,6 +17,7 @@
 #include "dem/snapshot_io.hpp"
 #include "dem/lammps_dump.hpp"
 #include "lammps_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace cvd::dem {
 namespace {
@@ -63,6 +64,7 @@ TEST(DemCli, WritesTheRunDirectory) {
                         "dem/particles_final.vtp", "dem/contacts_final.vtp"})
     EXPECT_TRUE(fs::exists(fs::path(dir) / "run" / f)) << f;
   EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/checkpoint.bin"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "run/.dem.partial"));
   const auto fin = read_snapshot(dir + "/run/dem/final.snap");
   EXPECT_EQ(fin.size(), 54u);
   EXPECT_GT(fin.contacts.size(), 100u);
@@ -87,6 +89,19 @@ TEST(DemCli, BlowUpExitsWithStatusOneAndWritesNoResult) {
   EXPECT_EQ(run_cvd("dem " + scene + " -o " + dir + "/run"), 1);
   EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/final.snap"));
   EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/summary.json"));
+}
+
+TEST(DemCli, BlowUpInsideTheThreadedStepsExitsOneWithItsMessage) {
+  // load.force = 1e9 flings the loaded particles out of the box: the failure
+  // is found by the list rebuild inside the parallel steps.
+  const auto dir = testing::fresh_dir("cli_huge_load");
+  const auto scene = write_scene(dir, "[box]\nn = 3\nlayers = 3\n[load]\nforce = 1e9\n"
+                                      "[dem]\nsettle_ke_tol = 1e-6\nforce_tol = 1e-2\n");
+  const auto r = testing_support::run_command(std::string(CVD_BINARY) + " dem " + scene + " -o " + dir + "/run -j 2");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("failed: dem: a particle left the box"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "run/dem/final.snap"));
 }
 
 TEST(DemCli, TimeStepAboveTheBoundIsRefusedBeforeRunning) {
@@ -119,13 +134,13 @@ TEST(DemCli, KilledRunResumesToTheSameFinalStateBitForBit) {
   ASSERT_EQ(run_cvd("dem " + scene + " -o " + dir + "/whole -j 2"), 0);
 
   const fs::path cut = fs::path(dir) / "cut";
-  const fs::path ck = cut / "dem/checkpoint.bin";
+  const fs::path ck = cut / ".dem.partial/checkpoint.bin";
   // Killed once while settling (after a checkpoint), once while relaxing.
   kill_when(scene, cut.string(), [&] { return fs::exists(ck); });
   EXPECT_FALSE(fs::exists(cut / "dem/final.snap"));
   kill_when(scene, cut.string(), [&] {
-    return fs::exists(cut / "dem/initial.snap") && fs::exists(ck) &&
-           fs::last_write_time(ck) > fs::last_write_time(cut / "dem/initial.snap");
+    return fs::exists(cut / ".dem.partial/initial.snap") && fs::exists(ck) &&
+           fs::last_write_time(ck) > fs::last_write_time(cut / ".dem.partial/initial.snap");
   });
   ASSERT_EQ(run_cvd("dem " + scene + " -o " + cut.string() + " -j 2"), 0);
   EXPECT_EQ(bytes(cut / "dem/final.snap"), bytes(fs::path(dir) / "whole/dem/final.snap"));
@@ -144,10 +159,10 @@ TEST(DemCli, RunKilledInsideTheLoadRampResumesToTheSameFinalStateBitForBit) {
   ASSERT_EQ(run_cvd("dem " + scene + " -o " + dir + "/whole -j 2"), 0);
 
   const fs::path cut = fs::path(dir) / "cut";
-  const fs::path ck = cut / "dem/checkpoint.bin";
+  const fs::path ck = cut / ".dem.partial/checkpoint.bin";
   kill_when(scene, cut.string(), [&] {
-    return fs::exists(cut / "dem/initial.snap") && fs::exists(ck) &&
-           fs::last_write_time(ck) > fs::last_write_time(cut / "dem/initial.snap");
+    return fs::exists(cut / ".dem.partial/initial.snap") && fs::exists(ck) &&
+           fs::last_write_time(ck) > fs::last_write_time(cut / ".dem.partial/initial.snap");
   });
   ASSERT_TRUE(fs::exists(ck));
   const Checkpoint taken = read_checkpoint(ck.string());

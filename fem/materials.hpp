@@ -1,5 +1,5 @@
 #pragma once
-// Elastic stiffness of the FEM box (physics.md §7): isotropic, cubic along
+// Elastic stiffness of the FEM box (docs/model.md §7): isotropic, cubic along
 // the box axes, and the affine (Born) constants of the FCC contact network.
 // Plain arrays, no deal.II, so that the physics is testable on its own.
 //

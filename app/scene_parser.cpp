@@ -165,7 +165,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
                   {"enabled", "material", "E", "nu", "C11", "C12", "C44", "degree", "mesh",
                    "element_size", "load_element_size", "vertical_element_size", "global_refinements",
                    "adaptive_cycles", "load_refinements", "load_radius", "base", "sides", "solver", "tolerance",
-                   "max_iterations"});
+                   "max_iterations", "formulation"});
   fem.reject_unknown_keys();
   auto& f = scene.fem;
   f.enabled = fem.boolean("enabled", true);
@@ -199,12 +199,18 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
     fem.fail("nu", fmt::format("must lie in (-1, 0.5) for a positive-definite isotropic solid (got {})", f.poisson_ratio));
   f.degree = static_cast<int>(fem.integer("degree", 1, 1));
   if (f.degree > 2) fem.fail("degree", fmt::format("must be 1 or 2 (got {})", f.degree));
-  if (f.poisson_ratio > 0.45)
+  // fem.degree is the displacement formulation's; the mixed one is always
+  // Taylor-Hood Q2-Q1 (fem/formulation.hpp).
+  const std::string formulation = fem.choice("formulation", "auto", {"auto", "displacement", "mixed"});
+  f.formulation = formulation == "mixed" ? fem::Formulation::mixed
+                  : formulation == "displacement" ? fem::Formulation::displacement : fem::Formulation::automatic;
+  // Locking concerns the displacement formulation only ("auto" is mixed there).
+  if (f.poisson_ratio > 0.45 && f.formulation == fem::Formulation::displacement)
     scene.warnings.push_back(fmt::format(
         "{}:{}: fem.nu = {} is near 0.5: {}", file, fem.line("nu"), f.poisson_ratio,
-        f.degree == 1 ? "Q1 elements lock; use fem.degree = 2"
-                      : "Q2 locks less than Q1 but still loses accuracy "
-                        "(bench/fem, 100 d box: base stress 3.8% off at nu = 0.45, 20% at 0.49, 157% at 0.499)"));
+        f.degree == 1 ? "Q1 elements lock; use fem.formulation = \"mixed\" (or \"auto\")"
+                      : "Q2 locks less than Q1 but still loses accuracy (bench/fem, 100 d box: base stress "
+                        "3.8% off at nu = 0.45, 20% at 0.49, 157% at 0.499); fem.formulation = \"mixed\" does not lock"));
   f.mesh = fem.choice("mesh", "gmsh", {"gmsh", "dealii"}) == "gmsh" ? fem::MeshSource::gmsh
                                                                     : fem::MeshSource::dealii;
   f.element_size = fem.number("element_size", 1.0, Range::positive);

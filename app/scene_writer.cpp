@@ -67,6 +67,8 @@ std::string resolved_scene_toml(const Scene& s) {
                   {"material", f.material == fem::Material::isotropic ? "isotropic"
                                : f.material == fem::Material::cubic   ? "cubic" : "lattice"},
                   {"degree", f.degree},
+                  {"formulation", f.formulation == fem::Formulation::mixed          ? "mixed"
+                                  : f.formulation == fem::Formulation::displacement ? "displacement" : "auto"},
                   {"mesh", f.mesh == fem::MeshSource::gmsh ? "gmsh" : "dealii"},
                   {"element_size", f.element_size},
                   {"load_element_size", f.load_element_size},

@@ -1,5 +1,6 @@
 # Finite-element elastic box (deal.II, p4est, Trilinos). The deal.II-heavy
-# code is kept to a few translation units (elastic_box, mesh, solution_vtu, grid_sampling);
+# code is kept to a few translation units (elastic_box, mixed_solver, mesh, solution_vtu,
+# grid_sampling);
 # the physics of the materials and the mesh grading compile without it.
 # deal.II's imported library targets (with the Trilinos/p4est/TBB link
 # interface) are not defined by find_package itself; made global so the
@@ -16,7 +17,9 @@ add_library(cvd_fem STATIC
   gmsh_mesh.cpp
   output.cpp
   mpi_session.cpp
+  formulation.cpp
   elastic_box.cpp
+  mixed_solver.cpp
   mesh.cpp
   solution_vtu.cpp
   grid_sampling.cpp

@@ -26,6 +26,9 @@ ElasticProblem box_problem(const dem::DemConfig& dem, const FemConfig& config,
   p.stiffness = stiffness_for(config, {dem.contact.kn, dem.contact.kt, dem.particle.diameter},
                               warnings);
   p.degree = config.degree;
+  // "auto" resolved here, so that the summary says what was solved.
+  p.formulation = resolved_formulation(config.formulation, p.stiffness);
+  if (p.formulation == Formulation::mixed) p.degree = 2;  // Taylor-Hood Q2-Q1
   auto wall_mu = [&](dem::Wall w) { return dem.wall[static_cast<int>(w)].mu; };
   p.faces[BoundaryId::base] = face_condition(config.base, wall_mu(dem::Wall::base));
   p.faces[BoundaryId::xlo] = face_condition(config.sides, wall_mu(dem::Wall::xlo));

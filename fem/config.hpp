@@ -8,6 +8,10 @@ enum class Material { isotropic, cubic, lattice };
 enum class WallCondition { automatic, bonded, sliding };
 enum class MeshSource { gmsh, dealii };
 enum class Solver { automatic, cg_amg, direct };
+// displacement: u alone (Q1 or Q2); mixed: Taylor-Hood Q2-Q1 in u and p
+// (fem/formulation.hpp); automatic: mixed where the material is nearly
+// incompressible.
+enum class Formulation { automatic, displacement, mixed };
 
 struct FemConfig {
   bool enabled = true;
@@ -15,7 +19,8 @@ struct FemConfig {
   double youngs_modulus = 1.0;  // E [mg/d^2]; only nu shapes the confined stress
   double poisson_ratio = 0.25;  // nu
   double c11 = 0, c12 = 0, c44 = 0;  // cubic constants [mg/d^2], box axes
-  int degree = 1;               // Q1 or Q2
+  int degree = 1;               // Q1 or Q2 (the displacement formulation)
+  Formulation formulation = Formulation::automatic;
   MeshSource mesh = MeshSource::gmsh;
   double element_size = 1.0;    // target size far from the load [d]
   double load_element_size = 0.25;  // near the load axis [d]

@@ -6,6 +6,7 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/distributed/grid_refinement.h>
+#include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_values.h>
@@ -33,15 +34,18 @@ using namespace dealii;
 
 namespace {
 
-// A VectorField (plain arrays) as a deal.II Function, for boundary values.
+// A VectorField (plain arrays) as a deal.II Function, for boundary values:
+// the displacement components of an element with n_components (a mixed
+// element's pressure component, never constrained, reads 0).
 class FieldFunction : public Function<dim> {
  public:
-  explicit FieldFunction(VectorField f) : Function<dim>(dim), field_(std::move(f)) {}
+  FieldFunction(VectorField f, unsigned components) : Function<dim>(components), field_(std::move(f)) {}
   double value(const Point<dim>& p, const unsigned int component) const override {
-    return field_({p[0], p[1], p[2]})[component];
+    return component < dim ? field_({p[0], p[1], p[2]})[component] : 0.0;
   }
   void vector_value(const Point<dim>& p, Vector<double>& values) const override {
     const Vec3 u = field_({p[0], p[1], p[2]});
+    values = 0;
     for (int c = 0; c < dim; ++c) values[c] = u[c];
   }
 
@@ -72,19 +76,42 @@ Stress6 compression_positive(const SymmetricTensor<2, dim>& s) {
 }  // namespace
 
 SymmetricTensor<2, dim> stress_from_gradient(const SymmetricTensor<4, dim>& C,
-                                             const Tensor<2, dim>& grad_u) {
-  return C * symmetrize(grad_u);
+                                             const Tensor<2, dim>& grad_u, double pressure) {
+  return C * symmetrize(grad_u) - pressure * unit_symmetric_tensor<dim>();
 }
 
+namespace {
+
+// The formulation resolved (automatic -> displacement or mixed); the mixed
+// one is Taylor-Hood Q2-Q1 whatever degree the displacement one would use.
+ElasticProblem resolved(ElasticProblem p) {
+  p.formulation = resolved_formulation(p.formulation, p.stiffness);
+  if (p.formulation == Formulation::mixed) p.degree = 2;
+  return p;
+}
+
+FESystem<dim> element_of(const ElasticProblem& p) {
+  if (p.formulation == Formulation::mixed) return FESystem<dim>(FE_Q<dim>(2), dim, FE_Q<dim>(1), 1);
+  return FESystem<dim>(FE_Q<dim>(p.degree), dim);
+}
+
+}  // namespace
+
 ElasticBox::Impl::Impl(ElasticProblem p, std::function<void(const std::string&)> progress_fn)
-    : problem(std::move(p)),
+    : problem(resolved(std::move(p))),
       progress(std::move(progress_fn)),
       comm(MPI_COMM_WORLD),
       triangulation(comm, Triangulation<dim>::limit_level_difference_at_vertices),
-      fe(FE_Q<dim>(problem.degree), dim),
+      mixed(problem.formulation == Formulation::mixed),
+      fe(element_of(problem)),
       dof_handler(triangulation),
-      stiffness(tensor_of(problem.stiffness)) {
+      stiffness(tensor_of(problem.stiffness)),
+      strain_stiffness(mixed ? tensor_of(deviatoric_stiffness(problem.stiffness)) : stiffness),
+      bulk(bulk_modulus(problem.stiffness)),
+      shear(mean_shear_modulus(problem.stiffness)) {
   report.ranks = static_cast<int>(Utilities::MPI::n_mpi_processes(comm));
+  report.formulation = formulation_name(problem.formulation);
+  report.elements = mixed ? "Q2-Q1" : "Q" + std::to_string(problem.degree);
 }
 
 void ElasticBox::Impl::say(const std::string& message) const {
@@ -112,6 +139,10 @@ void ElasticBox::Impl::refine_under_load(int times) {
 // DoFs, constraints and the distributed sparsity pattern (step-40).
 void ElasticBox::Impl::setup_system() {
   dof_handler.distribute_dofs(fe);
+  // Mixed: displacement DoFs first, then pressure (the blocks of the
+  // preconditioner); within the displacement block a node's three
+  // components stay together, as ML's "PDE equations" wants.
+  if (mixed) DoFRenumbering::component_wise(dof_handler, std::vector<unsigned>{0, 0, 0, 1});
   locally_owned = dof_handler.locally_owned_dofs();
   DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant);
   make_constraints();
@@ -123,11 +154,14 @@ void ElasticBox::Impl::setup_system() {
   system_rhs.reinit(locally_owned, comm);
   solution.reinit(locally_owned, comm);
   ghosted_solution.reinit(locally_owned, locally_relevant, comm);
+  if (mixed) setup_mixed_preconditioner();
 }
 
 // Each face's condition comes from its boundary id: bonded (u = 0), sliding
 // (normal component zero; the tangential traction vanishes naturally),
-// prescribed (a given field) or free (natural: traction or zero).
+// prescribed (a given field) or free (natural: traction or zero). Only the
+// displacement components are constrained: the mixed formulation's pressure
+// has no boundary condition.
 void ElasticBox::Impl::make_constraints() {
   hanging_constraints.clear();
   hanging_constraints.reinit(locally_relevant);
@@ -137,12 +171,13 @@ void ElasticBox::Impl::make_constraints() {
   constraints.clear();
   constraints.reinit(locally_relevant);
   DoFTools::make_hanging_node_constraints(dof_handler, constraints);
-  const Functions::ZeroFunction<dim> zero(dim);
+  const Functions::ZeroFunction<dim> zero(fe.n_components());
+  const ComponentMask displacement = fe.component_mask(FEValuesExtractors::Vector(0));
   for (unsigned id = BoundaryId::base; id <= BoundaryId::top; ++id) {
     switch (problem.faces[id]) {
       case FaceCondition::free: break;
       case FaceCondition::bonded:
-        VectorTools::interpolate_boundary_values(mapping, dof_handler, id, zero, constraints);
+        VectorTools::interpolate_boundary_values(mapping, dof_handler, id, zero, constraints, displacement);
         break;
       case FaceCondition::sliding:
         VectorTools::interpolate_boundary_values(
@@ -152,8 +187,8 @@ void ElasticBox::Impl::make_constraints() {
       case FaceCondition::prescribed: {
         if (!problem.prescribed_displacement)
           throw SolverFailure("a prescribed face needs prescribed_displacement");
-        const FieldFunction field(problem.prescribed_displacement);
-        VectorTools::interpolate_boundary_values(mapping, dof_handler, id, field, constraints);
+        const FieldFunction field(problem.prescribed_displacement, fe.n_components());
+        VectorTools::interpolate_boundary_values(mapping, dof_handler, id, field, constraints, displacement);
         break;
       }
     }
@@ -172,16 +207,17 @@ namespace {
 
 struct CellScratch {
   CellScratch(const Mapping<dim>& mapping, const FiniteElement<dim>& fe, int degree)
-      : fe_values(mapping, fe, QGauss<dim>(degree + 1), update_gradients | update_JxW_values),
+      : fe_values(mapping, fe, QGauss<dim>(degree + 1), update_values | update_gradients | update_JxW_values),
         load_face(mapping, fe, QIterated<dim - 1>(QGauss<1>(degree + 1), 6),
                   update_values | update_quadrature_points | update_JxW_values),
         base_face(mapping, fe, QGauss<dim - 1>(degree + 1), update_values | update_JxW_values),
         matrix(fe.n_dofs_per_cell(), fe.n_dofs_per_cell()),
+        preconditioner(fe.n_dofs_per_cell(), fe.n_dofs_per_cell()),
         rhs(fe.n_dofs_per_cell()),
         dofs(fe.n_dofs_per_cell()) {}
   FEValues<dim> fe_values;
   FEFaceValues<dim> load_face, base_face;
-  FullMatrix<double> matrix;
+  FullMatrix<double> matrix, preconditioner;  // the latter mixed only
   Vector<double> rhs;
   std::vector<types::global_dof_index> dofs;
 };
@@ -193,7 +229,11 @@ struct LoadOnTop {
   double pressure = 0;
 };
 
-static void cell_matrix(const ElasticBox::Impl& s, CellScratch& w) {
+static void cell_matrix(const ElasticBox::Impl& s, CellScratch& w, bool with_preconditioner = false) {
+  if (s.mixed) {
+    mixed_cell_matrix(s, w.fe_values, w.matrix, with_preconditioner ? &w.preconditioner : nullptr);
+    return;
+  }
   const auto& fe = s.fe;
   const unsigned n = fe.n_dofs_per_cell();
   double C[dim][dim][dim][dim];
@@ -250,6 +290,7 @@ static void cell_load(const ElasticBox::Impl& s, CellScratch& w,
       for (int c = 0; c < dim; ++c) force[c] += t[c] * w.load_face.JxW(q);
       for (unsigned i = 0; i < s.fe.n_dofs_per_cell(); ++i) {
         const unsigned c = s.fe.system_to_component_index(i).first;
+        if (c >= dim) continue;  // the pressure equation has no load
         w.rhs(i) += w.load_face.shape_value(i, q) * t[c] * w.load_face.JxW(q);
       }
     }
@@ -279,74 +320,91 @@ void ElasticBox::Impl::assemble_system() {
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     w.fe_values.reinit(cell);
-    cell_matrix(*this, w);
+    cell_matrix(*this, w, mixed);
     cell_load(*this, w, cell, pressure, force, area);
     cell->get_dof_indices(w.dofs);
     constraints.distribute_local_to_global(w.matrix, w.rhs, w.dofs, system_matrix, system_rhs);
+    if (mixed) constraints.distribute_local_to_global(w.preconditioner, w.dofs, preconditioner_matrix);
   }
   system_matrix.compress(VectorOperation::add);
   system_rhs.compress(VectorOperation::add);
+  if (mixed) preconditioner_matrix.compress(VectorOperation::add);
   for (int c = 0; c < dim; ++c) report.applied_load[c] = Utilities::MPI::sum(force[c], comm);
 }
 
 // ---------------------------------------------------------------------------
-// Solve. Small problems: a sparse direct solver (Amesos KLU). Otherwise CG
+// The near null space of elasticity for ML: on each displacement DoF among
+// `rows`, the three translations and the three rotations u = e_a x (x - 0).
+std::vector<double> rigid_body_modes(const ElasticBox::Impl& s, const IndexSet& rows) {
+  const std::size_t n_rows = rows.n_elements();
+  std::vector<double> modes(6 * n_rows, 0.0);
+  FEValues<dim> support(s.mapping, s.fe, Quadrature<dim>(s.fe.get_unit_support_points()),
+                        update_quadrature_points);
+  std::vector<types::global_dof_index> dofs(s.fe.n_dofs_per_cell());
+  for (const auto& cell : s.dof_handler.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    support.reinit(cell);
+    cell->get_dof_indices(dofs);
+    for (unsigned i = 0; i < dofs.size(); ++i) {
+      const unsigned c = s.fe.system_to_component_index(i).first;
+      if (c >= dim || !rows.is_element(dofs[i])) continue;
+      const std::size_t row = rows.index_within_set(dofs[i]);
+      const Point<dim>& x = support.quadrature_point(i);
+      auto mode = [&](int m) -> double& { return modes[m * n_rows + row]; };
+      mode(static_cast<int>(c)) = 1.0;  // translation along c
+      // rotations about x, y, z: (0,-z,y), (z,0,-x), (-y,x,0)
+      const double rot[3][3] = {{0, -x[2], x[1]}, {x[2], 0, -x[0]}, {-x[1], x[0], 0}};
+      for (int a = 0; a < 3; ++a) mode(3 + a) = rot[a][c];
+    }
+  }
+  return modes;
+}
+
+void initialize_elasticity_amg(TrilinosWrappers::PreconditionAMG& amg,
+                               const TrilinosWrappers::SparseMatrix& matrix, std::vector<double>& modes,
+                               bool higher_order) {
+  TrilinosWrappers::PreconditionAMG::AdditionalData data;
+  data.elliptic = true;
+  data.higher_order_elements = higher_order;
+  data.smoother_sweeps = 2;
+  data.aggregation_threshold = 0.02;
+  Teuchos::ParameterList ml;
+  std::unique_ptr<Epetra_MultiVector> unused_modes;
+  data.set_parameters(ml, unused_modes, matrix);
+  ml.set("null space: type", "pre-computed");
+  ml.set("null space: dimension", 6);
+  ml.set("null space: vectors", modes.data());
+  // FESystem numbering (also the mixed one's displacement block) keeps the
+  // 3 components of a node together.
+  if (matrix.trilinos_matrix().NumMyRows() % 3 == 0) ml.set("PDE equations", 3);
+  amg.initialize(matrix, ml);
+}
+
+// ---------------------------------------------------------------------------
+// Solve. Small problems: a sparse direct solver (Amesos KLU; it pivots, so
+// the indefinite mixed system too). Otherwise, displacement formulation: CG
 // with smoothed-aggregation AMG (Trilinos ML) given the six rigid-body modes
-// of the mesh as its near null space: three translations and three
-// rotations u = e_a x (x - 0). deal.II 9.4 only passes boolean (constant)
-// modes to ML, so the parameter list is completed here.
+// as its near null space. Mixed: block-preconditioned GMRES
+// (mixed_solver.cpp).
 void ElasticBox::Impl::solve() {
   CycleReport& cycle = report.cycles.back();
   Timer timer;
   const bool direct = problem.solver.kind == Solver::direct ||
                       (problem.solver.kind == Solver::automatic &&
                        static_cast<long>(dof_handler.n_dofs()) <= problem.solver.direct_dof_limit);
-  report.solver = direct ? "direct" : "cg-amg";
+  report.solver = direct ? "direct" : mixed ? "gmres-block" : "cg-amg";
   const double rhs_norm = system_rhs.l2_norm();
   if (direct) {
     SolverControl control(1, 0);
     TrilinosWrappers::SolverDirect solver(control);
     solver.solve(system_matrix, solution, system_rhs);
     cycle.iterations = 0;
+  } else if (mixed) {
+    cycle.iterations = solve_mixed_iterative(rhs_norm);
   } else {
-    const unsigned n_owned = locally_owned.n_elements();
-    std::vector<double> modes(6 * static_cast<std::size_t>(n_owned), 0.0);
-    {
-      FEValues<dim> support(mapping, fe, Quadrature<dim>(fe.get_unit_support_points()),
-                            update_quadrature_points);
-      std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-      for (const auto& cell : dof_handler.active_cell_iterators()) {
-        if (!cell->is_locally_owned()) continue;
-        support.reinit(cell);
-        cell->get_dof_indices(dofs);
-        for (unsigned i = 0; i < dofs.size(); ++i) {
-          if (!locally_owned.is_element(dofs[i])) continue;
-          const std::size_t row = locally_owned.index_within_set(dofs[i]);
-          const unsigned c = fe.system_to_component_index(i).first;
-          const Point<dim>& x = support.quadrature_point(i);
-          auto mode = [&](int m) -> double& { return modes[m * std::size_t(n_owned) + row]; };
-          mode(c) = 1.0;  // translation along c
-          // rotations about x, y, z: (0,-z,y), (z,0,-x), (-y,x,0)
-          const double rot[3][3] = {{0, -x[2], x[1]}, {x[2], 0, -x[0]}, {-x[1], x[0], 0}};
-          for (int a = 0; a < 3; ++a) mode(3 + a) = rot[a][c];
-        }
-      }
-    }
-    TrilinosWrappers::PreconditionAMG::AdditionalData data;
-    data.elliptic = true;
-    data.higher_order_elements = problem.degree > 1;
-    data.smoother_sweeps = 2;
-    data.aggregation_threshold = 0.02;
-    Teuchos::ParameterList ml;
-    std::unique_ptr<Epetra_MultiVector> unused_modes;
-    data.set_parameters(ml, unused_modes, system_matrix);
-    ml.set("null space: type", "pre-computed");
-    ml.set("null space: dimension", 6);
-    ml.set("null space: vectors", modes.data());
-    // Q1/Q2 FESystem numbering keeps the 3 components of a node together.
-    if (n_owned % 3 == 0) ml.set("PDE equations", 3);
+    std::vector<double> modes = rigid_body_modes(*this, locally_owned);
     TrilinosWrappers::PreconditionAMG amg;
-    amg.initialize(system_matrix, ml);
+    initialize_elasticity_amg(amg, system_matrix, modes, problem.degree > 1);
 
     SolverControl control(problem.solver.max_iterations, problem.solver.tolerance * rhs_norm);
     SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
@@ -444,11 +502,12 @@ void ElasticBox::Impl::compute_reactions() {
   for (unsigned c = 0; c < dim; ++c) report.total_reaction[c] = Utilities::MPI::sum(total[c], comm);
 }
 
-// Kelly's jump estimator on the displacement, 30 % of the cells refined.
+// Kelly's jump estimator on the displacement (not the pressure), 30 % of the cells refined.
 void ElasticBox::Impl::refine_adaptively() {
   Vector<float> indicators(triangulation.n_active_cells());
   KellyErrorEstimator<dim>::estimate(mapping, dof_handler, QGauss<dim - 1>(problem.degree + 1),
-                                     {}, ghosted_solution, indicators, ComponentMask(), nullptr,
+                                     {}, ghosted_solution, indicators,
+                                     fe.component_mask(FEValuesExtractors::Vector(0)), nullptr,
                                      numbers::invalid_unsigned_int,
                                      triangulation.locally_owned_subdomain());
   parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(triangulation, indicators,
@@ -516,28 +575,40 @@ std::vector<Point<dim>> to_points(const std::vector<Vec3>& points) {
 std::vector<Stress6> ElasticBox::stress_at(const std::vector<Vec3>& points) const {
   const Impl& s = *impl_;
   Utilities::MPI::RemotePointEvaluation<dim> cache(1e-9);
-  const auto grads = VectorTools::point_gradients<dim>(s.mapping, s.dof_handler,
-                                                        s.ghosted_solution, to_points(points), cache);
-  if (!cache.all_points_found()) throw SolverFailure("a sampling point lies outside the FEM box");
   std::vector<Stress6> out(points.size());
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    Tensor<2, dim> grad_u;
-    for (int c = 0; c < dim; ++c)
-      for (int d = 0; d < dim; ++d) grad_u[c][d] = grads[k][c][d];
-    out[k] = compression_positive(stress_from_gradient(s.stiffness, grad_u));
-  }
+  // The point evaluators take all of the element's components at once.
+  auto stresses = [&](const auto& grads, const auto& values) {
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      Tensor<2, dim> grad_u;
+      for (int c = 0; c < dim; ++c)
+        for (int d = 0; d < dim; ++d) grad_u[c][d] = grads[k][c][d];
+      const double p = s.mixed ? values[k][dim] : 0.0;
+      out[k] = compression_positive(stress_from_gradient(s.strain_stiffness, grad_u, p));
+    }
+  };
+  // The first dim components are the displacement in both formulations
+  // (deal.II 9.4 cannot reduce the gradients of a (dim+1)-component field).
+  const auto grads = VectorTools::point_gradients<dim>(s.mapping, s.dof_handler, s.ghosted_solution,
+                                                        to_points(points), cache);
+  if (!cache.all_points_found()) throw SolverFailure("a sampling point lies outside the FEM box");
+  if (s.mixed)
+    stresses(grads, VectorTools::point_values<dim + 1>(s.mapping, s.dof_handler, s.ghosted_solution,
+                                                       to_points(points), cache));
+  else
+    stresses(grads, std::vector<Tensor<1, dim + 1>>(points.size()));  // p = 0
   return out;
 }
 
 std::vector<Vec3> ElasticBox::displacement_at(const std::vector<Vec3>& points) const {
   const Impl& s = *impl_;
   Utilities::MPI::RemotePointEvaluation<dim> cache(1e-9);
-  const auto values = VectorTools::point_values<dim>(s.mapping, s.dof_handler, s.ghosted_solution,
-                                                      to_points(points), cache);
-  if (!cache.all_points_found()) throw SolverFailure("a sampling point lies outside the FEM box");
   std::vector<Vec3> out(points.size());
-  for (std::size_t k = 0; k < points.size(); ++k)
-    for (int c = 0; c < dim; ++c) out[k][c] = values[k][c];
+  auto copy = [&](const auto& values) {  // the displacement components, 0..dim-1
+    for (std::size_t k = 0; k < points.size(); ++k)
+      for (int c = 0; c < dim; ++c) out[k][c] = values[k][c];
+  };
+  copy(VectorTools::point_values<dim>(s.mapping, s.dof_handler, s.ghosted_solution, to_points(points), cache));
+  if (!cache.all_points_found()) throw SolverFailure("a sampling point lies outside the FEM box");
   return out;
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // Linear elasticity of the box (physics.md §7) with deal.II: a distributed
 // (p4est) hexahedral mesh, Q1 or Q2 elements, CG + ML AMG with the six
-// rigid-body modes or a direct solver, the reaction forces, and stresses at
-// arbitrary points. deal.II stays behind this header (pimpl), so the command
-// line and the tests compile without it.
+// rigid-body modes or a direct solver; or the mixed u-p formulation
+// (Taylor-Hood Q2-Q1, block-preconditioned GMRES, fem/mixed_solver.cpp);
+// the reaction forces, and stresses at arbitrary points. deal.II stays
+// behind this header (pimpl), so the command line and the tests compile
+// without it.
 //
 // Sign convention: internally the usual tension-positive mechanics
 // (sigma = C : eps, traction t = sigma n); every stress this class returns
@@ -19,6 +21,7 @@
 
 #include "fem/boundary.hpp"
 #include "fem/config.hpp"
+#include "fem/formulation.hpp"
 #include "fem/materials.hpp"
 
 namespace cvd::fem {
@@ -56,7 +59,11 @@ struct SolverOptions {
 struct ElasticProblem {
   BoxSize box;
   Voigt stiffness{};                // tension-positive, Voigt (materials.hpp)
-  int degree = 1;
+  int degree = 1;                   // of the displacement formulation
+  // displacement: u in Q_degree. mixed: Taylor-Hood Q2-Q1 in (u, p), p the
+  // pressure -K div u (fem/formulation.hpp; degree is then 2). automatic:
+  // resolved_formulation of the stiffness.
+  Formulation formulation = Formulation::displacement;
   // Condition of each face, indexed by BoundaryId (index 0 unused).
   std::array<FaceCondition, 7> faces{FaceCondition::free, FaceCondition::bonded,
                                      FaceCondition::bonded, FaceCondition::bonded,
@@ -83,7 +90,9 @@ struct CycleReport {
 
 struct SolveReport {
   std::vector<CycleReport> cycles;  // the last one is the answer
-  std::string solver;               // "cg-amg" or "direct"
+  std::string solver;               // "cg-amg", "gmres-block" (mixed) or "direct"
+  std::string formulation;          // "displacement" or "mixed"
+  std::string elements;             // "Q1", "Q2" or "Q2-Q1"
   int ranks = 1;
   double mesh_seconds = 0, total_seconds = 0;
   double load_area = 0;             // disc area as integrated

@@ -42,6 +42,8 @@ GridSample ElasticBox::sample_grid(const PlanarGrid& g) const {
                     g.du[0] * g.dv[1] - g.du[1] * g.dv[0]};
   const double plane = dot(normal, g.origin);
   FEPointEvaluation<dim, dim> evaluator(s.mapping, s.fe, update_values | update_gradients);
+  // The mixed formulation's pressure, component dim (unused otherwise).
+  FEPointEvaluation<1, dim> pressure(s.mapping, s.fe, update_values, s.mixed ? dim : 0);
   std::vector<double> local_values(s.fe.n_dofs_per_cell());
   std::vector<Point<dim>> unit_points;
   std::vector<std::size_t> node_of;
@@ -93,13 +95,18 @@ GridSample ElasticBox::sample_grid(const PlanarGrid& g) const {
     cell->get_dof_values(s.ghosted_solution, local_values.begin(), local_values.end());
     evaluator.reinit(cell, unit_points);
     evaluator.evaluate(local_values, EvaluationFlags::values | EvaluationFlags::gradients);
+    if (s.mixed) {
+      pressure.reinit(cell, unit_points);
+      pressure.evaluate(local_values, EvaluationFlags::values);
+    }
     for (std::size_t q = 0; q < unit_points.size(); ++q) {
       const auto grad = evaluator.get_gradient(q);
       const auto value = evaluator.get_value(q);
       Tensor<2, dim> grad_u;
       for (int c = 0; c < dim; ++c)
         for (int d = 0; d < dim; ++d) grad_u[c][d] = grad[c][d];
-      const SymmetricTensor<2, dim> sigma = stress_from_gradient(s.stiffness, grad_u);
+      const SymmetricTensor<2, dim> sigma =
+          stress_from_gradient(s.strain_stiffness, grad_u, s.mixed ? pressure.get_value(q) : 0.0);
       double* out = &sums[10 * node_of[q]];
       const double st[6] = {-sigma[0][0], -sigma[1][1], -sigma[2][2], -sigma[0][1], -sigma[0][2], -sigma[1][2]};
       for (int c = 0; c < 6; ++c) out[c] += st[c];

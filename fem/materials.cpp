@@ -178,9 +178,9 @@ Voigt stiffness_for(const FemConfig& config, const LatticeParameters& lattice,
   switch (config.material) {
     case Material::isotropic:
       c = isotropic_constants(config.youngs_modulus, config.poisson_ratio);
-      if (config.poisson_ratio > 0.45 && config.degree == 1)
+      if (config.poisson_ratio > 0.45 && config.degree == 1 && config.formulation == Formulation::displacement)
         warnings.push_back("nu = " + std::to_string(config.poisson_ratio) +
-                           " is near 0.5: Q1 elements lock (stresses too small); use degree 2");
+                           " is near 0.5: Q1 elements lock (stresses too small); use fem.formulation = \"mixed\"");
       break;
     case Material::cubic: c = {config.c11, config.c12, config.c44}; break;
     case Material::lattice: c = lattice_constants(lattice.kn, lattice.kt, lattice.diameter); break;

@@ -79,6 +79,8 @@ void write_summary_json(const std::string& path, const SolveReport& r, const Sum
       {"material", info.material},
       {"C11", info.constants.c11}, {"C12", info.constants.c12}, {"C44", info.constants.c44},
       {"degree", info.degree},
+      {"formulation", r.formulation},
+      {"elements", r.elements},
       {"mesh", info.mesh},
       {"box", {{"lx", info.box.lx}, {"ly", info.box.ly}, {"height", info.box.height},
                {"height_is", "height of the DEM load point (top particle centres) above the base"}}},

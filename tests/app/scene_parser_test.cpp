@@ -84,12 +84,18 @@ TEST(SceneParser, ResolvedSceneParsesBackToTheSameSettings) {
 }
 
 TEST(SceneParser, PoissonRatioNearHalfWarns) {
-  const auto s = parse_scene_string("[fem]\nnu = 0.49\n", "n.toml");
+  const auto s = parse_scene_string("[fem]\nnu = 0.49\nformulation = \"displacement\"\n", "n.toml");
   ASSERT_EQ(s.warnings.size(), 1u);
-  EXPECT_NE(s.warnings[0].find("use fem.degree = 2"), std::string::npos);
-  const auto q2 = parse_scene_string("[fem]\nnu = 0.49\ndegree = 2\n", "n2.toml");
+  EXPECT_NE(s.warnings[0].find("Q1 elements lock; use fem.formulation = \"mixed\""), std::string::npos);
+  const auto q2 = parse_scene_string("[fem]\nnu = 0.49\ndegree = 2\nformulation = \"displacement\"\n", "n2.toml");
   ASSERT_EQ(q2.warnings.size(), 1u);
-  EXPECT_EQ(q2.warnings[0].find("use fem.degree = 2"), std::string::npos);
+  EXPECT_EQ(q2.warnings[0].find("Q1 elements lock"), std::string::npos);
+  // The default "auto" solves nu = 0.49 in the mixed formulation: nothing locks.
+  const auto automatic = parse_scene_string("[fem]\nnu = 0.49\n", "n3.toml");
+  EXPECT_TRUE(automatic.warnings.empty());
+  EXPECT_EQ(automatic.fem.formulation, cvd::fem::Formulation::automatic);
+  EXPECT_EQ(parse_scene_string("[fem]\nformulation = \"mixed\"\n", "m.toml").fem.formulation,
+            cvd::fem::Formulation::mixed);
 }
 
 TEST(SceneParser, EveryShippedSceneIsValid) {

@@ -8,6 +8,7 @@ add_executable(cvd_fem_tests
   homogeneous_test.cpp
   reaction_test.cpp
   boussinesq_convergence_test.cpp
+  mixed_test.cpp
   vtu_output_test.cpp
 )
 target_link_libraries(cvd_fem_tests PRIVATE cvd_fem cvd_dem GTest::gtest VTK::CommonCore VTK::CommonDataModel

@@ -125,12 +125,18 @@ TEST(Materials, NearIncompressibleQ1Warns) {
   FemConfig f;
   f.poisson_ratio = 0.49;
   f.degree = 1;
+  f.formulation = Formulation::displacement;
   std::vector<std::string> warnings;
   stiffness_for(f, {}, warnings);
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("lock"), std::string::npos);
   warnings.clear();
   f.degree = 2;
+  stiffness_for(f, {}, warnings);
+  EXPECT_TRUE(warnings.empty());
+  // "auto" solves nu = 0.49 in the mixed formulation, which does not lock.
+  f.degree = 1;
+  f.formulation = Formulation::automatic;
   stiffness_for(f, {}, warnings);
   EXPECT_TRUE(warnings.empty());
 }

@@ -1,6 +1,6 @@
 // `cvd fem` end to end: two MPI ranks give the same sampled stresses,
 // displacements and base tractions as one rank (to 1e-8 of each file's
-// largest value); the run directory holds the contract's files; a solver
+// largest value), in either formulation; the run directory holds the contract's files; a solver
 // that does not converge is a failure (exit 1), not a result.
 #include <gtest/gtest.h>
 
@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 #include "tests/support/test_support.hpp"
 
 namespace {
@@ -30,15 +31,20 @@ int run(const std::string& cmd) {
 }
 
 
-TEST(CvdFem, TwoRanksMatchOneRank) {
-  const std::string scene = scene_file("mpi_scene", "");
-  const std::string one = ::testing::TempDir() + "/fem_one", two = ::testing::TempDir() + "/fem_two";
+// `cvd fem` on one and on two ranks; returns the two run directories.
+std::pair<std::string, std::string> run_one_and_two_ranks(const std::string& name, const std::string& extra) {
+  const std::string scene = scene_file(name, extra);
+  const std::string one = ::testing::TempDir() + "/" + name + "_one", two = ::testing::TempDir() + "/" + name + "_two";
   fs::remove_all(one);
   fs::remove_all(two);
-  ASSERT_EQ(run(std::string(CVD_BINARY) + " fem " + scene + " -o " + one + " > /dev/null"), 0);
-  ASSERT_EQ(run("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(CVD_MPIEXEC) +
+  EXPECT_EQ(run(std::string(CVD_BINARY) + " fem " + scene + " -o " + one + " > /dev/null"), 0);
+  EXPECT_EQ(run("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(CVD_MPIEXEC) +
                 " --oversubscribe -np 2 " + CVD_BINARY + " fem " + scene + " -o " + two + " > /dev/null"),
             0);
+  return {one, two};
+}
+
+void expect_same_files(const std::string& one, const std::string& two) {
   for (const char* f : {"base.csv", "layer_2.csv", "side_xlo.csv", "side_yhi.csv", "slice_y0.csv",
                         "slice_y0_displacement.csv", "base_traction.csv"}) {
     SCOPED_TRACE(f);
@@ -62,6 +68,11 @@ TEST(CvdFem, TwoRanksMatchOneRank) {
     EXPECT_GT(scale, 0);
     EXPECT_LE(diff, 1e-8 * scale);
   }
+}
+
+TEST(CvdFem, TwoRanksMatchOneRank) {
+  const auto [one, two] = run_one_and_two_ranks("fem", "");
+  expect_same_files(one, two);
   EXPECT_EQ(cvd::testing_support::read_numeric_csv(fs::path(one) / "fem" / "base.csv", nullptr).size(),
             cvd::testing_support::read_numeric_csv(fs::path(two) / "fem" / "base.csv", nullptr).size());
   std::string header;
@@ -69,6 +80,20 @@ TEST(CvdFem, TwoRanksMatchOneRank) {
   EXPECT_EQ(header, "x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz");
   for (const char* f : {"summary.json", "solution.pvtu", "solution_0.vtu"})
     EXPECT_TRUE(fs::exists(fs::path(one) / "fem" / f)) << f;
+  EXPECT_TRUE(fs::exists(fs::path(two) / "fem" / "solution_1.vtu"));
+}
+
+// The mixed formulation (chosen by "auto" at nu = 0.45): the same on two
+// ranks as on one, its block-preconditioned GMRES included.
+TEST(CvdFem, MixedFormulationTwoRanksMatchOneRank) {
+  const auto [one, two] = run_one_and_two_ranks(
+      "fem_mixed", "nu = 0.45\nformulation = \"auto\"\nelement_size = 1.5\nload_element_size = 0.5\n");
+  expect_same_files(one, two);
+  std::ifstream summary(fs::path(one) / "fem" / "summary.json");
+  std::stringstream ss;
+  ss << summary.rdbuf();
+  EXPECT_NE(ss.str().find("\"formulation\": \"mixed\""), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find("\"solver\": \"gmres-block\""), std::string::npos);
   EXPECT_TRUE(fs::exists(fs::path(two) / "fem" / "solution_1.vtu"));
 }
 

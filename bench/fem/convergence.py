@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""FEM speed against accuracy (issue 5 benchmark; not a test).
+"""FEM speed against accuracy (a benchmark; not a test).
 
-Three studies, each printing one line per `cvd fem` run:
+Four studies, each printing one line per `cvd fem` run:
 
 layer  (the goal) The 100 d box (n = 70, 14 layers, base 99.3 d, height
        H = 9.69 d) against an independent reference: the analytic layer on a
@@ -20,6 +20,13 @@ layer  (the goal) The 100 d box (n = 70, 14 layers, base 99.3 d, height
        goal line says whether it is within 1 % in under 60 s wall.
 nu     The same box, bonded, as nu -> 0.5 (0.3, 0.45, 0.49, 0.499), Q1 and Q2
        on the same mesh, against the bonded layer with that nu: where Q1 locks.
+formulation
+       The same box, bonded, for nu in --formulation-nu (0.25 ... 0.499):
+       each case of --formulation-cases (displacement Q1, displacement Q2,
+       mixed Q2-Q1 by default, on the layer study's mesh) against the bonded
+       layer with that nu: DOFs, iterations, wall and solve time, the base
+       peak's error and the largest error within r < 2H. The displacement
+       formulation's locking stays in the table on purpose.
 size   (--sizes) boxes of n lattice constants, Q1 levels 0..L and Q2 levels
        0..L-1 against Q2 at level L of the same box (no analytic reference
        is exact there: the walls of a small box matter). Level L divides
@@ -30,7 +37,7 @@ size   (--sizes) boxes of n lattice constants, Q1 levels 0..L and Q2 levels
 All runs sample the base grid at cg.spacing = 0.5 d. Prints a table and
 writes OUT/convergence.csv (and OUT/convergence.png when matplotlib is there).
 
-The lead's speed figure: run on the quiet machine with
+The speed figure: run on a quiet machine with
   /usr/bin/python3 bench/fem/convergence.py --cvd build/bin/cvd --out OUT --study layer
 """
 import argparse
@@ -47,8 +54,10 @@ LAYERS = 14
 H_BOX = 0.5 + (LAYERS - 1) / math.sqrt(2)  # DEM load point height = FEM box height [d]
 
 
-def scene_text(n, degree, level, nu, args, mu):
-    vertical = min(args.h_far, H_BOX / 12) / 2 ** level
+def scene_text(n, degree, level, nu, args, mu, formulation="displacement", h_far=None, h_load=None):
+    h_far = args.h_far if h_far is None else h_far
+    h_load = args.h_load if h_load is None else h_load
+    vertical = min(h_far, H_BOX / 12) / 2 ** level
     return f"""name = "bench_fem_n{n}"
 [box]
 n = {n}
@@ -58,9 +67,10 @@ mu = {mu}
 [fem]
 mesh = "dealii"
 degree = {degree}
+formulation = "{formulation}"
 nu = {nu}
-element_size = {args.h_far / 2 ** level}
-load_element_size = {args.h_load / 2 ** level}
+element_size = {h_far / 2 ** level}
+load_element_size = {h_load / 2 ** level}
 vertical_element_size = {vertical}
 solver = "cg-amg"
 tolerance = 1e-10
@@ -77,12 +87,16 @@ def read_csv(path, cols):
         return [tuple(float(r[c]) for c in cols) for r in csv.DictReader(f)]
 
 
-def run_case(args, n, degree, level, nu, ranks=1, mu=1):
+def run_case(args, n, degree, level, nu, ranks=1, mu=1, formulation="displacement", h_far=None, h_load=None):
     tag = f"n{n}_q{degree}_l{level}_nu{nu}_r{ranks}_mu{mu}"
+    if formulation != "displacement":
+        tag += f"_{formulation}"
+    if h_far is not None or h_load is not None:
+        tag += f"_h{h_far}_{h_load}"
     d = os.path.join(args.out, tag)
     os.makedirs(d, exist_ok=True)
     scene = os.path.join(d, "scene.toml")
-    text = scene_text(n, degree, level, nu, args, mu)
+    text = scene_text(n, degree, level, nu, args, mu, formulation, h_far, h_load)
     wall_file = os.path.join(d, "wall_seconds")
     fresh = not (os.path.exists(wall_file) and os.path.exists(os.path.join(d, "fem", "summary.json"))
                  and os.path.exists(scene) and open(scene).read() == text)
@@ -108,6 +122,8 @@ def run_case(args, n, degree, level, nu, ranks=1, mu=1):
             "level": level, "nu": nu, "ranks": ranks, "mu": mu, "faces": summary["faces"],
             "load_radius": summary["load"]["radius"], "force": summary["load"]["force"],
             "dofs": summary["dofs"], "iterations": summary["iterations"], "wall": wall,
+            "formulation": summary.get("formulation", "displacement"), "elements": summary.get("elements", f"Q{degree}"),
+            "solver": summary["solver"],
             "solve_total": summary["times_seconds"]["solve_total"], "szz": [b[2] for b in base]}
 
 
@@ -186,7 +202,7 @@ def main():
     p.add_argument("--cvd", required=True)
     p.add_argument("--mpiexec", default="mpirun")
     p.add_argument("--out", default="bench_fem_out")
-    p.add_argument("--study", default="layer,nu", help="comma list of layer, nu, size")
+    p.add_argument("--study", default="layer,nu", help="comma list of layer, nu, size, formulation")
     p.add_argument("--n", type=int, default=70, help="box of the layer and nu studies (lattice constants)")
     p.add_argument("--ranks", type=int, default=2, help="MPI ranks of the layer study")
     p.add_argument("--sizes", default="7,28,70", help="size study: box sizes n")
@@ -194,6 +210,10 @@ def main():
     p.add_argument("--h-far", type=float, default=8.0)
     p.add_argument("--h-load", type=float, default=0.5)
     p.add_argument("--nu-sweep", default="0.3,0.45,0.49,0.499")
+    p.add_argument("--formulation-nu", default="0.25,0.4,0.45,0.49,0.499",
+                   help="formulation study: the nu values")
+    p.add_argument("--formulation-cases", default="displacement:1,displacement:2,mixed:2",
+                   help="formulation study: formulation:degree[:h_far:h_load] cases (mesh sizes default to the layer study's)")
     p.add_argument("--mpi", action="store_true", help="also time 1 rank against 2 on the layer study's box")
     args = p.parse_args()
     studies = set(s for s in args.study.split(",") if s)
@@ -239,6 +259,30 @@ def main():
                 print(f"nu     n={args.n} Q{degree} nu={nu:<6} dofs={run['dofs']:8d} it={run['iterations']:5d} "
                       f"wall={run['wall']:6.1f}s | vs bonded layer: sampled max {e['sampled_max']:7.2%} "
                       f"axis {e['sampled_axis']:+7.2%}; traction max {e['traction_max']:7.2%}", flush=True)
+
+    if "formulation" in studies:
+        # Each formulation against the bonded layer with the same nu, on the
+        # layer study's box; the error is that of the base peak (the node
+        # nearest the axis) and the largest over r < 2H.
+        for nu in [float(v) for v in args.formulation_nu.split(",") if v]:
+            for case in [c for c in args.formulation_cases.split(",") if c]:
+                parts = case.split(":")
+                form, degree = parts[0], int(parts[1])
+                h_far = float(parts[2]) if len(parts) > 2 else None
+                h_load = float(parts[3]) if len(parts) > 3 else None
+                run = run_case(args, args.n, degree, 0, nu, ranks=args.ranks, mu=1, formulation=form,
+                               h_far=h_far, h_load=h_load)
+                e = layer_errors(run)
+                record(run, "formulation", {"formulation": run["formulation"], "elements": run["elements"],
+                                            "h_far": h_far or args.h_far, "h_load": h_load or args.h_load,
+                                            "max_error": e["sampled_max"], "rms_error": e["sampled_rms"],
+                                            "traction_max_error": e["traction_max"], "axis_error": e["sampled_axis"],
+                                            "traction_axis_error": e["traction_axis"]})
+                print(f"formulation n={args.n} nu={nu:<6} {run['formulation']:>12} {run['elements']:>5} "
+                      f"h={h_far or args.h_far}/{h_load or args.h_load} dofs={run['dofs']:8d} it={run['iterations']:5d} "
+                      f"wall={run['wall']:6.1f}s solve={run['solve_total']:6.1f}s | vs bonded layer: peak "
+                      f"{e['sampled_axis']:+7.2%} max {e['sampled_max']:7.2%}; traction peak {e['traction_axis']:+7.2%}",
+                      flush=True)
 
     if "size" in studies:
         for n in [int(s) for s in args.sizes.split(",") if s]:

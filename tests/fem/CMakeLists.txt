@@ -8,6 +8,7 @@ add_executable(cvd_fem_tests
   homogeneous_test.cpp
   reaction_test.cpp
   boussinesq_convergence_test.cpp
+  mixed_test.cpp
   vtu_output_test.cpp
   constants_fit_test.cpp
 )

@@ -14,8 +14,11 @@
 //   tolerance = 0.05             # linear regime: F_B/F_app within a factor 1 + tolerance
 //   route = "linear"             # optional: dem.route for every run (cheap responses)
 //   fem = false                  # optional: also the FEM stages of every run (default false)
-// Runs already in DIR are reused (run_pipeline's reuse, which also refuses a
-// directory holding another scene).
+// --dry-run lists the runs with an estimate of their time (app/study_cost.hpp).
+// A study rerun with the same command resumes: a run already in DIR is kept
+// when it is complete and was made from the same scene by the same cvd
+// version (kept_run_reason); any other run directory there is removed and
+// runs again. study.json records each run's seconds per stage.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -28,6 +31,7 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/study_cost.hpp"
 #include "app/toml_section.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
@@ -211,6 +215,52 @@ nlohmann::json run_metrics(const nlohmann::json& m) {
   return out;
 }
 
+const char* route_name(dem::Route route) {
+  return route == dem::Route::dynamics    ? "dynamics"
+         : route == dem::Route::linear    ? "linear"
+         : route == dem::Route::minimiser ? "minimiser"
+                                          : "auto";
+}
+
+// Why a run directory left by an earlier study may be kept as it is: "" when
+// it must run (again), with *why saying what differs. Kept only when complete
+// (compare/metrics.json written last), of the same scene (its resolved scene
+// reads back to this run's) and by the same cvd version (metrics.json
+// versions.cvd, app/build_info.hpp).
+bool keep_run(const Scene& scene, const fs::path& run_dir, std::string* why) {
+  const fs::path scene_file = run_dir / "scene.resolved.toml", metrics = run_dir / "compare" / "metrics.json";
+  if (!fs::exists(run_dir)) return *why = "not run yet", false;
+  if (!fs::exists(scene_file) || !fs::exists(metrics)) return *why = "incomplete", false;
+  try {
+    // Both read under the same source name: the resolved text names it.
+    const std::string here =
+        resolved_scene_toml(parse_scene_string(resolved_scene_toml(scene) + "\n", scene_file.string()));
+    if (resolved_scene_toml(parse_scene_file(scene_file.string())) != here) return *why = "another scene", false;
+  } catch (const SceneError&) {
+    return *why = "its scene does not parse", false;
+  }
+  std::string version;
+  try {
+    version = compare::read_json(metrics.string()).at("versions").at("cvd").get<std::string>();
+  } catch (const std::exception&) {
+    return *why = "no recorded cvd version", false;
+  }
+  if (version != build::version)
+    return *why = fmt::format("made by cvd {}, this is cvd {}", version, build::version), false;
+  *why = fmt::format("same scene, cvd {}", version);
+  return true;
+}
+
+// The seconds each stage of a run took, as its compare/metrics.json recorded
+// them (the stages' summary.json figures and the pipeline's wall times).
+nlohmann::json run_seconds(const nlohmann::json& metrics) {
+  nlohmann::json out = nlohmann::json::object();
+  if (!metrics.contains("timings_seconds") || !metrics["timings_seconds"].is_object()) return out;
+  for (auto it = metrics["timings_seconds"].begin(); it != metrics["timings_seconds"].end(); ++it)
+    if (it.value().is_number()) out[it.key()] = it.value();
+  return out;
+}
+
 // The page: DIR/study.html from DIR/study.json (compare/study_report.py, embedded).
 int run_study_page(const fs::path& dir) {
   const fs::path script = dir / ".study_report.py";
@@ -240,9 +290,33 @@ bool registered = register_command(
          for (const auto& w : study.runs.front().scene.warnings) std::cerr << "warning: " << w << "\n";
          const fs::path dir = out->empty() ? "study_" + study.name : *out;
          if (*dry_run) {
-           for (const StudyRun& r : study.runs)
-             fmt::print("study: {} = {} -> {} ({} particles)\n", study.key, r.value_text,
-                        (dir / run_dir_name(study.key, r)).string(), dem::derive(r.scene.dem).particles);
+           // Runs an earlier study left that would be kept cost nothing.
+           double total = study_page_seconds;
+           std::size_t kept_runs = 0;
+           for (const StudyRun& r : study.runs) {
+             const fs::path run_dir = dir / run_dir_name(study.key, r);
+             std::string why;
+             if (keep_run(r.scene, run_dir, &why)) {
+               ++kept_runs;
+               fmt::print("study: {} = {} -> {} (kept: {})\n", study.key, r.value_text, run_dir.string(), why);
+               continue;
+             }
+             // A force sweep settles once (below): the later runs only respond.
+             const RunCost c = estimate_run_cost(r.scene, !(study.key == "load.force" && &r != &study.runs.front()));
+             total += c.total();
+             fmt::print("study: {} = {} -> {} ({} particles, {}, estimated {:.3g} s: dem {:.3g}, cg {:.3g}, fem {:.3g}, "
+                        "other {:.3g})\n",
+                        study.key, r.value_text, run_dir.string(), dem::derive(r.scene.dem).particles,
+                        route_name(r.scene.dem.protocol.route), c.total(), c.dem, c.cg, c.fem, c.fixed);
+           }
+           fmt::print("study: {} runs ({} kept), estimated {:.3g} s in all ({:.2g} h) with the page\n",
+                      study.runs.size(), kept_runs, total, total / 3600);
+           fmt::print(
+               "study: an estimate, not a measurement: measured throughput of this CPU class (AVX2, 2 cores; "
+               "bench/*/RESULTS.md), dynamics at {:.2g} particle-steps/s over a typical {:.2g}-step settle and "
+               "{:.2g}-step response (each capped at dem.max_steps), the static routes at {:.2g} s per particle; "
+               "a frictional settle or a static route falling back to dynamics can take several times more\n",
+               dem_particle_steps_per_second, dem_settle_steps, dem_response_steps, dem_static_seconds_per_particle);
            return 0;
          }
          fs::create_directories(dir);
@@ -254,8 +328,21 @@ bool registered = register_command(
          std::string settled_from;
          for (const StudyRun& r : study.runs) {
            const std::string run_dir = (dir / run_dir_name(study.key, r)).string();
-           fmt::print("study: {} = {} -> {}\n", study.key, r.value_text, run_dir);
+           std::string why;
+           const bool kept = keep_run(r.scene, run_dir, &why);
+           fmt::print("study: {} = {} -> {} ({}: {})\n", study.key, r.value_text, run_dir, kept ? "kept" : "runs",
+                      why);
            std::cout.flush();
+           if (kept) {
+             if (share_settle && settled_from.empty() && fs::exists(fs::path(run_dir) / "dem" / "settled.bin"))
+               settled_from = run_dir;
+             runs.push_back(run_dir);
+             continue;
+           }
+           // Only a run directory of this study's (or an empty one) is removed.
+           if (fs::exists(run_dir) && !fs::is_empty(run_dir) && !fs::exists(fs::path(run_dir) / "scene.resolved.toml"))
+             throw UsageError(fmt::format("{}: not a run directory; give another -o DIR or remove it", run_dir));
+           fs::remove_all(run_dir);
            PipelineOptions options;
            options.fem_ranks = *np;
            options.fem_variants = false;
@@ -274,12 +361,16 @@ bool registered = register_command(
            summary["runs"] = nlohmann::json::array();
            for (const std::string& d : runs) summary["runs"].push_back({{"dir", d}});
          }
+         summary["seconds"] = nlohmann::json::object();  // per stage, over every run
          for (std::size_t k = 0; k < runs.size(); ++k) {
            nlohmann::json& run = summary["runs"][k];
            const StudyRun& r = study.runs[k];
            run["value"] = r.value;
            const nlohmann::json m = compare::read_json((fs::path(runs[k]) / "compare" / "metrics.json").string());
            run["metrics"] = run_metrics(m);
+           run["seconds"] = run_seconds(m);
+           for (auto it = run["seconds"].begin(); it != run["seconds"].end(); ++it)
+             summary["seconds"][it.key()] = summary["seconds"].value(it.key(), 0.0) + it.value().get<double>();
            // Why the DEM stage took another route than asked (a linear
            // response beyond its regime falls back to dynamics); "" when none.
            const nlohmann::json dem_summary =
@@ -292,11 +383,7 @@ bool registered = register_command(
          summary["sweep"] = study.key;
          summary["scene"] = study.name;
          summary["study_file"] = *file;
-         const dem::Route route = study.runs.front().scene.dem.protocol.route;
-         summary["route"] = route == dem::Route::dynamics  ? "dynamics"
-                            : route == dem::Route::linear  ? "linear"
-                            : route == dem::Route::minimiser ? "minimiser"
-                                                             : "auto";
+         summary["route"] = route_name(study.runs.front().scene.dem.protocol.route);
          compare::write_text_atomically((dir / "study.json").string(), summary.dump(2) + "\n");
          const int rc = run_study_page(dir);
          if (rc != 0) throw RunFailure(fmt::format("study: the chart script failed (status {})", rc));

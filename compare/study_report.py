@@ -36,7 +36,7 @@ def fmt(v, digits=4):
 
 runs = S.get("runs", [])
 SWEEP = S.get("sweep", "load.force")
-RUN_KEYS = ("dir", "force", "value", "metrics", "profile")
+RUN_KEYS = ("dir", "force", "value", "metrics", "profile", "seconds", "dem_route_reason")
 
 
 def png(fig):

@@ -5,9 +5,12 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
 #include <sstream>
 
 #include "tests/support/test_support.hpp"
@@ -183,6 +186,89 @@ TEST_F(Study, ShippedStudiesAreValidForEveryValue) {
     EXPECT_FALSE(fs::exists(out));
   }
   EXPECT_GE(files, 8);
+}
+
+// --dry-run counts the runs a real study makes and estimates its time from
+// app/study_cost.hpp's measured throughput: the tiny two-run study, run for
+// real, takes between a third of and three times the estimate. study.json
+// then holds each run's seconds per stage (its metrics.json record) and
+// their sums over the study.
+TEST_F(Study, DryRunCountsTheRunsAndEstimatesTheirTimeWithinAFactorThree) {
+  const fs::path out = work_ / "out";
+  std::ofstream(work_ / "study.toml") << "scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\n";
+  const auto dry = run("cd " + work_.string() + " && " + std::string(CVD_BINARY) + " study study.toml --dry-run -o " +
+                       out.string());
+  ASSERT_EQ(dry.status, 0) << dry.output;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_NE(dry.output.find("an estimate, not a measurement"), std::string::npos) << dry.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(dry.output, m, std::regex(R"(study: (\d+) runs \(0 kept\), estimated ([0-9.e+]+) s)")))
+      << dry.output;
+  const std::size_t counted = std::stoul(m[1]);
+  const double estimate = std::stod(m[2]);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = study("scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\n", out);
+  const double measured = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.status, 0) << r.output;
+  const json s = json::parse(slurp(out / "study.json"));
+  EXPECT_EQ(counted, s["runs"].size());
+  EXPECT_EQ(counted, 2u);
+  EXPECT_GT(measured, estimate / 3) << "estimate " << estimate << " s";
+  EXPECT_LT(measured, estimate * 3) << "estimate " << estimate << " s";
+  std::map<std::string, double> sums;
+  for (const json& run_entry : s["runs"]) {
+    const fs::path run_dir = out / fs::path(run_entry["dir"].get<std::string>()).filename();
+    const json dem = json::parse(slurp(run_dir / "dem" / "summary.json"));
+    for (const char* stage : {"dem", "cg", "compare"}) {
+      ASSERT_TRUE(run_entry["seconds"].contains(stage)) << run_entry["seconds"];
+      sums[stage] += run_entry["seconds"][stage].get<double>();
+    }
+    // The DEM stage's wall time includes its own measured loop.
+    EXPECT_GE(run_entry["seconds"]["dem"].get<double>(), dem["wall_time_s"].get<double>());
+    EXPECT_LT(run_entry["seconds"]["dem"].get<double>(), measured);
+  }
+  for (const auto& [stage, sum] : sums) EXPECT_NEAR(s["seconds"][stage].get<double>(), sum, 1e-9 * sum) << stage;
+}
+
+// A study rerun with the same command keeps every complete run of the same
+// scene and cvd version and reruns the rest: a run whose recorded version is
+// changed reruns (its metrics.json is rewritten with this version), the other
+// is left untouched; a run whose resolved scene is changed is listed to run
+// again by --dry-run.
+TEST_F(Study, RerunKeepsMatchingRunsAndRerunsOnlyTheChangedOne) {
+  const fs::path out = work_ / "out";
+  const std::string text = "scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\n";
+  ASSERT_EQ(study(text, out).status, 0);
+  const fs::path kept = out / "contact_mu_0", changed = out / "contact_mu_1";
+  json m = json::parse(slurp(changed / "compare" / "metrics.json"));
+  const std::string version = m["versions"]["cvd"];
+  m["versions"]["cvd"] = "0.0.0-other";
+  std::ofstream(changed / "compare" / "metrics.json") << m.dump();
+  const auto kept_time = fs::last_write_time(kept / "compare" / "metrics.json");
+  const auto kept_dem = fs::last_write_time(kept / "dem" / "final.snap");
+  const auto changed_dem = fs::last_write_time(changed / "dem" / "final.snap");
+  const auto r = study(text, out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("contact_mu_0 (kept: same scene"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("contact_mu_1 (runs: made by cvd 0.0.0-other"), std::string::npos) << r.output;
+  EXPECT_EQ(fs::last_write_time(kept / "compare" / "metrics.json"), kept_time);
+  EXPECT_EQ(fs::last_write_time(kept / "dem" / "final.snap"), kept_dem);
+  EXPECT_NE(fs::last_write_time(changed / "dem" / "final.snap"), changed_dem);  // the DEM ran again
+  EXPECT_EQ(json::parse(slurp(changed / "compare" / "metrics.json"))["versions"]["cvd"], version);
+  EXPECT_EQ(json::parse(slurp(out / "study.json"))["runs"].size(), 2u);
+
+  // Another scene in a run directory: that run alone is to run again.
+  std::string scene = slurp(kept / "scene.resolved.toml");
+  const std::size_t at = scene.find("\nmu = ", scene.find("[contact]"));
+  ASSERT_NE(at, std::string::npos);
+  scene.replace(at, 7, "\nmu = 0.5\n# was: ");
+  std::ofstream(kept / "scene.resolved.toml") << scene;
+  const auto dry = run("cd " + work_.string() + " && " + std::string(CVD_BINARY) + " study study.toml --dry-run -o " +
+                       out.string());
+  ASSERT_EQ(dry.status, 0) << dry.output;
+  EXPECT_NE(dry.output.find("contact_mu_1 (kept: same scene"), std::string::npos) << dry.output;
+  EXPECT_EQ(dry.output.find("contact_mu_0 (kept"), std::string::npos) << dry.output;
+  EXPECT_NE(dry.output.find("2 runs (1 kept)"), std::string::npos) << dry.output;
 }
 
 TEST_F(Study, BadStudyFilesExitTwoNamingLineAndKeyAndWriteNothing) {

@@ -1,0 +1,91 @@
+#pragma once
+// The cost model behind `cvd study --dry-run`: an estimate of the seconds one
+// run of a study takes, per stage, from the scene's sizes and route. It is a
+// model, not a measurement: its constants are measured figures (cited at each)
+// and its step counts are typical ones, so a run can take several times more
+// or less (a frictional settle, a static route that falls back to dynamics).
+#include <algorithm>
+#include <cmath>
+
+#include "app/scene.hpp"
+#include "dem/derived.hpp"
+
+namespace cvd::app {
+
+// Damped-dynamics throughput on this CPU (AVX2 + FMA, no AVX-512, 2 threads):
+// bench/dem/RESULTS.md measures 5488 particles x 20000 steps in 3.6-4.7 s
+// (about 2.7e7 particle-steps/s) on an AVX-512 CPU and the portable kernel at
+// about half of that ("Instruction sets").
+inline constexpr double dem_particle_steps_per_second = 1.3e7;
+// Steps of a damped-dynamics settle and of the relaxation after the load:
+// typical lengths, not bounds (bench/static/RESULTS.md "The load path": 50000
+// to 68000 steps after the settle for the sudden load; the settle of a
+// 137200-particle 14-layer box takes about an hour, some 3e5 steps at the
+// throughput above). Both stages end earlier when they converge and fail at
+// dem.max_steps, so each is capped there.
+inline constexpr double dem_settle_steps = 3.0e5;
+inline constexpr double dem_response_steps = 6.0e4;
+// The static routes (linear, minimiser, auto): the 100 d box end to end on
+// the auto route, 137200 particles in 51.9 s wall on an AVX-512 CPU, settle
+// and response (bench/static/RESULTS.md "The 100 d box end to end"), doubled
+// for this CPU's kernel: seconds per particle.
+inline constexpr double dem_static_seconds_per_particle = 2 * 51.9 / 137200;
+// ... of which the response alone (9.8 s of the 51.9 s), for a run that
+// starts from a settled state another run kept (a force sweep settles once).
+inline constexpr double dem_static_response_seconds_per_particle = 2 * 9.8 / 137200;
+// Coarse-graining: time grows as grid points x contacts within the kernel's
+// reach, which is about constant per point at the default width
+// (bench/cg/RESULTS.md: the 988036-point base map of the 137200-particle box,
+// both snapshots, 27.7-30.8 CPU-s on the portable kernel, this CPU's route):
+// seconds per grid point on 2 threads.
+inline constexpr double cg_seconds_per_point = 29.0 / 988036 / 2;
+// FEM: the 100 d box's default mesh (element_size 8, load_element_size 0.5),
+// Q2, 301401 unknowns in 15-16 s on 2 ranks (bench/fem/RESULTS.md): seconds
+// per unknown, and that mesh's unknowns per unit base area, scaled for other
+// element sizes and degrees.
+inline constexpr double fem_seconds_per_dof = 15.5 / 301401;
+inline constexpr double fem_reference_dofs = 301401, fem_reference_area = 99.3 * 99.3;
+// Per run: the stage processes' start, reading and writing the run
+// directory and the comparison. Measured on this CPU (shared), a 2-run study
+// of a 72-particle box without FEM: cg 1.1-1.6 s and compare 2.0-2.2 s wall
+// per run, nearly all of it start-up and files.
+inline constexpr double run_fixed_seconds = 3.0;
+// Per study: the page (python with matplotlib), the same study: about 4 s.
+inline constexpr double study_page_seconds = 4.0;
+
+struct RunCost {
+  double dem = 0, cg = 0, fem = 0, fixed = run_fixed_seconds;
+  double total() const { return dem + cg + fem + fixed; }
+};
+
+// `settles`: false for a run that starts from another run's settled state.
+inline RunCost estimate_run_cost(const Scene& s, bool settles = true) {
+  const dem::DerivedNumbers d = dem::derive(s.dem);
+  const double particles = static_cast<double>(d.particles);
+  RunCost c;
+  if (s.dem.protocol.route == dem::Route::dynamics) {
+    const double cap = static_cast<double>(s.dem.protocol.max_steps);
+    c.dem = particles * ((settles ? std::min(dem_settle_steps, cap) : 0) + std::min(dem_response_steps, cap)) /
+            dem_particle_steps_per_second;
+  } else {
+    c.dem = particles * (settles ? dem_static_seconds_per_particle : dem_static_response_seconds_per_particle);
+  }
+  // Grid points of the planes written (base, layers, heights) and the
+  // central slice.
+  const double h = s.cg.spacing;
+  double points = (d.lx / h + 1) * (d.ly / h + 1) *
+                  (static_cast<double>(s.cg.base) + s.cg.layers.size() + s.cg.heights.size());
+  if (s.cg.central_slice) points += (d.lx / h + 1) * (d.top_height / h + 1);
+  c.cg = points * cg_seconds_per_point;
+  if (s.fem.enabled) {
+    // Unknowns grow with the base area, as 1/element_size^2 far from the load
+    // (the mesh is graded towards it) and as degree^3 (Q1: 1/8 of Q2's).
+    const double dofs = fem_reference_dofs * d.lx * d.ly / fem_reference_area *
+                        std::pow(8.0 / std::max(s.fem.element_size, 1e-3), 2) *
+                        std::pow(s.fem.degree / 2.0, 3) * std::pow(8.0, s.fem.global_refinements);
+    c.fem = dofs * fem_seconds_per_dof;
+  }
+  return c;
+}
+
+}  // namespace cvd::app

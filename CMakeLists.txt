@@ -15,11 +15,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(CVD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CVD_BUILD_BENCH "Build the benchmarks" ON)
-# The DEM's hot loops (dem/CMakeLists.txt) are compiled for the building
-# machine's CPU (AVX-512 here); OFF for a binary that runs on any x86-64.
-# Only files that include neither Eigen nor deal.II get the flag (their
-# alignment ABI depends on it).
+# The DEM's hot loops (dem/CMakeLists.txt) are compiled once per
+# instruction set and chosen at run time by what the CPU has, so one binary
+# runs on any x86-64. Only files that include neither Eigen nor deal.II get
+# the flags (their alignment ABI depends on them).
 option(CVD_DEM_AVX512 "Build the AVX-512 variant of the DEM pair kernel (run-time dispatch)" ON)
+option(CVD_DEM_AVX2 "Build the AVX2 variant of the DEM pair kernel (run-time dispatch)" ON)
 option(CVD_WERROR "Treat warnings in the project's own code as errors" OFF)
 
 # ---- dependencies (all Debian packages; .ci/run installs them) -------------

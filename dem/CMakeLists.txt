@@ -28,7 +28,7 @@ set_source_files_properties(forces.cpp engine.cpp neighbour_list.cpp pair_kernel
                             pair_kernel_portable.cpp
                             PROPERTIES COMPILE_OPTIONS "${_dem_hot_flags}")
 # The pair kernel (pair_kernel_body.hpp) is built for the baseline
-# instruction set and for AVX-512, and picked at run time by what the CPU
+# instruction set, for AVX2 + FMA and for AVX-512, and picked at run time by what the CPU
 # has (pair_kernel.cpp), so that one binary runs anywhere. The flags are
 # explicit (no -march=native); GCC's generic tuning turns gathers into
 # scalar emulation (slower than scalar code here), hence -mtune-ctrl.
@@ -37,6 +37,13 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set(_dem_gather_tune -mtune-ctrl=use_gather_2parts,use_gather_4parts,use_gather)
 endif()
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  if(CVD_DEM_AVX2)
+    # -fno-trapping-math: see pair_kernel.hpp (the lane loop's selects).
+    target_sources(cvd_dem PRIVATE pair_kernel_avx2.cpp)
+    set_source_files_properties(pair_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS
+      "${_dem_hot_flags};-fno-trapping-math;-mavx2;-mfma;${_dem_gather_tune}")
+    target_compile_definitions(cvd_dem PRIVATE CVD_DEM_AVX2_VARIANT=1)
+  endif()
   if(CVD_DEM_AVX512)
     target_sources(cvd_dem PRIVATE pair_kernel_avx512.cpp)
     set_source_files_properties(pair_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS

@@ -7,19 +7,23 @@
 namespace cvd::dem {
 
 namespace detail {
-// The variants (pair_kernel_body.hpp); the AVX-512 one exists only when
-// CMake built it (CVD_DEM_AVX512).
+// The variants (pair_kernel_body.hpp); the AVX2 and AVX-512 ones exist only
+// when CMake built them (CVD_DEM_AVX2, CVD_DEM_AVX512).
 #define CVD_DEM_KERNEL_DECLARE(name)                                                     \
   double name(const Particles&, const BodyRecords&, PairBlocks&, const law::Params&, bool, bool, \
               int, int, const ForceArrays&);
 CVD_DEM_KERNEL_DECLARE(pair_kernel_portable)
+CVD_DEM_KERNEL_DECLARE(pair_kernel_avx2)
 CVD_DEM_KERNEL_DECLARE(pair_kernel_avx512)
 #undef CVD_DEM_KERNEL_DECLARE
 bool initial_integrate_portable(Particles&, BodyRecords&, const NeighbourList&, double, double, int,
                                 int);
+bool initial_integrate_avx2(Particles&, BodyRecords&, const NeighbourList&, double, double, int,
+                            int);
 bool initial_integrate_avx512(Particles&, BodyRecords&, const NeighbourList&, double, double, int,
                               int);
 void final_integrate_portable(Particles&, double, int, int);
+void final_integrate_avx2(Particles&, double, int, int);
 void final_integrate_avx512(Particles&, double, int, int);
 double wall_kernel_avx512(Particles&, WallList&, const law::Params&, const WallPlane&, bool,
                           const int*, int);
@@ -30,6 +34,12 @@ bool kernel_route_available(KernelRoute r) {
     case KernelRoute::automatic:
     case KernelRoute::portable:
       return true;
+    case KernelRoute::avx2:
+#if defined(CVD_DEM_AVX2_VARIANT)
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+      return false;
+#endif
     case KernelRoute::avx512:
 #if defined(CVD_DEM_AVX512_VARIANT)
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
@@ -48,13 +58,16 @@ KernelRoute resolve_kernel_route(KernelRoute r) {
                                   " is not built or not supported by this CPU");
     return r;
   }
-  return kernel_route_available(KernelRoute::avx512) ? KernelRoute::avx512 : KernelRoute::portable;
+  for (KernelRoute best : {KernelRoute::avx512, KernelRoute::avx2})
+    if (kernel_route_available(best)) return best;
+  return KernelRoute::portable;
 }
 
 const char* kernel_route_name(KernelRoute r) {
   switch (r) {
     case KernelRoute::automatic: return "automatic";
     case KernelRoute::portable: return "portable";
+    case KernelRoute::avx2: return "avx2";
     case KernelRoute::avx512: return "avx512";
   }
   return "?";
@@ -134,6 +147,9 @@ Kernel kernel_of(KernelRoute route) {
 #if defined(CVD_DEM_AVX512_VARIANT)
   if (route == KernelRoute::avx512) return detail::pair_kernel_avx512;
 #endif
+#if defined(CVD_DEM_AVX2_VARIANT)
+  if (route == KernelRoute::avx2) return detail::pair_kernel_avx2;
+#endif
   (void)route;
   return detail::pair_kernel_portable;
 }
@@ -203,6 +219,10 @@ bool initial_integrate_blocks(KernelRoute route, Particles& p, BodyRecords& reco
   if (route == KernelRoute::avx512)
     return detail::initial_integrate_avx512(p, records, nl, trigger, dt, begin, end);
 #endif
+#if defined(CVD_DEM_AVX2_VARIANT)
+  if (route == KernelRoute::avx2)
+    return detail::initial_integrate_avx2(p, records, nl, trigger, dt, begin, end);
+#endif
   (void)route;
   return detail::initial_integrate_portable(p, records, nl, trigger, dt, begin, end);
 }
@@ -210,6 +230,9 @@ bool initial_integrate_blocks(KernelRoute route, Particles& p, BodyRecords& reco
 void final_integrate_blocks(KernelRoute route, Particles& p, double dt, int begin, int end) {
 #if defined(CVD_DEM_AVX512_VARIANT)
   if (route == KernelRoute::avx512) return detail::final_integrate_avx512(p, dt, begin, end);
+#endif
+#if defined(CVD_DEM_AVX2_VARIANT)
+  if (route == KernelRoute::avx2) return detail::final_integrate_avx2(p, dt, begin, end);
 #endif
   (void)route;
   detail::final_integrate_portable(p, dt, begin, end);

@@ -5,7 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#if defined(__AVX512F__)
+// The lane loops' route: AVX-512 or AVX2 + FMA (FMA for the exp-free
+// selects only; -ffp-contract=off keeps every multiply and add separate).
+#if defined(__AVX512F__) || defined(__AVX2__)
+#define CVD_DEM_VECTOR_LANES 1
+#endif
+#if defined(CVD_DEM_VECTOR_LANES)
 // GCC 12 reports its own _mm512_undefined_pd() inside the unpack and gather
 // intrinsics as maybe uninitialised; the warning is about the header.
 #pragma GCC diagnostic push
@@ -57,9 +62,32 @@ inline void load_neighbours(const double* __restrict rec, const double* __restri
   }
   _mm512_store_pd(nj[8], _mm512_i64gather_pd(_mm512_loadu_si512(nb), wz, 8));
 }
+#elif defined(__AVX2__)
+// The neighbours of one slot's lanes, as above with 256-bit registers: each
+// record's two halves, transposed four lanes at a time (4 x 4 blocks).
+inline void load_neighbours(const double* __restrict rec, const double* __restrict wz,
+                            const std::int64_t* __restrict nb, double (*__restrict nj)[L]) {
+  for (int g = 0; g < L; g += 4) {
+    for (int h = 0; h < W; h += 4) {
+      const __m256d r0 = _mm256_load_pd(rec + W * nb[g] + h);
+      const __m256d r1 = _mm256_load_pd(rec + W * nb[g + 1] + h);
+      const __m256d r2 = _mm256_load_pd(rec + W * nb[g + 2] + h);
+      const __m256d r3 = _mm256_load_pd(rec + W * nb[g + 3] + h);
+      const __m256d t0 = _mm256_unpacklo_pd(r0, r1);  // elements 0 2 of lanes 0 1
+      const __m256d t1 = _mm256_unpackhi_pd(r0, r1);  // elements 1 3
+      const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
+      const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
+      _mm256_store_pd(nj[h] + g, _mm256_permute2f128_pd(t0, t2, 0x20));
+      _mm256_store_pd(nj[h + 1] + g, _mm256_permute2f128_pd(t1, t3, 0x20));
+      _mm256_store_pd(nj[h + 2] + g, _mm256_permute2f128_pd(t0, t2, 0x31));
+      _mm256_store_pd(nj[h + 3] + g, _mm256_permute2f128_pd(t1, t3, 0x31));
+    }
+    for (int l = g; l < g + 4; ++l) nj[8][l] = wz[nb[l]];
+  }
+}
 #endif
 
-#if defined(__AVX512F__)
+#if defined(CVD_DEM_VECTOR_LANES)
 struct TangentialForce {
   double fs1, fs2, fs3;
 };
@@ -143,7 +171,7 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   // 64-bit indices, like nbr: GCC then vectorises the lane loop 8 wide.
   const std::int64_t last = pb.particles - 1;
   const std::int64_t i0 = static_cast<std::int64_t>(L) * b;
-#if defined(__AVX512F__)
+#if defined(CVD_DEM_VECTOR_LANES)
   const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
                dt = lp.dt;
 #endif
@@ -154,7 +182,7 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   alignas(64) double sfx[L] = {}, sfy[L] = {}, sfz[L] = {};
   alignas(64) double stx[L] = {}, sty[L] = {}, stz[L] = {};
   alignas(64) double sov[L] = {};
-#if defined(__AVX512F__)
+#if defined(CVD_DEM_VECTOR_LANES)
   alignas(64) double nj[9][L];
 #endif
   const int s_end = pb.slot_begin[b + 1];
@@ -162,8 +190,8 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
     const std::int64_t* __restrict nb = pb.nbr.data() + L * s;
     double* __restrict sh = pb.shear.data() + 3 * L * s;
     double* __restrict js = pb.j_side.data() + 6 * L * s;
-#if !defined(__AVX512F__)
-    // Without AVX-512 (no masked operations, emulated or slow gathers) the
+#if !defined(CVD_DEM_VECTOR_LANES)
+    // Without vector lanes (no masked operations, emulated or slow gathers) the
     // lanes are evaluated one by one by law::evaluate, which skips the cap
     // below the Coulomb limit; the same arithmetic, so the same bits.
     for (std::int64_t l = 0; l < L; ++l) {

@@ -44,14 +44,14 @@ struct Timing {
 
 std::string dump_path;
 
-Timing base_response(int n, double spacing, int threads, bool vector_route) {
+Timing base_response(int n, double spacing, int threads, cg::CgRoute route) {
   const dem::Snapshot ini = cg::bench::synthetic_fcc(n, 14, 1), fin = cg::bench::synthetic_fcc(n, 14, 2);
   const double lx = (n - 0.5) * std::sqrt(2.0) + 1.0;
   const cg::Grid base = cg::horizontal_plane("base", 0.0, lx, lx, spacing);
   const cg::Samples samples = cg::Samples::of(cg::lattice_of(base));
   cg::CgOptions opt;
   opt.threads = threads;
-  opt.vector_route = vector_route;
+  opt.route = route;
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   const cg::Fields r = cg::response(cg::coarse_grain(fin, samples, opt), cg::coarse_grain(ini, samples, opt));
@@ -83,11 +83,12 @@ void row(const std::string& label, const Timing& t, const Timing* ref) {
   std::fflush(stdout);
 }
 
-// Both routes on one case: times, ratio, largest difference of the maps.
-void both_routes(int n, double spacing, int threads, bool target) {
-  const Timing fast = base_response(n, spacing, threads, true);
-  row("vector route", fast, nullptr);
-  const Timing peer = base_response(n, spacing, threads, false);
+// A vector route and the portable one on one case: times, ratio, largest
+// difference of the maps.
+void both_routes(cg::CgRoute vector, int n, double spacing, int threads, bool target) {
+  const Timing fast = base_response(n, spacing, threads, vector);
+  row(std::string(cg::cg_route_name(vector)) + " route", fast, nullptr);
+  const Timing peer = base_response(n, spacing, threads, cg::CgRoute::portable);
   row("portable route (peer)", peer, nullptr);
   double diff = 0, peak = 0;
   for (std::size_t k = 0; k < fast.szz.size(); ++k) {
@@ -97,8 +98,8 @@ void both_routes(int n, double spacing, int threads, bool target) {
   std::printf("ratio portable / vector: %.2f wall, %.2f CPU; response s_zz max difference / max = %.3g\n",
               peer.seconds / fast.seconds, peer.cpu_seconds / fast.cpu_seconds, peak > 0 ? diff / peak : 0.0);
   if (target)
-    std::printf("target 10 s: vector route %.2f s wall, ratio %.2f (%s on this machine now)\n", fast.seconds,
-                fast.seconds / 10.0, fast.seconds < 10.0 ? "met" : "NOT met");
+    std::printf("target 10 s: %s route %.2f s wall, ratio %.2f (%s on this machine now)\n", cg::cg_route_name(vector),
+                fast.seconds, fast.seconds / 10.0, fast.seconds < 10.0 ? "met" : "NOT met");
 }
 
 }  // namespace
@@ -114,29 +115,36 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--dump")) dump_path = argv[i + 1];
     else if (!std::strcmp(argv[i], "--route")) route = argv[i + 1];
     else {
-      std::fprintf(stderr, "usage: %s [--n N] [--spacing H] [--threads T] [--route portable|vector] [--dump FILE]\n",
+      std::fprintf(stderr, "usage: %s [--n N] [--spacing H] [--threads T] [--route portable|avx2|avx512|vector|both] [--dump FILE]\n",
                    argv[0]);
       return 2;
     }
   }
-  const bool have_vector = cg::engine_row_is_vectorised();
-  std::printf("threads %d (of %d), omega 1, cutoff 3; response = 2 snapshots; AVX-512 route %s\n", threads,
-              omp_get_num_procs(), have_vector ? "available" : "not available (portable only)");
-  if (route == "vector" && !have_vector) {
-    std::fprintf(stderr, "the AVX-512 route is not available on this build/CPU\n");
+  // "vector": the widest vector build this CPU runs; "both": it and the portable peer.
+  const cg::CgRoute widest = cg::resolve_cg_route(cg::CgRoute::automatic);
+  const bool have_vector = widest != cg::CgRoute::portable;
+  std::printf("threads %d (of %d), omega 1, cutoff 3; response = 2 snapshots; vector route: %s\n", threads,
+              omp_get_num_procs(), have_vector ? cg::cg_route_name(widest) : "none on this build/CPU (portable only)");
+  cg::CgRoute chosen = route == "portable" ? cg::CgRoute::portable
+                       : route == "avx2"   ? cg::CgRoute::avx2
+                       : route == "avx512" ? cg::CgRoute::avx512
+                                           : widest;
+  if (!cg::cg_route_available(chosen) || (route == "vector" && !have_vector)) {
+    std::fprintf(stderr, "route %s is not available on this build/CPU\n", route.c_str());
     return 2;
   }
   const bool one_route = route != "both" || !have_vector;
-  const bool vector_route = route == "vector" || (route == "both" && have_vector);
+  const cg::CgRoute vector_route = chosen;
   if (n > 0) {
     if (one_route)
-      row(vector_route ? "vector route" : "portable route", base_response(n, spacing, threads, vector_route), nullptr);
+      row(std::string(cg::cg_route_name(vector_route)) + " route", base_response(n, spacing, threads, vector_route),
+          nullptr);
     else
-      both_routes(n, spacing, threads, n == 70 && spacing == 0.1);
+      both_routes(vector_route, n, spacing, threads, n == 70 && spacing == 0.1);
     return 0;
   }
   std::printf("# growth with particles (spacing 0.1 d, the base grid grows with the box), %s route\n",
-              vector_route ? "vector" : "portable");
+              cg::cg_route_name(vector_route));
   Timing ref;
   for (int size : {7, 14, 28}) {
     Timing t = base_response(size, 0.1, threads, vector_route);
@@ -156,7 +164,7 @@ int main(int argc, char** argv) {
     std::printf("target 10 s: measured %.2f s, ratio %.2f (%s)\n", big.seconds, big.seconds / 10.0,
                 big.seconds < 10.0 ? "met" : "NOT met");
   } else {
-    both_routes(70, 0.1, threads, true);
+    both_routes(vector_route, 70, 0.1, threads, true);
   }
   return 0;
 }

@@ -3,7 +3,7 @@
 // comparison scene), T threads. Prints particle-steps per second and the
 // peak memory.
 //   dem_throughput N LAYERS MU STEPS THREADS
-// CVD_DEM_KERNEL=portable|avx512 picks the pair kernel's variant
+// CVD_DEM_KERNEL=portable|avx2|avx512 picks the pair kernel's variant
 // (default: the best this CPU has).
 #include <sys/resource.h>
 
@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     const std::string route = k;
     using cvd::dem::KernelRoute;
     e.set_kernel_route(route == "portable" ? KernelRoute::portable
+                       : route == "avx2"   ? KernelRoute::avx2
                        : route == "avx512" ? KernelRoute::avx512
                                            : KernelRoute::automatic);
   }

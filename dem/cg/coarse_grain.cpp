@@ -1,6 +1,7 @@
 #include "dem/cg/coarse_grain.hpp"
 
 #include <stdexcept>
+#include <string>
 
 #include "dem/cg/kernel.hpp"
 #include "dem/cg/contact_scatter.hpp"
@@ -27,12 +28,20 @@ Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<Part
   Fields f;
   f.n = samples.size();
   f.contact.assign(9 * f.n, 0.0);
+  switch (resolve_cg_route(opt.route)) {
 #if defined(CVD_CG_AVX512_VARIANT)
-  if (opt.vector_route && detail::avx512_route_available())
-    detail::scatter_contacts_avx512(samples, contacts, k, f.contact, opt.threads, opt.on_fraction);
-  else
+    case CgRoute::avx512:
+      detail::scatter_contacts_avx512(samples, contacts, k, f.contact, opt.threads, opt.on_fraction);
+      break;
 #endif
-    detail::scatter_contacts_portable(samples, contacts, k, f.contact, opt.threads, opt.on_fraction);
+#if defined(CVD_CG_AVX2_VARIANT)
+    case CgRoute::avx2:
+      detail::scatter_contacts_avx2(samples, contacts, k, f.contact, opt.threads, opt.on_fraction);
+      break;
+#endif
+    default:
+      detail::scatter_contacts_portable(samples, contacts, k, f.contact, opt.threads, opt.on_fraction);
+  }
   if (opt.kinetic || opt.density) {
     std::vector<double> q(10 * f.n, 0.0);
     detail::scatter<10>(
@@ -63,17 +72,61 @@ Fields coarse_grain(const dem::Snapshot& snapshot, const Samples& samples, const
                       samples, opt);
 }
 
-void engine_line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
-                             double* w, bool vector_route) {
-#if defined(CVD_CG_AVX512_VARIANT)
-  if (vector_route && detail::avx512_route_available())
-    return detail::line_weights_row_avx512(k, p0, step, count, br, w);
+bool cg_route_available(CgRoute r) {
+  switch (r) {
+    case CgRoute::automatic:
+    case CgRoute::portable:
+      return true;
+    case CgRoute::avx2:
+#if defined(CVD_CG_AVX2_VARIANT)
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+      return false;
 #endif
-  (void)vector_route;
-  detail::line_weights_row_portable(k, p0, step, count, br, w);
+    case CgRoute::avx512:
+#if defined(CVD_CG_AVX512_VARIANT)
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#else
+      return false;
+#endif
+  }
+  return false;
 }
 
-bool engine_row_is_vectorised() { return detail::avx512_route_available(); }
+CgRoute resolve_cg_route(CgRoute r) {
+  if (r != CgRoute::automatic) {
+    if (!cg_route_available(r))
+      throw std::invalid_argument(std::string("coarse-graining route ") + cg_route_name(r) +
+                                  " is not built or not supported by this CPU");
+    return r;
+  }
+  for (CgRoute best : {CgRoute::avx512, CgRoute::avx2})
+    if (cg_route_available(best)) return best;
+  return CgRoute::portable;
+}
+
+const char* cg_route_name(CgRoute r) {
+  switch (r) {
+    case CgRoute::automatic: return "automatic";
+    case CgRoute::portable: return "portable";
+    case CgRoute::avx2: return "avx2";
+    case CgRoute::avx512: return "avx512";
+  }
+  return "?";
+}
+
+void engine_line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
+                             double* w, CgRoute route) {
+  switch (resolve_cg_route(route)) {
+#if defined(CVD_CG_AVX512_VARIANT)
+    case CgRoute::avx512: return detail::line_weights_row_avx512(k, p0, step, count, br, w);
+#endif
+#if defined(CVD_CG_AVX2_VARIANT)
+    case CgRoute::avx2: return detail::line_weights_row_avx2(k, p0, step, count, br, w);
+#endif
+    default: detail::line_weights_row_portable(k, p0, step, count, br, w);
+  }
+}
 
 Fields response(const Fields& fin, const Fields& ini) {
   if (fin.n != ini.n) throw std::invalid_argument("response: fields on different point sets");

@@ -23,6 +23,14 @@ namespace cvd::cg {
 
 using Sym6 = std::array<double, 6>;  // xx, yy, zz, xy, xz, yz
 
+// The builds of the contact loop (contact_scatter.hpp): portable, AVX2 + FMA
+// and AVX-512, the same numbers to round-off; `automatic` takes the widest
+// this CPU runs.
+enum class CgRoute { automatic, portable, avx2, avx512 };
+bool cg_route_available(CgRoute r);  // compiled in and supported by this CPU
+CgRoute resolve_cg_route(CgRoute r);  // automatic -> the widest available; throws if r is unavailable
+const char* cg_route_name(CgRoute r);
+
 struct CgOptions {
   double omega = 1;
   double cutoff = 3;
@@ -33,9 +41,9 @@ struct CgOptions {
   // Optional: called now and then with the fraction of the contact stress
   // done (tiles finished / tiles), from one thread only (progress display).
   std::function<void(double)> on_fraction;
-  // Use the AVX-512 build of the contact loop when the CPU has it (same
-  // numbers to round-off); false: the portable one (benchmark peer, checks).
-  bool vector_route = true;
+  // Which build of the contact loop runs (portable: the benchmark's peer
+  // and the tests' reference).
+  CgRoute route = CgRoute::automatic;
 };
 
 struct Fields {
@@ -56,12 +64,10 @@ Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<Part
 Fields coarse_grain(const dem::Snapshot& snapshot, const Samples& samples, const CgOptions& opt);
 
 // The engine's row form of the line term (kernel.hpp's line_weights_row as
-// the contact loop runs it: the AVX-512 build when vector_route and the CPU
-// has it, else the portable one), for tests that hold it against the point form.
+// the contact loop's build `route` runs it), for tests that hold it against
+// the point form.
 void engine_line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br,
-                             double* w, bool vector_route = true);
-// Whether the AVX-512 route is built and this CPU runs it.
-bool engine_row_is_vectorised();
+                             double* w, CgRoute route = CgRoute::automatic);
 
 // final - initial, for every array both hold (physics.md §5).
 Fields response(const Fields& final_state, const Fields& initial_state);

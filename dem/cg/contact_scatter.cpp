@@ -1,12 +1,15 @@
-// Compiled twice (see contact_scatter.hpp): here with the project's flags,
-// and included by contact_scatter_avx512.cpp with the AVX-512 flags, where
-// kernel.hpp and scatter.hpp take their vector route.
+// Compiled once per build (see contact_scatter.hpp): here with the
+// project's flags, and included by contact_scatter_avx2.cpp and
+// contact_scatter_avx512.cpp with their flags, where kernel.hpp and
+// scatter.hpp take their vector routes.
 #include "dem/cg/contact_scatter.hpp"
 
 #include "dem/cg/scatter.hpp"
 
 #if defined(CVD_CG_AVX512)
 #define CVD_CG_VARIANT(name) name##_avx512
+#elif defined(CVD_CG_AVX2)
+#define CVD_CG_VARIANT(name) name##_avx2
 #else
 #define CVD_CG_VARIANT(name) name##_portable
 #endif
@@ -28,16 +31,5 @@ void CVD_CG_VARIANT(line_weights_row)(const Kernel& k, const Vec3& p0, const Vec
                                       double* w) {
   line_weights_row(k, p0, step, count, br, w);
 }
-
-#if !defined(CVD_CG_AVX512)
-bool avx512_route_available() {
-#if defined(CVD_CG_AVX512_VARIANT)
-  static const bool cpu = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  return cpu;
-#else
-  return false;
-#endif
-}
-#endif
 
 }  // namespace cvd::cg::detail

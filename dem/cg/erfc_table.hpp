@@ -35,6 +35,7 @@ class ErfcTable {
         factorial *= n;
         k[n] = ((n % 2) ? -1.0 : 1.0) * g * h[n - 1] / factorial;
       }
+      for (int n = 0; n <= degree; ++n) rows_[row_width * c + n] = k[n];
     }
   }
 
@@ -59,9 +60,16 @@ class ErfcTable {
 
   // The coefficients, degree + 1 per cell, for loops that inline the lookup.
   const double* coefficients() const { return coef_.data(); }
+  // The same, each cell's row padded to a multiple of four doubles and
+  // 32-byte aligned, so that four vector lanes' rows load whole and
+  // transpose in registers (AVX2 has no 16-entry permute for ErfcWide, and
+  // its gathers cost more than the transpose).
+  static constexpr int row_width = 12;
+  const double* cell_rows() const { return rows_.data(); }
 
  private:
   std::array<double, cells*(degree + 1)> coef_{};
+  alignas(32) std::array<double, row_width * cells> rows_{};
 };
 
 // The one table (built at first use; thread-safe static initialisation).

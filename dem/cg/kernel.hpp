@@ -14,9 +14,13 @@
 
 #include "dem/cg/erfc_table.hpp"
 
-// The vector route needs AVX-512 F and DQ (64-bit integer conversions).
+// The vector routes: AVX-512 F and DQ (64-bit integer conversions), or
+// AVX2 with FMA (4 lanes; masks as compare results and blends).
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
 #define CVD_CG_AVX512 1
+#include <immintrin.h>
+#elif defined(__AVX2__) && defined(__FMA__)
+#define CVD_CG_AVX2 1
 #include <immintrin.h>
 #endif
 
@@ -292,19 +296,174 @@ inline bool row_pass2_avx512(const double* coef, int count, double B0, double dB
 #pragma GCC diagnostic pop
 #endif
 
+#if defined(CVD_CG_AVX2)
+// exp(x) of four arguments, as exp8 above (the same reduction and
+// polynomial, so the same numbers), x clamped to [-700, 700]; 2^k is built
+// in the exponent field (k + 1023 << 52: AVX2 has no vscalefpd), exact
+// since every 2^k here is a normal number.
+inline __m256d exp4(__m256d x) {
+  const __m256d xc = _mm256_min_pd(_mm256_max_pd(x, _mm256_set1_pd(-700.0)), _mm256_set1_pd(700.0));
+  const __m256d kf = _mm256_round_pd(_mm256_mul_pd(xc, _mm256_set1_pd(1.4426950408889634074)),
+                                     _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m256d r = _mm256_fnmadd_pd(kf, _mm256_set1_pd(6.93147180369123816490e-01), xc);
+  r = _mm256_fnmadd_pd(kf, _mm256_set1_pd(1.90821492927058770002e-10), r);
+  static constexpr double inv_fact[14] = {1.0,           1.0,           1.0 / 2,         1.0 / 6,
+                                          1.0 / 24,      1.0 / 120,     1.0 / 720,       1.0 / 5040,
+                                          1.0 / 40320,   1.0 / 362880,  1.0 / 3628800,   1.0 / 39916800,
+                                          1.0 / 479001600, 1.0 / 6227020800.0};
+  __m256d p = _mm256_set1_pd(inv_fact[13]);
+  for (int n = 12; n >= 0; --n) p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(inv_fact[n]));
+  const __m256i k = _mm256_cvtepi32_epi64(_mm256_cvtpd_epi32(kf));
+  const __m256i two_k = _mm256_slli_epi64(_mm256_add_epi64(k, _mm256_set1_epi64x(1023)), 52);
+  return _mm256_mul_pd(p, _mm256_castsi256_pd(two_k));
+}
+
+// Lanes [0, n) of four as an all-ones mask (n may exceed 4).
+inline __m256d first_lanes4(int n) {
+  return _mm256_cmp_pd(_mm256_set_pd(3, 2, 1, 0), _mm256_set1_pd(static_cast<double>(n)), _CMP_LT_OQ);
+}
+
+// Pass 1 of line_weights_row, four lanes: row_gaussian_avx512 with blocks
+// of four (E_{i+4} = E_i R_i, R_{i+4} = R_i exp(-32 alpha/w^2),
+// R_i = exp(-(4 beta + alpha (8 i + 16))/w^2)), reseeded every 64 points.
+inline void row_gaussian_avx2(double h2_0, double beta, double alpha, double inv_w2, int count, double* w) {
+  const __m256d iota = _mm256_set_pd(3, 2, 1, 0);
+  const __m256d Q4 = _mm256_set1_pd(std::exp(-32 * alpha * inv_w2));
+  const __m256d vbeta = _mm256_set1_pd(beta), valpha = _mm256_set1_pd(alpha), vh2 = _mm256_set1_pd(h2_0);
+  const __m256d vminus_inv_w2 = _mm256_set1_pd(-inv_w2);
+  __m256d E = _mm256_setzero_pd(), R = _mm256_setzero_pd();
+  for (int i = 0; i < count; i += 4) {
+    if ((i & 63) == 0) {
+      const __m256d di = _mm256_add_pd(_mm256_set1_pd(i), iota);
+      const __m256d h2 =
+          _mm256_max_pd(_mm256_setzero_pd(), _mm256_fmadd_pd(di, _mm256_fmadd_pd(di, valpha, vbeta), vh2));
+      E = exp4(_mm256_mul_pd(h2, vminus_inv_w2));
+      // 4 beta + alpha (8 i + 16)
+      const __m256d g = _mm256_fmadd_pd(valpha, _mm256_fmadd_pd(di, _mm256_set1_pd(8.0), _mm256_set1_pd(16.0)),
+                                        _mm256_mul_pd(vbeta, _mm256_set1_pd(4.0)));
+      R = exp4(_mm256_mul_pd(g, vminus_inv_w2));
+    }
+    if (count - i >= 4)
+      _mm256_storeu_pd(w + i, E);
+    else
+      _mm256_maskstore_pd(w + i, _mm256_castpd_si256(first_lanes4(count - i)), E);
+    E = _mm256_mul_pd(E, R);
+    R = _mm256_mul_pd(R, Q4);
+  }
+}
+
+// Pass 2 of line_weights_row, four points at a time: row_pass2_avx512's
+// operations with compare masks and blends (blendv(a, b, m) = m ? b : a),
+// and erfc from ErfcTable's rows (ErfcTable::cell_rows: degree 8, half the
+// loads of ErfcWide's degree 17), so arguments up to ErfcTable::u_max = 4.5
+// stay on the vector route.
+inline bool row_pass2_avx2(int count, double B0, double dB, double C0, double dC, double s2,
+                           double A, double inv_A, double c2, double scale, double L_inv_w, double norm,
+                           double* w) {
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0);
+  const __m256d vA = _mm256_set1_pd(A), vinvA = _mm256_set1_pd(inv_A), vc2 = _mm256_set1_pd(c2);
+  const __m256d vB0 = _mm256_set1_pd(B0), vdB = _mm256_set1_pd(dB), vC0 = _mm256_set1_pd(C0);
+  const __m256d vdC = _mm256_set1_pd(dC), vs2 = _mm256_set1_pd(s2), vscale = _mm256_set1_pd(scale);
+  const __m256d vLw = _mm256_set1_pd(L_inv_w), vnorm = _mm256_set1_pd(norm);
+  const __m256d vshort = _mm256_set1_pd(short_interval), vumax = _mm256_set1_pd(ErfcTable::u_max);
+  const __m256d half = _mm256_set1_pd(0.5), minus1 = _mm256_set1_pd(-1.0);
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256d iota = _mm256_set_pd(3, 2, 1, 0);
+  __m256d special = zero;
+  // erfc of four arguments in [0, ErfcTable::u_max) by ErfcTable's
+  // polynomials (clamped as in erfc8: a NaN lane converts to INT_MIN and is
+  // clamped to cell 0; masked off later). Each lane's cell row is loaded
+  // whole and the four rows are transposed, 4 x 4 blocks, into coefficient
+  // vectors; then in_range's Estrin scheme.
+  const double* rows = erfc_table().cell_rows();
+  constexpr int row = ErfcTable::row_width;
+  const __m256d vcells = _mm256_set1_pd(ErfcTable::cells_per_unit), vcell = _mm256_set1_pd(1.0 / ErfcTable::cells_per_unit);
+  const __m128i last = _mm_set1_epi32(ErfcTable::cells - 1), first = _mm_setzero_si128();
+  auto erfc4 = [&](__m256d x) {
+    const __m128i c = _mm_max_epi32(_mm_min_epi32(_mm256_cvttpd_epi32(_mm256_mul_pd(x, vcells)), last), first);
+    const __m256d t = _mm256_sub_pd(x, _mm256_mul_pd(_mm256_add_pd(_mm256_cvtepi32_pd(c), half), vcell));
+    const double* r[4] = {rows + row * _mm_extract_epi32(c, 0), rows + row * _mm_extract_epi32(c, 1),
+                          rows + row * _mm_extract_epi32(c, 2), rows + row * _mm_extract_epi32(c, 3)};
+    __m256d kc[row];
+    for (int n = 0; n < row; n += 4) {
+      const __m256d a = _mm256_load_pd(r[0] + n), b = _mm256_load_pd(r[1] + n);
+      const __m256d e = _mm256_load_pd(r[2] + n), f = _mm256_load_pd(r[3] + n);
+      const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+      const __m256d t2 = _mm256_unpacklo_pd(e, f), t3 = _mm256_unpackhi_pd(e, f);
+      kc[n] = _mm256_permute2f128_pd(t0, t2, 0x20);
+      kc[n + 1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+      kc[n + 2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+      kc[n + 3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+    }
+    const __m256d t2 = _mm256_mul_pd(t, t), t4 = _mm256_mul_pd(t2, t2);
+    const __m256d p01 = _mm256_fmadd_pd(kc[1], t, kc[0]), p23 = _mm256_fmadd_pd(kc[3], t, kc[2]);
+    const __m256d p45 = _mm256_fmadd_pd(kc[5], t, kc[4]), p67 = _mm256_fmadd_pd(kc[7], t, kc[6]);
+    const __m256d low = _mm256_fmadd_pd(p23, t2, p01), high = _mm256_fmadd_pd(p67, t2, p45);
+    return _mm256_fmadd_pd(kc[8], _mm256_mul_pd(t4, t4), _mm256_fmadd_pd(high, t4, low));
+  };
+  for (int i = 0; i < count; i += 4) {
+    const __m256d lanes = first_lanes4(count - i);
+    const __m256d di = _mm256_add_pd(_mm256_set1_pd(i), iota);
+    const __m256d B = _mm256_fmadd_pd(di, vdB, vB0);
+    const __m256d C = _mm256_fmadd_pd(di, _mm256_fmadd_pd(di, vs2, vdC), vC0);
+    const __m256d C1 = _mm256_add_pd(_mm256_fmadd_pd(two, B, C), vA);
+    const __m256d Cm = _mm256_sub_pd(C, vc2);
+    const __m256d disc = _mm256_fnmadd_pd(vA, Cm, _mm256_mul_pd(B, B));
+    const __m256d sq = _mm256_sqrt_pd(_mm256_max_pd(disc, zero));
+    const __m256d q = _mm256_xor_pd(_mm256_add_pd(B, _mm256_or_pd(sq, _mm256_and_pd(B, sign))), sign);
+    const __m256d r1 = _mm256_mul_pd(q, vinvA), r2 = _mm256_div_pd(Cm, q);
+    const __m256d rlo = _mm256_min_pd(r1, r2), rhi = _mm256_max_pd(r1, r2);
+    const __m256d in0 = _mm256_cmp_pd(C, vc2, _CMP_LT_OQ), in1 = _mm256_cmp_pd(C1, vc2, _CMP_LT_OQ);
+    const __m256d sa = _mm256_blendv_pd(_mm256_max_pd(zero, rlo), zero, in0);
+    const __m256d sb = _mm256_blendv_pd(_mm256_min_pd(one, rhi), one, in1);
+    const __m256d crossing = _mm256_and_pd(
+        _mm256_and_pd(_mm256_cmp_pd(disc, zero, _CMP_GT_OQ), _mm256_cmp_pd(q, zero, _CMP_NEQ_OQ)),
+        _mm256_cmp_pd(sb, sa, _CMP_GT_OQ));
+    const __m256d hit = _mm256_and_pd(lanes, _mm256_or_pd(_mm256_and_pd(in0, in1), crossing));
+    const __m256d ua = _mm256_mul_pd(_mm256_fmadd_pd(vA, sa, B), vscale);
+    const __m256d ub = _mm256_mul_pd(_mm256_fmadd_pd(vA, sb, B), vscale);
+    const __m256d aa = _mm256_andnot_pd(sign, ua), ab = _mm256_andnot_pd(sign, ub);
+    const __m256d scalar =
+        _mm256_and_pd(hit, _mm256_or_pd(_mm256_cmp_pd(_mm256_mul_pd(vLw, _mm256_sub_pd(sb, sa)), vshort, _CMP_LT_OQ),
+                                        _mm256_cmp_pd(_mm256_max_pd(aa, ab), vumax, _CMP_GE_OQ)));
+    special = _mm256_or_pd(special, scalar);
+    const __m256d ea = erfc4(_mm256_min_pd(aa, vumax)), eb = erfc4(_mm256_min_pd(ab, vumax));
+    const __m256d ua_pos = _mm256_cmp_pd(ua, zero, _CMP_GE_OQ), ub_neg = _mm256_cmp_pd(ub, zero, _CMP_LE_OQ);
+    __m256d diff = _mm256_sub_pd(_mm256_sub_pd(two, ea), eb);
+    diff = _mm256_blendv_pd(diff, _mm256_sub_pd(eb, ea), ub_neg);
+    diff = _mm256_blendv_pd(diff, _mm256_sub_pd(ea, eb), ua_pos);
+    // Masked loads and stores only for the row's last points (they are
+    // slow on some CPUs).
+    const bool whole = count - i >= 4;
+    const __m256i store = _mm256_castpd_si256(lanes);
+    const __m256d E = whole ? _mm256_loadu_pd(w + i) : _mm256_maskload_pd(w + i, store);
+    __m256d value = _mm256_and_pd(hit, _mm256_mul_pd(_mm256_mul_pd(vnorm, E), diff));
+    value = _mm256_blendv_pd(value, minus1, scalar);
+    if (whole)
+      _mm256_storeu_pd(w + i, value);
+    else
+      _mm256_maskstore_pd(w + i, store, value);
+  }
+  return _mm256_movemask_pd(special) != 0;
+}
+#endif
+
 }  // namespace detail
 
-// The AVX-512 and the portable row form get different names, so that the
+// The AVX-512, AVX2 and portable row forms get different names, so that the
 // two builds of contact_scatter.cpp never share one (ODR).
 #if defined(CVD_CG_AVX512)
 inline namespace row_avx512 {
+#elif defined(CVD_CG_AVX2)
+inline namespace row_avx2 {
 #else
 inline namespace row_portable {
 #endif
 
 // The line term at the points p0 + i step, i in [0, count), into w[i]: the
 // numbers of line_weight to a few 1e-14. Pass 1 always; passes 2 and 3
-// where the TU targets AVX-512 (contact_scatter_avx512.cpp), else the
+// where the TU targets AVX-512 or AVX2 (contact_scatter_avx512.cpp,
+// contact_scatter_avx2.cpp; 8 or 4 points at a time), else the
 // scalar core (line_weight_core) per point with pass 1's E_i:
 //  1. exp(-h^2/w^2) advanced along the row as a Gaussian in i
 //     (h_i^2 = h_0^2 + beta i + alpha i^2, so E_{i+1} = E_i G_i,
@@ -336,6 +495,8 @@ inline void line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, 
   // Pass 1: E_i into w.
 #if defined(CVD_CG_AVX512)
   detail::row_gaussian_avx512(h2_0, beta, alpha, k.inv_w2, count, w);
+#elif defined(CVD_CG_AVX2)
+  detail::row_gaussian_avx2(h2_0, beta, alpha, k.inv_w2, count, w);
 #else
   {
     const double Q = std::exp(-2 * alpha * k.inv_w2);
@@ -352,13 +513,18 @@ inline void line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, 
     }
   }
 #endif
-#if defined(CVD_CG_AVX512)
+#if defined(CVD_CG_AVX512) || defined(CVD_CG_AVX2)
   if (br.A > 0) {
     // Pass 2, then pass 3 for the flagged points.
     const double scale = br.inv_L * k.inv_w, L_inv_w = br.L * k.inv_w, norm = k.line_norm * br.inv_L;
-    if (!detail::row_pass2_avx512(erfc_wide().coefficients(), count, B0, dB, C0, dC, s2, br.A, inv_A, k.radius2,
-                                  scale, L_inv_w, norm, w))
-      return;
+#if defined(CVD_CG_AVX512)
+    const bool flagged = detail::row_pass2_avx512(erfc_wide().coefficients(), count, B0, dB, C0, dC, s2, br.A,
+                                                  inv_A, k.radius2, scale, L_inv_w, norm, w);
+#else
+    const bool flagged = detail::row_pass2_avx2(count, B0, dB, C0, dC, s2, br.A, inv_A, k.radius2, scale, L_inv_w,
+                                                norm, w);
+#endif
+    if (!flagged) return;
     for (int i = 0; i < count; ++i) {
       if (!(w[i] < 0.0)) continue;
       const Vec3 p{p0[0] + i * step[0], p0[1] + i * step[1], p0[2] + i * step[2]};

@@ -9,7 +9,7 @@
 // terms in the same order whatever the thread count.
 #include <omp.h>
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #include <immintrin.h>
 #endif
 
@@ -26,10 +26,12 @@
 
 namespace cvd::cg::detail {
 
-// The AVX-512 and the portable build of this loop get different names, so
-// that the two builds of contact_scatter.cpp never share one (ODR).
+// The AVX-512, AVX2 and portable builds of this loop get different names,
+// so that the builds of contact_scatter.cpp never share one (ODR).
 #if defined(__AVX512F__)
 inline namespace avx512 {
+#elif defined(__AVX2__) && defined(__FMA__)
+inline namespace avx2 {
 #else
 inline namespace portable {
 #endif
@@ -75,41 +77,99 @@ auto per_point(WeightFn weight) {
 }
 
 #if defined(__AVX512F__)
+#define CVD_CG_ROW9_VECTOR 1
 // out[9 i + v] += w[i] values[v], i < count, eight points (nine vectors of
 // the contiguous 9-per-point block) at a time: the scalar loop's FMAs in
-// the same order per point, so the sums are the same numbers.
+// the same order per point, so the sums are the same numbers. Set up once
+// per source (its value pattern), then add() per row.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12's AVX-512 headers, as in kernel.hpp
-inline void accumulate_row9(double* out, const double* w, int count, const double* values) {
-  alignas(64) static constexpr long long point_of[9][8] = {
-      {0, 0, 0, 0, 0, 0, 0, 0}, {0, 1, 1, 1, 1, 1, 1, 1}, {1, 1, 2, 2, 2, 2, 2, 2}, {2, 2, 2, 3, 3, 3, 3, 3},
-      {3, 3, 3, 3, 4, 4, 4, 4}, {4, 4, 4, 4, 4, 5, 5, 5}, {5, 5, 5, 5, 5, 5, 6, 6}, {6, 6, 6, 6, 6, 6, 6, 7},
-      {7, 7, 7, 7, 7, 7, 7, 7}};
-  alignas(64) static constexpr long long component_of[9][8] = {
-      {0, 1, 2, 3, 4, 5, 6, 7}, {8, 0, 1, 2, 3, 4, 5, 6}, {7, 8, 0, 1, 2, 3, 4, 5}, {6, 7, 8, 0, 1, 2, 3, 4},
-      {5, 6, 7, 8, 0, 1, 2, 3}, {4, 5, 6, 7, 8, 0, 1, 2}, {3, 4, 5, 6, 7, 8, 0, 1}, {2, 3, 4, 5, 6, 7, 8, 0},
-      {1, 2, 3, 4, 5, 6, 7, 8}};
-  const __m512d v_lo = _mm512_loadu_pd(values), v_hi = _mm512_set1_pd(values[8]);
-  __m512d pattern[9];
-  __m512i spread[9];
-  for (int c = 0; c < 9; ++c) {
-    pattern[c] = _mm512_permutex2var_pd(v_lo, _mm512_load_si512(component_of[c]), v_hi);
-    spread[c] = _mm512_load_si512(point_of[c]);
+class Row9Accumulator {
+ public:
+  explicit Row9Accumulator(const double* values) {
+    alignas(64) static constexpr long long component_of[9][8] = {
+        {0, 1, 2, 3, 4, 5, 6, 7}, {8, 0, 1, 2, 3, 4, 5, 6}, {7, 8, 0, 1, 2, 3, 4, 5}, {6, 7, 8, 0, 1, 2, 3, 4},
+        {5, 6, 7, 8, 0, 1, 2, 3}, {4, 5, 6, 7, 8, 0, 1, 2}, {3, 4, 5, 6, 7, 8, 0, 1}, {2, 3, 4, 5, 6, 7, 8, 0},
+        {1, 2, 3, 4, 5, 6, 7, 8}};
+    const __m512d v_lo = _mm512_loadu_pd(values), v_hi = _mm512_set1_pd(values[8]);
+    for (int c = 0; c < 9; ++c)
+      pattern_[c] = _mm512_permutex2var_pd(v_lo, _mm512_load_si512(component_of[c]), v_hi);
   }
-  for (int i = 0; i < count; i += 8) {
-    const int n = std::min(8, count - i);
-    const __m512d wv = _mm512_maskz_loadu_pd(static_cast<__mmask8>((1u << n) - 1), w + i);
-    double* o = out + 9 * static_cast<std::size_t>(i);
-    const int doubles = 9 * n;
-    for (int c = 0; 8 * c < doubles; ++c) {
-      const int left = doubles - 8 * c;
-      const __mmask8 m = left >= 8 ? static_cast<__mmask8>(0xff) : static_cast<__mmask8>((1u << left) - 1);
-      const __m512d acc = _mm512_maskz_loadu_pd(m, o + 8 * c);
-      _mm512_mask_storeu_pd(o + 8 * c, m, _mm512_fmadd_pd(_mm512_permutexvar_pd(spread[c], wv), pattern[c], acc));
+  void add(double* out, const double* w, int count) const {
+    alignas(64) static constexpr long long point_of[9][8] = {
+        {0, 0, 0, 0, 0, 0, 0, 0}, {0, 1, 1, 1, 1, 1, 1, 1}, {1, 1, 2, 2, 2, 2, 2, 2}, {2, 2, 2, 3, 3, 3, 3, 3},
+        {3, 3, 3, 3, 4, 4, 4, 4}, {4, 4, 4, 4, 4, 5, 5, 5}, {5, 5, 5, 5, 5, 5, 6, 6}, {6, 6, 6, 6, 6, 6, 6, 7},
+        {7, 7, 7, 7, 7, 7, 7, 7}};
+    for (int i = 0; i < count; i += 8) {
+      const int n = std::min(8, count - i);
+      const __m512d wv = _mm512_maskz_loadu_pd(static_cast<__mmask8>((1u << n) - 1), w + i);
+      double* o = out + 9 * static_cast<std::size_t>(i);
+      const int doubles = 9 * n;
+      for (int c = 0; 8 * c < doubles; ++c) {
+        const int left = doubles - 8 * c;
+        const __mmask8 m = left >= 8 ? static_cast<__mmask8>(0xff) : static_cast<__mmask8>((1u << left) - 1);
+        const __m512d acc = _mm512_maskz_loadu_pd(m, o + 8 * c);
+        const __m512d wc = _mm512_permutexvar_pd(_mm512_load_si512(point_of[c]), wv);
+        _mm512_mask_storeu_pd(o + 8 * c, m, _mm512_fmadd_pd(wc, pattern_[c], acc));
+      }
     }
   }
-}
+
+ private:
+  __m512d pattern_[9];
+};
 #pragma GCC diagnostic pop
+#elif defined(__AVX2__) && defined(__FMA__)
+#define CVD_CG_ROW9_VECTOR 1
+// The same for AVX2: four points (nine 4-wide vectors) at a time; vector c
+// holds entries 4c .. 4c+3 of the block, i.e. point (4c + l) / 9 and
+// component (4c + l) % 9 in lane l. Masked loads and stores only at a
+// row's end (they are slow on some CPUs).
+class Row9Accumulator {
+ public:
+  explicit Row9Accumulator(const double* values) {
+    for (int c = 0; c < 9; ++c)
+      pattern_[c] = _mm256_setr_pd(values[(4 * c) % 9], values[(4 * c + 1) % 9], values[(4 * c + 2) % 9],
+                                   values[(4 * c + 3) % 9]);
+  }
+  void add(double* out, const double* w, int count) const {
+    // 32-bit lane pairs picking each entry's point weight (a double as two
+    // floats): entry 4c + l is point (4c + l) / 9.
+    struct Picks {
+      alignas(32) int at[9][8];
+    };
+    static constexpr Picks pick = [] {
+      Picks p{};
+      for (int c = 0; c < 9; ++c)
+        for (int l = 0; l < 4; ++l) p.at[c][2 * l] = 2 * ((4 * c + l) / 9), p.at[c][2 * l + 1] = 2 * ((4 * c + l) / 9) + 1;
+      return p;
+    }();
+    const __m256d iota = _mm256_set_pd(3, 2, 1, 0);
+    auto first = [&iota](int n) {
+      return _mm256_castpd_si256(_mm256_cmp_pd(iota, _mm256_set1_pd(static_cast<double>(n)), _CMP_LT_OQ));
+    };
+    for (int i = 0; i < count; i += 4) {
+      const int n = std::min(4, count - i);
+      const __m256d wv = n == 4 ? _mm256_loadu_pd(w + i) : _mm256_maskload_pd(w + i, first(n));
+      double* o = out + 9 * static_cast<std::size_t>(i);
+      const int doubles = 9 * n;
+      for (int c = 0; 4 * c < doubles; ++c) {
+        const __m256i spread = _mm256_load_si256(reinterpret_cast<const __m256i*>(pick.at[c]));
+        const __m256d wc = _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(wv), spread));
+        const int left = doubles - 4 * c;
+        if (left >= 4) {
+          _mm256_storeu_pd(o + 4 * c, _mm256_fmadd_pd(wc, pattern_[c], _mm256_loadu_pd(o + 4 * c)));
+        } else {
+          const __m256i m = first(left);
+          _mm256_maskstore_pd(o + 4 * c, m, _mm256_fmadd_pd(wc, pattern_[c], _mm256_maskload_pd(o + 4 * c, m)));
+        }
+      }
+    }
+  }
+
+ private:
+  __m256d pattern_[9];
+};
 #endif
 
 // Src must provide start (Point), end (Point; = start for a point source)
@@ -200,6 +260,15 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
         Point mid{}, seg{};
         for (int c = 0; c < 3; ++c) mid[c] = 0.5 * (src.start[c] + src.end[c]) - L.origin[c], seg[c] = src.end[c] - src.start[c];
         const double reach = radius + 0.5 * std::sqrt(dot3(seg, seg));
+#if defined(CVD_CG_ROW9_VECTOR)
+        // The contact tensor's rows go through the vector accumulator, set
+        // up once per source.
+        auto make_row9 = [&src] {
+          if constexpr (nv == 9) return Row9Accumulator(src.values.data());
+          else return 0;
+        };
+        [[maybe_unused]] const auto row9 = make_row9();
+#endif
         const double reach2 = reach * reach;
         const double m0 = dot3(mid, unit[0]), m1 = dot3(mid, unit[1]), m2 = dot3(mid, unit[2]);
         for (int k = bx[4]; k <= bx[5]; ++k) {
@@ -219,9 +288,9 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
             const Point first{row[0] + ilo * L.axis[0][0], row[1] + ilo * L.axis[0][1], row[2] + ilo * L.axis[0][2]};
             const int count = ihi - ilo + 1;
             row_weights(src, first, L.axis[0], count, wrow.data());
-#if defined(__AVX512F__)
+#if defined(CVD_CG_ROW9_VECTOR)
             if constexpr (nv == 9) {
-              accumulate_row9(o + static_cast<std::size_t>(ilo) * nv, wrow.data(), count, src.values.data());
+              row9.add(o + static_cast<std::size_t>(ilo) * nv, wrow.data(), count);
               continue;
             }
 #endif

@@ -160,17 +160,24 @@ TEST(SettledPacking, PointwiseAntisymmetricPartFallsAtLeastLikeOneOverOmega) {
   for (std::size_t i = 0; i + 1 < ratio.size(); ++i) EXPECT_GT(ratio[i] / ratio[i + 1], 1.8) << "omega " << omegas[i];
 }
 
-// The AVX-512 build of the contact loop (taken at run time on CPUs that
+// Each vector build of the contact loop (taken at run time on CPUs that
 // have it) and the portable one give the same fields to round-off, on every
-// tensor component of a 3D box through the settled frictional packing.
-TEST(SettledPacking, VectorAndPortableRoutesAgree) {
-  if (!engine_row_is_vectorised()) GTEST_SKIP() << "no AVX-512 route on this build/CPU";
+// tensor component of a 3D box through the settled frictional packing. A
+// build this CPU cannot run is reported skipped.
+class CgVectorRoute : public testing::TestWithParam<CgRoute> {};
+
+TEST_P(CgVectorRoute, AgreesWithThePortableRoute) {
+  const CgRoute route = GetParam();
+  if (!cg_route_available(route))
+    GTEST_SKIP() << "route " << cg_route_name(route) << " not built or not supported by this CPU: not run";
+  std::printf("[ route    ] %s: run\n", cg_route_name(route));
   const DemRun& r = settled_run();
   const auto d = dem::derive(r.config);
   const Lattice box =
       box_lattice({-0.5 * d.lx - 1, -0.5 * d.ly - 1, 0.0}, {0.5 * d.lx + 1, 0.5 * d.ly + 1, d.top_height + 1}, 0.2);
   CgOptions fast, peer;
-  peer.vector_route = false;
+  fast.route = route;
+  peer.route = CgRoute::portable;
   for (const dem::Snapshot* s : {&r.result.initial, &r.result.final_state}) {
     const Fields a = coarse_grain(*s, Samples::of(box), fast), b = coarse_grain(*s, Samples::of(box), peer);
     ASSERT_EQ(a.contact.size(), b.contact.size());
@@ -179,12 +186,15 @@ TEST(SettledPacking, VectorAndPortableRoutesAgree) {
       diff = std::max(diff, std::abs(a.contact[k] - b.contact[k]));
       peak = std::max(peak, std::abs(b.contact[k]));
     }
-    std::printf("[ measured ] %zu points: vector vs portable route, max difference / max = %.3g\n", box.size(),
-                diff / peak);
+    std::printf("[ measured ] %zu points: %s vs portable route, max difference / max = %.3g\n", box.size(),
+                cg_route_name(route), diff / peak);
     EXPECT_GT(peak, 1.0);
     EXPECT_LT(diff, 1e-12 * peak);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(SettledPacking, CgVectorRoute, testing::Values(CgRoute::avx2, CgRoute::avx512),
+                         [](const testing::TestParamInfo<CgRoute>& route_info) { return std::string(cg_route_name(route_info.param)); });
 
 // Central-difference divergence d_b sigma_ab at the middle node of a
 // 3 x 3 x 3 lattice of spacing h.

@@ -184,26 +184,31 @@ TEST(LineIntegral, RowFormMatchesPointForm) {
   EXPECT_LT(worst, 1e-12);
 }
 
-// The engine's row forms, portable and (where the CPU runs it) the AVX-512
-// build, at cutoffs that keep every argument in ErfcWide (1.5, 3) and one
-// that sends points to the scalar route (5).
-TEST(LineIntegral, EngineRowFormsMatchPointForm) {
-  std::cout << "[ measured ] AVX-512 route: " << (engine_row_is_vectorised() ? "built and run" : "not available here")
-            << "\n";
-  for (bool vector_route : {false, true}) {
-    if (vector_route && !engine_row_is_vectorised()) continue;
-    for (double cutoff : {1.5, 3.0, 5.0}) {
-      const double worst = worst_row_vs_point(
-          [vector_route](const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br, double* w) {
-            engine_line_weights_row(k, p0, step, count, br, w, vector_route);
-          },
-          cutoff, 7);
-      std::cout << "[ measured ] " << (vector_route ? "AVX-512" : "portable") << " row form, cutoff " << cutoff
-                << ": worst difference from the point form / row peak: " << worst << "\n";
-      EXPECT_LT(worst, 1e-12) << "cutoff " << cutoff;
-    }
+// The engine's row forms, each build its own test (a build this CPU cannot
+// run is reported skipped), at cutoffs that keep every argument in ErfcWide
+// (1.5, 3) and one that sends points to the scalar route (5).
+class CgRouteRowForm : public testing::TestWithParam<CgRoute> {};
+
+TEST_P(CgRouteRowForm, MatchesPointForm) {
+  const CgRoute route = GetParam();
+  if (!cg_route_available(route))
+    GTEST_SKIP() << "route " << cg_route_name(route) << " not built or not supported by this CPU: not run";
+  std::cout << "[ route    ] " << cg_route_name(route) << ": run\n";
+  for (double cutoff : {1.5, 3.0, 5.0}) {
+    const double worst = worst_row_vs_point(
+        [route](const Kernel& k, const Vec3& p0, const Vec3& step, int count, const Branch& br, double* w) {
+          engine_line_weights_row(k, p0, step, count, br, w, route);
+        },
+        cutoff, 7);
+    std::cout << "[ measured ] " << cg_route_name(route) << " row form, cutoff " << cutoff
+              << ": worst difference from the point form / row peak: " << worst << "\n";
+    EXPECT_LT(worst, 1e-12) << "cutoff " << cutoff;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(LineIntegral, CgRouteRowForm,
+                         testing::Values(CgRoute::portable, CgRoute::avx2, CgRoute::avx512),
+                         [](const testing::TestParamInfo<CgRoute>& route_info) { return std::string(cg_route_name(route_info.param)); });
 
 TEST(Kernel, WideErfcTableMatchesTheLibrary) {
   const ErfcWide& t = erfc_wide();

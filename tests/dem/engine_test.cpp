@@ -88,47 +88,57 @@ Particles sheared_packing(const DemConfig& c, std::size_t drop = 0) {
   return p;
 }
 
-TEST(Engine, KernelRoutesAndThreadCountsGiveTheSameBits) {
+// Every compiled kernel route, each its own test: a route this build or
+// CPU cannot run is reported skipped (with the reason), never passed.
+class KernelRouteTest : public testing::TestWithParam<KernelRoute> {
+ protected:
+  void SetUp() override {
+    if (!kernel_route_available(GetParam()))
+      GTEST_SKIP() << "route " << kernel_route_name(GetParam())
+                   << " not built or not supported by this CPU: not run";
+    std::printf("[ route    ] %s: run\n", kernel_route_name(GetParam()));
+  }
+};
+
+TEST_P(KernelRouteTest, GivesThePortableBitsOnEveryThreadCount) {
   // Each particle's force is summed in one order whatever the thread count
   // (own pairs, then its neighbours' shares in list order), and the kernel's
   // variants differ only in instruction set (no FMA contraction, IEEE sqrt
-  // and division): every combination must give the same bits. With 3 and 4
-  // threads on 36 particles per layer a thread's pairs reach past its
-  // neighbour's range.
+  // and division): every combination must give the bits of the portable
+  // route on one thread. With 3 and 4 threads on 36 particles per layer a
+  // thread's pairs reach past its neighbour's range.
+  const KernelRoute route = GetParam();
   DemConfig c = scene("[box]\nn = 3\nlayers = 4\n[contact]\nmu = 0.5\n");
   c.protocol.skin = 0.002;
   int checked = 0;
   for (std::size_t drop : {0, 3}) {
-    auto run = [&](int threads, KernelRoute route) {
+    auto run = [&](int threads, KernelRoute r) {
       Engine e(c, sheared_packing(c, drop), threads);
-      e.set_kernel_route(route);
+      e.set_kernel_route(r);
+      EXPECT_EQ(e.kernel_route(), r);
       e.setup();
       e.run(1500);
       EXPECT_GT(e.neighbours().builds(), 5);
       return e.particles();
     };
     const Particles ref = run(1, KernelRoute::portable);
-    for (KernelRoute route : {KernelRoute::portable, KernelRoute::avx512}) {
-      if (!kernel_route_available(route)) continue;
-      for (int threads : {1, 2, 3, 4}) {
-        const Particles a = run(threads, route);
-        const std::string what = std::string(kernel_route_name(route)) + ", " +
-                                 std::to_string(threads) + " threads, " +
-                                 std::to_string(a.size()) + " particles";
-        for (std::size_t i = 0; i < ref.size(); ++i) {
-          ASSERT_EQ(a.x[i], ref.x[i]) << what;
-          ASSERT_EQ(a.z[i], ref.z[i]) << what;
-          ASSERT_EQ(a.wy[i], ref.wy[i]) << what;
-          ASSERT_EQ(a.fx[i], ref.fx[i]) << what;
-        }
-        ++checked;
+    for (int threads : {1, 2, 3, 4}) {
+      const Particles a = run(threads, route);
+      const std::string what = std::string(kernel_route_name(route)) + ", " + std::to_string(threads) +
+                               " threads, " + std::to_string(a.size()) + " particles";
+      for (std::size_t i = 0; i < ref.size(); ++i) {
+        ASSERT_EQ(a.x[i], ref.x[i]) << what;
+        ASSERT_EQ(a.z[i], ref.z[i]) << what;
+        ASSERT_EQ(a.wy[i], ref.wy[i]) << what;
+        ASSERT_EQ(a.fx[i], ref.fx[i]) << what;
       }
+      ++checked;
     }
   }
-  EXPECT_GE(checked, 8);
+  EXPECT_EQ(checked, 8);
 }
 
-TEST(Engine, VectorKernelStepsAsTheScalarLawDoes) {
+TEST_P(KernelRouteTest, StepsAsTheScalarLawDoes) {
   // The time step against velocity Verlet written out here with the serial
   // half-list path (law::evaluate contact by contact), on unequal spheres
   // (the kernel gathers radii and masses then), sliding, with rebuilds, and a
@@ -142,6 +152,7 @@ TEST(Engine, VectorKernelStepsAsTheScalarLawDoes) {
   }
   const int steps = 800;
   Engine e(c, start, 2);
+  e.set_kernel_route(GetParam());
   e.setup();
   e.run(steps);
 
@@ -166,12 +177,18 @@ TEST(Engine, VectorKernelStepsAsTheScalarLawDoes) {
     df = std::max(df, std::fabs(p.fz[i] - e.particles().fz[i]));
   }
   // Only the order of summation differs.
-  std::printf("vector kernel against the scalar law after %d steps: position %.2g, spin %.2g, force %.2g\n",
-              steps, dx, dw, df);
+  std::printf("%s kernel against the scalar law after %d steps: position %.2g, spin %.2g, force %.2g\n",
+              kernel_route_name(GetParam()), steps, dx, dw, df);
   EXPECT_LT(dx, 1e-12);
   EXPECT_LT(dw, 1e-9);
   EXPECT_LT(df, 1e-9);
 }
+
+INSTANTIATE_TEST_SUITE_P(Engine, KernelRouteTest,
+                         testing::Values(KernelRoute::portable, KernelRoute::avx2, KernelRoute::avx512),
+                         [](const testing::TestParamInfo<KernelRoute>& route_info) {
+                           return std::string(kernel_route_name(route_info.param));
+                         });
 
 TEST(Engine, ReadingTheListsBetweenRunsChangesNothing) {
   // The kernel keeps its own copy of the histories; every access to the

@@ -153,7 +153,8 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
 
   const int threads = threads_arg > 0 ? threads_arg : c.protocol.threads;
   dem::Particles packing = dem::fcc_packing(c);
-  dem::Engine engine(c, packing, dem::effective_threads(threads, packing.size()));
+  // 0: 1 or all cores, whichever measures faster (the result is the same).
+  dem::Engine engine(c, packing, threads);
   const auto loaded = dem::loaded_particles(c.box, c.load.particles);
 
   // Resume from a checkpoint of the same scene.
@@ -204,8 +205,9 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
 
   const auto d = dem::derive(c);
   if (!resuming)
-    fmt::print("dem: {} particles, dt = {:.6g} (t_c/dt = {:.3g}), {} thread(s)\n", d.particles, d.dt,
-               d.t_c_pair / d.dt, engine.threads());
+    fmt::print("dem: {} particles, dt = {:.6g} (t_c/dt = {:.3g}), {}{} thread(s){}\n", d.particles, d.dt,
+               d.t_c_pair / d.dt, engine.requested_threads() > 0 || engine.threads() == 1 ? "" : "1 or ",
+               engine.threads(), engine.requested_threads() > 0 || engine.threads() == 1 ? "" : " by measured speed");
 
   ProgressLine progress(isatty(STDERR_FILENO) != 0);
   dem::ProtocolHooks hooks;
@@ -305,6 +307,9 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   dem::DemSummary s;
   s.particles = static_cast<long>(r.final_state.size());
   s.threads = engine.threads();
+  s.threads_by_speed = engine.requested_threads() <= 0 && engine.threads() > 1;
+  s.steps_on_one_thread = engine.steps_on(1);
+  s.steps_on_all_threads = engine.threads() > 1 ? engine.steps_on(engine.threads()) : 0;
   s.dt = c.protocol.dt;
   s.settle = numbers(r.settle);
   s.relax = numbers(r.relax);

@@ -7,6 +7,7 @@ add_library(cvd_dem STATIC
   pair_kernel.cpp
   pair_kernel_portable.cpp
   engine.cpp
+  thread_picker.cpp
   lammps_deck.cpp
   lammps_dump.cpp
   protocol.cpp

@@ -165,6 +165,9 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
   json j = {
       {"particles", s.particles},
       {"threads", s.threads},
+      {"thread_choice", {{"by_speed", s.threads_by_speed},
+                         {"steps_on_1", s.steps_on_one_thread},
+                         {"steps_on_" + std::to_string(s.threads), s.steps_on_all_threads}}},
       {"dt", s.dt},
       {"steps", s.relax.end_step},
       {"settle", stage(s.settle)},

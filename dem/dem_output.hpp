@@ -30,7 +30,12 @@ struct StageNumbers {
 
 struct DemSummary {
   long particles = 0;
-  int threads = 0;
+  int threads = 0;  // the most threads a step used
+  // Whether the count was chosen by measured speed, and the steps run on
+  // one thread and on `threads` threads (this process; a resumed run counts
+  // from its checkpoint).
+  bool threads_by_speed = false;
+  std::int64_t steps_on_one_thread = 0, steps_on_all_threads = 0;
   double dt = 0;
   StageNumbers settle, relax;
   double wall_seconds = 0;

@@ -1,6 +1,7 @@
 #include "dem/engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <omp.h>
 
@@ -17,7 +18,10 @@ int effective_threads(int requested, std::size_t particles) {
 Engine::Engine(const DemConfig& c, Particles initial, int threads)
     : config_(c),
       dt_(c.protocol.dt),
+      requested_threads_(threads),
       threads_(threads > 0 ? threads : omp_get_max_threads()),
+      picker_(threads > 0 ? 1 : threads_, static_cast<std::int64_t>(initial.size()),
+              effective_threads(threads, initial.size())),
       p_(std::move(initial)),
       ff_(make_force_field(c, c.protocol.dt)),
       nl_(c.protocol.skin, threads_) {
@@ -33,9 +37,29 @@ void Engine::setup() {
   history_loaded_ = false;
 }
 
+void Engine::set_threads(int threads) {
+  requested_threads_ = threads;
+  threads_ = threads > 0 ? threads : omp_get_max_threads();
+  picker_ = ThreadPicker(threads > 0 ? 1 : threads_, static_cast<std::int64_t>(p_.size()),
+                         effective_threads(threads, p_.size()));
+}
+
 void Engine::run(std::int64_t steps) {
   if (steps <= 0) return;
-  run_threaded(steps);
+  if (requested_threads_ > 0) {
+    run_threaded(steps, threads_);
+    picker_.record(threads_, steps, 0.0);  // counted, not timed (nothing to choose)
+    return;
+  }
+  // Slices on the thread count the picker measures or prefers.
+  while (steps > 0) {
+    const ThreadPicker::Slice slice = picker_.next(steps);
+    const auto t0 = std::chrono::steady_clock::now();
+    run_threaded(slice.steps, slice.threads);
+    picker_.record(slice.threads, slice.steps,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    steps -= slice.steps;
+  }
 }
 
 namespace {
@@ -67,9 +91,8 @@ void balance_blocks(const PairBlocks& fl, const NeighbourList& nl, std::vector<i
 
 }  // namespace
 
-void Engine::run_threaded(std::int64_t steps) {
+void Engine::run_threaded(std::int64_t steps, int nt) {
   const int np = static_cast<int>(p_.size());
-  const int nt = threads_;
   const int lanes = PairBlocks::lanes;
   // The kernel's blocks from the canonical half list, if that may have changed.
   if (!layout_valid_ || blocks_.particles != np) {

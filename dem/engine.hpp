@@ -10,6 +10,7 @@
 #include "dem/pair_kernel.hpp"
 #include "dem/particles.hpp"
 #include "dem/snapshot.hpp"
+#include "dem/thread_picker.hpp"
 
 namespace cvd::dem {
 
@@ -18,15 +19,15 @@ struct Energies {
   double total() const { return translational + rotational; }
 };
 
-// Threads worth using for n particles: below about 2000 particles per
-// thread the two barriers per step cost more than the work they split
-// (measured on 2 shared cores), so small runs use fewer threads. requested
-// <= 0 means all cores.
+// The thread count to try first for n particles (ThreadPicker then
+// measures): one below about 2000 particles per thread, where two barriers
+// per step weigh most. requested <= 0 means all cores.
 int effective_threads(int requested, std::size_t particles);
 
 class Engine {
  public:
-  // threads <= 0: all cores (omp_get_max_threads).
+  // threads > 0: that many; threads <= 0: 1 or all cores
+  // (omp_get_max_threads), whichever runs faster (ThreadPicker).
   Engine(const DemConfig& c, Particles initial, int threads);
 
   // LAMMPS `run` setup: forces of the current state without advancing the
@@ -72,12 +73,22 @@ class Engine {
   std::int64_t step_count() const { return step_; }
   void set_step_count(std::int64_t s) { step_ = s; }
   double dt() const { return dt_; }
+  // The most threads a step uses, and the request as given to the
+  // constructor (<= 0: chosen by speed).
   int threads() const { return threads_; }
+  int requested_threads() const { return requested_threads_; }
+  // Changes the request (as in the constructor) between runs: the result
+  // is the same bit for bit whatever the thread count.
+  void set_threads(int threads);
+  // Steps run so far on one thread and on threads() threads.
+  std::int64_t steps_on(int threads) const { return picker_.steps_on(threads); }
 
  private:
   DemConfig config_;
   double dt_;
+  int requested_threads_;
   int threads_;
+  ThreadPicker picker_;
   Particles p_;
   ForceField ff_;
   // Mutable: a const reader of the lists gets the kernel's newer
@@ -97,7 +108,7 @@ class Engine {
     if (blocks_ahead_) blocks_.store_history(nl_.pairs());
     blocks_ahead_ = false;
   }
-  void run_threaded(std::int64_t steps);
+  void run_threaded(std::int64_t steps, int nt);
 };
 
 }  // namespace cvd::dem

@@ -1,4 +1,4 @@
-# Coarse-graining (physics.md §6). grid.cpp is compiled into cvd_dem (the
+# Coarse-graining (docs/model.md §6). grid.cpp is compiled into cvd_dem (the
 # FEM samples the same grids); cvd_cg links it from there.
 add_library(cvd_cg STATIC
   kernel.cpp

@@ -1,5 +1,5 @@
 #pragma once
-// The coarse-graining kernel of physics.md §6 and its line integral.
+// The coarse-graining kernel of docs/model.md §6 and its line integral.
 //
 //   phi(R) = exp(-|R|^2 / w^2) / (pi^(3/2) w^3)     (w = omega; std. deviation w/sqrt 2)
 //

@@ -78,7 +78,7 @@ FireResult fire_relax(Engine& e, const FireOptions& o) {
 FireResult fire_relax_scaled(Engine& e, const DemConfig& c, double dt_factor, const FireOptions& o) {
   DemConfig fast = c;
   fast.protocol.dt = c.protocol.dt * dt_factor;
-  Engine f(fast, e.particles(), e.threads());
+  Engine f(fast, e.particles(), e.requested_threads());
   f.neighbours().restore(e.neighbours().state());
   const FireResult r = fire_relax(f, o);
   e.particles() = f.particles();

@@ -5,6 +5,7 @@ add_executable(cvd_dem_tests
   lammps_compare_test.cpp
   cli_test.cpp
   load_ramp_test.cpp
+  thread_picker_test.cpp
 )
 target_link_libraries(cvd_dem_tests PRIVATE cvd_dem cvd_scene nlohmann_json::nlohmann_json GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_dem_tests PRIVATE ${CVD_TEST_DEFINITIONS})

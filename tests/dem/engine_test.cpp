@@ -190,6 +190,32 @@ INSTANTIATE_TEST_SUITE_P(Engine, KernelRouteTest,
                            return std::string(kernel_route_name(route_info.param));
                          });
 
+TEST(Engine, ChangingTheThreadCountBetweenRunsGivesTheSameBits) {
+  // What the speed-chosen thread count does: runs of one engine on 2, 1, 3
+  // and again 2 threads, and a speed-chosen stretch, against one
+  // uninterrupted run on one thread.
+  DemConfig c = scene("[box]\nn = 3\nlayers = 4\n[contact]\nmu = 0.5\n");
+  c.protocol.skin = 0.002;
+  Engine whole(c, sheared_packing(c), 1);
+  whole.setup();
+  whole.run(2000);
+  Engine parts(c, sheared_packing(c), 2);
+  parts.setup();
+  for (int threads : {2, 1, 3, 0}) {
+    parts.set_threads(threads);
+    parts.run(500);
+  }
+  EXPECT_GT(parts.neighbours().builds(), 5);
+  const Particles& a = whole.particles();
+  const Particles& b = parts.particles();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.x[i], b.x[i]);
+    ASSERT_EQ(a.z[i], b.z[i]);
+    ASSERT_EQ(a.wy[i], b.wy[i]);
+    ASSERT_EQ(a.fx[i], b.fx[i]);
+  }
+}
+
 TEST(Engine, ReadingTheListsBetweenRunsChangesNothing) {
   // The kernel keeps its own copy of the histories; every access to the
   // lists between runs (snapshot, state, a non-const neighbours()) copies

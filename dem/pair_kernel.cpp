@@ -25,6 +25,8 @@ bool initial_integrate_avx512(Particles&, BodyRecords&, const NeighbourList&, do
 void final_integrate_portable(Particles&, double, int, int);
 void final_integrate_avx2(Particles&, double, int, int);
 void final_integrate_avx512(Particles&, double, int, int);
+double wall_kernel_avx2(Particles&, WallList&, const law::Params&, const WallPlane&, bool, const int*,
+                        int);
 double wall_kernel_avx512(Particles&, WallList&, const law::Params&, const WallPlane&, bool,
                           const int*, int);
 }  // namespace detail
@@ -191,25 +193,28 @@ void remaining_j_side_forces(const PairBlocks& pb, int b0, int b1, const ForceAr
 
 double body_blocks_forces(KernelRoute route, Particles& p, NeighbourList& nl, const ForceField& ff,
                           bool update, int begin, int end) {
+  using WallKernel = double (*)(Particles&, WallList&, const law::Params&, const WallPlane&, bool, const int*, int);
+  WallKernel wall_kernel = nullptr;
 #if defined(CVD_DEM_AVX512_VARIANT)
-  if (route == KernelRoute::avx512) {
-    // Each wall over its listed particles in [begin, end), in wall order,
-    // then gravity and the load: per particle the additions of body_forces.
-    double max_overlap = 0;
-    for (int w = 0; w < wall_count; ++w) {
-      WallList& wl = nl.walls()[w];
-      const auto lo = std::lower_bound(wl.near.begin(), wl.near.end(), begin);
-      const auto hi = std::lower_bound(lo, wl.near.end(), end);
-      if (lo == hi) continue;
-      max_overlap = std::max(max_overlap, detail::wall_kernel_avx512(p, wl, ff.wall[w], ff.planes[w], update,
-                                                                     &*lo, static_cast<int>(hi - lo)));
-    }
-    gravity_and_load(p, ff.gravity, begin, end);
-    return max_overlap;
-  }
+  if (route == KernelRoute::avx512) wall_kernel = detail::wall_kernel_avx512;
 #endif
-  (void)route;
-  return body_forces(p, nl, ff, update, begin, end);
+#if defined(CVD_DEM_AVX2_VARIANT)
+  if (route == KernelRoute::avx2) wall_kernel = detail::wall_kernel_avx2;
+#endif
+  if (!wall_kernel) return body_forces(p, nl, ff, update, begin, end);
+  // Each wall over its listed particles in [begin, end), in wall order,
+  // then gravity and the load: per particle the additions of body_forces.
+  double max_overlap = 0;
+  for (int w = 0; w < wall_count; ++w) {
+    WallList& wl = nl.walls()[w];
+    const auto lo = std::lower_bound(wl.near.begin(), wl.near.end(), begin);
+    const auto hi = std::lower_bound(lo, wl.near.end(), end);
+    if (lo == hi) continue;
+    max_overlap = std::max(max_overlap, wall_kernel(p, wl, ff.wall[w], ff.planes[w], update, &*lo,
+                                                    static_cast<int>(hi - lo)));
+  }
+  gravity_and_load(p, ff.gravity, begin, end);
+  return max_overlap;
 }
 
 bool initial_integrate_blocks(KernelRoute route, Particles& p, BodyRecords& records,

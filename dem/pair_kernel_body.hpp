@@ -301,11 +301,58 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   return max_overlap;
 }
 
-#if defined(__AVX512F__)
-// Wall w on its listed particles idx[0 .. n) (ascending, distinct), as
-// wall_force in forces.cpp does it one at a time: law::evaluate with the
-// wall's radius 0, velocity 0 and m_eff = m_i, here branch-free over 8
-// lanes (gathers and scatters: a wall list is short), adding into p.f, p.t.
+#if defined(CVD_DEM_VECTOR_LANES)
+// Wall w on particle i, as wall_force in forces.cpp does it: law::evaluate
+// with the wall's radius 0, velocity 0 and m_eff = m_i, branch-free for a
+// vector lane. (s0, s1, s2) is the particle's stored wall shear, updated in
+// place and zeroed when it does not touch; the force and torque are zero
+// then.
+struct WallLane {
+  double fx, fy, fz, tx, ty, tz, overlap;
+  std::int64_t touching;  // 0 or 1; 64-bit, so that the lanes are as wide as the doubles'
+};
+
+template <bool Update>
+inline WallLane wall_lane(double c, double position, bool above, int axis, double radi, double meff,
+                          double vr1, double vr2, double vr3, double wxi, double wyi, double wzi,
+                          const law::Params& lp, double& s0, double& s1, double& s2) {
+  // wall_offset: the distance vector from the plane, zero off its axis.
+  const double d = above ? c - position : -(position - c);
+  const double dx = axis == 0 ? d : 0.0, dy = axis == 1 ? d : 0.0, dz = axis == 2 ? d : 0.0;
+  const double rsq = dx * dx + dy * dy + dz * dz;
+  const bool touching = !(rsq > radi * radi);
+  const double r = std::sqrt(rsq);
+  const double rinv = 1.0 / r;
+  const double rsqinv = 1.0 / rsq;
+  const double wr1 = radi * wxi * rinv;
+  const double wr2 = radi * wyi * rinv;
+  const double wr3 = radi * wzi * rinv;
+  const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
+  const double damp = meff * lp.gamma_n * vnnr * rsqinv;
+  const double ccel = lp.kn * (radi - r) * rinv - damp;
+  const TangentialForce ft = tangential_lane<Update>(dx, dy, dz, rsqinv, r, vr1, vr2, vr3, vnnr, wr1, wr2, wr3,
+                                                     ccel, meff, lp.kt, lp.gamma_t, lp.mu, lp.dt, s0, s1, s2);
+  const double fs1 = ft.fs1, fs2 = ft.fs2, fs3 = ft.fs3;
+  s0 = touching ? s0 : 0.0;
+  s1 = touching ? s1 : 0.0;
+  s2 = touching ? s2 : 0.0;
+  WallLane out;
+  out.touching = touching ? 1 : 0;
+  out.fx = touching ? dx * ccel + fs1 : 0.0;
+  out.fy = touching ? dy * ccel + fs2 : 0.0;
+  out.fz = touching ? dz * ccel + fs3 : 0.0;
+  out.tx = touching ? radi * (rinv * (dy * fs3 - dz * fs2)) : 0.0;
+  out.ty = touching ? radi * (rinv * (dz * fs1 - dx * fs3)) : 0.0;
+  out.tz = touching ? radi * (rinv * (dx * fs2 - dy * fs1)) : 0.0;
+  out.overlap = touching ? radi - r : 0.0;
+  return out;
+}
+
+// Wall w on its listed particles idx[0 .. n) (ascending, distinct), adding
+// into p.f, p.t in the order of wall_force (each particle's wall terms in
+// wall order): the lanes gather their particles' data and compute
+// wall_lane; AVX-512 scatters the results from the vector loop, AVX2 (no
+// scatter) stores them per lane and adds them in a scalar loop after.
 template <bool Update>
 double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallPlane& plane,
                   const int* __restrict idx, int n) {
@@ -327,53 +374,73 @@ double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallP
   double* __restrict tya = p.ty.data();
   double* __restrict tza = p.tz.data();
   double* __restrict shear = wl.shear.data();
-  const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
-               dt = lp.dt;
   const int axis = plane.axis;
   const double* __restrict coord = axis == 0 ? x : axis == 1 ? y : z;
   const double position = plane.position;
   const bool above = plane.sign > 0;
   double max_overlap = 0;
+#if defined(__AVX512F__)
 #pragma omp simd reduction(max : max_overlap)
   for (int k = 0; k < n; ++k) {
     const std::int64_t i = idx[k];
-    // wall_offset: the distance vector from the plane, zero off its axis.
-    const double c = coord[i];
-    const double d = above ? c - position : -(position - c);
-    const double dx = axis == 0 ? d : 0.0, dy = axis == 1 ? d : 0.0, dz = axis == 2 ? d : 0.0;
-    const double rsq = dx * dx + dy * dy + dz * dz;
-    const double radi = rad[i];
-    const bool touching = !(rsq > radi * radi);
-    const double r = std::sqrt(rsq);
-    const double rinv = 1.0 / r;
-    const double rsqinv = 1.0 / rsq;
-    const double wr1 = radi * wx[i] * rinv;
-    const double wr2 = radi * wy[i] * rinv;
-    const double wr3 = radi * wz[i] * rinv;
-    const double meff = m[i];
-    const double vr1 = vx[i], vr2 = vy[i], vr3 = vz[i];
-    const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
-    const double damp = meff * gamma_n * vnnr * rsqinv;
-    const double ccel = kn * (radi - r) * rinv - damp;
     double* sh = shear + 3 * i;
     double s0 = sh[0], s1 = sh[1], s2 = sh[2];
-    const TangentialForce ft = tangential_lane<Update>(dx, dy, dz, rsqinv, r, vr1, vr2, vr3, vnnr,
-                                                       wr1, wr2, wr3, ccel, meff, kt, gamma_t, mu,
-                                                       dt, s0, s1, s2);
-    const double fs1 = ft.fs1, fs2 = ft.fs2, fs3 = ft.fs3;
-    sh[0] = touching ? s0 : 0.0;
-    sh[1] = touching ? s1 : 0.0;
-    sh[2] = touching ? s2 : 0.0;
-    if (touching) {
-      fxa[i] += dx * ccel + fs1;
-      fya[i] += dy * ccel + fs2;
-      fza[i] += dz * ccel + fs3;
-      txa[i] -= radi * (rinv * (dy * fs3 - dz * fs2));
-      tya[i] -= radi * (rinv * (dz * fs1 - dx * fs3));
-      tza[i] -= radi * (rinv * (dx * fs2 - dy * fs1));
+    const WallLane o = wall_lane<Update>(coord[i], position, above, axis, rad[i], m[i], vx[i], vy[i], vz[i], wx[i],
+                                         wy[i], wz[i], lp, s0, s1, s2);
+    sh[0] = s0;
+    sh[1] = s1;
+    sh[2] = s2;
+    if (o.touching) {
+      fxa[i] += o.fx;
+      fya[i] += o.fy;
+      fza[i] += o.fz;
+      txa[i] -= o.tx;
+      tya[i] -= o.ty;
+      tza[i] -= o.tz;
     }
-    max_overlap = std::max(max_overlap, touching ? radi - r : 0.0);
+    max_overlap = std::max(max_overlap, o.overlap);
   }
+#else
+  constexpr int chunk = 8;
+  for (int k0 = 0; k0 < n; k0 += chunk) {
+    const int count = std::min(chunk, n - k0);
+    alignas(64) double s0[chunk], s1[chunk], s2[chunk];
+    alignas(64) double ofx[chunk], ofy[chunk], ofz[chunk], otx[chunk], oty[chunk], otz[chunk];
+    alignas(64) double ovl[chunk];
+    alignas(64) std::int64_t touching[chunk];
+    // 64-bit indices, so that the lanes are 4 wide as the doubles.
+    alignas(64) std::int64_t ii[chunk];
+    for (int l = 0; l < count; ++l) {
+      ii[l] = idx[k0 + l];
+      const double* sh = shear + 3 * ii[l];
+      s0[l] = sh[0], s1[l] = sh[1], s2[l] = sh[2];
+    }
+#pragma omp simd
+    for (int l = 0; l < count; ++l) {
+      const std::int64_t i = ii[l];
+      const WallLane o = wall_lane<Update>(coord[i], position, above, axis, rad[i], m[i], vx[i], vy[i], vz[i],
+                                           wx[i], wy[i], wz[i], lp, s0[l], s1[l], s2[l]);
+      ofx[l] = o.fx, ofy[l] = o.fy, ofz[l] = o.fz;
+      otx[l] = o.tx, oty[l] = o.ty, otz[l] = o.tz;
+      ovl[l] = o.overlap;
+      touching[l] = o.touching;
+    }
+    for (int l = 0; l < count; ++l) {
+      const std::int64_t i = ii[l];
+      double* sh = shear + 3 * i;
+      sh[0] = s0[l], sh[1] = s1[l], sh[2] = s2[l];
+      if (touching[l]) {
+        fxa[i] += ofx[l];
+        fya[i] += ofy[l];
+        fza[i] += ofz[l];
+        txa[i] -= otx[l];
+        tya[i] -= oty[l];
+        tza[i] -= otz[l];
+      }
+      max_overlap = std::max(max_overlap, ovl[l]);
+    }
+  }
+#endif
   return max_overlap;
 }
 #endif
@@ -403,7 +470,7 @@ double CVD_DEM_KERNEL_VARIANT(const Particles& p, const BodyRecords& rec, PairBl
                  : blocks_forces<false, false>(p, rec, pb, lp, b0, b1, out);
 }
 
-#if defined(__AVX512F__)
+#if defined(CVD_DEM_VECTOR_LANES)
 double CVD_DEM_WALL_VARIANT(Particles& p, WallList& wl, const law::Params& lp,
                             const WallPlane& plane, bool update, const int* idx, int n) {
   return update ? wall_lanes<true>(p, wl, lp, plane, idx, n)

@@ -12,12 +12,14 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "build_info.hpp"
 #include "compare/comparison.hpp"
 #include "compare/run_dir_io.hpp"
 #include "compare/run_dir_reader.hpp"
 #include "compare_versions.hpp"
+#include "dem/cg/grid.hpp"
 #include "dem/derived.hpp"
 #include "dem/snapshot_io.hpp"
 
@@ -123,6 +125,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path dir(dir_arg);
   if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
+  const RunDirectoryLock lock(dir);
   const fs::path scene_path = dir / "scene.resolved.toml";
   if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
   const Scene scene = parse_scene_file(scene_path.string());
@@ -140,8 +143,11 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   s.config = scene.compare;
 
   compare::RunDirLayout layout{dir.string(), plane_grid(scene.compare.plane), scene.fem.enabled,
-                               scene.cg.side_walls};
-  json timings = json::object(), versions = json::object(), labels = json::object();
+                               scene.cg.side_walls, {}};
+  for (const auto& g : cg::requested_grids(scene.cg, scene.dem)) layout.grid_points[g.name] = g.size();
+  // The base's wall map (base_force.csv) is on the base grid whether or not cg.base asks for its stress.
+  layout.grid_points["base"] = cg::horizontal_plane("base", 0.0, d.lx, d.ly, scene.cg.spacing).size();
+  json timings = json::object(), versions = json::object(), labels = json::object(), constants = json::object();
   compare::ComparisonInput input;
   try {
     input = compare::read_comparison_input(layout, s);
@@ -153,6 +159,12 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
       if (auto secs = summary_seconds(j)) timings[stage] = *secs;
       collect_versions(j, stage, versions);
       if (j.contains("material") && j["material"].is_string()) labels[stage] = j["material"];
+      // Which elastic constants each FEM variant solved with, and why (the lattice's kt).
+      if (j.contains("C11")) {
+        json c = {{"material", j.value("material", "")}, {"C11", j["C11"]}, {"C12", j["C12"]}, {"C44", j["C44"]}};
+        if (j.contains("lattice")) c["lattice"] = j["lattice"];
+        constants[stage] = c;
+      }
     }
   } catch (const compare::InputFileError& e) {
     throw UsageError(e.what());
@@ -209,8 +221,18 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
                      {"fem_nu", scene.fem.poisson_ratio},
                      {"cg_omega", scene.cg.omega}};
   if (result.fitted_nu) scene_info["fitted_nu"] = *result.fitted_nu;
+  // The solids fitted in the box (cvd fit), where that stage ran.
+  std::optional<json> fitted_in_box;
+  if (const fs::path f = dir / "fit" / "summary.json"; fs::exists(f)) {
+    try {
+      fitted_in_box = compare::read_json(f.string());
+    } catch (const compare::InputFileError& e) {
+      throw UsageError(e.what());
+    }
+  }
   json extra = {{"scene", scene_info}, {"timings_seconds", timings}, {"versions", versions},
-                {"fem_labels", labels}};
+                {"fem_labels", labels}, {"fem_constants", constants}};
+  if (fitted_in_box) extra["fitted_in_box"] = *fitted_in_box;
   // Whether the fitted nu made the fem_fitted variant, and why not.
   if (result.fitted_nu) {
     const std::string refusal = fitted_nu_refusal(*result.fitted_nu);

@@ -12,11 +12,13 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <iostream>
 
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "build_info.hpp"
 #include "compare/map_smoothing.hpp"
@@ -133,6 +135,8 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
 
   const fs::path dir = fs::path(out_dir) / "fem";
+  std::optional<RunDirectoryLock> lock;  // rank 0 writes, and holds the lock
+  if (rank == 0) lock.emplace(out_dir);
   if (rank == 0) {
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -234,6 +238,7 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     info.material = scene.fem.material == fem::Material::isotropic ? "isotropic"
                     : scene.fem.material == fem::Material::cubic   ? "cubic" : "lattice";
     info.constants = {problem.stiffness[0][0], problem.stiffness[0][1], problem.stiffness[3][3]};
+    if (scene.fem.material == fem::Material::lattice) info.lattice = fem::lattice_network(scene.dem);
     info.degree = problem.degree;
     info.mesh = scene.fem.mesh == fem::MeshSource::gmsh ? "gmsh" : "dealii";
     info.box = box;
@@ -261,7 +266,8 @@ bool registered = register_command(
        auto scene = std::make_shared<std::string>();
        auto out = std::make_shared<std::string>("run");
        sub.add_option("scene", *scene, "Scene file (TOML)")->required();
-       sub.add_option("-o,--output", *out, "Run directory (writes DIR/fem/)");
+       sub.add_option("-o,--output", *out, "Run directory (writes DIR/fem/)")
+           ->check(output_directory());
        return [scene, out] { return run_fem(*scene, *out); };
      }});
 

@@ -3,8 +3,12 @@
 // each stays the one implementation of its stage and the FEM may run under
 // mpirun; a stage whose results are already in DIR is not run again.
 #include <fmt/format.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
 
 #include <chrono>
 #include <filesystem>
@@ -14,6 +18,8 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
+#include "app/process_status.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
 
@@ -45,14 +51,17 @@ void run_stage_process(const std::string& stage, std::vector<std::string> argv) 
   const pid_t pid = fork();
   if (pid < 0) throw RunFailure("cannot start the " + stage + " stage");
   if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // the stage dies with cvd run
     execv(cargs[0], cargs.data());
     _exit(127);
   }
   int status = 0;
-  waitpid(pid, &status, 0);
-  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  if (rc == 2) throw UsageError(fmt::format("the {} stage refused its input (see above)", stage));
-  if (rc != 0) throw RunFailure(fmt::format("the {} stage failed (exit {})", stage, rc));
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 2)
+    throw UsageError(fmt::format("the {} stage refused its input (see above)", stage));
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw RunFailure(fmt::format("the {} stage failed ({})", stage, describe_wait_status(status)));
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -95,6 +104,8 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw UsageError(fmt::format("cannot create {}: {}", dir.string(), ec.message()));
+  const RunDirectoryLock lock(dir);
+  lock.hand_to_children();  // its stages write under this lock
   const std::string resolved = resolved_scene_toml(scene) + "\n";
   const fs::path scene_file = dir / "scene.resolved.toml";
   if (fs::exists(scene_file)) {
@@ -173,6 +184,17 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
       say("fem_fitted: skipped, " + refusal);
     }
   }
+  if (o.fit && scene.fem.enabled) {
+    if (fs::exists(dir / "fit" / "summary.json")) {
+      say("fit: reusing");
+    } else {
+      need("fit");
+      say("fit (isotropic and cubic, FEM solves in the loop) ...");
+      const auto t0 = std::chrono::steady_clock::now();
+      run_stage_process("fit", {self, "fit", dir.string()});
+      times["fit"] = seconds_since(t0);
+    }
+  }
   say("compare ...");
   run_compare_stage(dir.string(), times);
   if (!scene.compare.report) return "";
@@ -188,19 +210,23 @@ bool registered = register_command(
        auto out = std::make_shared<std::string>();
        auto np = std::make_shared<int>(1);
        auto no_variants = std::make_shared<bool>(false);
+       auto fit = std::make_shared<bool>(false);
        // Listed by --help only once the build has every stage it drives.
        if (!has_command("dem") || !has_command("cg")) sub.group("");
        sub.add_option("scene", *scene, "Scene file (TOML)")->required();
-       sub.add_option("-o,--output", *out, "Run directory (default: run_<scene name>)");
+       sub.add_option("-o,--output", *out, "Run directory (default: run_<scene name>)")
+           ->check(output_directory());
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
        sub.add_flag("--no-fem-variants", *no_variants, "Only the scene's FEM material (no cubic, no fitted nu)");
-       return [scene, out, np, no_variants] {
+       sub.add_flag("--fit", *fit, "Also fit isotropic and cubic constants in the box (cvd fit: many FEM solves)");
+       return [scene, out, np, no_variants, fit] {
          const Scene s = parse_scene_file(*scene);
          for (const auto& w : s.warnings) std::cerr << "warning: " << w << "\n";
          const std::string dir = out->empty() ? "run_" + s.name : *out;
          PipelineOptions options;
          options.fem_ranks = *np;
          options.fem_variants = !*no_variants;
+         options.fit = *fit;
          const std::string report = run_pipeline(s, dir, options);
          fmt::print("{}\n", report.empty() ? (fs::path(dir) / "compare" / "metrics.json").string() : report);
          return 0;

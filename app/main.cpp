@@ -3,19 +3,51 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <csignal>
+#include <cstring>
+#include <cstdint>
+#include <cstdlib>
 #include <iostream>
 
+#include "app/budget.hpp"
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
 #include "build_info.hpp"
 
+namespace {
+
+// SIGINT and SIGTERM end cvd with a line saying so (only async-signal-safe
+// calls here) and the shell's status 128 + n. Result files are written
+// under temporary names and renamed, so none is left half-written.
+extern "C" void interrupted(int sig) {
+  const char* what = sig == SIGINT ? "\ncvd: interrupted by SIGINT\n"
+                                   : "\ncvd: terminated by SIGTERM\n";
+  [[maybe_unused]] const auto n = write(STDERR_FILENO, what, std::strlen(what));
+  _exit(128 + sig);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace cvd::app;
+  std::signal(SIGINT, interrupted);
+  std::signal(SIGTERM, interrupted);
   CLI::App cli{"cvd: continuum vs discrete. Where does classical elasticity describe the\n"
                "stress inside a confined granular packing, and where does it fail?"};
   cli.set_version_flag("--version", std::string("cvd ") + cvd::build::version);
   cli.require_subcommand(1);
+  // --max-memory is accepted before or after the subcommand, and passed on
+  // to the stages `cvd run` starts through the environment.
+  cli.fallthrough();
+  std::uint64_t max_memory = 0;
+  cli.add_option("--max-memory", max_memory,
+                 "Refuse a scene whose stages would need more memory than this (e.g. 4GiB; default: the "
+                 "physical memory)")
+      ->transform(CLI::AsSizeValue(false))
+      ->envname("CVD_MAX_MEMORY");
 
   auto commands = command_registry();
   std::sort(commands.begin(), commands.end(),
@@ -38,6 +70,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     cli.exit(e);
     return 2;
+  }
+
+  if (max_memory > 0) {
+    set_memory_limit(static_cast<double>(max_memory));
+    setenv("CVD_MAX_MEMORY", std::to_string(max_memory).c_str(), 1);
   }
 
   try {

@@ -9,8 +9,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
+#include "app/budget.hpp"
 #include "app/errors.hpp"
 #include "app/scene.hpp"
 #include "app/toml_section.hpp"
@@ -21,9 +23,12 @@ namespace {
 
 const std::vector<std::string> law_keys = {"kn", "kt", "gamma_n", "gamma_t", "mu"};
 
+// The range of elastic moduli the FEM accepts [mg/d^2].
+constexpr double min_modulus = 1e-100, max_modulus = 1e100;
+
 // A contact law read on top of `base`: kt follows kn and gamma_t follows
 // gamma_n / 2 when only the first is given.
-dem::ContactParameters read_law(const TomlSection& s, dem::ContactParameters law) {
+dem::ContactParameters read_law(const TomlSection& s, dem::ContactParameters law, double mass) {
   const bool kt_given = s.has("kt"), gamma_t_given = s.has("gamma_t");
   law.kn = s.number("kn", law.kn, Range::positive);
   law.kt = kt_given ? s.number("kt", law.kt, Range::non_negative) : (s.has("kn") ? law.kn : law.kt);
@@ -31,6 +36,13 @@ dem::ContactParameters read_law(const TomlSection& s, dem::ContactParameters law
   law.gamma_t = gamma_t_given ? s.number("gamma_t", law.gamma_t, Range::non_negative)
                               : (s.has("gamma_n") ? 0.5 * law.gamma_n : law.gamma_t);
   law.mu = s.number("mu", law.mu, Range::non_negative);
+  // The stiffest mode's k/m (tangential, mass m/7 with rotation; docs/model.md
+  // §3, dem/derived.hpp) must be a finite double, or no collision time or
+  // stability bound exists.
+  for (const auto& [key, k] : {std::pair<const char*, double>{"kn", law.kn}, {"kt", law.kt}})
+    if (s.has(key) && !std::isfinite(7 * k / mass))
+      s.fail(key, fmt::format("= {:g} is too stiff for the particle mass {:g}: k/m overflows double precision "
+                              "(no finite collision time or stability bound)", k, mass));
   return law;
 }
 
@@ -49,37 +61,43 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
 
   TomlSection contact(file, root["contact"].as_table(), "contact", law_keys);
   contact.reject_unknown_keys();
-  dem.contact = read_law(contact, dem::ContactParameters{});
+  dem.contact = read_law(contact, dem::ContactParameters{}, dem.particle.mass);
 
   // [walls] defaults to the particle law; [walls.sides] and [walls.<name>] refine it.
   std::vector<std::string> wall_keys = with(law_keys, {"sides"});
   for (const char* n : dem::wall_names) wall_keys.emplace_back(n);
   TomlSection walls(file, root["walls"].as_table(), "walls", wall_keys);
   walls.reject_unknown_keys();
-  const dem::ContactParameters all_walls = read_law(walls, dem.contact);
+  const dem::ContactParameters all_walls = read_law(walls, dem.contact, dem.particle.mass);
   TomlSection sides(file, walls.table("sides"), "walls.sides", law_keys, walls.line("sides"));
   sides.reject_unknown_keys();
-  const dem::ContactParameters side_law = read_law(sides, all_walls);
+  const dem::ContactParameters side_law = read_law(sides, all_walls, dem.particle.mass);
   for (int w = 0; w < dem::wall_count; ++w) {
     const char* n = dem::wall_names[w];
     TomlSection one(file, walls.table(n), std::string("walls.") + n, law_keys, walls.line(n));
     one.reject_unknown_keys();
-    dem.wall[w] = read_law(one, w == 0 ? all_walls : side_law);
+    dem.wall[w] = read_law(one, w == 0 ? all_walls : side_law, dem.particle.mass);
   }
 
   TomlSection box(file, root["box"].as_table(), "box", {"n", "nx", "ny", "layers"});
   box.reject_unknown_keys();
   if (box.has("n") && (box.has("nx") || box.has("ny")))
     box.fail(box.has("nx") ? "nx" : "ny", "contradicts box.n: give either n (square) or nx and ny");
-  const long n = box.integer("n", 7, 2);
-  dem.box.nx = static_cast<int>(box.integer("nx", n, 2));
-  dem.box.ny = static_cast<int>(box.integer("ny", box.has("nx") ? dem.box.nx : n, 2));
-  dem.box.layers = static_cast<int>(box.integer("layers", 14, 1));
+  const int n = box.integer<int>("n", 7, 2);
+  dem.box.nx = box.integer<int>("nx", n, 2);
+  dem.box.ny = box.integer<int>("ny", box.has("nx") ? dem.box.nx : n, 2);
+  dem.box.layers = box.integer<int>("layers", 14, 1);
+  // Snapshots and checkpoints index particles with 32-bit integers.
+  const double particle_count = 2.0 * dem.box.nx * dem.box.ny * dem.box.layers;
+  if (particle_count > std::numeric_limits<std::int32_t>::max())
+    box.fail(box.has("layers") ? "layers" : box.has("n") ? "n" : "nx",
+             fmt::format("the box would hold {:.4g} particles, more than the {} a run can index", particle_count,
+                         std::numeric_limits<std::int32_t>::max()));
 
   TomlSection load(file, root["load"].as_table(), "load", {"force", "particles", "ramp_steps"});
   load.reject_unknown_keys();
   dem.load.force = load.number("force", 1.0, Range::non_negative);
-  dem.load.particles = static_cast<int>(load.integer("particles", 2, 1));
+  dem.load.particles = load.integer<int>("particles", 2, 1);
   dem.load.ramp_steps = load.integer("ramp_steps", 0, 0);
   if (dem.load.particles > dem::top_layer_count(dem.box))
     load.fail("particles", fmt::format("the top layer holds only {} particles",
@@ -102,12 +120,12 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   // The ramp is part of the relax stage, whose steps max_steps bounds.
   if (dem.load.ramp_steps >= p.max_steps)
     load.fail("ramp_steps", fmt::format("must be less than dem.max_steps = {}", p.max_steps));
-  p.check_every = static_cast<int>(run.integer("check_every", 1000, 1));
+  p.check_every = run.integer<int>("check_every", 1000, 1);
   p.checkpoint_every = run.integer("checkpoint_every", 0, 0);
   p.skin = run.number("skin", 0.1 * dem.particle.diameter, Range::positive);
   if (p.skin >= dem.particle.diameter)
     run.fail("skin", fmt::format("must be smaller than the diameter {}", dem.particle.diameter));
-  p.threads = static_cast<int>(run.integer("threads", 0, 0));
+  p.threads = run.integer<int>("threads", 0, 0);
   const std::string route = run.choice("route", "dynamics", {"dynamics", "linear", "minimiser", "auto"});
   p.route = route == "dynamics" ? dem::Route::dynamics
             : route == "minimiser" ? dem::Route::minimiser
@@ -141,10 +159,10 @@ void read_cg(const std::string& file, const toml::table& root, Scene& scene) {
   if (c.cutoff < 1.0) cg.fail("cutoff", fmt::format("must be at least 1 (in units of omega; got {})", c.cutoff));
   c.spacing = cg.number("spacing", 0.1, Range::positive);
   c.base = cg.boolean("base", true);
-  for (long k : cg.integer_list("layers", 1)) {
+  for (int k : cg.integer_list<int>("layers", 1)) {
     if (k > scene.dem.box.layers)
       cg.fail("layers", fmt::format("layer {} does not exist: the box has {} layers", k, scene.dem.box.layers));
-    c.layers.push_back(static_cast<int>(k));
+    c.layers.push_back(k);
   }
   c.heights = cg.number_list("heights", Range::any);
   c.side_walls = cg.boolean("side_walls", false);
@@ -152,7 +170,7 @@ void read_cg(const std::string& file, const toml::table& root, Scene& scene) {
   c.kinetic = cg.boolean("kinetic", false);
   c.density = cg.boolean("density", false);
   c.omega_sweep = cg.number_list("omega_sweep", Range::positive);
-  c.threads = static_cast<int>(cg.integer("threads", 0, 0));
+  c.threads = cg.integer<int>("threads", 0, 0);
 }
 
 fem::WallCondition wall_condition(const std::string& s) {
@@ -194,10 +212,22 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
     fem.fail(fem.has("E") ? "E" : "nu",
              fmt::format("contradicts fem.material = \"{}\": E and nu belong to the isotropic material", material));
   f.youngs_modulus = fem.number("E", 1.0, Range::positive);
+  // Moduli the solver can represent: the stiffness matrix (~E d) and the
+  // displacements (~F / (E d)) stay far inside double precision.
+  auto well_posed_modulus = [&](const char* key, double v) {
+    if (fem.has(key) && !(std::fabs(v) >= min_modulus && std::fabs(v) <= max_modulus))
+      fem.fail(key, fmt::format("= {:g} mg/d^2 is an ill-posed material: moduli must lie within [{:g}, {:g}] (the "
+                                "stiffness matrix or the displacements would overflow or underflow)",
+                                v, min_modulus, max_modulus));
+  };
+  well_posed_modulus("E", f.youngs_modulus);
+  well_posed_modulus("C11", f.c11);
+  well_posed_modulus("C44", f.c44);
+  if (f.c12 != 0) well_posed_modulus("C12", f.c12);
   f.poisson_ratio = fem.number("nu", 0.25);
   if (!(f.poisson_ratio > -1.0 && f.poisson_ratio < 0.5))
     fem.fail("nu", fmt::format("must lie in (-1, 0.5) for a positive-definite isotropic solid (got {})", f.poisson_ratio));
-  f.degree = static_cast<int>(fem.integer("degree", 1, 1));
+  f.degree = fem.integer<int>("degree", 1, 1);
   if (f.degree > 2) fem.fail("degree", fmt::format("must be 1 or 2 (got {})", f.degree));
   if (f.poisson_ratio > 0.45)
     scene.warnings.push_back(fmt::format(
@@ -212,9 +242,9 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   if (f.load_element_size > f.element_size)
     fem.fail("load_element_size", fmt::format("must not exceed fem.element_size = {}", f.element_size));
   f.vertical_element_size = fem.number("vertical_element_size", 0.0, Range::non_negative);
-  f.global_refinements = static_cast<int>(fem.integer("global_refinements", 0, 0));
-  f.adaptive_cycles = static_cast<int>(fem.integer("adaptive_cycles", 0, 0));
-  f.load_refinements = static_cast<int>(fem.integer("load_refinements", 0, 0));
+  f.global_refinements = fem.integer<int>("global_refinements", 0, 0);
+  f.adaptive_cycles = fem.integer<int>("adaptive_cycles", 0, 0);
+  f.load_refinements = fem.integer<int>("load_refinements", 0, 0);
   f.load_radius = fem.number("load_radius", 0.5 * scene.dem.particle.diameter, Range::positive);
   const auto derived = dem::derive(scene.dem);
   if (2 * f.load_radius >= std::min(derived.lx, derived.ly))
@@ -227,12 +257,12 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
              : solver == "direct" ? fem::Solver::direct : fem::Solver::automatic;
   f.tolerance = fem.number("tolerance", 1e-10, Range::positive);
   if (f.tolerance >= 1) fem.fail("tolerance", fmt::format("must be below 1 (got {})", f.tolerance));
-  f.max_iterations = static_cast<int>(fem.integer("max_iterations", 10000, 1));
+  f.max_iterations = fem.integer<int>("max_iterations", 10000, 1);
 }
 
 void read_compare(const std::string& file, const toml::table& root, Scene& scene) {
   TomlSection cmp(file, root["compare"].as_table(), "compare",
-                  {"plane", "fit_depth", "profile_bin", "report"});
+                  {"plane", "fit_depth", "profile_bin", "four_fold_threshold", "report"});
   cmp.reject_unknown_keys();
   auto& c = scene.compare;
   c.plane = cmp.string("plane", "base");
@@ -246,12 +276,38 @@ void read_compare(const std::string& file, const toml::table& root, Scene& scene
   c.fit_depth = cmp.choice("fit_depth", "geometry", {"geometry", "free"}) == "geometry"
                     ? compare::FitDepth::geometry : compare::FitDepth::free;
   c.profile_bin = cmp.number("profile_bin", 0.1, Range::positive);
+  c.four_fold_threshold = cmp.number("four_fold_threshold", 0.1, Range::positive);
   c.report = cmp.boolean("report", true);
 
   TomlSection out(file, root["output"].as_table(), "output", {"vtk", "contact_network"});
   out.reject_unknown_keys();
   scene.output.vtk = out.boolean("vtk", true);
   scene.output.contact_network = out.boolean("contact_network", true);
+}
+
+// Every stage's estimated work within the memory limit (app/budget.hpp), or
+// a refusal naming the key that drives the largest item and its line.
+void check_budget(const std::string& file, const toml::table& root, const Scene& scene) {
+  const double limit = memory_limit();
+  for (const auto& stage : estimate_stages(scene)) {
+    if (stage.bytes() <= limit) continue;
+    const WorkItem& item = stage.largest();
+    std::string key = item.key;
+    // The particle count follows from whichever box key the file gives.
+    if (key == "box.layers")
+      for (const char* k : {"box.layers", "box.n", "box.nx", "box.ny"})
+        if (root.at_path(k)) {
+          key = k;
+          break;
+        }
+    const auto dot = key.find('.');
+    const std::string table = key.substr(0, dot), name = key.substr(dot + 1);
+    TomlSection where(file, root[table].as_table(), table, {}, 1);
+    where.fail(name, fmt::format("the {} stage would need about {:.3g} {} and {} of memory, more than the {} {}",
+                                 stage.stage, item.count, item.quantity, format_bytes(stage.bytes()),
+                                 format_bytes(limit),
+                                 memory_limit_is_set() ? "allowed by --max-memory" : "this machine has"));
+  }
 }
 
 Scene parse_table(const toml::table& root, const std::string& file) {
@@ -269,6 +325,7 @@ Scene parse_table(const toml::table& root, const std::string& file) {
   read_cg(file, root, scene);
   read_fem(file, root, scene);
   read_compare(file, root, scene);
+  check_budget(file, root, scene);
   return scene;
 }
 

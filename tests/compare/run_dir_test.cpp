@@ -155,10 +155,11 @@ TEST_F(RunDirectory, ReportIsOneSelfContainedPage) {
     ASSERT_NE(src, std::string::npos);
     EXPECT_EQ(page.compare(src + 5, 22, "data:image/png;base64,"), 0) << page.substr(at, 80);
   }
-  // maps, base maps (smoothed and raw), two profile charts, displacement, four side walls
-  EXPECT_EQ(images, 10);
+  // maps, base maps (smoothed and raw), two profile charts, displacement, four side walls, and the
+  // profiles along the axes and the diagonals of the three base maps (DEM, FEM lattice, FEM smoothed)
+  EXPECT_EQ(images, 13);
   for (const char* text : {"Widths, fitted forces, misfits", "Time of each stage", "Side-wall normal stress",
-                           "central slice", "matplotlib"})
+                           "central slice", "matplotlib", "Anisotropy", "signed cos 4θ"})
     EXPECT_NE(page.find(text), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(dir_ / "compare" / ".report.py"));
 }
@@ -236,6 +237,46 @@ TEST_F(RunDirectory, CorruptStageFileIsNamedWithItsLine) {
   const Result h = run(cvd() + " compare " + d.string());
   EXPECT_EQ(h.status, 2) << h.output;
   EXPECT_NE(h.output.find("base_force.csv:1"), std::string::npos) << h.output;
+  fs::remove_all(d);
+}
+
+TEST_F(RunDirectory, CorruptStageFileCutAtARowBoundaryIsRefused) {
+  // Every line whole, the header intact: only the row count against the
+  // scene's grid tells that rows are missing.
+  for (const std::string name : {"cg/base.csv", "cg/base_force.csv", "cg/side_xlo.csv", "fem/base.csv"}) {
+    const fs::path d = broken_copy(dir_, "cut_rows");
+    const std::string text = read_file(d / name);
+    std::size_t cut = text.size() - 1;
+    for (int k = 0; k < 3; ++k) cut = text.rfind('\n', cut - 1);  // drop the last three rows
+    std::ofstream(d / name) << text.substr(0, cut + 1);
+    const Result r = run(cvd() + " compare " + d.string());
+    EXPECT_EQ(r.status, 2) << name << ": " << r.output;
+    EXPECT_NE(r.output.find((d / name).string() + ": "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("rows, but the scene's"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(d / "compare" / "metrics.json"));
+    fs::remove_all(d);
+  }
+}
+
+TEST_F(RunDirectory, SceneStringsAreEscapedInThePage) {
+  // A scene name and a run-directory path that are markup: shown as text.
+  const fs::path d = broken_copy(dir_, "markup_<b>bold");
+  {
+    std::string text = read_file(d / "scene.resolved.toml");
+    const auto at = text.find("name = 'synthetic'");
+    ASSERT_NE(at, std::string::npos) << text;
+    text.replace(at, 18, "name = \"<script>alert(1)</script>\"");
+    std::ofstream(d / "scene.resolved.toml") << text;
+  }
+  const std::string q = "'" + d.string() + "'";
+  ASSERT_EQ(run(cvd() + " compare " + q).status, 0);
+  const Result r = run(cvd() + " report " + q);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string page = read_file(d / "report.html");
+  EXPECT_EQ(page.find("<script>alert(1)"), std::string::npos);
+  EXPECT_EQ(page.find("markup_<b>"), std::string::npos);
+  EXPECT_NE(page.find("<td>&lt;script&gt;alert(1)&lt;/script&gt;</td>"), std::string::npos);
+  EXPECT_NE(page.find("markup_&lt;b&gt;bold"), std::string::npos);
   fs::remove_all(d);
 }
 

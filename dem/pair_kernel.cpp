@@ -7,20 +7,26 @@
 namespace cvd::dem {
 
 namespace detail {
-// The variants (pair_kernel_body.hpp); the AVX-512 one exists only when
-// CMake built it (CVD_DEM_AVX512).
+// The variants (pair_kernel_body.hpp); the AVX2 and AVX-512 ones exist only
+// when CMake built them (CVD_DEM_AVX2, CVD_DEM_AVX512).
 #define CVD_DEM_KERNEL_DECLARE(name)                                                     \
   double name(const Particles&, const BodyRecords&, PairBlocks&, const law::Params&, bool, bool, \
               int, int, const ForceArrays&);
 CVD_DEM_KERNEL_DECLARE(pair_kernel_portable)
+CVD_DEM_KERNEL_DECLARE(pair_kernel_avx2)
 CVD_DEM_KERNEL_DECLARE(pair_kernel_avx512)
 #undef CVD_DEM_KERNEL_DECLARE
 bool initial_integrate_portable(Particles&, BodyRecords&, const NeighbourList&, double, double, int,
                                 int);
+bool initial_integrate_avx2(Particles&, BodyRecords&, const NeighbourList&, double, double, int,
+                            int);
 bool initial_integrate_avx512(Particles&, BodyRecords&, const NeighbourList&, double, double, int,
                               int);
 void final_integrate_portable(Particles&, double, int, int);
+void final_integrate_avx2(Particles&, double, int, int);
 void final_integrate_avx512(Particles&, double, int, int);
+double wall_kernel_avx2(Particles&, WallList&, const law::Params&, const WallPlane&, bool, const int*,
+                        int);
 double wall_kernel_avx512(Particles&, WallList&, const law::Params&, const WallPlane&, bool,
                           const int*, int);
 }  // namespace detail
@@ -30,6 +36,12 @@ bool kernel_route_available(KernelRoute r) {
     case KernelRoute::automatic:
     case KernelRoute::portable:
       return true;
+    case KernelRoute::avx2:
+#if defined(CVD_DEM_AVX2_VARIANT)
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+      return false;
+#endif
     case KernelRoute::avx512:
 #if defined(CVD_DEM_AVX512_VARIANT)
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
@@ -48,13 +60,16 @@ KernelRoute resolve_kernel_route(KernelRoute r) {
                                   " is not built or not supported by this CPU");
     return r;
   }
-  return kernel_route_available(KernelRoute::avx512) ? KernelRoute::avx512 : KernelRoute::portable;
+  for (KernelRoute best : {KernelRoute::avx512, KernelRoute::avx2})
+    if (kernel_route_available(best)) return best;
+  return KernelRoute::portable;
 }
 
 const char* kernel_route_name(KernelRoute r) {
   switch (r) {
     case KernelRoute::automatic: return "automatic";
     case KernelRoute::portable: return "portable";
+    case KernelRoute::avx2: return "avx2";
     case KernelRoute::avx512: return "avx512";
   }
   return "?";
@@ -134,6 +149,9 @@ Kernel kernel_of(KernelRoute route) {
 #if defined(CVD_DEM_AVX512_VARIANT)
   if (route == KernelRoute::avx512) return detail::pair_kernel_avx512;
 #endif
+#if defined(CVD_DEM_AVX2_VARIANT)
+  if (route == KernelRoute::avx2) return detail::pair_kernel_avx2;
+#endif
   (void)route;
   return detail::pair_kernel_portable;
 }
@@ -175,25 +193,28 @@ void remaining_j_side_forces(const PairBlocks& pb, int b0, int b1, const ForceAr
 
 double body_blocks_forces(KernelRoute route, Particles& p, NeighbourList& nl, const ForceField& ff,
                           bool update, int begin, int end) {
+  using WallKernel = double (*)(Particles&, WallList&, const law::Params&, const WallPlane&, bool, const int*, int);
+  WallKernel wall_kernel = nullptr;
 #if defined(CVD_DEM_AVX512_VARIANT)
-  if (route == KernelRoute::avx512) {
-    // Each wall over its listed particles in [begin, end), in wall order,
-    // then gravity and the load: per particle the additions of body_forces.
-    double max_overlap = 0;
-    for (int w = 0; w < wall_count; ++w) {
-      WallList& wl = nl.walls()[w];
-      const auto lo = std::lower_bound(wl.near.begin(), wl.near.end(), begin);
-      const auto hi = std::lower_bound(lo, wl.near.end(), end);
-      if (lo == hi) continue;
-      max_overlap = std::max(max_overlap, detail::wall_kernel_avx512(p, wl, ff.wall[w], ff.planes[w], update,
-                                                                     &*lo, static_cast<int>(hi - lo)));
-    }
-    gravity_and_load(p, ff.gravity, begin, end);
-    return max_overlap;
-  }
+  if (route == KernelRoute::avx512) wall_kernel = detail::wall_kernel_avx512;
 #endif
-  (void)route;
-  return body_forces(p, nl, ff, update, begin, end);
+#if defined(CVD_DEM_AVX2_VARIANT)
+  if (route == KernelRoute::avx2) wall_kernel = detail::wall_kernel_avx2;
+#endif
+  if (!wall_kernel) return body_forces(p, nl, ff, update, begin, end);
+  // Each wall over its listed particles in [begin, end), in wall order,
+  // then gravity and the load: per particle the additions of body_forces.
+  double max_overlap = 0;
+  for (int w = 0; w < wall_count; ++w) {
+    WallList& wl = nl.walls()[w];
+    const auto lo = std::lower_bound(wl.near.begin(), wl.near.end(), begin);
+    const auto hi = std::lower_bound(lo, wl.near.end(), end);
+    if (lo == hi) continue;
+    max_overlap = std::max(max_overlap, wall_kernel(p, wl, ff.wall[w], ff.planes[w], update, &*lo,
+                                                    static_cast<int>(hi - lo)));
+  }
+  gravity_and_load(p, ff.gravity, begin, end);
+  return max_overlap;
 }
 
 bool initial_integrate_blocks(KernelRoute route, Particles& p, BodyRecords& records,
@@ -203,6 +224,10 @@ bool initial_integrate_blocks(KernelRoute route, Particles& p, BodyRecords& reco
   if (route == KernelRoute::avx512)
     return detail::initial_integrate_avx512(p, records, nl, trigger, dt, begin, end);
 #endif
+#if defined(CVD_DEM_AVX2_VARIANT)
+  if (route == KernelRoute::avx2)
+    return detail::initial_integrate_avx2(p, records, nl, trigger, dt, begin, end);
+#endif
   (void)route;
   return detail::initial_integrate_portable(p, records, nl, trigger, dt, begin, end);
 }
@@ -210,6 +235,9 @@ bool initial_integrate_blocks(KernelRoute route, Particles& p, BodyRecords& reco
 void final_integrate_blocks(KernelRoute route, Particles& p, double dt, int begin, int end) {
 #if defined(CVD_DEM_AVX512_VARIANT)
   if (route == KernelRoute::avx512) return detail::final_integrate_avx512(p, dt, begin, end);
+#endif
+#if defined(CVD_DEM_AVX2_VARIANT)
+  if (route == KernelRoute::avx2) return detail::final_integrate_avx2(p, dt, begin, end);
 #endif
   (void)route;
   detail::final_integrate_portable(p, dt, begin, end);

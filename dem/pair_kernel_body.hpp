@@ -5,7 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#if defined(__AVX512F__)
+// The lane loops' route: AVX-512 or AVX2 + FMA (FMA for the exp-free
+// selects only; -ffp-contract=off keeps every multiply and add separate).
+#if defined(__AVX512F__) || defined(__AVX2__)
+#define CVD_DEM_VECTOR_LANES 1
+#endif
+#if defined(CVD_DEM_VECTOR_LANES)
 // GCC 12 reports its own _mm512_undefined_pd() inside the unpack and gather
 // intrinsics as maybe uninitialised; the warning is about the header.
 #pragma GCC diagnostic push
@@ -57,9 +62,32 @@ inline void load_neighbours(const double* __restrict rec, const double* __restri
   }
   _mm512_store_pd(nj[8], _mm512_i64gather_pd(_mm512_loadu_si512(nb), wz, 8));
 }
+#elif defined(__AVX2__)
+// The neighbours of one slot's lanes, as above with 256-bit registers: each
+// record's two halves, transposed four lanes at a time (4 x 4 blocks).
+inline void load_neighbours(const double* __restrict rec, const double* __restrict wz,
+                            const std::int64_t* __restrict nb, double (*__restrict nj)[L]) {
+  for (int g = 0; g < L; g += 4) {
+    for (int h = 0; h < W; h += 4) {
+      const __m256d r0 = _mm256_load_pd(rec + W * nb[g] + h);
+      const __m256d r1 = _mm256_load_pd(rec + W * nb[g + 1] + h);
+      const __m256d r2 = _mm256_load_pd(rec + W * nb[g + 2] + h);
+      const __m256d r3 = _mm256_load_pd(rec + W * nb[g + 3] + h);
+      const __m256d t0 = _mm256_unpacklo_pd(r0, r1);  // elements 0 2 of lanes 0 1
+      const __m256d t1 = _mm256_unpackhi_pd(r0, r1);  // elements 1 3
+      const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
+      const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
+      _mm256_store_pd(nj[h] + g, _mm256_permute2f128_pd(t0, t2, 0x20));
+      _mm256_store_pd(nj[h + 1] + g, _mm256_permute2f128_pd(t1, t3, 0x20));
+      _mm256_store_pd(nj[h + 2] + g, _mm256_permute2f128_pd(t0, t2, 0x31));
+      _mm256_store_pd(nj[h + 3] + g, _mm256_permute2f128_pd(t1, t3, 0x31));
+    }
+    for (int l = g; l < g + 4; ++l) nj[8][l] = wz[nb[l]];
+  }
+}
 #endif
 
-#if defined(__AVX512F__)
+#if defined(CVD_DEM_VECTOR_LANES)
 struct TangentialForce {
   double fs1, fs2, fs3;
 };
@@ -143,7 +171,7 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   // 64-bit indices, like nbr: GCC then vectorises the lane loop 8 wide.
   const std::int64_t last = pb.particles - 1;
   const std::int64_t i0 = static_cast<std::int64_t>(L) * b;
-#if defined(__AVX512F__)
+#if defined(CVD_DEM_VECTOR_LANES)
   const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
                dt = lp.dt;
 #endif
@@ -154,7 +182,7 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   alignas(64) double sfx[L] = {}, sfy[L] = {}, sfz[L] = {};
   alignas(64) double stx[L] = {}, sty[L] = {}, stz[L] = {};
   alignas(64) double sov[L] = {};
-#if defined(__AVX512F__)
+#if defined(CVD_DEM_VECTOR_LANES)
   alignas(64) double nj[9][L];
 #endif
   const int s_end = pb.slot_begin[b + 1];
@@ -162,8 +190,8 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
     const std::int64_t* __restrict nb = pb.nbr.data() + L * s;
     double* __restrict sh = pb.shear.data() + 3 * L * s;
     double* __restrict js = pb.j_side.data() + 6 * L * s;
-#if !defined(__AVX512F__)
-    // Without AVX-512 (no masked operations, emulated or slow gathers) the
+#if !defined(CVD_DEM_VECTOR_LANES)
+    // Without vector lanes (no masked operations, emulated or slow gathers) the
     // lanes are evaluated one by one by law::evaluate, which skips the cap
     // below the Coulomb limit; the same arithmetic, so the same bits.
     for (std::int64_t l = 0; l < L; ++l) {
@@ -273,11 +301,58 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   return max_overlap;
 }
 
-#if defined(__AVX512F__)
-// Wall w on its listed particles idx[0 .. n) (ascending, distinct), as
-// wall_force in forces.cpp does it one at a time: law::evaluate with the
-// wall's radius 0, velocity 0 and m_eff = m_i, here branch-free over 8
-// lanes (gathers and scatters: a wall list is short), adding into p.f, p.t.
+#if defined(CVD_DEM_VECTOR_LANES)
+// Wall w on particle i, as wall_force in forces.cpp does it: law::evaluate
+// with the wall's radius 0, velocity 0 and m_eff = m_i, branch-free for a
+// vector lane. (s0, s1, s2) is the particle's stored wall shear, updated in
+// place and zeroed when it does not touch; the force and torque are zero
+// then.
+struct WallLane {
+  double fx, fy, fz, tx, ty, tz, overlap;
+  std::int64_t touching;  // 0 or 1; 64-bit, so that the lanes are as wide as the doubles'
+};
+
+template <bool Update>
+inline WallLane wall_lane(double c, double position, bool above, int axis, double radi, double meff,
+                          double vr1, double vr2, double vr3, double wxi, double wyi, double wzi,
+                          const law::Params& lp, double& s0, double& s1, double& s2) {
+  // wall_offset: the distance vector from the plane, zero off its axis.
+  const double d = above ? c - position : -(position - c);
+  const double dx = axis == 0 ? d : 0.0, dy = axis == 1 ? d : 0.0, dz = axis == 2 ? d : 0.0;
+  const double rsq = dx * dx + dy * dy + dz * dz;
+  const bool touching = !(rsq > radi * radi);
+  const double r = std::sqrt(rsq);
+  const double rinv = 1.0 / r;
+  const double rsqinv = 1.0 / rsq;
+  const double wr1 = radi * wxi * rinv;
+  const double wr2 = radi * wyi * rinv;
+  const double wr3 = radi * wzi * rinv;
+  const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
+  const double damp = meff * lp.gamma_n * vnnr * rsqinv;
+  const double ccel = lp.kn * (radi - r) * rinv - damp;
+  const TangentialForce ft = tangential_lane<Update>(dx, dy, dz, rsqinv, r, vr1, vr2, vr3, vnnr, wr1, wr2, wr3,
+                                                     ccel, meff, lp.kt, lp.gamma_t, lp.mu, lp.dt, s0, s1, s2);
+  const double fs1 = ft.fs1, fs2 = ft.fs2, fs3 = ft.fs3;
+  s0 = touching ? s0 : 0.0;
+  s1 = touching ? s1 : 0.0;
+  s2 = touching ? s2 : 0.0;
+  WallLane out;
+  out.touching = touching ? 1 : 0;
+  out.fx = touching ? dx * ccel + fs1 : 0.0;
+  out.fy = touching ? dy * ccel + fs2 : 0.0;
+  out.fz = touching ? dz * ccel + fs3 : 0.0;
+  out.tx = touching ? radi * (rinv * (dy * fs3 - dz * fs2)) : 0.0;
+  out.ty = touching ? radi * (rinv * (dz * fs1 - dx * fs3)) : 0.0;
+  out.tz = touching ? radi * (rinv * (dx * fs2 - dy * fs1)) : 0.0;
+  out.overlap = touching ? radi - r : 0.0;
+  return out;
+}
+
+// Wall w on its listed particles idx[0 .. n) (ascending, distinct), adding
+// into p.f, p.t in the order of wall_force (each particle's wall terms in
+// wall order): the lanes gather their particles' data and compute
+// wall_lane; AVX-512 scatters the results from the vector loop, AVX2 (no
+// scatter) stores them per lane and adds them in a scalar loop after.
 template <bool Update>
 double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallPlane& plane,
                   const int* __restrict idx, int n) {
@@ -299,53 +374,73 @@ double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallP
   double* __restrict tya = p.ty.data();
   double* __restrict tza = p.tz.data();
   double* __restrict shear = wl.shear.data();
-  const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
-               dt = lp.dt;
   const int axis = plane.axis;
   const double* __restrict coord = axis == 0 ? x : axis == 1 ? y : z;
   const double position = plane.position;
   const bool above = plane.sign > 0;
   double max_overlap = 0;
+#if defined(__AVX512F__)
 #pragma omp simd reduction(max : max_overlap)
   for (int k = 0; k < n; ++k) {
     const std::int64_t i = idx[k];
-    // wall_offset: the distance vector from the plane, zero off its axis.
-    const double c = coord[i];
-    const double d = above ? c - position : -(position - c);
-    const double dx = axis == 0 ? d : 0.0, dy = axis == 1 ? d : 0.0, dz = axis == 2 ? d : 0.0;
-    const double rsq = dx * dx + dy * dy + dz * dz;
-    const double radi = rad[i];
-    const bool touching = !(rsq > radi * radi);
-    const double r = std::sqrt(rsq);
-    const double rinv = 1.0 / r;
-    const double rsqinv = 1.0 / rsq;
-    const double wr1 = radi * wx[i] * rinv;
-    const double wr2 = radi * wy[i] * rinv;
-    const double wr3 = radi * wz[i] * rinv;
-    const double meff = m[i];
-    const double vr1 = vx[i], vr2 = vy[i], vr3 = vz[i];
-    const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
-    const double damp = meff * gamma_n * vnnr * rsqinv;
-    const double ccel = kn * (radi - r) * rinv - damp;
     double* sh = shear + 3 * i;
     double s0 = sh[0], s1 = sh[1], s2 = sh[2];
-    const TangentialForce ft = tangential_lane<Update>(dx, dy, dz, rsqinv, r, vr1, vr2, vr3, vnnr,
-                                                       wr1, wr2, wr3, ccel, meff, kt, gamma_t, mu,
-                                                       dt, s0, s1, s2);
-    const double fs1 = ft.fs1, fs2 = ft.fs2, fs3 = ft.fs3;
-    sh[0] = touching ? s0 : 0.0;
-    sh[1] = touching ? s1 : 0.0;
-    sh[2] = touching ? s2 : 0.0;
-    if (touching) {
-      fxa[i] += dx * ccel + fs1;
-      fya[i] += dy * ccel + fs2;
-      fza[i] += dz * ccel + fs3;
-      txa[i] -= radi * (rinv * (dy * fs3 - dz * fs2));
-      tya[i] -= radi * (rinv * (dz * fs1 - dx * fs3));
-      tza[i] -= radi * (rinv * (dx * fs2 - dy * fs1));
+    const WallLane o = wall_lane<Update>(coord[i], position, above, axis, rad[i], m[i], vx[i], vy[i], vz[i], wx[i],
+                                         wy[i], wz[i], lp, s0, s1, s2);
+    sh[0] = s0;
+    sh[1] = s1;
+    sh[2] = s2;
+    if (o.touching) {
+      fxa[i] += o.fx;
+      fya[i] += o.fy;
+      fza[i] += o.fz;
+      txa[i] -= o.tx;
+      tya[i] -= o.ty;
+      tza[i] -= o.tz;
     }
-    max_overlap = std::max(max_overlap, touching ? radi - r : 0.0);
+    max_overlap = std::max(max_overlap, o.overlap);
   }
+#else
+  constexpr int chunk = 8;
+  for (int k0 = 0; k0 < n; k0 += chunk) {
+    const int count = std::min(chunk, n - k0);
+    alignas(64) double s0[chunk], s1[chunk], s2[chunk];
+    alignas(64) double ofx[chunk], ofy[chunk], ofz[chunk], otx[chunk], oty[chunk], otz[chunk];
+    alignas(64) double ovl[chunk];
+    alignas(64) std::int64_t touching[chunk];
+    // 64-bit indices, so that the lanes are 4 wide as the doubles.
+    alignas(64) std::int64_t ii[chunk];
+    for (int l = 0; l < count; ++l) {
+      ii[l] = idx[k0 + l];
+      const double* sh = shear + 3 * ii[l];
+      s0[l] = sh[0], s1[l] = sh[1], s2[l] = sh[2];
+    }
+#pragma omp simd
+    for (int l = 0; l < count; ++l) {
+      const std::int64_t i = ii[l];
+      const WallLane o = wall_lane<Update>(coord[i], position, above, axis, rad[i], m[i], vx[i], vy[i], vz[i],
+                                           wx[i], wy[i], wz[i], lp, s0[l], s1[l], s2[l]);
+      ofx[l] = o.fx, ofy[l] = o.fy, ofz[l] = o.fz;
+      otx[l] = o.tx, oty[l] = o.ty, otz[l] = o.tz;
+      ovl[l] = o.overlap;
+      touching[l] = o.touching;
+    }
+    for (int l = 0; l < count; ++l) {
+      const std::int64_t i = ii[l];
+      double* sh = shear + 3 * i;
+      sh[0] = s0[l], sh[1] = s1[l], sh[2] = s2[l];
+      if (touching[l]) {
+        fxa[i] += ofx[l];
+        fya[i] += ofy[l];
+        fza[i] += ofz[l];
+        txa[i] -= otx[l];
+        tya[i] -= oty[l];
+        tza[i] -= otz[l];
+      }
+      max_overlap = std::max(max_overlap, ovl[l]);
+    }
+  }
+#endif
   return max_overlap;
 }
 #endif
@@ -375,7 +470,7 @@ double CVD_DEM_KERNEL_VARIANT(const Particles& p, const BodyRecords& rec, PairBl
                  : blocks_forces<false, false>(p, rec, pb, lp, b0, b1, out);
 }
 
-#if defined(__AVX512F__)
+#if defined(CVD_DEM_VECTOR_LANES)
 double CVD_DEM_WALL_VARIANT(Particles& p, WallList& wl, const law::Params& lp,
                             const WallPlane& plane, bool update, const int* idx, int n) {
   return update ? wall_lanes<true>(p, wl, lp, plane, idx, n)

@@ -21,3 +21,8 @@ foreach(lib cvd_dem cvd_cg cvd_static cvd_fem cvd_compare)
   endif()
 endforeach()
 set_target_properties(cvd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# `cmake --install build --prefix P` gives P/bin/cvd; everything it reads at
+# run time (mesh template, demo scene, report scripts) is embedded in it.
+include(GNUInstallDirs)
+install(TARGETS cvd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

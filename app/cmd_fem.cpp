@@ -18,6 +18,7 @@
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
 #include "app/scene.hpp"
+#include "box_geo.hpp"
 #include "build_info.hpp"
 #include "compare/map_smoothing.hpp"
 #include "dem/cg/grid.hpp"
@@ -86,10 +87,16 @@ const char* face_name(fem::FaceCondition c) {
   return "?";
 }
 
-// meshes/box.geo of the source tree, or $CVD_MESH_DIR/box.geo.
-std::string box_geo() {
+// $CVD_MESH_DIR/box.geo if set; otherwise the template embedded at build time
+// (meshes/box.geo, fem/box_geo.hpp), written beside the mesh so that the run
+// directory records the exact geometry gmsh meshed.
+std::string box_geo(const std::string& msh) {
   if (const char* dir = std::getenv("CVD_MESH_DIR")) return std::string(dir) + "/box.geo";
-  return std::string(build::source_dir) + "/meshes/box.geo";
+  const std::string geo = (fs::path(msh).parent_path() / "box.geo").string();
+  std::ofstream out(geo);
+  out << fem::box_geo_template;
+  if (!out.flush()) throw fem::GmshError("cannot write " + geo);
+  return geo;
 }
 
 // Rank 0 runs gmsh; every rank learns whether it worked (no rank waits forever).
@@ -107,7 +114,7 @@ void make_gmsh_mesh(const Scene& scene, const fem::BoxSize& box, const std::stri
     g.fine_zone = 1.5 * scene.fem.load_radius;
     g.grading = fem::grading_ratio;
     try {
-      fem::run_gmsh_box(build::gmsh, box_geo(), g, msh);
+      fem::run_gmsh_box(build::gmsh, box_geo(msh), g, msh);
     } catch (const fem::GmshError& e) {
       error = e.what();
     }

@@ -21,7 +21,12 @@ add_library(cvd_fem STATIC
   solution_vtu.cpp
   grid_sampling.cpp
 )
-target_include_directories(cvd_fem PUBLIC ${CVD_INCLUDE_ROOT})
+target_include_directories(cvd_fem PUBLIC ${CVD_INCLUDE_ROOT} ${PROJECT_BINARY_DIR}/generated)
+
+# The gmsh template of the box, embedded in the binary (fem/box_geo.hpp).
+file(READ ${PROJECT_SOURCE_DIR}/meshes/box.geo CVD_BOX_GEO)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/meshes/box.geo)
+configure_file(box_geo.hpp.in ${PROJECT_BINARY_DIR}/generated/box_geo.hpp @ONLY)
 # deal.II's include list holds /usr/include itself, which must not become -isystem.
 set(CVD_DEAL_II_INCLUDES ${DEAL_II_INCLUDE_DIRS})
 list(REMOVE_ITEM CVD_DEAL_II_INCLUDES /usr/include)

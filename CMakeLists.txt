@@ -27,7 +27,6 @@ find_package(OpenMP REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
-find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -39,6 +38,17 @@ find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
 find_program(GMSH_EXECUTABLE gmsh REQUIRED)
 # LAMMPS (Debian's `lmp`) is the reference engine for the DEM tests.
 find_program(LAMMPS_EXECUTABLE NAMES lmp lmp_serial lmp_stable)
+# FEM stages with several ranks start under FindMPI's launcher. OpenMPI's
+# refuses root and more ranks than cores unless told; those flags are passed
+# only to OpenMPI's launcher (others reject them).
+execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE _mpiexec_version
+                ERROR_VARIABLE _mpiexec_version RESULT_VARIABLE _mpiexec_rc)
+if(_mpiexec_version MATCHES "Open MPI|OpenRTE|open-mpi")
+  set(CVD_MPIEXEC_IS_OPENMPI true)
+else()
+  set(CVD_MPIEXEC_IS_OPENMPI false)
+endif()
+# The launcher the test suites use (tests/CMakeLists.txt).
 find_program(MPIEXEC_PROGRAM NAMES mpirun mpiexec)
 
 # Charts: Debian's python3 with matplotlib (the first python3 on PATH may

@@ -66,8 +66,11 @@ void say(const std::string& m) {
 std::vector<std::string> fem_command(const PipelineOptions& o, const std::string& self, const std::string& scene,
                                      const std::string& out) {
   std::vector<std::string> a;
-  if (o.fem_ranks > 1 && std::string(build::mpiexec).size() > 0)
-    a = {build::mpiexec, "--allow-run-as-root", "--oversubscribe", "-np", std::to_string(o.fem_ranks)};
+  if (o.fem_ranks > 1 && std::string(build::mpiexec).size() > 0) {
+    a = {build::mpiexec};
+    if (build::mpiexec_is_openmpi) a.insert(a.end(), {"--allow-run-as-root", "--oversubscribe"});
+    a.insert(a.end(), {"-np", std::to_string(o.fem_ranks)});
+  }
   a.insert(a.end(), {self, "fem", scene, "-o", out});
   return a;
 }

@@ -2,7 +2,7 @@
 # or run bench/fem/convergence.py directly (see its --help).
 add_custom_target(bench_fem
   COMMAND ${CVD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/convergence.py
-          --cvd $<TARGET_FILE:cvd> --mpiexec ${MPIEXEC_PROGRAM}
+          --cvd $<TARGET_FILE:cvd> --mpiexec ${MPIEXEC_EXECUTABLE}
           --out ${PROJECT_BINARY_DIR}/bench/fem
   DEPENDS cvd
   USES_TERMINAL

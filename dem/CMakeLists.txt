@@ -20,7 +20,6 @@ add_library(cvd_dem STATIC
 target_include_directories(cvd_dem PUBLIC ${CVD_INCLUDE_ROOT})
 target_link_libraries(cvd_dem PUBLIC OpenMP::OpenMP_CXX fmt::fmt
                       PRIVATE nlohmann_json::nlohmann_json VTK::CommonCore VTK::CommonDataModel VTK::IOXML cvd_warnings)
-target_compile_options(cvd_dem PRIVATE -O3)
 # The force and integration loops: no FMA contraction (the same rounding as
 # LAMMPS' separate multiply and add), and sqrt without errno so that the pair
 # loop vectorises. These files include neither Eigen nor deal.II.
@@ -53,7 +52,5 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
   endif()
 endif()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cg/CMakeLists.txt)
-  add_subdirectory(cg)
-endif()
+add_subdirectory(cg)
 add_subdirectory(static)

@@ -29,12 +29,12 @@ set_source_files_properties(contact_scatter.cpp PROPERTIES COMPILE_OPTIONS "-fno
 if(CVD_CG_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_sources(cvd_cg PRIVATE contact_scatter_avx2.cpp)
   set_source_files_properties(contact_scatter_avx2.cpp PROPERTIES
-    COMPILE_OPTIONS "-O3;-mavx2;-mfma;-fno-math-errno")
+    COMPILE_OPTIONS "-mavx2;-mfma;-fno-math-errno")
   target_compile_definitions(cvd_cg PRIVATE CVD_CG_AVX2_VARIANT=1)
 endif()
 if(CVD_CG_AVX512 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_sources(cvd_cg PRIVATE contact_scatter_avx512.cpp)
   set_source_files_properties(contact_scatter_avx512.cpp PROPERTIES
-    COMPILE_OPTIONS "-O3;-mavx512f;-mavx512dq;-mavx2;-mfma;-fno-math-errno")
+    COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx2;-mfma;-fno-math-errno")
   target_compile_definitions(cvd_cg PRIVATE CVD_CG_AVX512_VARIANT=1)
 endif()

@@ -12,7 +12,7 @@ add_library(cvd_static STATIC
   network_stiffness.cpp
   static_route.cpp
 )
-target_include_directories(cvd_static PUBLIC ${CVD_INCLUDE_ROOT} SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(cvd_static PUBLIC ${CVD_INCLUDE_ROOT})
+target_include_directories(cvd_static SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(cvd_static PUBLIC cvd_dem Eigen3::Eigen ${CHOLMOD_LIBRARY} fmt::fmt
                       PRIVATE cvd_warnings)
-target_compile_options(cvd_static PRIVATE -O3)

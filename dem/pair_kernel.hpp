@@ -9,7 +9,7 @@
 // those in afterwards, in the order of its reverse list (j_side_forces).
 // The neighbours' data come from a packed copy of each particle's position,
 // velocity and spin (8 doubles, one cache line: BodyRecords), which the
-// AVX-512 route reads with 8 loads and an in-register transpose instead of
+// vector routes read with 8 loads and an in-register transpose instead of
 // 9 gathers (gathers were half the loop's time on this CPU).
 //
 // The canonical store stays the half list (PairList: shear[3 e]) that the
@@ -108,7 +108,7 @@ void remaining_j_side_forces(const PairBlocks& pb, int b0, int b1, const ForceAr
 
 // Walls (each over its list, in wall order), gravity and the load on the
 // particles [begin, end), after their pair forces: body_forces, with the
-// walls 8 lanes at a time on the AVX-512 route (the same bits).
+// walls in vector lanes on the AVX2 and AVX-512 routes (the same bits).
 double body_blocks_forces(KernelRoute route, Particles& p, NeighbourList& nl, const ForceField& ff,
                           bool update, int begin, int end);
 

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "app/build_version.hpp"
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
@@ -188,7 +189,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
     throw RunFailure(std::string("comparison: ") + e.what());
   }
   if (dem_u) result.tables.push_back(*dem_u);
-  versions["cvd"] = build::version;
+  versions["cvd"] = build_version();
   versions["deal.II"] = compare::dealii_version;
   if (FILE* p = popen((std::string(build::gmsh) + " --version 2>&1").c_str(), "r")) {
     char buf[128] = {};

@@ -28,6 +28,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "app/build_version.hpp"
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
@@ -245,8 +246,8 @@ bool keep_run(const Scene& scene, const fs::path& run_dir, std::string* why) {
   } catch (const std::exception&) {
     return *why = "no recorded cvd version", false;
   }
-  if (version != build::version)
-    return *why = fmt::format("made by cvd {}, this is cvd {}", version, build::version), false;
+  if (version != build_version())
+    return *why = fmt::format("made by cvd {}, this is cvd {}", version, build_version()), false;
   *why = fmt::format("same scene, cvd {}", version);
   return true;
 }

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "app/build_version.hpp"
 #include "app/budget.hpp"
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, interrupted);
   CLI::App cli{"cvd: continuum vs discrete. Where does classical elasticity describe the\n"
                "stress inside a confined granular packing, and where does it fail?"};
-  cli.set_version_flag("--version", std::string("cvd ") + cvd::build::version);
+  cli.set_version_flag("--version", "cvd " + build_version());
   cli.require_subcommand(1);
   // --max-memory is accepted before or after the subcommand, and passed on
   // to the stages `cvd run` starts through the environment.

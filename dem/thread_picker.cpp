@@ -9,9 +9,14 @@ namespace {
 // and at least 32 steps so that one slice's timing is not its start-up.
 // Short, because on a loaded machine a slice on the slow count can take
 // 20 times as long.
+// At most 512 steps: a barrier's cost on a loaded machine is per step, not
+// per particle.
 std::int64_t probe_length(std::int64_t particles) {
-  return std::max<std::int64_t>(32, 125000 / std::max<std::int64_t>(1, particles));
+  return std::clamp<std::int64_t>(125000 / std::max<std::int64_t>(1, particles), 32, 512);
 }
+// Below this many particles a step is too short to split at all (a few
+// microseconds of work against two barriers): one thread, nothing measured.
+constexpr std::int64_t fewest_to_split = 500;
 // Between two measurements of the slower candidate the faster one runs this
 // many measuring slices times their speed ratio: the slow slice then costs
 // at most 1/64 of the time.
@@ -21,7 +26,9 @@ constexpr std::int64_t shortest_timed = 16;
 }  // namespace
 
 ThreadPicker::ThreadPicker(int most, std::int64_t particles, int first)
-    : most_(std::max(1, most)), probe_steps_(probe_length(particles)), current_(first == 1 ? 0 : 1) {
+    : most_(particles < fewest_to_split ? 1 : std::max(1, most)),
+      probe_steps_(probe_length(particles)),
+      current_(first == 1 ? 0 : 1) {
   if (most_ == 1) current_ = 0;
 }
 

@@ -9,7 +9,8 @@
 // any two steps: the picker times slices of steps on 1 and on `most`
 // threads, runs the faster one, and re-measures the other now and then
 // (rarely enough that its cost stays a few per cent when it is the slow
-// one), so it follows the machine's load.
+// one), so it follows the machine's load. Boxes under 500 particles stay on
+// one thread.
 #include <cstdint>
 
 namespace cvd::dem {

@@ -77,6 +77,11 @@ TEST(ThreadPicker, OneCoreOrAFixedCountNeverSwitches) {
     picker.record(s.threads, s.steps, 1.0);
   }
   EXPECT_EQ(picker.steps_on(1), 5000);
+  // A box too small to split stays on one thread whatever it is offered.
+  ThreadPicker tiny(2, 72, 2);
+  const ThreadPicker::Slice s = tiny.next(1000);
+  EXPECT_EQ(s.threads, 1);
+  EXPECT_EQ(tiny.most(), 1);
 }
 
 }  // namespace

@@ -20,7 +20,9 @@ Engine::Engine(const DemConfig& c, Particles initial, int threads)
     : config_(c),
       dt_(c.protocol.dt),
       requested_threads_(threads),
-      threads_(threads > 0 ? threads : omp_get_max_threads()),
+      threads_(threads > 0                                                    ? threads
+               : static_cast<std::int64_t>(initial.size()) < ThreadPicker::fewest_to_split ? 1
+                                                                              : omp_get_max_threads()),
       picker_(threads > 0 ? 1 : threads_, static_cast<std::int64_t>(initial.size()),
               effective_threads(threads, initial.size())),
       p_(std::move(initial)),
@@ -40,7 +42,9 @@ void Engine::setup() {
 
 void Engine::set_threads(int threads) {
   requested_threads_ = threads;
-  threads_ = threads > 0 ? threads : omp_get_max_threads();
+  threads_ = threads > 0                                                   ? threads
+             : static_cast<std::int64_t>(p_.size()) < ThreadPicker::fewest_to_split ? 1
+                                                                          : omp_get_max_threads();
   picker_ = ThreadPicker(threads > 0 ? 1 : threads_, static_cast<std::int64_t>(p_.size()),
                          effective_threads(threads, p_.size()));
 }

@@ -14,9 +14,7 @@ namespace {
 std::int64_t probe_length(std::int64_t particles) {
   return std::clamp<std::int64_t>(125000 / std::max<std::int64_t>(1, particles), 32, 512);
 }
-// Below this many particles a step is too short to split at all (a few
-// microseconds of work against two barriers): one thread, nothing measured.
-constexpr std::int64_t fewest_to_split = 500;
+
 // Between two measurements of the slower candidate the faster one runs this
 // many measuring slices times their speed ratio: the slow slice then costs
 // at most 1/64 of the time.

@@ -17,6 +17,13 @@ namespace cvd::dem {
 
 class ThreadPicker {
  public:
+  // Below this many particles a step is too short to split at all (a few
+  // microseconds of work against two barriers): one thread, nothing
+  // measured, and the engine's other loops on one thread too (an idle
+  // OpenMP thread spinning at a barrier slows a second process sharing
+  // the cores many times over).
+  static constexpr std::int64_t fewest_to_split = 500;
+
   // Chooses between 1 and `most` threads for `particles` particles; `first`
   // is the count tried first (the one expected to be faster).
   ThreadPicker(int most, std::int64_t particles, int first);

@@ -188,12 +188,14 @@ TEST_F(Study, ShippedStudiesAreValidForEveryValue) {
   EXPECT_GE(files, 8);
 }
 
-// --dry-run counts the runs a real study makes and estimates its time from
-// app/study_cost.hpp's measured throughput: the tiny two-run study, run for
-// real, takes between a third of and three times the estimate. study.json
-// then holds each run's seconds per stage (its metrics.json record) and
-// their sums over the study.
-TEST_F(Study, DryRunCountsTheRunsAndEstimatesTheirTimeWithinAFactorThree) {
+// --dry-run counts the runs a real study makes, and the particles of each
+// that its estimate (app/study_cost.hpp) is built on, as the real study then
+// finds them: the runs in study.json and the particles each run's DEM stage
+// built. The estimate's seconds are a model of this CPU class's throughput;
+// how close they come is measured in bench/compare, not asserted here (a
+// shared machine's wall time is no test). study.json holds each run's
+// seconds per stage (its metrics.json record) and their sums over the study.
+TEST_F(Study, DryRunCountsTheRunsAndTheParticlesTheStudyMakes) {
   const fs::path out = work_ / "out";
   std::ofstream(work_ / "study.toml") << "scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\n";
   const auto dry = run("cd " + work_.string() + " && " + std::string(CVD_BINARY) + " study study.toml --dry-run -o " +
@@ -205,27 +207,36 @@ TEST_F(Study, DryRunCountsTheRunsAndEstimatesTheirTimeWithinAFactorThree) {
   ASSERT_TRUE(std::regex_search(dry.output, m, std::regex(R"(study: (\d+) runs \(0 kept\), estimated ([0-9.e+]+) s)")))
       << dry.output;
   const std::size_t counted = std::stoul(m[1]);
-  const double estimate = std::stod(m[2]);
-  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_GT(std::stod(m[2]), 0.0);
+  // Each run's line: its particles and an estimate whose stages add up.
+  std::vector<long> particles;
+  const std::regex run_line(
+      R"(\((\d+) particles, \w+, estimated ([0-9.e+]+) s: dem ([0-9.e+]+), cg ([0-9.e+]+), fem ([0-9.e+]+), other ([0-9.e+]+)\))");
+  for (auto it = std::sregex_iterator(dry.output.begin(), dry.output.end(), run_line); it != std::sregex_iterator();
+       ++it) {
+    particles.push_back(std::stol((*it)[1]));
+    double stages = 0;
+    for (int k = 3; k <= 6; ++k) stages += std::stod((*it)[k]);
+    EXPECT_NEAR(stages, std::stod((*it)[2]), 0.01 * stages) << it->str();  // printed to 3 digits
+  }
+  ASSERT_EQ(particles.size(), counted) << dry.output;
   const auto r = study("scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\n", out);
-  const double measured = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.status, 0) << r.output;
   const json s = json::parse(slurp(out / "study.json"));
   EXPECT_EQ(counted, s["runs"].size());
   EXPECT_EQ(counted, 2u);
-  EXPECT_GT(measured, estimate / 3) << "estimate " << estimate << " s";
-  EXPECT_LT(measured, estimate * 3) << "estimate " << estimate << " s";
   std::map<std::string, double> sums;
+  std::size_t index = 0;
   for (const json& run_entry : s["runs"]) {
     const fs::path run_dir = out / fs::path(run_entry["dir"].get<std::string>()).filename();
     const json dem = json::parse(slurp(run_dir / "dem" / "summary.json"));
+    EXPECT_EQ(dem["particles"].get<long>(), particles.at(index++));
     for (const char* stage : {"dem", "cg", "compare"}) {
       ASSERT_TRUE(run_entry["seconds"].contains(stage)) << run_entry["seconds"];
       sums[stage] += run_entry["seconds"][stage].get<double>();
     }
     // The DEM stage's wall time includes its own measured loop.
     EXPECT_GE(run_entry["seconds"]["dem"].get<double>(), dem["wall_time_s"].get<double>());
-    EXPECT_LT(run_entry["seconds"]["dem"].get<double>(), measured);
   }
   for (const auto& [stage, sum] : sums) EXPECT_NEAR(s["seconds"][stage].get<double>(), sum, 1e-9 * sum) << stage;
 }

@@ -1,7 +1,6 @@
 # Analytic references (Boussinesq, layer, coarse-grained Boussinesq), profile
 # metrics and fits, run-directory readers/writers and the report.
 add_library(cvd_compare STATIC
-  bessel.cpp
   boussinesq.cpp
   quadrature.cpp
   layer.cpp

@@ -1,5 +1,6 @@
 // Speed of the analytic references against their peers, printed side by side
-// with the ratio: the project's J0/J1 against libstdc++'s std::cyl_bessel_j,
+// with the ratio: J0 as the Hankel integrals take it (glibc's j0,
+// compare/bessel.hpp) against libstdc++'s std::cyl_bessel_j,
 // and the coarse-grained Boussinesq by its 1-D Hankel/erfc route against
 // brute-force 3-D quadrature at the same accuracy target.
 #include <chrono>
@@ -36,7 +37,7 @@ int main() {
       for (int i = 0; i < n; ++i) s += std::cyl_bessel_j(0.0, xmax * i / n);
       sink = s;
     });
-    std::printf("J0 on [0,%g]: cvd %.1f ns, std::cyl_bessel_j %.1f ns, ratio %.2f\n", xmax, 1e9 * ours / n,
+    std::printf("J0 on [0,%g]: glibc j0 %.1f ns, std::cyl_bessel_j %.1f ns, ratio %.2f\n", xmax, 1e9 * ours / n,
                 1e9 * peer / n, peer / ours);
   }
   // Coarse-grained sigma_zz at one point (r = 1.5, depth 3, w = 1).

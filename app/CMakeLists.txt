@@ -11,8 +11,21 @@ target_link_libraries(cvd_scene PUBLIC cvd_dem PkgConfig::TOMLPP fmt::fmt PRIVAT
 
 # Each subcommand is one file, app/cmd_*.cpp, registering itself at start-up;
 # they are compiled into the executable directly (not a static library, whose
-# unreferenced objects the linker would drop).
-file(GLOB CVD_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+# unreferenced objects the linker would drop). Listed by name: a missing one
+# is a configure error, not a smaller binary.
+set(CVD_COMMAND_SOURCES
+  cmd_cg.cpp
+  cmd_check.cpp
+  cmd_compare.cpp
+  cmd_dem.cpp
+  cmd_demo.cpp
+  cmd_fem.cpp
+  cmd_fit.cpp
+  cmd_lammps.cpp
+  cmd_report.cpp
+  cmd_run.cpp
+  cmd_study.cpp
+)
 add_executable(cvd main.cpp command_registry.cpp run_directory.cpp build_version.cpp ${CVD_COMMAND_SOURCES})
 # The commit the binary is built from, refreshed at every build.
 add_custom_target(cvd_commit
@@ -22,12 +35,8 @@ add_custom_target(cvd_commit
   VERBATIM)
 add_dependencies(cvd cvd_commit)
 target_link_libraries(cvd PRIVATE cvd_scene CLI11::CLI11 fmt::fmt cvd_warnings)
-# Every module library that exists is linked into the executable.
-foreach(lib cvd_dem cvd_cg cvd_static cvd_fem cvd_compare)
-  if(TARGET ${lib})
-    target_link_libraries(cvd PRIVATE ${lib})
-  endif()
-endforeach()
+# Every module is part of the executable; a missing one fails here, at configure time.
+target_link_libraries(cvd PRIVATE cvd_dem cvd_dem_stage cvd_cg cvd_static cvd_fem cvd_compare)
 set_target_properties(cvd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # `cmake --install build --prefix P` gives P/bin/cvd; everything it reads at

@@ -29,12 +29,10 @@
 #include "app/scene.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/dem_output.hpp"
+#include "dem/dem_stage.hpp"
 #include "dem/derived.hpp"
 #include "dem/engine.hpp"
 #include "dem/packing.hpp"
-#include "dem/protocol.hpp"
-#include "dem/static/linear_route.hpp"
-#include "dem/static/static_route.hpp"
 #include "dem/snapshot_io.hpp"
 
 namespace cvd::app {
@@ -143,10 +141,143 @@ void check_particle_order(const dem::Particles& sites, const dem::Particles& sav
       path.string(), k, off));
 }
 
-dem::StageNumbers numbers(const dem::StageSummary& s) {
-  return {s.steps, s.end_step, s.ke_per_particle, s.max_force};
+// A checkpoint of this scene in the stage's directory (a run killed
+// earlier), restored into the engine: the run resumes from it. Refused
+// (exit 2) when it is unreadable, of another scene, numbers its particles
+// otherwise, or the route does not resume.
+bool resume_from_checkpoint(const fs::path& checkpoint_path, const fs::path& dem_dir, const std::string& resolved,
+                            const dem::DemConfig& c, const dem::Particles& packing, dem::Engine& engine,
+                            dem::StageStart& start) {
+  if (!fs::exists(checkpoint_path)) return false;
+  dem::Checkpoint ck;
+  try {
+    ck = dem::read_checkpoint(checkpoint_path.string());
+  } catch (const std::exception& e) {
+    throw UsageError(std::string(e.what()) + " (delete it to start afresh)");
+  }
+  if (scene_content(ck.scene) != scene_content(resolved))
+    throw UsageError(checkpoint_path.string() + " belongs to another scene; delete it or use another -o DIR");
+  check_particle_order(packing, ck.particles, c.particle.diameter, checkpoint_path);
+  if (!dem::route_resumes(c.protocol.route))
+    throw UsageError(checkpoint_path.string() + ": the " +
+                     (c.protocol.route == dem::Route::linear ? "linear" : "static") +
+                     " routes do not resume checkpoints; delete it");
+  dem::restore_checkpoint(engine, ck);
+  start.resuming = true;
+  start.from = ck.stage;
+  start.resumed.settle = ck.settle;
+  if (start.from == dem::Stage::relax) {
+    try {
+      start.resumed.initial = dem::read_snapshot((dem_dir / "initial.snap").string());
+    } catch (const std::exception& e) {
+      throw UsageError(std::string("resuming the relax stage: ") + e.what());
+    }
+  }
+  std::cerr << fmt::format("dem: resuming {} at step {} from {}\n", dem::stage_name(start.from), ck.step,
+                           checkpoint_path.string());
+  return true;
 }
 
+// Another run's settled state, SRC/dem/settled.bin, checked against this
+// scene (the same settle, the same particle numbering); refused with exit 2.
+dem::Checkpoint read_settled_state(const Scene& scene, const std::string& settled_from,
+                                   const dem::Particles& packing) {
+  const fs::path path = fs::path(settled_from) / "dem" / "settled.bin";
+  dem::Checkpoint source;
+  try {
+    source = dem::read_checkpoint(path.string());
+  } catch (const std::exception& e) {
+    throw UsageError(std::string(e.what()) + " (write it with `cvd dem SCENE -o " + settled_from +
+                     " --keep-settled`)");
+  }
+  check_same_settle(scene, source.scene, path.string());
+  check_particle_order(packing, source.particles, scene.dem.particle.diameter, path);
+  return source;
+}
+
+// The stage's files besides summary.json: the final snapshot (initial.snap
+// is written when the settled state is recorded) and, when the scene asks,
+// the ParaView particles and contact network. Returns how many it wrote,
+// initial.snap counted.
+int write_state_files(const fs::path& dem_dir, const dem::ProtocolResult& r, const OutputConfig& output) {
+  dem::write_snapshot((dem_dir / "final.snap").string(), r.final_state);
+  int files = 3;
+  if (!output.vtk) return files;
+  dem::write_particles_vtp((dem_dir / "particles_initial.vtp").string(), r.initial, r.initial);
+  dem::write_particles_vtp((dem_dir / "particles_final.vtp").string(), r.final_state, r.initial);
+  dem::write_pvd((dem_dir / "particles.pvd").string(), {{0.0, "particles_initial.vtp"}, {1.0, "particles_final.vtp"}});
+  files += 3;
+  if (!output.contact_network) return files;
+  dem::write_contacts_vtp((dem_dir / "contacts_initial.vtp").string(), r.initial);
+  dem::write_contacts_vtp((dem_dir / "contacts_final.vtp").string(), r.final_state);
+  dem::write_pvd((dem_dir / "contacts.pvd").string(), {{0.0, "contacts_initial.vtp"}, {1.0, "contacts_final.vtp"}});
+  return files + 3;
+}
+
+// Later stages' results of another scene would mix with this run's:
+// removed when DIR's scene.resolved.toml differs from this one.
+void remove_results_of_another_scene(const fs::path& dir, const std::string& resolved) {
+  const fs::path scene_file = dir / "scene.resolved.toml";
+  if (!fs::exists(scene_file)) return;
+  std::ifstream in(scene_file);
+  std::stringstream before;
+  before << in.rdbuf();
+  if (trimmed(scene_content(before.str())) != trimmed(scene_content(resolved)))
+    for (const char* later : {"cg", "fem", "fem_lattice", "fem_fitted", "compare", "report.html"})
+      fs::remove_all(dir / later);
+}
+
+// The hooks the stage calls: progress on the terminal, a checkpoint every
+// dem.checkpoint_every steps, and initial.snap (plus settled.bin with
+// --keep-settled) when the settled state is recorded; a checkpoint taken in
+// the relax stage relies on that initial.snap.
+dem::ProtocolHooks stage_hooks(const dem::DemConfig& c, const dem::Engine& engine, const std::string& resolved,
+                               const fs::path& dem_dir, bool keep_settled, ProgressLine& progress) {
+  dem::ProtocolHooks hooks;
+  hooks.progress = [&progress](const dem::Progress& p) { progress(p); };
+  const std::string checkpoint_path = (dem_dir / "checkpoint.bin").string();
+  auto last_checkpoint = std::make_shared<std::int64_t>(engine.step_count());
+  const auto every = c.protocol.checkpoint_every;
+  hooks.at_check = [=, &resolved](const dem::Engine& e, dem::Stage stage, const dem::StageSummary& settle) {
+    if (every <= 0 || e.step_count() - *last_checkpoint < every) return;
+    dem::write_checkpoint(checkpoint_path, dem::capture_checkpoint(e, resolved, stage, settle));
+    *last_checkpoint = e.step_count();
+  };
+  hooks.initial_recorded = [&engine, &resolved, dem_dir, keep_settled](const dem::Snapshot& s,
+                                                                       const dem::StageSummary& settle) {
+    dem::write_snapshot((dem_dir / "initial.snap").string(), s);
+    if (keep_settled)
+      dem::write_checkpoint((dem_dir / "settled.bin").string(),
+                            dem::capture_checkpoint(engine, resolved, dem::Stage::relax, settle));
+  };
+  return hooks;
+}
+
+// The stage itself (dem/dem_stage.hpp), its failures turned into the
+// command's: no result written, exit 1.
+dem::StageResult run_stage_reporting(dem::Engine& engine, const dem::DemConfig& c, const dem::StageStart& start,
+                                     const dem::ProtocolHooks& hooks, ProgressLine& progress) {
+  const auto note = [&](const std::string& line) {
+    progress.finish();
+    std::cerr << line << "\n";
+  };
+  try {
+    dem::StageResult r = dem::run_stage(engine, c, start, hooks, note);
+    progress.finish();
+    return r;
+  } catch (const dem::SimulationFailure& e) {
+    progress.finish();
+    throw RunFailure(std::string("dem: ") + e.what() + "; no result written");
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::runtime_error& e) {  // the linear solve refused the network
+    progress.finish();
+    throw RunFailure(std::string("dem: ") + e.what() + "; no result written");
+  }
+}
+
+// The command: parse, refuse what must be refused before anything is
+// written, run the stage, write its files and commit DIR/dem.
 int run_dem(const std::string& scene_path, const std::string& out_dir, int threads_arg, bool keep_settled,
             const std::string& settled_from) {
   const Scene scene = parse_scene_file(scene_path);
@@ -160,242 +291,48 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   const fs::path checkpoint_path = dem_dir / "checkpoint.bin";
   const RunDirectoryLock lock(dir);
 
-  const int threads = threads_arg > 0 ? threads_arg : c.protocol.threads;
-  dem::Particles packing = dem::fcc_packing(c);
+  const dem::Particles packing = dem::fcc_packing(c);
   // 0: 1 or all cores, whichever measures faster (the result is the same).
-  dem::Engine engine(c, packing, threads);
-  const auto loaded = dem::loaded_particles(c.box, c.load.particles);
-
-  // Resume from a checkpoint of the same scene.
-  dem::Stage from = dem::Stage::settle;
-  dem::ProtocolResult resumed;
-  bool resuming = false;
-  if (fs::exists(checkpoint_path)) {
-    dem::Checkpoint ck;
-    try {
-      ck = dem::read_checkpoint(checkpoint_path.string());
-    } catch (const std::exception& e) {
-      throw UsageError(std::string(e.what()) + " (delete it to start afresh)");
-    }
-    if (scene_content(ck.scene) != scene_content(resolved))
-      throw UsageError(checkpoint_path.string() +
-                       " belongs to another scene; delete it or use another -o DIR");
-    check_particle_order(packing, ck.particles, c.particle.diameter, checkpoint_path);
-    dem::restore_checkpoint(engine, ck);
-    from = ck.stage;
-    resumed.settle = ck.settle;
-    if (from == dem::Stage::relax) {
-      try {
-        resumed.initial = dem::read_snapshot((dem_dir / "initial.snap").string());
-      } catch (const std::exception& e) {
-        throw UsageError(std::string("resuming the relax stage: ") + e.what());
-      }
-    }
-    resuming = true;
-    std::cerr << fmt::format("dem: resuming {} at step {} from {}\n", dem::stage_name(from), ck.step,
-                             checkpoint_path.string());
-  }
-
-  // Another run's settled state instead of a settle.
+  dem::Engine engine(c, packing, threads_arg > 0 ? threads_arg : c.protocol.threads);
+  dem::StageStart start;
+  const bool resuming = resume_from_checkpoint(checkpoint_path, dem_dir, resolved, c, packing, engine, start);
   dem::Checkpoint source;
-  const fs::path source_path = fs::path(settled_from) / "dem" / "settled.bin";
   if (!settled_from.empty()) {
     if (resuming)
       throw UsageError(checkpoint_path.string() + ": a run from another run's settled state does not resume; delete it");
-    try {
-      source = dem::read_checkpoint(source_path.string());
-    } catch (const std::exception& e) {
-      throw UsageError(std::string(e.what()) + " (write it with `cvd dem SCENE -o " + settled_from +
-                       " --keep-settled`)");
-    }
-    check_same_settle(scene, source.scene, source_path.string());
-    check_particle_order(packing, source.particles, c.particle.diameter, source_path);
+    source = read_settled_state(scene, settled_from, packing);
+    start.settled = &source;
+    start.settled_file = (fs::path(settled_from) / "dem" / "settled.bin").string();
+    start.settled_dir = fs::absolute(settled_from).lexically_normal().string();
   }
 
   if (!resuming) fs::remove_all(dem_dir);  // what a run killed before its first checkpoint left
   fs::create_directories(dem_dir);
-
   const auto d = dem::derive(c);
+  const bool by_speed = engine.requested_threads() <= 0 && engine.threads() > 1;
   if (!resuming)
     fmt::print("dem: {} particles, dt = {:.6g} (t_c/dt = {:.3g}), {}{} thread(s){}\n", d.particles, d.dt,
-               d.t_c_pair / d.dt, engine.requested_threads() > 0 || engine.threads() == 1 ? "" : "1 or ",
-               engine.threads(), engine.requested_threads() > 0 || engine.threads() == 1 ? "" : " by measured speed");
+               d.t_c_pair / d.dt, by_speed ? "1 or " : "", engine.threads(), by_speed ? " by measured speed" : "");
 
   ProgressLine progress(isatty(STDERR_FILENO) != 0);
-  dem::ProtocolHooks hooks;
-  hooks.progress = [&](const dem::Progress& p) { progress(p); };
-  std::int64_t last_checkpoint = engine.step_count();
-  hooks.at_check = [&](const dem::Engine& e, dem::Stage stage, const dem::StageSummary& settle) {
-    const auto every = c.protocol.checkpoint_every;
-    if (every <= 0 || e.step_count() - last_checkpoint < every) return;
-    dem::write_checkpoint(checkpoint_path.string(), dem::capture_checkpoint(e, resolved, stage, settle));
-    last_checkpoint = e.step_count();
-  };
-  // A checkpoint taken in the relax stage relies on initial.snap, written here.
-  const auto t0 = Clock::now();
-  auto t_settled = t0;
-  hooks.initial_recorded = [&](const dem::Snapshot& s, const dem::StageSummary& settle) {
-    t_settled = Clock::now();
-    dem::write_snapshot((dem_dir / "initial.snap").string(), s);
-    if (keep_settled)
-      dem::write_checkpoint((dem_dir / "settled.bin").string(),
-                            dem::capture_checkpoint(engine, resolved, dem::Stage::relax, settle));
-  };
+  const dem::StageResult r =
+      run_stage_reporting(engine, c, start, stage_hooks(c, engine, resolved, dem_dir, keep_settled, progress), progress);
+  for (const auto& line : r.route_lines) fmt::print("dem: {}\n", line);
 
-  dem::ProtocolResult r;
-  dem::LinearRouteResult linear;
-  dem::StaticRouteResult statics;
-  const bool linear_route = c.protocol.route == dem::Route::linear;
-  const bool static_route =
-      c.protocol.route == dem::Route::minimiser || c.protocol.route == dem::Route::automatic;
-  try {
-    if ((linear_route || static_route) && resuming)
-      throw UsageError(checkpoint_path.string() + ": the " +
-                       (linear_route ? "linear" : "static") + " routes do not resume checkpoints; delete it");
-    const auto note = [&](const std::string& line) {
-      progress.finish();
-      std::cerr << line << "\n";
-    };
-    if (!settled_from.empty()) {
-      dem::restore_checkpoint(engine, source);
-      engine.setup();
-      dem::ProtocolResult settled;
-      settled.settle = source.settle;
-      settled.initial = engine.snapshot();
-      hooks.initial_recorded(settled.initial, settled.settle);
-      t_settled = t0;
-      if (linear_route) {
-        linear = dem::linear_response_of_settled(engine, c, loaded, hooks, note, settled);
-        r = linear.states;
-      } else if (static_route) {
-        dem::StaticRouteResult taken;
-        taken.states = settled;
-        dem::DemSummary::RouteStage settle_info;
-        settle_info.stage = "settle";
-        settle_info.method = "taken from " + source_path.string();
-        taken.stages.push_back(settle_info);
-        statics = dem::static_response_of_settled(engine, c, loaded, hooks, note, taken);
-        r = statics.states;
-      } else {
-        r = dem::perturb_and_relax(engine, c, loaded, hooks, settled);
-      }
-    } else if (linear_route) {
-      linear = dem::run_linear_route(engine, c, loaded, hooks, note);
-      r = linear.states;
-    } else if (static_route) {
-      statics = dem::run_static_route(engine, c, loaded, hooks, note);
-      r = statics.states;
-    } else {
-      r = dem::run_protocol(engine, c, loaded, hooks, from, resumed, resuming);
-    }
-  } catch (const dem::SimulationFailure& e) {
-    progress.finish();
-    throw RunFailure(std::string("dem: ") + e.what() + "; no result written");
-  } catch (const UsageError&) {
-    throw;
-  } catch (const std::runtime_error& e) {  // the linear solve refused the network
-    progress.finish();
-    throw RunFailure(std::string("dem: ") + e.what() + "; no result written");
-  }
-  progress.finish();
-  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-
-  dem::write_snapshot((dem_dir / "final.snap").string(), r.final_state);
-  int files = 3;
-  if (scene.output.vtk) {
-    dem::write_particles_vtp((dem_dir / "particles_initial.vtp").string(), r.initial, r.initial);
-    dem::write_particles_vtp((dem_dir / "particles_final.vtp").string(), r.final_state, r.initial);
-    dem::write_pvd((dem_dir / "particles.pvd").string(),
-                   {{0.0, "particles_initial.vtp"}, {1.0, "particles_final.vtp"}});
-    files += 3;
-    if (scene.output.contact_network) {
-      dem::write_contacts_vtp((dem_dir / "contacts_initial.vtp").string(), r.initial);
-      dem::write_contacts_vtp((dem_dir / "contacts_final.vtp").string(), r.final_state);
-      dem::write_pvd((dem_dir / "contacts.pvd").string(),
-                     {{0.0, "contacts_initial.vtp"}, {1.0, "contacts_final.vtp"}});
-      files += 3;
-    }
-  }
-  dem::DemSummary s;
-  s.particles = static_cast<long>(r.final_state.size());
-  s.threads = engine.threads();
-  s.threads_by_speed = engine.requested_threads() <= 0 && engine.threads() > 1;
-  s.steps_on_one_thread = engine.steps_on(1);
-  s.steps_on_all_threads = engine.threads() > 1 ? engine.steps_on(engine.threads()) : 0;
-  s.dt = c.protocol.dt;
-  s.settle = numbers(r.settle);
-  s.relax = numbers(r.relax);
-  s.wall_seconds = seconds;
-  s.settle_seconds = std::chrono::duration<double>(t_settled - t0).count();
-  s.response_seconds = seconds - s.settle_seconds;
-  if (!settled_from.empty()) s.settled_from = fs::absolute(settled_from).lexically_normal().string();
-  s.final_ke_per_particle = r.relax.ke_per_particle;
-  for (const auto& f : r.final_state.force)
-    s.max_residual_force = std::max(s.max_residual_force, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
-  s.wall_force_initial = dem::wall_forces(r.initial);
-  s.wall_force_final = dem::wall_forces(r.final_state);
-  s.loaded = loaded;
-  s.load = c.load.force;
-  s.ramp_steps = c.load.ramp_steps;
-  s.pair_contacts_final = static_cast<long>(r.final_state.contacts.size());
-  s.wall_contacts_final = static_cast<long>(r.final_state.wall_contacts.size());
-  s.resumed = resuming;
-  if (linear_route) {
-    s.route = "linear";
-    s.linear_residual = linear.response.residual;
-    s.linear_seconds = linear.solve_seconds;
-    s.linear_unknowns = linear.response.dofs;
-    s.linear_rounds = linear.response.active_set_rounds;
-    s.linear_set_converged = linear.response.active_set_converged;
-    s.linear_opened = linear.response.opened;
-    s.linear_slid = linear.response.slid;
-    s.linear_closed = linear.response.closed;
-    s.linear_frozen = linear.response.frozen;
-    s.linear_near = linear.response.candidates;
-    s.linear_increments = linear.response.increments;
-    s.linear_factorisations = linear.response.factorisations;
-    if (!linear.fallback_reason.empty()) {
-      s.linear_set_converged = false;
-      s.route_reason = "linear response failed (" + linear.fallback_reason + "); fell back to damped dynamics";
-      dem::DemSummary::RouteStage st;
-      st.stage = "response";
-      st.method = "dynamics";
-      st.reason = linear.fallback_reason;
-      st.fell_back = true;
-      st.seconds = s.response_seconds;
-      s.route_stages.push_back(st);
-      fmt::print("dem: response by dynamics: {}\n", s.route_reason);
-    }
-  }
-  if (static_route) {
-    s.route = c.protocol.route == dem::Route::minimiser ? "minimiser" : "auto";
-    s.route_reason = statics.reason;
-    s.route_stages = statics.stages;
-    for (const auto& st : statics.stages)
-      fmt::print("dem: {} by {}{}{} ({:.3g} s)\n", st.stage, st.method, st.reason.empty() ? "" : ": ",
-                 st.reason, st.seconds);
-  }
-  dem::write_summary_json((dem_dir / "summary.json").string(), s);
+  const int files = write_state_files(dem_dir, r.states, scene.output);
+  dem::write_summary_json((dem_dir / "summary.json").string(), r.summary);
   fs::remove(checkpoint_path);
-  // Later stages' results of another scene would mix with this run: removed.
-  const fs::path scene_file = dir / "scene.resolved.toml";
-  if (fs::exists(scene_file)) {
-    std::ifstream in(scene_file);
-    std::stringstream before;
-    before << in.rdbuf();
-    if (trimmed(scene_content(before.str())) != trimmed(scene_content(resolved)))
-      for (const char* later : {"cg", "fem", "fem_lattice", "fem_fitted", "compare", "report.html"})
-        fs::remove_all(dir / later);
-  }
+  remove_results_of_another_scene(dir, resolved);
   commit_stage_directory(dir, "dem");
-  write_text_atomic(scene_file, resolved);
+  write_text_atomic(dir / "scene.resolved.toml", resolved);
 
-  const double steps = static_cast<double>(r.relax.end_step);
+  const dem::DemSummary& s = r.summary;
+  const double steps = static_cast<double>(r.states.relax.end_step);
   fmt::print("dem: settled in {} steps, relaxed in {} more; final KE/particle {:.3g} mgd, largest residual "
              "force {:.3g} mg; base carries {:.9g} mg; {:.3g} s ({:.3g} particle-steps/s); wrote {} files to {}\n",
-             r.settle.steps, r.relax.steps, s.final_ke_per_particle, s.max_residual_force,
-             -s.wall_force_final[0][2], seconds, s.particles * steps / std::max(seconds, 1e-9), files + 1,
-             (dir / "dem").string());
+             r.states.settle.steps, r.states.relax.steps, s.final_ke_per_particle, s.max_residual_force,
+             -s.wall_force_final[0][2], s.wall_seconds, s.particles * steps / std::max(s.wall_seconds, 1e-9),
+             files + 1, (dir / "dem").string());
   return 0;
 }
 

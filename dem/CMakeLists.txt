@@ -54,3 +54,9 @@ endif()
 
 add_subdirectory(cg)
 add_subdirectory(static)
+
+# The DEM stage as one step (dem_stage.hpp): every route and start, above
+# the dynamics of cvd_dem and the static routes of cvd_static.
+add_library(cvd_dem_stage STATIC dem_stage.cpp)
+target_include_directories(cvd_dem_stage PUBLIC ${CVD_INCLUDE_ROOT})
+target_link_libraries(cvd_dem_stage PUBLIC cvd_static PRIVATE fmt::fmt cvd_warnings)

@@ -158,7 +158,7 @@ std::array<Vec3, wall_count> wall_forces(const Snapshot& s) {
   return f;
 }
 
-void write_summary_json(const std::string& path, const DemSummary& s) {
+std::string to_json(const DemSummary& s) {
   using nlohmann::json;
   auto stage = [](const StageNumbers& n) {
     return json{{"steps", n.steps}, {"end_step", n.end_step},
@@ -211,11 +211,15 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
                                  {"factorisations", r.factorisations}, {"static_max_force", r.max_force},
                                  {"hold_steps", r.hold_steps}, {"hold_drift", r.hold_drift},
                                  {"seconds", r.seconds}});
+  return j.dump(2);
+}
+
+void write_summary_json(const std::string& path, const DemSummary& s) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp);
     if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << j.dump(2) << "\n";
+    f << to_json(s) << "\n";
     if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
   }
   rename_into_place(tmp, path);

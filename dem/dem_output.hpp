@@ -82,6 +82,8 @@ struct DemSummary {
 // wall-contact forces on the particles).
 std::array<Vec3, wall_count> wall_forces(const Snapshot& s);
 
+// summary.json's text (docs/output.md), and the file written with it.
+std::string to_json(const DemSummary& s);
 void write_summary_json(const std::string& path, const DemSummary& s);
 
 }  // namespace cvd::dem

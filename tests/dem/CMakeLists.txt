@@ -10,8 +10,9 @@ add_executable(cvd_dem_tests
   cli_test.cpp
   load_ramp_test.cpp
   thread_picker_test.cpp
+  dem_stage_test.cpp
 )
-target_link_libraries(cvd_dem_tests PRIVATE cvd_dem cvd_scene nlohmann_json::nlohmann_json GTest::gtest_main cvd_warnings)
+target_link_libraries(cvd_dem_tests PRIVATE cvd_dem cvd_dem_stage cvd_scene nlohmann_json::nlohmann_json GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_dem_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 add_dependencies(cvd_dem_tests cvd)
 gtest_discover_tests(cvd_dem_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dem)

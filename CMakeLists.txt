@@ -24,6 +24,8 @@ option(CVD_DEM_AVX2 "Build the AVX2 variant of the DEM pair kernel (run-time dis
 option(CVD_WERROR "Treat warnings in the project's own code as errors" OFF)
 
 # ---- dependencies (all Debian packages; .ci/run installs them) -------------
+# The project's own find modules (cmake/Find*.cmake).
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(OpenMP REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -34,23 +36,32 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
+# SuiteSparse's sparse Cholesky for the static routes (cmake/FindCHOLMOD.cmake).
+find_package(CHOLMOD REQUIRED)
 
 # gmsh: the binary runs meshes/box.geo; the library is optional for readers.
 find_program(GMSH_EXECUTABLE gmsh REQUIRED)
 # LAMMPS (Debian's `lmp`) is the reference engine for the DEM tests.
 find_program(LAMMPS_EXECUTABLE NAMES lmp lmp_serial lmp_stable)
-# FEM stages with several ranks start under FindMPI's launcher. OpenMPI's
-# refuses root and more ranks than cores unless told; those flags are passed
-# only to OpenMPI's launcher (others reject them).
+# Every MPI launch (the FEM stages of `cvd run --np`, the tests, the
+# benchmarks) goes through FindMPI's launcher with CVD_MPIEXEC_PREFLAGS
+# before `-np N`. OpenMPI's launcher refuses root and more ranks than cores
+# unless told so; those flags go to OpenMPI's launcher only (others reject
+# them). app/build_info.hpp.in carries the list into the code.
+if(NOT MPIEXEC_EXECUTABLE)
+  message(FATAL_ERROR "FindMPI found no MPI launcher (mpiexec); install openmpi-bin or set MPIEXEC_EXECUTABLE")
+endif()
 execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE _mpiexec_version
                 ERROR_VARIABLE _mpiexec_version RESULT_VARIABLE _mpiexec_rc)
 if(_mpiexec_version MATCHES "Open MPI|OpenRTE|open-mpi")
-  set(CVD_MPIEXEC_IS_OPENMPI true)
+  set(CVD_MPIEXEC_PREFLAGS --allow-run-as-root --oversubscribe)
 else()
-  set(CVD_MPIEXEC_IS_OPENMPI false)
+  set(CVD_MPIEXEC_PREFLAGS "")
 endif()
-# The launcher the test suites use (tests/CMakeLists.txt).
-find_program(MPIEXEC_PROGRAM NAMES mpirun mpiexec)
+# As C++ string literals for build_info.hpp, each with its comma: "a", "b",
+list(TRANSFORM CVD_MPIEXEC_PREFLAGS PREPEND "\"" OUTPUT_VARIABLE _preflags_quoted)
+list(TRANSFORM _preflags_quoted APPEND "\",")
+string(JOIN " " CVD_MPIEXEC_PREFLAGS_CXX ${_preflags_quoted})
 
 # Charts: Debian's python3 with matplotlib (the first python3 on PATH may
 # lack numpy), resolved here and checked.
@@ -84,6 +95,6 @@ if(CVD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(CVD_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(CVD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

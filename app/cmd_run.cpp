@@ -18,21 +18,15 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/mpi_launch.hpp"
 #include "app/run_directory.hpp"
 #include "app/process_status.hpp"
-#include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
 
 namespace cvd::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-bool has_command(const std::string& name) {
-  for (const auto& c : command_registry())
-    if (c.name == name) return true;
-  return false;
-}
 
 std::string self_path() {
   std::error_code ec;
@@ -75,11 +69,7 @@ void say(const std::string& m) {
 std::vector<std::string> fem_command(const PipelineOptions& o, const std::string& self, const std::string& scene,
                                      const std::string& out) {
   std::vector<std::string> a;
-  if (o.fem_ranks > 1 && std::string(build::mpiexec).size() > 0) {
-    a = {build::mpiexec};
-    if (build::mpiexec_is_openmpi) a.insert(a.end(), {"--allow-run-as-root", "--oversubscribe"});
-    a.insert(a.end(), {"-np", std::to_string(o.fem_ranks)});
-  }
+  if (o.fem_ranks > 1) a = mpi_launch(o.fem_ranks);
   a.insert(a.end(), {self, "fem", scene, "-o", out});
   return a;
 }
@@ -98,6 +88,48 @@ void run_fem_variant(const std::string& name, Scene variant, const fs::path& dir
   fs::rename(work / "fem", dir / name);
   fs::copy_file(work / "scene.resolved.toml", dir / name / "scene.resolved.toml");
   fs::remove_all(work);
+}
+
+// The FEM stages: the scene's material, then (with variants) the cubic
+// box of the lattice's constants and the isotropic box of the DEM's fitted
+// nu; each is reused when DIR already holds it.
+void run_fem_stages(const Scene& scene, const fs::path& dir, const fs::path& scene_file, const PipelineOptions& o,
+                    const std::string& self, StageTimes& times) {
+  if (fs::exists(dir / "fem" / "summary.json")) {
+    say("fem: reusing " + (dir / "fem").string());
+  } else {
+    say("fem ...");
+    const auto t0 = std::chrono::steady_clock::now();
+    run_stage_process("fem", fem_command(o, self, scene_file.string(), dir.string()));
+    times["fem"] = seconds_since(t0);
+  }
+  if (o.fem_variants && scene.fem.material != fem::Material::lattice) {
+    if (fs::exists(dir / "fem_lattice" / "summary.json")) {
+      say("fem_lattice: reusing");
+    } else {
+      say("fem (cubic, from the lattice) ...");
+      Scene v = scene;
+      v.fem.material = fem::Material::lattice;
+      const auto t0 = std::chrono::steady_clock::now();
+      run_fem_variant("fem_lattice", v, dir, o, self);
+      times["fem_lattice"] = seconds_since(t0);
+    }
+  }
+  double g = 0;
+  const std::optional<double> nu = fitted_dem_nu(dir.string(), scene, &g);
+  const std::string refusal = nu ? fitted_nu_refusal(*nu) : "";
+  if (o.fem_variants && nu && refusal.empty() && !fs::exists(dir / "fem_fitted" / "summary.json")) {
+    say(fmt::format("fem (isotropic, fitted nu = {:.4f}) ...", *nu));
+    Scene v = scene;
+    v.fem.material = fem::Material::isotropic;
+    v.fem.poisson_ratio = *nu;
+    v.fem.youngs_modulus = 2 * g * (1 + *nu);  // E from the fitted G, so displacements compare too
+    const auto t0 = std::chrono::steady_clock::now();
+    run_fem_variant("fem_fitted", v, dir, o, self);
+    times["fem_fitted"] = seconds_since(t0);
+  } else if (o.fem_variants && nu && !refusal.empty()) {
+    say("fem_fitted: skipped, " + refusal);
+  }
 }
 
 }  // namespace
@@ -120,10 +152,6 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
   } else {
     compare::write_text_atomically(scene_file.string(), resolved);
   }
-  auto need = [](const char* c) {
-    if (!has_command(c))
-      throw RunFailure(fmt::format("this build of cvd has no `cvd {}` stage, which `cvd run` needs", c));
-  };
   const std::string self = self_path();
   StageTimes times;
   const std::string plane = scene.compare.plane == "base" ? "base" : "layer_" + scene.compare.plane.substr(6);
@@ -131,7 +159,6 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
   if (fs::exists(dir / "dem" / "final.snap") && fs::exists(dir / "dem" / "initial.snap")) {
     say("dem: reusing " + (dir / "dem").string());
   } else {
-    need("dem");
     say("dem ...");
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::string> dem_args = {self, "dem", scene_file.string(), "-o", dir.string()};
@@ -143,55 +170,16 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
   if (fs::exists(dir / "cg" / (plane + ".csv")) && fs::exists(dir / "cg" / "base_force.csv")) {
     say("cg: reusing " + (dir / "cg").string());
   } else {
-    need("cg");
     say("cg ...");
     const auto t0 = std::chrono::steady_clock::now();
     run_stage_process("cg", {self, "cg", dir.string()});
     times["cg"] = seconds_since(t0);
   }
-  if (scene.fem.enabled) {
-    if (!has_command("fem")) throw RunFailure("this build of cvd has no `cvd fem` stage (fem.enabled = true)");
-    if (fs::exists(dir / "fem" / "summary.json")) {
-      say("fem: reusing " + (dir / "fem").string());
-    } else {
-      say("fem ...");
-      const auto t0 = std::chrono::steady_clock::now();
-      run_stage_process("fem", fem_command(o, self, scene_file.string(), dir.string()));
-      times["fem"] = seconds_since(t0);
-    }
-    if (o.fem_variants && scene.fem.material != fem::Material::lattice) {
-      if (fs::exists(dir / "fem_lattice" / "summary.json")) {
-        say("fem_lattice: reusing");
-      } else {
-        say("fem (cubic, from the lattice) ...");
-        Scene v = scene;
-        v.fem.material = fem::Material::lattice;
-        const auto t0 = std::chrono::steady_clock::now();
-        run_fem_variant("fem_lattice", v, dir, o, self);
-        times["fem_lattice"] = seconds_since(t0);
-      }
-    }
-    double g = 0;
-    const std::optional<double> nu = fitted_dem_nu(dir.string(), scene, &g);
-    const std::string refusal = nu ? fitted_nu_refusal(*nu) : "";
-    if (o.fem_variants && nu && refusal.empty() && !fs::exists(dir / "fem_fitted" / "summary.json")) {
-      say(fmt::format("fem (isotropic, fitted nu = {:.4f}) ...", *nu));
-      Scene v = scene;
-      v.fem.material = fem::Material::isotropic;
-      v.fem.poisson_ratio = *nu;
-      v.fem.youngs_modulus = 2 * g * (1 + *nu);  // E from the fitted G, so displacements compare too
-      const auto t0 = std::chrono::steady_clock::now();
-      run_fem_variant("fem_fitted", v, dir, o, self);
-      times["fem_fitted"] = seconds_since(t0);
-    } else if (o.fem_variants && nu && !refusal.empty()) {
-      say("fem_fitted: skipped, " + refusal);
-    }
-  }
+  if (scene.fem.enabled) run_fem_stages(scene, dir, scene_file, o, self, times);
   if (o.fit && scene.fem.enabled) {
     if (fs::exists(dir / "fit" / "summary.json")) {
       say("fit: reusing");
     } else {
-      need("fit");
       say("fit (isotropic and cubic, FEM solves in the loop) ...");
       const auto t0 = std::chrono::steady_clock::now();
       run_stage_process("fit", {self, "fit", dir.string()});
@@ -214,8 +202,6 @@ bool registered = register_command(
        auto np = std::make_shared<int>(1);
        auto no_variants = std::make_shared<bool>(false);
        auto fit = std::make_shared<bool>(false);
-       // Listed by --help only once the build has every stage it drives.
-       if (!has_command("dem") || !has_command("cg")) sub.group("");
        sub.add_option("scene", *scene, "Scene file (TOML)")->required();
        sub.add_option("-o,--output", *out, "Run directory (default: run_<scene name>)")
            ->check(output_directory());

@@ -105,7 +105,7 @@ def run_case(args, n, degree, level, nu, ranks=1, mu=1, formulation="displacemen
             f.write(text)
         cmd = [args.cvd, "fem", scene, "-o", d]
         if ranks > 1:
-            cmd = [args.mpiexec, "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+            cmd = [args.mpiexec] + args.mpiexec_flag + ["-np", str(ranks)] + cmd
         t0 = time.monotonic()
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         wall = time.monotonic() - t0
@@ -201,6 +201,9 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--cvd", required=True)
     p.add_argument("--mpiexec", default="mpirun")
+    p.add_argument("--mpiexec-flag", action="append", default=[],
+                   help="a flag the launcher needs before -np (repeatable; the build passes "
+                        "OpenMPI's --allow-run-as-root --oversubscribe to OpenMPI's launcher only)")
     p.add_argument("--out", default="bench_fem_out")
     p.add_argument("--study", default="layer,nu", help="comma list of layer, nu, size, formulation")
     p.add_argument("--n", type=int, default=70, help="box of the layer and nu studies (lattice constants)")

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "app/mpi_launch.hpp"
 #include "dem/lammps_deck.hpp"
 
 namespace cvd::dem::testing {
@@ -22,9 +23,7 @@ inline std::string fresh_dir(const std::string& name) {
 // Runs the deck in dir with `ranks` MPI ranks (1: serial). Returns lmp's status.
 inline int run_lammps(const std::string& dir, int ranks = 1) {
   std::string cmd = "cd '" + dir + "' && OMP_NUM_THREADS=1 ";
-  if (ranks > 1)
-    cmd += std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ") +
-           CVD_MPIEXEC + " --oversubscribe -np " + std::to_string(ranks) + " ";
+  if (ranks > 1) cmd += app::mpi_launch_shell(ranks);
   cmd += std::string("timeout 300 ") + CVD_LAMMPS +
          " -in in.cvd -log log.lammps -screen none > lmp.out 2>&1";
   return std::system(cmd.c_str());

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 #include <utility>
+
+#include "app/mpi_launch.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace {
@@ -38,9 +40,7 @@ std::pair<std::string, std::string> run_one_and_two_ranks(const std::string& nam
   fs::remove_all(one);
   fs::remove_all(two);
   EXPECT_EQ(run(std::string(CVD_BINARY) + " fem " + scene + " -o " + one + " > /dev/null"), 0);
-  EXPECT_EQ(run("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(CVD_MPIEXEC) +
-                " --oversubscribe -np 2 " + CVD_BINARY + " fem " + scene + " -o " + two + " > /dev/null"),
-            0);
+  EXPECT_EQ(run(cvd::app::mpi_launch_shell(2) + CVD_BINARY + " fem " + scene + " -o " + two + " > /dev/null"), 0);
   return {one, two};
 }
 

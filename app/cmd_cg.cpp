@@ -98,6 +98,74 @@ struct Extras {
   std::vector<double> box;  // x0,y0,z0,x1,y1,z1 or empty
 };
 
+// Progress on a terminal only (quiet in logs): one line per piece of work,
+// rewritten in place with the fraction done and the time left for it.
+class CgProgress {
+ public:
+  explicit CgProgress(bool on) : on_(on), t0_(Clock::now()) {}
+  void piece(const std::string& what) {
+    if (!on_) return;
+    piece_ = fmt::format("cg [{:6.1f} s] {}", since(t0_), what);
+    piece_start_ = last_shown_ = Clock::now();
+    std::cerr << (line_open_ ? "\n" : "") << piece_ << std::flush;
+    line_open_ = true;
+  }
+  void fraction(double f) {
+    if (!on_ || !(f > 0) || since(last_shown_) < 0.25) return;
+    last_shown_ = Clock::now();
+    const double left = since(piece_start_) * (1 - f) / f;
+    std::cerr << fmt::format("\r{}: {:3.0f}%, {:.0f} s left   ", piece_, 100 * f, left) << std::flush;
+  }
+  void finish() {
+    if (line_open_) std::cerr << "\n" << std::flush;
+    line_open_ = false;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+  bool on_;
+  Clock::time_point t0_, piece_start_, last_shown_;
+  std::string piece_;
+  bool line_open_ = false;
+};
+
+// The samples asked for on the command line: a point list (points.csv) and
+// a box of grid points (box.csv, box.vti). Returns the files written.
+int write_extra_samples(const fs::path& out, const States& s, const Scene& scene, const std::vector<cg::Point>& points,
+                        const std::vector<double>& box_corners, CgProgress& progress) {
+  int files = 0;
+  cg::CgOptions opt = cg::options_of(scene.cg);
+  opt.on_fraction = [&progress](double f) { progress.fraction(f); };
+  if (!points.empty()) {
+    progress.piece("point list (" + std::to_string(points.size()) + " points)");
+    const auto samples = cg::Samples::of(points);
+    const cg::Fields ini = cg::coarse_grain(s.initial, samples, opt), fin = cg::coarse_grain(s.final_state, samples, opt);
+    check_finite(fin, "points");
+    cg::write_field_csv((out / "points.csv").string(), points, cg::response(fin, ini));
+    ++files;
+  }
+  if (!box_corners.empty()) {
+    const cg::Lattice box = cg::box_lattice({box_corners[0], box_corners[1], box_corners[2]},
+                                            {box_corners[3], box_corners[4], box_corners[5]}, scene.cg.spacing);
+    progress.piece("box (" + std::to_string(box.size()) + " points)");
+    const auto samples = cg::Samples::of(box);
+    const cg::Fields ini = cg::coarse_grain(s.initial, samples, opt), fin = cg::coarse_grain(s.final_state, samples, opt);
+    check_finite(fin, "box");
+    std::vector<cg::Point> pts(box.size());
+    for (std::size_t k = 0; k < box.size(); ++k) pts[k] = box.point(k);
+    cg::write_field_csv((out / "box.csv").string(), pts, cg::response(fin, ini));
+    ++files;
+    if (scene.output.vtk) {
+      cg::write_field_vti((out / "box.vti").string(), box, ini, fin);
+      ++files;
+    }
+  }
+  return files;
+}
+
+// The command: read the scene and the two states, coarse-grain them
+// (dem/cg/cg_stage.hpp), write DIR/cg.
 int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::vector<double>& sweep,
            int threads, const Extras& extra) {
   const fs::path dir(dir_arg);
@@ -121,37 +189,14 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
   if (s.initial.size() != s.final_state.size())
     throw UsageError("initial and final states hold different particle counts");
 
-  // Progress on a terminal only (quiet in logs): one line per piece of work,
-  // rewritten in place with the fraction done and the time left for it.
-  const bool tty = isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
-  auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
-  std::string piece;
-  auto piece_start = t0, last_shown = t0;
-  bool line_open = false;
-  auto progress = [&](const std::string& what) {
-    if (!tty) return;
-    piece = fmt::format("cg [{:6.1f} s] {}", since(t0), what);
-    piece_start = last_shown = std::chrono::steady_clock::now();
-    std::cerr << (line_open ? "\n" : "") << piece << std::flush;
-    line_open = true;
-  };
-  auto fraction = [&](double f) {
-    if (!tty || !(f > 0) || since(last_shown) < 0.25) return;
-    last_shown = std::chrono::steady_clock::now();
-    const double left = since(piece_start) * (1 - f) / f;
-    std::cerr << fmt::format("\r{}: {:3.0f}%, {:.0f} s left   ", piece, 100 * f, left) << std::flush;
-  };
-  auto end_progress = [&] {
-    if (line_open) std::cerr << "\n" << std::flush;
-    line_open = false;
-  };
-  const cg::StageResult r = cg::run_stage(s.initial, s.final_state, scene.cg, scene.dem, progress, fraction);
+  CgProgress progress(isatty(STDERR_FILENO) != 0);
+  const auto piece = [&progress](const std::string& what) { progress.piece(what); };
+  const auto fraction = [&progress](double f) { progress.fraction(f); };
+  const cg::StageResult r = cg::run_stage(s.initial, s.final_state, scene.cg, scene.dem, piece, fraction);
 
   const fs::path out = dir / "cg";
-  progress("writing " + out.string());
+  progress.piece("writing " + out.string());
   fs::create_directories(out);
   int files = 0;
   for (const auto& g : r.grids) {
@@ -173,38 +218,13 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
       ++files;
     }
   }
-  cg::CgOptions opt = cg::options_of(scene.cg);
-  opt.on_fraction = fraction;
-  if (!points.empty()) {
-    progress("point list (" + std::to_string(points.size()) + " points)");
-    const auto samples = cg::Samples::of(points);
-    const cg::Fields ini = cg::coarse_grain(s.initial, samples, opt), fin = cg::coarse_grain(s.final_state, samples, opt);
-    check_finite(fin, "points");
-    cg::write_field_csv((out / "points.csv").string(), points, cg::response(fin, ini));
-    ++files;
-  }
-  if (!extra.box.empty()) {
-    const cg::Lattice box = cg::box_lattice({extra.box[0], extra.box[1], extra.box[2]},
-                                            {extra.box[3], extra.box[4], extra.box[5]}, scene.cg.spacing);
-    progress("box (" + std::to_string(box.size()) + " points)");
-    const auto samples = cg::Samples::of(box);
-    const cg::Fields ini = cg::coarse_grain(s.initial, samples, opt), fin = cg::coarse_grain(s.final_state, samples, opt);
-    check_finite(fin, "box");
-    std::vector<cg::Point> pts(box.size());
-    for (std::size_t k = 0; k < box.size(); ++k) pts[k] = box.point(k);
-    cg::write_field_csv((out / "box.csv").string(), pts, cg::response(fin, ini));
-    ++files;
-    if (scene.output.vtk) {
-      cg::write_field_vti((out / "box.vti").string(), box, ini, fin);
-      ++files;
-    }
-  }
+  files += write_extra_samples(out, s, scene, points, extra.box, progress);
   if (!r.sweep.empty()) {
     cg::write_omega_sweep_csv((out / "omega_sweep.csv").string(), r.sweep);
     ++files;
   }
-  end_progress();
-  const double secs = since(t0);
+  progress.finish();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fmt::print("cg: {} states, {} particles, {} + {} contacts; wrote {} files to {} in {:.2f} s\n", s.source,
              s.final_state.size(), s.final_state.contacts.size(), s.final_state.wall_contacts.size(), files,
              out.string(), secs);

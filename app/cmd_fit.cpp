@@ -90,6 +90,74 @@ json misfit_json(const compare::ScaledMisfit& m) {
   return {{"misfit", m.misfit}, {"base_misfit", m.base}, {"displacement_misfit", m.displacement}};
 }
 
+// The isotropic fit: nu scanned over [0, 0.45] and refined, E in closed
+// form at each nu (compare/constants_fit.hpp).
+json fit_isotropic(const Scene& scene, const fem::FemConfig& base, const FitData& data) {
+  json out;
+  fmt::print("fit: isotropic nu in [0, 0.45] ...\n");
+  std::cout.flush();
+  const compare::OneRatioFit iso = compare::fit_one_ratio(
+      [&](double nu) {
+        fem::FemConfig f = base;
+        f.material = fem::Material::isotropic;
+        f.youngs_modulus = 1;
+        f.poisson_ratio = nu;
+        return respond(scene, f, data);
+      },
+      data.target, 0.0, 0.45, 7, 1e-3);
+  out = misfit_json(iso.at_best);
+  out["nu"] = iso.best;
+  out["E"] = iso.at_best.scale;
+  out["within_10_percent"] = {iso.within_10_percent_lo, iso.within_10_percent_hi};
+  out["curvature_of_misfit_squared"] = iso.curvature;
+  out["solves"] = iso.solves.size();
+  json scan = json::array();
+  for (const auto& [nu, m] : iso.solves) scan.push_back({nu, m.misfit});
+  out["misfit_by_nu"] = scan;
+  // A best at an end of the range is no minimum: the data want a ratio outside it.
+  if (iso.best <= 0.0 + 1e-3 || iso.best >= 0.45 - 1e-3)
+    out["at_range_end"] = "the best nu lies at an end of the range [0, 0.45]";
+  fmt::print("fit: isotropic nu = {:.4f}, E = {:.5g}, misfit {:.4g} ({} solves)\n", iso.best, iso.at_best.scale,
+             iso.at_best.misfit, iso.solves.size());
+  return out;
+}
+
+// The cubic fit: C12/C11 and C44/C11 by a two-ratio search, C11 in closed
+// form at each pair (compare/constants_fit.hpp).
+json fit_cubic(const Scene& scene, const fem::FemConfig& base, const FitData& data) {
+  json out;
+  fmt::print("fit: cubic C12/C11, C44/C11 ...\n");
+  std::cout.flush();
+  auto admissible = [](const std::array<double, 2>& q) { return q[0] > -0.49 && q[0] < 0.99 && q[1] > 0.01; };
+  const compare::TwoRatioFit c = compare::fit_two_ratios(
+      [&](const std::array<double, 2>& q) {
+        fem::FemConfig f = base;
+        f.material = fem::Material::cubic;
+        f.c11 = 1;
+        f.c12 = q[0];
+        f.c44 = q[1];
+        return respond(scene, f, data);
+      },
+      data.target, admissible, {0.1, 0.1}, {0.8, 0.8}, 3);
+  const double c11 = c.at_best.scale;
+  out = misfit_json(c.at_best);
+  out["C11"] = c11;
+  out["C12"] = c.best[0] * c11;
+  out["C44"] = c.best[1] * c11;
+  out["C12_over_C11"] = c.best[0];
+  out["C44_over_C11"] = c.best[1];
+  out["zener_ratio"] = 2 * c.best[1] / (1 - c.best[0]);
+  out["within_10_percent_half_range"] = c.within_10_percent_half_range;
+  out["curvature_of_misfit_squared"] = c.curvature;
+  out["solves"] = c.solves;
+  out["optimiser_status"] = c.optimiser_status;
+  fmt::print("fit: cubic C12/C11 = {:.4f}, C44/C11 = {:.4f} (Zener {:.4f}), C11 = {:.5g}, misfit {:.4g} "
+             "({} solves)\n",
+             c.best[0], c.best[1], 2 * c.best[1] / (1 - c.best[0]), c11, c.at_best.misfit, c.solves);
+  return out;
+}
+
+// The command: the run's DEM maps as the target, the fits, fit/summary.json.
 int run_fit(const std::string& dir, bool cubic) {
   const fs::path scene_path = fs::path(dir) / "scene.resolved.toml";
   if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
@@ -108,63 +176,8 @@ int run_fit(const std::string& dir, bool cubic) {
                                    base.element_size, base.load_element_size, base.degree)},
               {"base_points", data.target.base.size()},
               {"displacement_points", data.slice_points.size()}};
-  int solves = 0;
-  fmt::print("fit: isotropic nu in [0, 0.45] ...\n");
-  std::cout.flush();
-  const compare::OneRatioFit iso = compare::fit_one_ratio(
-      [&](double nu) {
-        fem::FemConfig f = base;
-        f.material = fem::Material::isotropic;
-        f.youngs_modulus = 1;
-        f.poisson_ratio = nu;
-        ++solves;
-        return respond(scene, f, data);
-      },
-      data.target, 0.0, 0.45, 7, 1e-3);
-  out["isotropic"] = misfit_json(iso.at_best);
-  out["isotropic"]["nu"] = iso.best;
-  out["isotropic"]["E"] = iso.at_best.scale;
-  out["isotropic"]["within_10_percent"] = {iso.within_10_percent_lo, iso.within_10_percent_hi};
-  out["isotropic"]["curvature_of_misfit_squared"] = iso.curvature;
-  out["isotropic"]["solves"] = iso.solves.size();
-  json scan = json::array();
-  for (const auto& [nu, m] : iso.solves) scan.push_back({nu, m.misfit});
-  out["isotropic"]["misfit_by_nu"] = scan;
-  // A best at an end of the range is no minimum: the data want a ratio outside it.
-  if (iso.best <= 0.0 + 1e-3 || iso.best >= 0.45 - 1e-3)
-    out["isotropic"]["at_range_end"] = "the best nu lies at an end of the range [0, 0.45]";
-  fmt::print("fit: isotropic nu = {:.4f}, E = {:.5g}, misfit {:.4g} ({} solves)\n", iso.best, iso.at_best.scale,
-             iso.at_best.misfit, iso.solves.size());
-  if (cubic) {
-    fmt::print("fit: cubic C12/C11, C44/C11 ...\n");
-    std::cout.flush();
-    auto admissible = [](const std::array<double, 2>& q) { return q[0] > -0.49 && q[0] < 0.99 && q[1] > 0.01; };
-    const compare::TwoRatioFit c = compare::fit_two_ratios(
-        [&](const std::array<double, 2>& q) {
-          fem::FemConfig f = base;
-          f.material = fem::Material::cubic;
-          f.c11 = 1;
-          f.c12 = q[0];
-          f.c44 = q[1];
-          return respond(scene, f, data);
-        },
-        data.target, admissible, {0.1, 0.1}, {0.8, 0.8}, 3);
-    const double c11 = c.at_best.scale;
-    out["cubic"] = misfit_json(c.at_best);
-    out["cubic"]["C11"] = c11;
-    out["cubic"]["C12"] = c.best[0] * c11;
-    out["cubic"]["C44"] = c.best[1] * c11;
-    out["cubic"]["C12_over_C11"] = c.best[0];
-    out["cubic"]["C44_over_C11"] = c.best[1];
-    out["cubic"]["zener_ratio"] = 2 * c.best[1] / (1 - c.best[0]);
-    out["cubic"]["within_10_percent_half_range"] = c.within_10_percent_half_range;
-    out["cubic"]["curvature_of_misfit_squared"] = c.curvature;
-    out["cubic"]["solves"] = c.solves;
-    out["cubic"]["optimiser_status"] = c.optimiser_status;
-    fmt::print("fit: cubic C12/C11 = {:.4f}, C44/C11 = {:.4f} (Zener {:.4f}), C11 = {:.5g}, misfit {:.4g} "
-               "({} solves)\n",
-               c.best[0], c.best[1], 2 * c.best[1] / (1 - c.best[0]), c11, c.at_best.misfit, c.solves);
-  }
+  out["isotropic"] = fit_isotropic(scene, base, data);
+  if (cubic) out["cubic"] = fit_cubic(scene, base, data);
   double g = 0;
   if (const auto nu = fitted_dem_nu(dir, scene, &g))
     out["half_space_nu"] = {{"nu", *nu}, {"shear_modulus", g},

@@ -86,6 +86,82 @@ bool set_dotted(toml::table& root, const std::string& key, const toml::node& val
   return true;
 }
 
+// The scene a study sweeps: the built-in demo, or a file beside the study.
+// Returns its text and the name its errors carry.
+std::pair<std::string, std::string> study_scene_text(const TomlSection& top, const std::string& path,
+                                                     const std::string& scene) {
+  if (scene == "builtin:demo") return {demo_scene_toml, "<builtin:demo>"};
+  const fs::path p = fs::path(path).parent_path() / scene;
+  if (!fs::is_regular_file(p)) top.fail("scene", fmt::format("'{}' is not a file", p.string()));
+  std::ifstream f(p);
+  std::stringstream text;
+  text << f.rdbuf();
+  return {text.str(), p.string()};
+}
+
+// The swept values: `forces` (sorted), or `sweep` (the dotted scene key,
+// into `key`) + `values`; at least two, none twice.
+toml::array swept_values(const TomlSection& top, const toml::table& root, std::string& key) {
+  const bool by_forces = top.has("forces");
+  if (by_forces && (top.has("sweep") || top.has("values")))
+    top.fail("forces", "give either forces or sweep + values, not both");
+  if (!by_forces && !top.has("sweep")) top.fail("sweep", "missing: the dotted scene key to sweep (or forces)");
+  if (!by_forces && !top.has("values")) top.fail("values", "missing: the values of the swept key");
+  const std::string list_key = by_forces ? "forces" : "values";
+  toml::array values;
+  if (by_forces) {
+    std::vector<double> forces = top.number_list("forces", Range::positive);
+    std::sort(forces.begin(), forces.end());
+    for (double f : forces) values.push_back(f);
+  } else {
+    key = top.string("sweep", "");
+    if (key.empty() || key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos ||
+        key == "name")
+      top.fail("sweep", fmt::format("'{}' is not a dotted scene key such as contact.mu", key));
+    const toml::array* list = root["values"].as_array();
+    if (!list) top.fail("values", "expected a list of values");
+    for (const toml::node& v : *list)
+      if (v.is_table() || v.is_array()) top.fail("values", "each value must be a number, a string or a boolean");
+    values = *list;
+  }
+  if (values.size() < 2) top.fail(list_key, "a sweep needs at least two values");
+  for (std::size_t a = 0; a < values.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b)
+      if (value_text(*values.get(a)) == value_text(*values.get(b)))
+        top.fail(list_key, fmt::format("value {} given twice", value_text(*values.get(a))));
+  return values;
+}
+
+// One run of the study: the scene with the swept key set to `v`, through
+// the scene parser, whose refusal names the study's key.
+StudyRun run_of_value(const TomlSection& top, const toml::table& scene_table, const std::string& scene_source,
+                      const std::string& key, const std::string& list_key, const toml::node& v) {
+  toml::table t = scene_table;
+  if (!set_dotted(t, key, v)) top.fail("sweep", fmt::format("'{}' runs through a value, not a table", key));
+  std::ostringstream text;
+  text << t;
+  StudyRun r;
+  r.value_text = value_text(v);
+  r.value = v.is_number()    ? nlohmann::json(v.value_or(0.0))
+            : v.is_boolean() ? nlohmann::json(v.value_or(false))
+                             : nlohmann::json(r.value_text);
+  try {
+    r.scene = parse_scene_string(text.str(), scene_source);
+  } catch (const SceneError& e) {
+    // The scene parser's message without its location (a generated text's line).
+    std::string what = e.what();
+    const std::string marker = "key '" + e.key() + "': ";
+    if (const std::size_t at = what.find(marker); !e.key().empty() && at != std::string::npos)
+      what = what.substr(at + marker.size());
+    const bool bad_key = what.find("unknown key") != std::string::npos && list_key != "forces";
+    top.fail(bad_key ? "sweep" : list_key,
+             fmt::format("scene key '{}' = {}: {}", e.key().empty() ? key : e.key(), r.value_text, what));
+  }
+  return r;
+}
+
+// A study file (docs/scenes.md, studies): the scene, the swept values, one
+// scene per value, the study's own keys.
 Study parse_study(const std::string& path) {
   if (!fs::is_regular_file(path)) throw UsageError(path + ": no such study file");
   toml::table root;
@@ -99,77 +175,15 @@ Study parse_study(const std::string& path) {
   Study s;
   if (!top.has("scene")) top.fail("scene", "missing: the scene file to sweep");
   const std::string scene = top.string("scene", "");
-  std::string scene_text, scene_source;
-  if (scene == "builtin:demo") {
-    scene_text = demo_scene_toml;
-    scene_source = "<builtin:demo>";
-  } else {
-    const fs::path p = fs::path(path).parent_path() / scene;
-    if (!fs::is_regular_file(p)) top.fail("scene", fmt::format("'{}' is not a file", p.string()));
-    std::ifstream f(p);
-    std::stringstream text;
-    text << f.rdbuf();
-    scene_text = text.str();
-    scene_source = p.string();
-  }
+  const auto [scene_text, scene_source] = study_scene_text(top, path, scene);
   const Scene base = parse_scene_string(scene_text, scene_source);  // its own errors name its own file
   s.name = base.name;
   const toml::table scene_table = toml::parse(scene_text, scene_source);
 
-  // The swept values: `forces` or `sweep` + `values`.
-  const bool by_forces = top.has("forces");
-  if (by_forces && (top.has("sweep") || top.has("values")))
-    top.fail("forces", "give either forces or sweep + values, not both");
-  if (!by_forces && !top.has("sweep")) top.fail("sweep", "missing: the dotted scene key to sweep (or forces)");
-  if (!by_forces && !top.has("values")) top.fail("values", "missing: the values of the swept key");
-  const std::string list_key = by_forces ? "forces" : "values";
-  toml::array values;
-  if (by_forces) {
-    std::vector<double> forces = top.number_list("forces", Range::positive);
-    std::sort(forces.begin(), forces.end());
-    for (double f : forces) values.push_back(f);
-  } else {
-    s.key = top.string("sweep", "");
-    if (s.key.empty() || s.key.front() == '.' || s.key.back() == '.' || s.key.find("..") != std::string::npos ||
-        s.key == "name")
-      top.fail("sweep", fmt::format("'{}' is not a dotted scene key such as contact.mu", s.key));
-    const toml::array* list = root["values"].as_array();
-    if (!list) top.fail("values", "expected a list of values");
-    for (const toml::node& v : *list)
-      if (v.is_table() || v.is_array()) top.fail("values", "each value must be a number, a string or a boolean");
-    values = *list;
-  }
-  if (values.size() < 2) top.fail(list_key, "a sweep needs at least two values");
-  for (std::size_t a = 0; a < values.size(); ++a)
-    for (std::size_t b = 0; b < a; ++b)
-      if (value_text(*values.get(a)) == value_text(*values.get(b)))
-        top.fail(list_key, fmt::format("value {} given twice", value_text(*values.get(a))));
-
+  const toml::array values = swept_values(top, root, s.key);
+  const std::string list_key = top.has("forces") ? "forces" : "values";
   // Each value through the scene parser: a bad key or value names the study's line.
-  for (const toml::node& v : values) {
-    toml::table t = scene_table;
-    if (!set_dotted(t, s.key, v)) top.fail("sweep", fmt::format("'{}' runs through a value, not a table", s.key));
-    std::ostringstream text;
-    text << t;
-    StudyRun r;
-    r.value_text = value_text(v);
-    r.value = v.is_number()    ? nlohmann::json(v.value_or(0.0))
-              : v.is_boolean() ? nlohmann::json(v.value_or(false))
-                               : nlohmann::json(r.value_text);
-    try {
-      r.scene = parse_scene_string(text.str(), scene_source);
-    } catch (const SceneError& e) {
-      // The scene parser's message without its location (a generated text's line).
-      std::string what = e.what();
-      const std::string marker = "key '" + e.key() + "': ";
-      if (const std::size_t at = what.find(marker); !e.key().empty() && at != std::string::npos)
-        what = what.substr(at + marker.size());
-      const bool bad_key = what.find("unknown key") != std::string::npos && !by_forces;
-      top.fail(bad_key ? "sweep" : list_key,
-               fmt::format("scene key '{}' = {}: {}", e.key().empty() ? s.key : e.key(), r.value_text, what));
-    }
-    s.runs.push_back(std::move(r));
-  }
+  for (const toml::node& v : values) s.runs.push_back(run_of_value(top, scene_table, scene_source, s.key, list_key, v));
   s.tolerance = top.number("tolerance", 0.05, Range::positive);
   if (top.has("route")) s.route = top.choice("route", "dynamics", {"dynamics", "linear", "minimiser", "auto"});
   s.fem = top.boolean("fem", false);

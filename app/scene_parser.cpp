@@ -51,6 +51,10 @@ std::vector<std::string> with(std::vector<std::string> a, const std::vector<std:
   return a;
 }
 
+// The [box], [particle], [contact], [walls], [load] and [dem] tables, key
+// by key. Long (about 95 lines) because it is the table of docs/scenes.md
+// written out: one line per key with its range, in the order of that page;
+// split, the keys of one table would sit in several places.
 void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   auto& dem = scene.dem;
 
@@ -178,6 +182,8 @@ fem::WallCondition wall_condition(const std::string& s) {
          : s == "sliding" ? fem::WallCondition::sliding : fem::WallCondition::automatic;
 }
 
+// The [fem] table, key by key: long (about 85 lines) for the reason read_dem
+// is, one line per key of docs/scenes.md's [fem] table, in its order.
 void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   TomlSection fem(file, root["fem"].as_table(), "fem",
                   {"enabled", "material", "E", "nu", "C11", "C12", "C44", "degree", "mesh",

@@ -18,6 +18,9 @@ void print_derived(const Scene& scene) {
   fmt::print("# Derived numbers\n");
   fmt::print("particles             {}  ({} x {} lattice constants, {} layers; {} in the top layer)\n",
              n.particles, b.nx, b.ny, b.layers, n.top_layer);
+  if (n.vacancies > 0)
+    fmt::print("vacancies             {} of {} sites (box.vacancy_fraction = {:g}, vacancy_seed = {})\n", n.vacancies,
+               n.particles + n.vacancies, b.vacancy_fraction, b.vacancy_seed);
   fmt::print("lattice constant      {:.6g} d\n", n.lattice_constant);
   fmt::print("box (inner)           {:.6g} d x {:.6g} d, base centred on x = y = 0\n", n.lx, n.ly);
   fmt::print("top centres at        z = {:.6g} d (packing height {:.6g} d)\n", n.top_height,

@@ -17,11 +17,15 @@
 #include "app/scene.hpp"
 #include "app/toml_section.hpp"
 #include "dem/derived.hpp"
+#include "dem/vacancies.hpp"
 
 namespace cvd::app {
 namespace {
 
 const std::vector<std::string> law_keys = {"kn", "kt", "gamma_n", "gamma_t", "mu"};
+
+// The largest vacancy fraction a scene may ask for.
+constexpr double max_vacancy_fraction = 0.5;
 
 // The range of elastic moduli the FEM accepts [mg/d^2].
 constexpr double min_modulus = 1e-100, max_modulus = 1e100;
@@ -49,6 +53,22 @@ dem::ContactParameters read_law(const TomlSection& s, dem::ContactParameters law
 std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
+}
+
+// box.vacancy_fraction and box.vacancy_seed (dem/vacancies.hpp): the
+// loaded sites are never emptied, so at most the other sites can be.
+void read_vacancies(const TomlSection& box, dem::DemConfig& dem) {
+  dem.box.vacancy_fraction = box.number("vacancy_fraction", 0.0, Range::non_negative);
+  if (dem.box.vacancy_fraction > max_vacancy_fraction)
+    box.fail("vacancy_fraction",
+             fmt::format("must be at most {} (got {:g}): beyond that the packing is no longer a lattice with "
+                         "defects", max_vacancy_fraction, dem.box.vacancy_fraction));
+  dem.box.vacancy_seed = box.integer<std::uint64_t>("vacancy_seed", 1, 0, std::numeric_limits<std::int64_t>::max());
+  const long sites = dem::particle_count(dem.box), vacant = dem::vacancy_count(dem.box);
+  if (vacant > sites - dem.load.particles)
+    box.fail("vacancy_fraction", fmt::format("empties {} of the {} sites, but the {} loaded ones are kept: at most {} "
+                                             "can be emptied", vacant, sites, dem.load.particles,
+                                             sites - dem.load.particles));
 }
 
 void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
@@ -79,7 +99,7 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
     dem.wall[w] = read_law(one, w == 0 ? all_walls : side_law, dem.particle.mass);
   }
 
-  TomlSection box(file, root["box"].as_table(), "box", {"n", "nx", "ny", "layers"});
+  TomlSection box(file, root["box"].as_table(), "box", {"n", "nx", "ny", "layers", "vacancy_fraction", "vacancy_seed"});
   box.reject_unknown_keys();
   if (box.has("n") && (box.has("nx") || box.has("ny")))
     box.fail(box.has("nx") ? "nx" : "ny", "contradicts box.n: give either n (square) or nx and ny");
@@ -102,6 +122,7 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   if (dem.load.particles > dem::top_layer_count(dem.box))
     load.fail("particles", fmt::format("the top layer holds only {} particles",
                                        dem::top_layer_count(dem.box)));
+  read_vacancies(box, dem);
 
   TomlSection run(file, root["dem"].as_table(), "dem",
                   {"dt", "steps_per_collision", "gravity", "settle_ke_tol", "relax_ke_tol",

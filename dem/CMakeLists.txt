@@ -2,6 +2,7 @@
 add_library(cvd_dem STATIC
   derived.cpp
   packing.cpp
+  vacancies.cpp
   neighbour_list.cpp
   forces.cpp
   pair_kernel.cpp

@@ -32,6 +32,10 @@ struct BoxParameters {
   int nx = 7;       // lattice constants along x
   int ny = 7;       // lattice constants along y
   int layers = 14;  // (001) particle layers
+  // Lattice sites left empty (dem/vacancies.hpp): the fraction of all sites
+  // and the seed of their draw.
+  double vacancy_fraction = 0;
+  std::uint64_t vacancy_seed = 1;
 };
 
 // The perturbation (docs/model.md §5).

@@ -1,5 +1,7 @@
 #include "dem/derived.hpp"
 
+#include "dem/vacancies.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -54,7 +56,8 @@ double contact_stability_bound(const ContactParameters& c, double mass, double r
 DerivedNumbers derive(const DemConfig& c) {
   DerivedNumbers n;
   const auto& p = c.particle;
-  n.particles = particle_count(c.box);
+  n.particles = particle_count(c.box) - vacancy_count(c.box);
+  n.vacancies = vacancy_count(c.box);
   n.top_layer = top_layer_count(c.box);
   n.lattice_constant = lattice_constant(p);
   n.lx = box_side(c.box.nx, p);

@@ -14,7 +14,8 @@ double box_side(int n, const ParticleParameters& p);
 // Height of the top particle centres above the base: d/2 + (layers-1) a/2.
 double top_centre_height(const BoxParameters& b, const ParticleParameters& p);
 
-// Particles in the array: 2 n_x n_y per layer (docs/model.md §2: 28 n^2 for 14 layers).
+// Sites of the array: 2 n_x n_y per layer (docs/model.md §2: 28 n^2 for 14
+// layers); the particles are these less the vacancies (DerivedNumbers).
 long particle_count(const BoxParameters& b);
 
 // Sites in the top layer.
@@ -37,7 +38,8 @@ double contact_stability_bound(const ContactParameters& c, double mass, double r
                                bool wall);
 
 struct DerivedNumbers {
-  long particles = 0;
+  long particles = 0;           // sites less vacancies
+  long vacancies = 0;
   long top_layer = 0;
   double lattice_constant = 0;
   double lx = 0, ly = 0;        // inner box sides [d]

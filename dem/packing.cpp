@@ -5,6 +5,7 @@
 #include <tuple>
 
 #include "dem/derived.hpp"
+#include "dem/vacancies.hpp"
 
 namespace cvd::dem {
 
@@ -23,12 +24,52 @@ struct Site {
 };
 // Sites per strip along y (about): see sites().
 constexpr int strip_sites = 20;
+
+// The ordering key of loaded_particles: twice the distance from the axis in
+// units of a/2 along each axis; ties go to the smaller (j, i), whatever the
+// index order.
+std::tuple<long, int, int> axis_key(const BoxParameters& b, const Site& q) {
+  const long ex = 2L * q.i - (2L * b.nx - 1), ey = 2L * q.j - (2L * b.ny - 1);
+  return std::make_tuple(ex * ex + ey * ey, q.j, q.i);
+}
+
+// The `count` top-layer sites nearest the axis, in any order.
+std::vector<Site> nearest_top_sites(const BoxParameters& b, int count) {
+  std::vector<Site> top;
+  const int k = b.layers - 1;
+  for (int j = 0; j < 2 * b.ny; ++j)
+    for (int i = 0; i < 2 * b.nx; ++i)
+      if ((i + j + k) % 2 == 0) top.push_back({i, j, k});
+  std::sort(top.begin(), top.end(), [&](const Site& u, const Site& v) { return axis_key(b, u) < axis_key(b, v); });
+  top.resize(static_cast<std::size_t>(std::clamp<long>(count, 0, static_cast<long>(top.size()))));
+  return top;
+}
+
+// The site's number in the canonical order of dem/vacancies.hpp (layer,
+// then j, then i; each row holds nx sites).
+std::size_t canonical_number(const BoxParameters& b, const Site& q) {
+  return static_cast<std::size_t>(q.layer) * 2 * b.nx * b.ny + static_cast<std::size_t>(q.j) * b.nx +
+         static_cast<std::size_t>(q.i / 2);
+}
+
+// Which sites are vacant (canonical numbers), the `loaded` top sites nearest
+// the axis kept; empty when the box has no vacancies.
+std::vector<bool> vacant_sites(const BoxParameters& b, int loaded) {
+  const long count = vacancy_count(b);
+  if (count <= 0) return {};
+  std::vector<std::size_t> kept;
+  for (const Site& q : nearest_top_sites(b, loaded)) kept.push_back(canonical_number(b, q));
+  return draw_vacancies(static_cast<std::size_t>(particle_count(b)), kept, count, b.vacancy_seed);
+}
+
 // Index order: strips of about strip_sites rows along y, and in each strip
 // layer by layer from the base, then j, then i (i fastest). A particle's
 // neighbours then lie within one strip-layer of its index (rather than one
 // whole layer): the force loop finds them in cache on the large boxes. A
 // box up to 10 lattice constants deep is a single strip (layer, j, i).
-std::vector<Site> sites(const BoxParameters& b) {
+// Vacant sites (dem/vacancies.hpp, the `loaded` sites kept) are left out.
+std::vector<Site> sites(const BoxParameters& b, int loaded) {
+  const std::vector<bool> vacant = vacant_sites(b, loaded);
   std::vector<Site> s;
   s.reserve(static_cast<std::size_t>(particle_count(b)));
   const int rows = 2 * b.ny;
@@ -38,7 +79,8 @@ std::vector<Site> sites(const BoxParameters& b) {
     for (int k = 0; k < b.layers; ++k)
       for (int j = j0; j < j1; ++j)
         for (int i = 0; i < 2 * b.nx; ++i)
-          if ((i + j + k) % 2 == 0) s.push_back({i, j, k});
+          if ((i + j + k) % 2 == 0 && (vacant.empty() || !vacant[canonical_number(b, {i, j, k})]))
+            s.push_back({i, j, k});
   }
   return s;
 }
@@ -50,7 +92,7 @@ Particles fcc_packing(const DemConfig& c) {
   const double half_a = 0.5 * lattice_constant(c.particle);
   const double x0 = -0.5 * box_side(b.nx, c.particle) + R;
   const double y0 = -0.5 * box_side(b.ny, c.particle) + R;
-  const auto s = sites(b);
+  const auto s = sites(b, c.load.particles);
   Particles p;
   p.resize(s.size());
   for (std::size_t n = 0; n < s.size(); ++n) {
@@ -63,22 +105,16 @@ Particles fcc_packing(const DemConfig& c) {
   return p;
 }
 
-int layer_from_top(const BoxParameters& b, long index) {
-  return b.layers - sites(b)[static_cast<std::size_t>(index)].layer;
+int layer_from_top(const DemConfig& c, long index) {
+  return c.box.layers - sites(c.box, c.load.particles)[static_cast<std::size_t>(index)].layer;
 }
 
 std::vector<long> loaded_particles(const BoxParameters& b, int count) {
-  const auto s = sites(b);
+  const auto s = sites(b, count);
   std::vector<long> idx;
   for (std::size_t n = 0; n < s.size(); ++n)
     if (s[n].layer == b.layers - 1) idx.push_back(static_cast<long>(n));
-  // Twice the distance from the axis in units of a/2 along each axis; ties
-  // go to the smaller (j, i), whatever the index order.
-  auto key = [&](long n) {
-    const auto& q = s[static_cast<std::size_t>(n)];
-    const long ex = 2L * q.i - (2L * b.nx - 1), ey = 2L * q.j - (2L * b.ny - 1);
-    return std::make_tuple(ex * ex + ey * ey, q.j, q.i);
-  };
+  auto key = [&](long n) { return axis_key(b, s[static_cast<std::size_t>(n)]); };
   std::sort(idx.begin(), idx.end(), [&](long u, long v) { return key(u) < key(v); });
   idx.resize(static_cast<std::size_t>(std::min<long>(count, static_cast<long>(idx.size()))));
   std::sort(idx.begin(), idx.end());

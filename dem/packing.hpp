@@ -21,16 +21,19 @@ std::array<WallPlane, wall_count> box_walls(const DemConfig& c);
 
 // Particles on the FCC sites at rest (index order: strips along y, each
 // layer by layer from the base; see packing.cpp), (001) layers a/2 apart, the bottom layer touching the base, the outer lattice
-// planes touching the side walls, box centred on x = y = 0.
+// planes touching the side walls, box centred on x = y = 0. With
+// box.vacancy_fraction > 0 the vacant sites (dem/vacancies.hpp) hold no
+// particle; the load.particles loaded sites are never vacant.
 Particles fcc_packing(const DemConfig& c);
 
 // The layer (1 = top) a particle of the packing belongs to, from its index
 // (rebuilds the site list: for tests and setup, not loops).
-int layer_from_top(const BoxParameters& b, long index);
+int layer_from_top(const DemConfig& c, long index);
 
 // Indices of the `count` top-layer particles nearest the axis x = y = 0
 // (ties broken by the smaller row j, then column i), chosen on the exact
-// integer lattice coordinates; ascending.
+// integer lattice coordinates; ascending. Indices of fcc_packing(c) for
+// count = c.load.particles (the vacancies keep exactly those sites).
 std::vector<long> loaded_particles(const BoxParameters& b, int count);
 
 // The first particle of `state` farther than half a diameter from the site

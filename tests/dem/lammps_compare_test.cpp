@@ -234,5 +234,31 @@ TEST(LammpsCompare, SettledAndRelaxedStatesFrictionlessUnderMpirun) {
   compare_protocol("mu0", std::string(small_protocol) + "[contact]\nmu = 0\n", 2, 1);
 }
 
+// Vacancies: `cvd lammps` writes the packing's atoms (per-atom data), so
+// LAMMPS starts from the same sites with the same ones empty and both codes
+// settle and relax the defective array alike.
+TEST(LammpsCompare, SettledAndRelaxedStatesWithVacancies) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  const std::string toml = R"(
+[box]
+n = 3
+layers = 4
+vacancy_fraction = 0.1
+vacancy_seed = 3
+[load]
+force = 5
+[contact]
+mu = 0.5
+[dem]
+settle_ke_tol = 1e-10
+relax_ke_tol = 1e-10
+force_tol = 1e-3
+check_every = 500
+max_steps = 100000
+)";
+  ASSERT_EQ(fcc_packing(scene(toml)).size(), 72u - 7u);  // round(0.1 x 72) sites empty
+  compare_protocol("vacancies", toml, 2, 2);
+}
+
 }  // namespace
 }  // namespace cvd::dem

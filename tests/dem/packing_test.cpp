@@ -64,7 +64,7 @@ TEST(Packing, LoadGoesOnTheTwoTouchingTopParticlesNearestTheAxis) {
   const auto idx = loaded_particles(c.box, 2);
   ASSERT_EQ(idx.size(), 2u);
   for (long i : idx) {
-    EXPECT_EQ(layer_from_top(c.box, i), 1);
+    EXPECT_EQ(layer_from_top(c, i), 1);
     EXPECT_NEAR(std::hypot(p.x[i], p.y[i]), 0.5, 1e-12);
   }
   EXPECT_NEAR(std::hypot(p.x[idx[0]] - p.x[idx[1]], p.y[idx[0]] - p.y[idx[1]]), 1.0, 1e-12);

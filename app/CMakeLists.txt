@@ -13,7 +13,8 @@ target_link_libraries(cvd_scene PUBLIC cvd_dem PkgConfig::TOMLPP fmt::fmt PRIVAT
 # they are compiled into the executable directly (not a static library, whose
 # unreferenced objects the linker would drop).
 file(GLOB CVD_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(cvd main.cpp command_registry.cpp run_directory.cpp build_version.cpp ${CVD_COMMAND_SOURCES})
+add_executable(cvd main.cpp command_registry.cpp run_directory.cpp build_version.cpp study_cluster.cpp
+               ${CVD_COMMAND_SOURCES})
 # The commit the binary is built from, refreshed at every build.
 add_custom_target(cvd_commit
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${PROJECT_BINARY_DIR}/generated/build_commit.hpp

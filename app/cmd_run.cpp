@@ -128,7 +128,9 @@ std::string run_pipeline(const Scene& scene, const std::string& dir_arg, const P
   StageTimes times;
   const std::string plane = scene.compare.plane == "base" ? "base" : "layer_" + scene.compare.plane.substr(6);
 
-  if (fs::exists(dir / "dem" / "final.snap") && fs::exists(dir / "dem" / "initial.snap")) {
+  if (o.lammps_states) {
+    say("dem: the LAMMPS dumps in " + dir.string());
+  } else if (fs::exists(dir / "dem" / "final.snap") && fs::exists(dir / "dem" / "initial.snap")) {
     say("dem: reusing " + (dir / "dem").string());
   } else {
     need("dem");

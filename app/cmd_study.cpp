@@ -19,6 +19,9 @@
 // when it is complete and was made from the same scene by the same cvd
 // version (kept_run_reason); any other run directory there is removed and
 // runs again. study.json records each run's seconds per stage.
+// --lammps DIR writes the runs as LAMMPS decks with job scripts instead
+// (app/study_cluster.hpp, docs/cluster.md), and --collect DIR makes the
+// study's page from those runs' dumps.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -32,6 +35,7 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/study_cluster.hpp"
 #include "app/study_cost.hpp"
 #include "app/toml_section.hpp"
 #include "build_info.hpp"
@@ -282,15 +286,50 @@ bool registered = register_command(
        auto out = std::make_shared<std::string>();
        auto np = std::make_shared<int>(1);
        auto dry_run = std::make_shared<bool>(false);
+       auto lammps = std::make_shared<std::string>();
+       auto collect = std::make_shared<std::string>();
        sub.add_option("study", *file, "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem)")->required();
-       sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>)")
-           ->check(output_directory());
+       auto* out_option = sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>)")
+                              ->check(output_directory());
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
-       sub.add_flag("--dry-run", *dry_run, "Validate the study file and list its runs; run and write nothing");
-       return [file, out, np, dry_run] {
+       auto* dry = sub.add_flag("--dry-run", *dry_run, "Validate the study file and list its runs; run and write nothing");
+       auto* export_option =
+           sub.add_option("--lammps", *lammps,
+                          "Write each run as a LAMMPS deck in DIR/<run> with job scripts (run_all.sh, "
+                          "slurm_array.sh); run nothing")
+               ->check(output_directory())
+               ->excludes(dry)
+               ->excludes(out_option);
+       sub.add_option("--collect", *collect,
+                      "Make the study (study.json, study.html) in DIR from the dumps of its LAMMPS runs "
+                      "(cvd cg and the comparison on each)")
+           ->check(CLI::ExistingDirectory)
+           ->excludes(dry)
+           ->excludes(out_option)
+           ->excludes(export_option);
+       return [file, out, np, dry_run, lammps, collect] {
          const Study study = parse_study(*file);
          for (const auto& w : study.runs.front().scene.warnings) std::cerr << "warning: " << w << "\n";
-         const fs::path dir = out->empty() ? "study_" + study.name : *out;
+         if (!lammps->empty() || !collect->empty())
+           for (const StudyRun& r : study.runs)
+             if (r.scene.dem.protocol.route != dem::Route::dynamics) {
+               std::cerr << "warning: the LAMMPS decks run the dynamics protocol; dem.route = "
+                         << route_name(r.scene.dem.protocol.route) << " is cvd's alone\n";
+               break;
+             }
+         if (!lammps->empty()) {
+           std::vector<ClusterRun> exported;
+           for (const StudyRun& r : study.runs) exported.push_back({run_dir_name(study.key, r), r.scene});
+           write_cluster_study(*lammps, study.name, exported, *np);
+           for (const ClusterRun& r : exported)
+             fmt::print("study: {} -> {}\n", r.name, (fs::path(*lammps) / r.name).string());
+           fmt::print("study: {} LAMMPS decks; run them with {} or sbatch {} in {}, then cvd study {} --collect {}\n",
+                      exported.size(), (fs::path(*lammps) / cluster_loop_script).string(), cluster_slurm_script,
+                      *lammps, *file, *lammps);
+           return 0;
+         }
+         const bool collected = !collect->empty();
+         const fs::path dir = collected ? fs::path(*collect) : fs::path(out->empty() ? "study_" + study.name : *out);
          if (*dry_run) {
            // Runs an earlier study left that would be kept cost nothing.
            double total = study_page_seconds;
@@ -321,6 +360,10 @@ bool registered = register_command(
                dem_particle_steps_per_second, dem_settle_steps, dem_response_steps, dem_static_seconds_per_particle);
            return 0;
          }
+         // Every run's dumps are checked before any is read: a missing one
+         // leaves nothing written.
+         if (collected)
+           for (const StudyRun& r : study.runs) check_lammps_run(dir / run_dir_name(study.key, r), r.scene);
          fs::create_directories(dir);
          std::vector<std::string> runs;
          // A force sweep settles once: the force does not enter the settle, so
@@ -330,6 +373,13 @@ bool registered = register_command(
          std::string settled_from;
          for (const StudyRun& r : study.runs) {
            const std::string run_dir = (dir / run_dir_name(study.key, r)).string();
+           if (collected) {
+             fmt::print("study: {} = {} -> {} (LAMMPS dumps)\n", study.key, r.value_text, run_dir);
+             std::cout.flush();
+             collect_lammps_run(run_dir, r.scene, *np);
+             runs.push_back(run_dir);
+             continue;
+           }
            std::string why;
            const bool kept = keep_run(r.scene, run_dir, &why);
            fmt::print("study: {} = {} -> {} ({}: {})\n", study.key, r.value_text, run_dir, kept ? "kept" : "runs",
@@ -375,9 +425,10 @@ bool registered = register_command(
              summary["seconds"][it.key()] = summary["seconds"].value(it.key(), 0.0) + it.value().get<double>();
            // Why the DEM stage took another route than asked (a linear
            // response beyond its regime falls back to dynamics); "" when none.
-           const nlohmann::json dem_summary =
-               compare::read_json((fs::path(runs[k]) / "dem" / "summary.json").string());
-           run["dem_route_reason"] = dem_summary.value("route_reason", std::string());
+           const fs::path dem_summary_file = fs::path(runs[k]) / "dem" / "summary.json";  // none for LAMMPS
+           run["dem_route_reason"] = fs::exists(dem_summary_file)
+                                         ? compare::read_json(dem_summary_file.string()).value("route_reason", std::string())
+                                         : std::string();
            run["profile"] = (fs::path(run_dir_name(study.key, r)) / "compare" /
                              ("profile_" + m.at("plane").at("plane").get<std::string>() + "_dem.csv"))
                                 .string();
@@ -385,7 +436,8 @@ bool registered = register_command(
          summary["sweep"] = study.key;
          summary["scene"] = study.name;
          summary["study_file"] = *file;
-         summary["route"] = route_name(study.runs.front().scene.dem.protocol.route);
+         summary["route"] = route_name(collected ? dem::Route::dynamics : study.runs.front().scene.dem.protocol.route);
+         summary["dem_source"] = collected ? "LAMMPS" : "cvd";
          compare::write_text_atomically((dir / "study.json").string(), summary.dump(2) + "\n");
          const int rc = run_study_page(dir);
          if (rc != 0) throw RunFailure(fmt::format("study: the chart script failed (status {})", rc));

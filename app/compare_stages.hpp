@@ -44,6 +44,7 @@ struct PipelineOptions {
   bool keep_settled = false; // the DEM stage keeps DIR/dem/settled.bin (cvd dem --keep-settled)
   std::string settled_from;  // non-empty: the DEM stage starts from that run's settled state
   bool fit = false;          // also fit the isotropic and cubic constants in the box (cvd fit)
+  bool lammps_states = false; // no DEM stage: `cvd cg` reads the dumps of a LAMMPS run in DIR
 };
 
 // `cvd run` / `cvd demo`: DEM, coarse-graining, FEM (the scene's material,

@@ -138,4 +138,24 @@ TEST_F(StudyCluster, ExportRunCollectMatchesCvdsOwnStudy) {
   }
 }
 
+// Bad requests exit 2 and write nothing: an export over a directory that is
+// not one, --lammps with --dry-run or -o, a collect of runs never run.
+TEST_F(StudyCluster, RefusesWhatItCannotDoWithoutWriting) {
+  fs::create_directories(work_ / "other");
+  std::ofstream(work_ / "other" / "notes.txt") << "mine\n";
+  const auto over = cvd("study study.toml --lammps other");
+  EXPECT_EQ(over.status, 2) << over.output;
+  EXPECT_NE(over.output.find("other: not empty and not a study's LAMMPS export"), std::string::npos) << over.output;
+  EXPECT_FALSE(fs::exists(work_ / "other" / "runs.txt"));
+  EXPECT_EQ(cvd("study study.toml --lammps x --dry-run").status, 2);
+  EXPECT_EQ(cvd("study study.toml --lammps x -o y").status, 2);
+  EXPECT_FALSE(fs::exists(work_ / "x"));
+  // An export whose decks have not run: the first run's first dump is named.
+  ASSERT_EQ(cvd("study study.toml --lammps fresh").status, 0);
+  const auto early = cvd("study study.toml --collect fresh");
+  EXPECT_EQ(early.status, 2) << early.output;
+  EXPECT_NE(early.output.find("fresh/contact_mu_0/initial_atoms.dump: missing"), std::string::npos) << early.output;
+  EXPECT_FALSE(fs::exists(work_ / "fresh" / "study.json"));
+}
+
 }  // namespace

@@ -26,7 +26,8 @@ set(CVD_COMMAND_SOURCES
   cmd_run.cpp
   cmd_study.cpp
 )
-add_executable(cvd main.cpp command_registry.cpp run_directory.cpp build_version.cpp ${CVD_COMMAND_SOURCES})
+add_executable(cvd main.cpp command_registry.cpp run_directory.cpp build_version.cpp study_cluster.cpp
+               ${CVD_COMMAND_SOURCES})
 # The commit the binary is built from, refreshed at every build.
 add_custom_target(cvd_commit
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${PROJECT_BINARY_DIR}/generated/build_commit.hpp

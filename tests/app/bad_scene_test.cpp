@@ -10,6 +10,7 @@
 #include <regex>
 #include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -50,8 +51,9 @@ Result run_cvd(const std::string& args, const fs::path& cwd) {
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ss.str()};
 }
 
+// Unique to this process and test, so that two suites can run at once.
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("cvd_bad_scene_" + name);
+  const fs::path d = fs::temp_directory_path() / ("cvd_bad_scene_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -102,6 +104,7 @@ TEST(BadInput, MissingFile) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("error: /nonexistent/scene.toml: cannot read the scene file"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::is_empty(cwd));
+  fs::remove_all(cwd);
 }
 
 TEST(BadInput, UnreadableFile) {
@@ -109,6 +112,7 @@ TEST(BadInput, UnreadableFile) {
   const Result r = run_cvd("check '" + cwd.string() + "'", cwd);  // a directory is not a file
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+  fs::remove_all(cwd);
 }
 
 TEST(BadInput, UnknownSubcommandOrMissingArgument) {
@@ -116,4 +120,5 @@ TEST(BadInput, UnknownSubcommandOrMissingArgument) {
   EXPECT_EQ(run_cvd("frobnicate", cwd).status, 2);
   EXPECT_EQ(run_cvd("check", cwd).status, 2);
   EXPECT_TRUE(fs::is_empty(cwd));
+  fs::remove_all(cwd);
 }

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <unistd.h>
 
 #include "dem/snapshot_io.hpp"
 
@@ -28,7 +29,10 @@ static Snapshot random_snapshot(int n, int nc, int nw) {
   return s;
 }
 
-static fs::path temp_file(const std::string& name) { return fs::temp_directory_path() / name; }
+// Unique to this process, so that two suites can run at once.
+static fs::path temp_file(const std::string& name) {
+  return fs::temp_directory_path() / (std::to_string(::getpid()) + "_" + name);
+}
 
 TEST(SnapshotIo, RoundTripIsExact) {
   const Snapshot s = random_snapshot(50, 120, 17);

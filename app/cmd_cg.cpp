@@ -6,8 +6,12 @@
 // final_*.dump). The scene is DIR/scene.resolved.toml, or --scene.
 // Besides the scene's grids: --points FILE (a CSV with header x,y,z) writes
 // DIR/cg/points.csv, --box x0,y0,z0,x1,y1,z1 writes DIR/cg/box.csv and .vti
-// (3D, at the scene's spacing).
+// (3D, at the scene's spacing). The snapshots must be of the scene given (the
+// content hash they record, docs/run_directory.md); the results are written
+// into DIR/.cg.partial and replace DIR/cg whole when complete, with
+// DIR/cg/summary.json recording the scene's hash.
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <chrono>
@@ -21,6 +25,7 @@
 #include "app/errors.hpp"
 #include "app/run_directory.hpp"
 #include "app/scene.hpp"
+#include "compare/run_dir_io.hpp"
 #include "dem/cg/cg_output.hpp"
 #include "dem/cg/cg_stage.hpp"
 #include "dem/cg/samples.hpp"
@@ -38,13 +43,14 @@ namespace fs = std::filesystem;
 struct States {
   dem::Snapshot initial, final_state;
   std::string source;
+  fs::path initial_file, final_file;  // where each came from
 };
 
 States read_states(const fs::path& dir) {
   const fs::path ini = dir / "dem" / "initial.snap", fin = dir / "dem" / "final.snap";
   if (fs::exists(ini) || fs::exists(fin)) {
     try {
-      return {dem::read_snapshot(ini.string()), dem::read_snapshot(fin.string()), "native"};
+      return {dem::read_snapshot(ini.string()), dem::read_snapshot(fin.string()), "native", ini, fin};
     } catch (const dem::SnapshotReadError& e) {
       throw UsageError(e.what());
     }
@@ -53,7 +59,7 @@ States read_states(const fs::path& dir) {
   if (fs::exists(dir / "initial_atoms.dump") || fs::exists(dir / "final_atoms.dump")) {
     try {
       return {dem::read_lammps_stage(dir.string(), "initial"), dem::read_lammps_stage(dir.string(), "final"),
-              "LAMMPS"};
+              "LAMMPS", dir / "initial_atoms.dump", dir / "final_atoms.dump"};
     } catch (const std::exception& e) {
       throw UsageError(std::string("reading the LAMMPS dumps: ") + e.what());
     }
@@ -93,6 +99,19 @@ void check_finite(const cg::Fields& f, const std::string& what) {
     if (!std::isfinite(v)) throw RunFailure(what + ": the coarse-grained stress is not finite (corrupt contact data?)");
 }
 
+// The states must belong to the scene by the content hash a snapshot
+// records (a LAMMPS dump or an older snapshot records none), and to one run.
+void check_states_belong(const States& s, const Scene& scene, const fs::path& dir) {
+  check_scene_of(s.initial_file, s.initial.scene_hash, scene, dir);
+  check_scene_of(s.final_file, s.final_state.scene_hash, scene, dir);
+  if (s.initial.scene_hash != s.final_state.scene_hash)
+    throw UsageError(fmt::format("{} and {} come from runs of different scenes", s.initial_file.string(),
+                                 s.final_file.string()));
+  if (s.initial.size() != s.final_state.size())
+    throw UsageError(fmt::format("{} holds {} particles, {} holds {}", s.initial_file.string(), s.initial.size(),
+                                 s.final_file.string(), s.final_state.size()));
+}
+
 struct Extras {
   std::string points_file;
   std::vector<double> box;  // x0,y0,z0,x1,y1,z1 or empty
@@ -107,7 +126,10 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
   if (!fs::exists(scene_path))
     throw UsageError(fmt::format("{}: no scene (give --scene SCENE for a directory without scene.resolved.toml)",
                                  scene_path.string()));
-  Scene scene = parse_scene_file(scene_path.string());
+  const Scene given = parse_scene_file(scene_path.string());
+  // The command-line overrides change no result the later stages read
+  // (the plateau check's widths, threads): the given scene's hash stands.
+  Scene scene = given;
   if (!sweep.empty()) scene.cg.omega_sweep = sweep;
   if (threads > 0) scene.cg.threads = threads;
   std::vector<cg::Point> points;
@@ -118,8 +140,7 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
       if (!(extra.box[3 + a] >= extra.box[a])) throw UsageError("--box: need x1 >= x0, y1 >= y0, z1 >= z0");
   }
   const States s = read_states(dir);
-  if (s.initial.size() != s.final_state.size())
-    throw UsageError("initial and final states hold different particle counts");
+  check_states_belong(s, given, dir);
 
   // Progress on a terminal only (quiet in logs): one line per piece of work,
   // rewritten in place with the fraction done and the time left for it.
@@ -150,9 +171,10 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
   };
   const cg::StageResult r = cg::run_stage(s.initial, s.final_state, scene.cg, scene.dem, progress, fraction);
 
-  const fs::path out = dir / "cg";
-  progress("writing " + out.string());
-  fs::create_directories(out);
+  // Written into DIR/.cg.partial, which replaces DIR/cg only when complete.
+  StageDirectory stage(dir, "cg");
+  const fs::path& out = stage.path();
+  progress("writing " + (dir / "cg").string());
   int files = 0;
   for (const auto& g : r.grids) {
     check_finite(g.initial, g.grid.name);
@@ -203,11 +225,20 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
     cg::write_omega_sweep_csv((out / "omega_sweep.csv").string(), r.sweep);
     ++files;
   }
-  end_progress();
   const double secs = since(t0);
+  const nlohmann::json summary = {{"scene_hash", scene_hash_text(scene_hash(given))},
+                                  {"states", s.source},
+                                  {"particles", s.final_state.size()},
+                                  {"pair_contacts_final", s.final_state.contacts.size()},
+                                  {"wall_contacts_final", s.final_state.wall_contacts.size()},
+                                  {"seconds", secs}};
+  compare::write_text_atomically((out / "summary.json").string(), summary.dump(2) + "\n");
+  ++files;
+  stage.commit();
+  end_progress();
   fmt::print("cg: {} states, {} particles, {} + {} contacts; wrote {} files to {} in {:.2f} s\n", s.source,
              s.final_state.size(), s.final_state.contacts.size(), s.final_state.wall_contacts.size(), files,
-             out.string(), secs);
+             (dir / "cg").string(), secs);
   return 0;
 }
 

@@ -83,8 +83,8 @@ DemDisplacement dem_slice_displacement(const std::string& dir_arg, const Scene& 
   } catch (const dem::SnapshotReadError& e) {
     throw UsageError(e.what());
   }
-  if (s0.size() != s1.size())
-    throw UsageError(fmt::format("{}: {} particles, but {} holds {}", b.string(), s1.size(), a.string(), s0.size()));
+  check_scene_of(a, s0.scene_hash, scene, dir);
+  check_scene_of(b, s1.scene_hash, scene, dir);
   // The two (010) lattice planes nearest y = 0 lie at y = +-a/4.
   const double half = 0.5 * dem::lattice_constant(scene.dem.particle);
   for (std::size_t i = 0; i < s0.size(); ++i) {
@@ -130,6 +130,7 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   const fs::path scene_path = dir / "scene.resolved.toml";
   if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
   const Scene scene = parse_scene_file(scene_path.string());
+  check_stage_files(dir, scene, false);  // every stage summary belongs to this scene
   const dem::DerivedNumbers d = dem::derive(scene.dem);
 
   compare::ComparisonSettings s;
@@ -241,7 +242,11 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
     if (!refusal.empty()) f["skipped_because"] = refusal;
     extra["fem_fitted"] = f;
   }
-  compare::write_comparison(dir.string(), result, extra);
+  extra["scene_hash"] = scene_hash_text(scene_hash(scene));
+  // Written into DIR/.compare.partial, which replaces DIR/compare only when complete.
+  StageDirectory stage(dir, "compare");
+  compare::write_comparison(stage.path().string(), result, extra);
+  stage.commit();
 }
 
 json force_sweep_summary(const std::vector<std::string>& dirs, double tolerance) {

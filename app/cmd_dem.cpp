@@ -27,6 +27,7 @@
 #include "app/errors.hpp"
 #include "app/run_directory.hpp"
 #include "app/scene.hpp"
+#include "common/write_failure.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/dem_output.hpp"
 #include "dem/derived.hpp"
@@ -46,8 +47,13 @@ using Clock = std::chrono::steady_clock;
 void write_text_atomic(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
   {
+    errno = 0;
     std::ofstream f(tmp);
-    if (!f || !(f << text) || !f.flush()) throw RunFailure("cannot write " + tmp.string());
+    if (!f || !(f << text) || !f.flush()) {
+      const int err = errno;
+      fs::remove(tmp);
+      throw RunFailure(write_failure(tmp.string(), err));
+    }
   }
   fs::rename(tmp, path);
 }
@@ -153,6 +159,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   const dem::DemConfig& c = scene.dem;
   const std::string resolved = resolved_scene_toml(scene);
+  const std::uint64_t hash = scene_hash(scene);  // recorded in the snapshots and summary.json
   // The stage writes into DIR/.dem.partial (its checkpoints too) and
   // becomes DIR/dem only when it succeeds; nothing is written before every
   // refusal (exit 2) has had its chance.
@@ -236,7 +243,9 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   auto t_settled = t0;
   hooks.initial_recorded = [&](const dem::Snapshot& s, const dem::StageSummary& settle) {
     t_settled = Clock::now();
-    dem::write_snapshot((dem_dir / "initial.snap").string(), s);
+    dem::Snapshot stamped = s;
+    stamped.scene_hash = hash;
+    dem::write_snapshot((dem_dir / "initial.snap").string(), stamped);
     if (keep_settled)
       dem::write_checkpoint((dem_dir / "settled.bin").string(),
                             dem::capture_checkpoint(engine, resolved, dem::Stage::relax, settle));
@@ -300,6 +309,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   progress.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
+  r.final_state.scene_hash = hash;
   dem::write_snapshot((dem_dir / "final.snap").string(), r.final_state);
   int files = 3;
   if (scene.output.vtk) {
@@ -317,6 +327,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
     }
   }
   dem::DemSummary s;
+  s.scene_hash = scene_hash_text(hash);
   s.particles = static_cast<long>(r.final_state.size());
   s.threads = engine.threads();
   s.threads_by_speed = engine.requested_threads() <= 0 && engine.threads() > 1;

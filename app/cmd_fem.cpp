@@ -20,6 +20,7 @@
 #include "app/errors.hpp"
 #include "app/run_directory.hpp"
 #include "app/scene.hpp"
+#include "compare/run_dir_io.hpp"
 #include "box_geo.hpp"
 #include "build_info.hpp"
 #include "compare/map_smoothing.hpp"
@@ -141,15 +142,26 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
   if (rank == 0)
     for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
 
-  const fs::path dir = fs::path(out_dir) / "fem";
+  // Every rank writes into DIR/.fem.partial, which rank 0 renames to
+  // DIR/fem when the stage is complete (and removes if it fails).
+  const fs::path dir = partial_stage_directory(out_dir, "fem");
+  const fs::path resolved = fs::path(out_dir) / "scene.resolved.toml";
   std::optional<RunDirectoryLock> lock;  // rank 0 writes, and holds the lock
-  if (rank == 0) lock.emplace(out_dir);
+  std::optional<StageDirectory> stage;
   if (rank == 0) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw UsageError(fmt::format("cannot create {}: {}", dir.string(), ec.message()));
-    const fs::path resolved = fs::path(out_dir) / "scene.resolved.toml";
-    if (!fs::exists(resolved)) std::ofstream(resolved) << resolved_scene_toml(scene) << "\n";
+    lock.emplace(out_dir);
+    // The FEM of another scene than the run's in DIR would mix two runs.
+    if (fs::exists(resolved)) {
+      const Scene there = parse_scene_file(resolved.string());
+      if (scene_hash(there) != scene_hash(scene))
+        throw UsageError(fmt::format("{}: DIR holds a run of another scene than {}; give another -o DIR",
+                                     resolved.string(), scene.source));
+    }
+    try {
+      stage.emplace(out_dir, "fem");
+    } catch (const fs::filesystem_error& e) {
+      throw UsageError(fmt::format("cannot create {}: {}", dir.string(), e.code().message()));
+    }
   }
   MPI_Barrier(MPI_COMM_WORLD);
 
@@ -242,6 +254,7 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
 
   if (rank == 0) {
     fem::SummaryInfo info;
+    info.scene_hash = scene_hash_text(scene_hash(scene));
     info.material = scene.fem.material == fem::Material::isotropic ? "isotropic"
                     : scene.fem.material == fem::Material::cubic   ? "cubic" : "lattice";
     info.constants = {problem.stiffness[0][0], problem.stiffness[0][1], problem.stiffness[3][3]};
@@ -257,6 +270,11 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     info.sampling_seconds = sampling_seconds;
     info.output_seconds = output_seconds;
     fem::write_summary_json((dir / "summary.json").string(), solver.report(), info);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);  // every rank's solution piece is written
+  if (rank == 0) {
+    stage->commit();
+    if (!fs::exists(resolved)) compare::write_text_atomically(resolved.string(), resolved_scene_toml(scene) + "\n");
     const auto& r = solver.report();
     const auto& last = r.cycles.back();
     fmt::print("fem: {} cells, {} DOFs, {} ({} iterations, residual {:.2e}) on {} rank(s), {:.2f} s; "

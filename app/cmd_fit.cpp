@@ -14,6 +14,7 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "compare/base_force_smoothing.hpp"
 #include "compare/constants_fit.hpp"
@@ -96,12 +97,15 @@ int run_fit(const std::string& dir, bool cubic) {
   const Scene scene = parse_scene_file(scene_path.string());
   fem::MpiSession mpi;
   if (mpi.size() > 1) throw UsageError("cvd fit runs on one rank (its solves are small and many)");
+  const RunDirectoryLock lock(dir);
+  check_stage_files(dir, scene, false);  // the cg/ maps it fits to belong to this scene
   const FitData data = fit_data(dir, scene);
   fem::FemConfig base = scene.fem;
   base.mesh = fem::MeshSource::dealii;
   base.adaptive_cycles = 0;
 
-  json out = {{"definition", "misfit = sqrt((m_b^2 + m_u^2)/2): m_b the relative L2 of the base-force map (FEM "
+  json out = {{"scene_hash", scene_hash_text(scene_hash(scene))},
+              {"definition", "misfit = sqrt((m_b^2 + m_u^2)/2): m_b the relative L2 of the base-force map (FEM "
                              "reactions smoothed with the DEM map's kernel), m_u that of the slice (u_x, u_z) "
                              "with the scale (E or C11) in closed form (docs/comparison.md)"},
               {"mesh", fmt::format("deal.II generator, element {} d, {} d under the load, degree {}",

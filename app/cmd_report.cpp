@@ -5,9 +5,11 @@
 // accuracy against time".
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -19,6 +21,7 @@
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
 #include "app/run_directory.hpp"
+#include "common/write_failure.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
 #include "compare/run_dir_reader.hpp"
@@ -28,6 +31,18 @@ namespace cvd::app {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The chart script's exit status when it could not write the page (it has
+// said why, naming the file: compare/report.py).
+constexpr int write_failure_status = 3;
+
+// Whether the file system holding DIR has no space left: a chart script
+// that failed there was most likely stopped by the full disk (matplotlib
+// writes caches too), not by the charts.
+bool disk_full(const fs::path& dir) {
+  struct statvfs s {};
+  return ::statvfs(dir.c_str(), &s) == 0 && s.f_bavail == 0;
+}
 
 // Every input the page draws must exist and parse before the script runs,
 // so that a bad run directory gets a message naming the file and no page.
@@ -148,21 +163,29 @@ std::string run_report_stage(const std::string& dir_arg) {
   const fs::path dir(dir_arg);
   if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
   const RunDirectoryLock lock(dir);
+  const fs::path scene_path = dir / "scene.resolved.toml";
+  if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
+  check_stage_files(dir, parse_scene_file(scene_path.string()), true);
   validate_inputs(dir);
   validate_routes_csv(dir / "bench" / "routes_vs_dynamics.csv");
-  const fs::path script = dir / "compare" / ".report.py";
+  // The script and the page in DIR/.report.partial (removed however the
+  // stage ends); the page is renamed to DIR/report.html when complete.
+  const StageDirectory stage(dir, "report");
+  const fs::path script = stage.path() / "report.py", page = stage.path() / "report.html";
   {
     std::ofstream f(script);
     f << compare::report_script;
-    if (!f) throw RunFailure("report: cannot write " + script.string());
+    if (!f.flush()) throw RunFailure(write_failure(script.string(), errno));
   }
-  const fs::path out = dir / "report.html";
-  const int rc = run_python(script.string(), dir.string(), out.string());
-  fs::remove(script);
-  if (rc != 0) {
-    fs::remove(out.string() + ".tmp");
+  const int rc = run_python(script.string(), dir.string(), page.string());
+  if (rc == write_failure_status)
+    throw RunFailure("report: " + (dir / "report.html").string() + " was not written (see above)");
+  if (rc != 0 && disk_full(dir))
+    throw RunFailure(write_failure((dir / "report.html").string(), ENOSPC));
+  if (rc != 0)
     throw RunFailure(fmt::format("report: the chart script failed (exit {}; {} with matplotlib)", rc, build::python));
-  }
+  const fs::path out = dir / "report.html";
+  fs::rename(page, out);
   return out.string();
 }
 

@@ -94,9 +94,9 @@ void run_fem_variant(const std::string& name, Scene variant, const fs::path& dir
   variant.source = (dir / "scene.resolved.toml").string() + " (" + name + ")";
   compare::write_text_atomically((work / "scene.resolved.toml").string(), resolved_scene_toml(variant) + "\n");
   run_stage_process("fem (" + name + ")", fem_command(o, self, (work / "scene.resolved.toml").string(), work.string()));
-  fs::remove_all(dir / name);
-  fs::rename(work / "fem", dir / name);
-  fs::copy_file(work / "scene.resolved.toml", dir / name / "scene.resolved.toml");
+  // The variant's scene goes with its results, which replace DIR/<name> whole.
+  fs::copy_file(work / "scene.resolved.toml", work / "fem" / "scene.resolved.toml");
+  replace_directory(work / "fem", dir / name);
   fs::remove_all(work);
 }
 

@@ -2,6 +2,7 @@
 // A scene: every setting of a paired DEM/FEM study, typed. Produced by
 // parse_scene_* (the only code that reads the scene format) and consumed by
 // the subcommands, which hand each module its own config.
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -36,5 +37,17 @@ Scene parse_scene_string(std::string_view text, const std::string& source_name);
 
 // Every setting actually used, as TOML that parses back to the same Scene.
 std::string resolved_scene_toml(const Scene& scene);
+
+// A resolved scene's text without its leading comment lines (which name the
+// file it came from): the same scene given by another path compares equal.
+std::string scene_content(const std::string& resolved_toml);
+
+// The scene's content hash (docs/run_directory.md): FNV-1a 64 of
+// scene_content(resolved_scene_toml(scene)). Every stage file records the
+// hash of the scene it was made for, and every reader checks it; 0 is never
+// a scene's hash (it means "not recorded").
+std::uint64_t scene_hash(const Scene& scene);
+// The hash as it is written in JSON files: 16 lower-case hex digits.
+std::string scene_hash_text(std::uint64_t hash);
 
 }  // namespace cvd::app

@@ -2,6 +2,8 @@
 // parses back to the same Scene (a test checks the round trip).
 #include <toml++/toml.h>
 
+#include <fmt/format.h>
+
 #include <sstream>
 
 #include "app/scene.hpp"
@@ -102,5 +104,28 @@ std::string resolved_scene_toml(const Scene& s) {
   out << "# Resolved scene: every setting used (from " << s.source << ")\n" << root << "\n";
   return out.str();
 }
+
+std::string scene_content(const std::string& resolved_toml) {
+  std::istringstream in(resolved_toml);
+  std::string line, out;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header && line.rfind('#', 0) == 0) continue;
+    header = false;
+    out += line + "\n";
+  }
+  return out;
+}
+
+std::uint64_t scene_hash(const Scene& scene) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64, as the binary files' checksum
+  for (const char ch : scene_content(resolved_scene_toml(scene))) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 1099511628211ULL;
+  }
+  return h == 0 ? 1 : h;
+}
+
+std::string scene_hash_text(std::uint64_t hash) { return fmt::format("{:016x}", hash); }
 
 }  // namespace cvd::app

@@ -5,6 +5,7 @@ scripts, fonts or styles from the network. Run as `python3 report.py DIR`
 by `cvd report`, which has already checked that the inputs exist and parse.
 """
 import base64
+import errno
 import html
 import io
 import json
@@ -612,6 +613,17 @@ page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd r
         "ok?'all':'missing');}});</script></body></html>").format(
     html.escape(str(scene.get("name", ""))), STYLE, html.escape(str(scene.get("name", ""))), "".join(sections))
 tmp = OUT + ".tmp"
-with open(tmp, "w", encoding="utf-8") as f:
-    f.write(page)
-os.replace(tmp, OUT)
+try:
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(page)
+    os.replace(tmp, OUT)
+except OSError as e:
+    # Named, with the cause in words; exit 3 tells cvd report the page was not written.
+    cause = {errno.ENOSPC: "the disk is full (ENOSPC)", errno.EDQUOT: "the disk quota is used up (EDQUOT)",
+             errno.EFBIG: "the file would exceed the size limit (EFBIG)"}.get(e.errno, e.strerror)
+    print(f"error: {tmp}: cannot write: {cause}", file=sys.stderr)
+    try:
+        os.remove(tmp)
+    except OSError:
+        pass
+    sys.exit(3)

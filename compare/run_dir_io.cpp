@@ -1,4 +1,5 @@
 #include "compare/run_dir_io.hpp"
+#include "common/write_failure.hpp"
 
 #include <fmt/format.h>
 
@@ -116,10 +117,15 @@ nlohmann::json read_json(const std::string& path) {
 void write_text_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary);
     out << text;
     out.flush();
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot write", tmp));
+    if (!out || (out.close(), !out)) {
+      const int err = errno;
+      std::remove(tmp.c_str());
+      throw std::runtime_error(write_failure(tmp, err));
+    }
   }
   std::filesystem::rename(tmp, path);
 }

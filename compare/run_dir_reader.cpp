@@ -162,8 +162,8 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
   return in;
 }
 
-void write_comparison(const std::string& dir, const ComparisonResult& r, const nlohmann::json& extra) {
-  const fs::path out = fs::path(dir) / "compare";
+void write_comparison(const std::string& out_dir, const ComparisonResult& r, const nlohmann::json& extra) {
+  const fs::path out(out_dir);
   fs::create_directories(out);
   nlohmann::json files = nlohmann::json::object();
   for (const OutputTable& t : r.tables) {

@@ -31,8 +31,9 @@ extern const std::vector<std::string> fem_variants;  // fem, fem_lattice, fem_fi
 // Reads everything; settings are copied into the result's settings.
 ComparisonInput read_comparison_input(const RunDirLayout& layout, const ComparisonSettings& settings);
 
-// Writes DIR/compare/<table>.csv for every table and DIR/compare/metrics.json
-// (each under a temporary name, then renamed; metrics last).
-void write_comparison(const std::string& dir, const ComparisonResult& result, const nlohmann::json& extra);
+// Writes OUT/<table>.csv for every table and OUT/metrics.json (each under a
+// temporary name, then renamed; metrics last). OUT becomes DIR/compare: the
+// metrics name the tables as compare/<table>.csv.
+void write_comparison(const std::string& out, const ComparisonResult& result, const nlohmann::json& extra);
 
 }  // namespace cvd::compare

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "common/write_failure.hpp"
+
 namespace cvd::dem::binary_file {
 
 // FNV-1a: cheap, and enough to catch truncation and bit rot.
@@ -50,12 +52,14 @@ class Writer {
     put(fnv1a(buf, 0, buf.size()));
     const std::string tmp = path + ".tmp";
     {
+      errno = 0;
       std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
       out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-      if (!out.flush()) {
+      if (!out.flush() || (out.close(), !out)) {
+        const int err = errno;
         std::error_code ignored;
         std::filesystem::remove(tmp, ignored);
-        throw Error(tmp + ": cannot write");
+        throw Error(write_failure(tmp, err));
       }
     }
     std::error_code ec;

@@ -1,5 +1,7 @@
 #include "dem/dem_output.hpp"
+#include "common/write_failure.hpp"
 
+#include <cerrno>
 #include <fmt/format.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -36,9 +38,11 @@ void write_polydata(const std::string& path, vtkPolyData* data) {
   w->SetInputData(data);
   w->SetDataModeToAppended();
   // VTK may return 1 from a write the disk cut short; its error code says so.
+  errno = 0;
   if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError) {
+    const int err = w->GetErrorCode() == vtkErrorCode::OutOfDiskSpaceError ? ENOSPC : errno;
     std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + tmp + " (disk full?)");
+    throw std::runtime_error(write_failure(tmp, err));
   }
   rename_into_place(tmp, path);
 }
@@ -141,12 +145,16 @@ void write_pvd(const std::string& path, const std::vector<std::pair<double, std:
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
+    if (!f) throw std::runtime_error(write_failure(tmp, errno));
     f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
     for (const auto& [t, name] : files)
       f << fmt::format("    <DataSet timestep=\"{:.17g}\" part=\"0\" file=\"{}\"/>\n", t, name);
     f << "  </Collection>\n</VTKFile>\n";
-    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
+    if (!f.flush() || (f.close(), !f)) {
+      const int err = errno;
+      std::remove(tmp.c_str());
+      throw std::runtime_error(write_failure(tmp, err));
+    }
   }
   rename_into_place(tmp, path);
 }
@@ -168,6 +176,7 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
   for (int w = 0; w < wall_count; ++w)
     walls[wall_names[w]] = {{"initial", s.wall_force_initial[w]}, {"final", s.wall_force_final[w]}};
   json j = {
+      {"scene_hash", s.scene_hash},
       {"particles", s.particles},
       {"threads", s.threads},
       {"thread_choice", {{"by_speed", s.threads_by_speed},
@@ -214,9 +223,13 @@ void write_summary_json(const std::string& path, const DemSummary& s) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
+    if (!f) throw std::runtime_error(write_failure(tmp, errno));
     f << j.dump(2) << "\n";
-    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
+    if (!f.flush() || (f.close(), !f)) {
+      const int err = errno;
+      std::remove(tmp.c_str());
+      throw std::runtime_error(write_failure(tmp, err));
+    }
   }
   rename_into_place(tmp, path);
 }

@@ -29,6 +29,7 @@ struct StageNumbers {
 };
 
 struct DemSummary {
+  std::string scene_hash;  // the scene's content hash (docs/run_directory.md), 16 hex digits
   long particles = 0;
   int threads = 0;  // the most threads a step used
   // Whether the count was chosen by measured speed, and the steps run on

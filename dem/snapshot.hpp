@@ -35,6 +35,9 @@ struct Snapshot {
   std::vector<double> radius, mass;
   std::vector<PairContact> contacts;
   std::vector<WallContact> wall_contacts;
+  // The content hash of the scene the state was computed for (app/scene.hpp
+  // scene_hash); 0 when not recorded (version 1 files, hand-made states).
+  std::uint64_t scene_hash = 0;
   std::size_t size() const { return position.size(); }
 };
 

@@ -13,7 +13,9 @@ namespace cvd::dem {
 namespace {
 
 constexpr char magic[8] = {'C', 'V', 'D', 'S', 'N', 'A', 'P', '\0'};
-constexpr std::uint32_t version = 1;
+// Version 2 added the scene's content hash after the byte-order marker;
+// version 1 files (no hash) are still read.
+constexpr std::uint32_t version = 2;
 constexpr std::uint32_t endian_marker = 0x01020304;
 
 using Writer = binary_file::Writer;
@@ -66,6 +68,7 @@ void write_snapshot(const std::string& path, const Snapshot& s) {
   w.buf.insert(w.buf.end(), magic, magic + sizeof magic);
   w.put(version);
   w.put(endian_marker);
+  w.put(s.scene_hash);
   w.put(s.time);
   w.put(s.step);
   w.put(n);
@@ -85,9 +88,12 @@ void write_snapshot(const std::string& path, const Snapshot& s) {
 
 Snapshot read_snapshot(const std::string& path) {
   Reader r(path, "snapshot", magic);
-  if (r.get<std::uint32_t>() != version) throw SnapshotReadError(path + ": unsupported snapshot version");
+  const auto file_version = r.get<std::uint32_t>();
+  if (file_version != 1 && file_version != version)
+    throw SnapshotReadError(path + ": unsupported snapshot version");
   if (r.get<std::uint32_t>() != endian_marker) throw SnapshotReadError(path + ": snapshot of another byte order");
   Snapshot s;
+  if (file_version >= 2) s.scene_hash = r.get<std::uint64_t>();
   s.time = r.get<double>();
   s.step = r.get<std::int64_t>();
   const auto n = r.get<std::uint64_t>();

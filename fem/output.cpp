@@ -1,5 +1,7 @@
 #include "fem/output.hpp"
+#include "common/write_failure.hpp"
 
+#include <cerrno>
 #include <fmt/format.h>
 #include <fmt/os.h>
 
@@ -18,9 +20,15 @@ void write_atomically(const std::string& path, WriteBody&& body) {
   const std::string tmp = path + ".tmp";
   {
     std::FILE* f = std::fopen(tmp.c_str(), "w");
-    if (!f) throw std::runtime_error("cannot write " + tmp);
+    if (!f) throw std::runtime_error(write_failure(tmp, errno));
     body(f);
-    if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + tmp);
+    const bool failed = std::ferror(f) != 0;
+    const int err = errno;
+    if (std::fclose(f) != 0 || failed) {
+      const int cause = failed ? err : errno;
+      std::remove(tmp.c_str());
+      throw std::runtime_error(write_failure(tmp, cause));
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp);
 }
@@ -76,6 +84,7 @@ void write_summary_json(const std::string& path, const SolveReport& r, const Sum
   // Force balance: the supports' vertical reactions carry F_app.
   const double balance = std::abs(r.total_reaction[2] - info.load_force) / info.load_force;
   json j = {
+      {"scene_hash", info.scene_hash},
       {"material", info.material},
       {"C11", info.constants.c11}, {"C12", info.constants.c12}, {"C44", info.constants.c44},
       {"degree", info.degree},

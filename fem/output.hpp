@@ -21,6 +21,7 @@ void write_base_traction_csv(const std::string& path, const std::vector<BaseTrac
 
 // What the summary records besides the solver report.
 struct SummaryInfo {
+  std::string scene_hash;      // the scene's content hash (docs/run_directory.md), 16 hex digits
   std::string material;        // isotropic, cubic, lattice
   CubicConstants constants;    // C11, C12, C44 used [mg/d^2]
   // For material = lattice: the contact network the constants stand for.

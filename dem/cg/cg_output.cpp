@@ -1,5 +1,7 @@
 #include "dem/cg/cg_output.hpp"
+#include "common/write_failure.hpp"
 
+#include <cerrno>
 #include <fmt/format.h>
 #include <vtkDoubleArray.h>
 #include <vtkErrorCode.h>
@@ -27,10 +29,15 @@ void write_text(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+    if (!out) throw std::runtime_error(write_failure(tmp, errno));
+    errno = 0;
     out << text;
     out.flush();
-    if (!out) throw std::runtime_error("error writing " + tmp);
+    if (!out || (out.close(), !out)) {
+      const int err = errno;
+      std::remove(tmp.c_str());
+      throw std::runtime_error(write_failure(tmp, err));
+    }
   }
   commit(tmp, path);
 }
@@ -99,9 +106,11 @@ void write_image(const std::string& path, vtkImageData* image) {
   // on the largest box and saved 6% (double fields hardly compress).
   w->SetCompressorTypeToNone();
   // VTK may return 1 from a write the disk cut short; its error code says so.
+  errno = 0;
   if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError) {
+    const int err = w->GetErrorCode() == vtkErrorCode::OutOfDiskSpaceError ? ENOSPC : errno;
     std::remove(tmp.c_str());
-    throw std::runtime_error("VTK could not write " + tmp + " (disk full?)");
+    throw std::runtime_error(write_failure(tmp, err));
   }
   commit(tmp, path);
 }

@@ -3,8 +3,9 @@
 Layout (little-endian, docs/output.md; written by dem/snapshot_io.cpp):
 
     char[8]   magic "CVDSNAP\\0"
-    uint32    version (1)
+    uint32    version (2; version 1 files lack the scene hash)
     uint32    byte-order marker 0x01020304
+    uint64    content hash of the scene (version 2 only; 0: not recorded)
     float64   time
     int64     step
     uint64    n (particles), nc (pair contacts), nw (wall contacts)
@@ -21,7 +22,7 @@ Layout (little-endian, docs/output.md; written by dem/snapshot_io.cpp):
 import numpy as np
 
 MAGIC = b"CVDSNAP\0"
-VERSION = 1
+VERSION = 2
 ENDIAN_MARKER = 0x01020304
 WALL_NAMES = ("base", "xlo", "xhi", "ylo", "yhi")
 
@@ -52,7 +53,8 @@ class Snapshot:
     contact_point, contact_sliding (at the Coulomb limit).
     Wall contacts: wall_i, wall (index into WALL_NAMES), wall_force (on the
     particle), wall_branch (contact point to particle centre), wall_point,
-    wall_sliding.
+    wall_sliding. scene_hash: the content hash of the scene the state was
+    computed for (docs/run_directory.md), 0 when not recorded.
     """
 
     def __init__(self, **fields):
@@ -99,14 +101,16 @@ def read_snapshot(path, verify=True):
             raise SnapshotError(f"{path}: snapshot checksum mismatch (truncated or corrupt file)")
     c = _Cursor(buf, path, end)
     c.pos = len(MAGIC)
-    if int(c.take("u4", 1)[0]) != VERSION:
+    version = int(c.take("u4", 1)[0])
+    if version not in (1, VERSION):
         raise SnapshotError(f"{path}: unsupported snapshot version")
     if int(c.take("u4", 1)[0]) != ENDIAN_MARKER:
         raise SnapshotError(f"{path}: snapshot of another byte order")
+    scene_hash = int(c.take("u8", 1)[0]) if version >= 2 else 0
     time = float(c.take("f8", 1)[0])
     step = int(c.take("i8", 1)[0])
     n, nc, nw = (int(v) for v in c.take("u8", 3))
-    s = {"time": time, "step": step}
+    s = {"time": time, "step": step, "scene_hash": scene_hash}
     for name in ("position", "velocity", "omega", "force", "torque"):
         s[name] = c.take("f8", 3 * n, (n, 3))
     s["radius"] = c.take("f8", n)

@@ -1,8 +1,10 @@
 // Snapshot files: exact round trip, and refusal of truncated or corrupt files.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <unistd.h>
 
@@ -35,11 +37,13 @@ static fs::path temp_file(const std::string& name) {
 }
 
 TEST(SnapshotIo, RoundTripIsExact) {
-  const Snapshot s = random_snapshot(50, 120, 17);
+  Snapshot s = random_snapshot(50, 120, 17);
+  s.scene_hash = 0x0123456789abcdefULL;
   const auto path = temp_file("cvd_snap_roundtrip.snap");
   write_snapshot(path.string(), s);
   EXPECT_FALSE(fs::exists(path.string() + ".tmp"));
   const Snapshot r = read_snapshot(path.string());
+  EXPECT_EQ(r.scene_hash, s.scene_hash);
   EXPECT_EQ(r.time, s.time);
   EXPECT_EQ(r.step, s.step);
   ASSERT_EQ(r.size(), s.size());
@@ -58,6 +62,54 @@ TEST(SnapshotIo, RoundTripIsExact) {
   EXPECT_EQ(r.wall_contacts[5].wall, s.wall_contacts[5].wall);
   EXPECT_EQ(r.wall_contacts[5].branch, s.wall_contacts[5].branch);
   fs::remove(path);
+}
+
+// A version 1 file (docs/output.md: no scene hash after the byte-order
+// marker), made from a version 2 file by the documented layout, is still
+// read: the same state, its scene hash "not recorded".
+TEST(SnapshotIo, VersionOneFilesAreStillRead) {
+  Snapshot s = random_snapshot(20, 40, 5);
+  s.scene_hash = 42;
+  const auto path = temp_file("cvd_snap_v1.snap");
+  write_snapshot(path.string(), s);
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> b((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  b.erase(b.begin() + 16, b.begin() + 24);  // magic 8, version 4, marker 4, then the hash
+  b.resize(b.size() - 8);                   // the old checksum
+  const std::uint32_t v1 = 1;
+  std::memcpy(b.data() + 8, &v1, 4);
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64, as documented
+  for (const char c : b) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  const char* hp = reinterpret_cast<const char*>(&h);
+  b.insert(b.end(), hp, hp + 8);
+  std::ofstream(path, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
+  const Snapshot r = read_snapshot(path.string());
+  EXPECT_EQ(r.scene_hash, 0u);
+  EXPECT_EQ(r.position, s.position);
+  EXPECT_EQ(r.contacts.size(), s.contacts.size());
+  fs::remove(path);
+}
+
+// A full disk (/dev/full answers every write with ENOSPC) is named: the
+// file and the cause; nothing is left under the final or the temporary name.
+TEST(SnapshotIo, AFullDiskIsNamedAndLeavesNothing) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  const auto path = temp_file("cvd_snap_full.snap");
+  const fs::path tmp = path.string() + ".tmp";
+  fs::remove(tmp);
+  fs::create_symlink("/dev/full", tmp);  // the writer opens PATH.tmp
+  try {
+    write_snapshot(path.string(), random_snapshot(20, 40, 5));
+    ADD_FAILURE() << "the write to a full disk succeeded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(tmp.string() + ": cannot write: the disk is full (ENOSPC)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::is_symlink(tmp));
+  fs::remove(tmp);
 }
 
 TEST(SnapshotIo, TruncatedAndCorruptFilesAreRefused) {

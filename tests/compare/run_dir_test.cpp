@@ -5,6 +5,8 @@
 // exit status 2 with the file named and nothing written.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -260,14 +262,10 @@ TEST_F(RunDirectory, CorruptStageFileCutAtARowBoundaryIsRefused) {
 
 TEST_F(RunDirectory, SceneStringsAreEscapedInThePage) {
   // A scene name and a run-directory path that are markup: shown as text.
-  const fs::path d = broken_copy(dir_, "markup_<b>bold");
-  {
-    std::string text = read_file(d / "scene.resolved.toml");
-    const auto at = text.find("name = 'synthetic'");
-    ASSERT_NE(at, std::string::npos) << text;
-    text.replace(at, 18, "name = \"<script>alert(1)</script>\"");
-    std::ofstream(d / "scene.resolved.toml") << text;
-  }
+  const fs::path d = fresh_dir("markup_<b>bold");
+  testing::SyntheticRun markup = truth_;
+  markup.name = "<script>alert(1)</script>";
+  testing::write_synthetic_run(d.string(), markup);
   const std::string q = "'" + d.string() + "'";
   ASSERT_EQ(run(cvd() + " compare " + q).status, 0);
   const Result r = run(cvd() + " report " + q);
@@ -277,6 +275,100 @@ TEST_F(RunDirectory, SceneStringsAreEscapedInThePage) {
   EXPECT_EQ(page.find("markup_<b>"), std::string::npos);
   EXPECT_NE(page.find("<td>&lt;script&gt;alert(1)&lt;/script&gt;</td>"), std::string::npos);
   EXPECT_NE(page.find("markup_&lt;b&gt;bold"), std::string::npos);
+  fs::remove_all(d);
+}
+
+// Every stage file records the content hash of its scene: a file of
+// another scene is refused, naming it; the stage that refuses leaves its
+// previous results whole.
+TEST_F(RunDirectory, AStageFileOfAnotherSceneIsRefusedAndThePreviousResultsStayWhole) {
+  ASSERT_EQ(compare_.status, 0) << compare_.output;
+  const fs::path d = broken_copy(dir_, "other_scene");
+  ASSERT_EQ(run(cvd() + " compare " + d.string()).status, 0);
+  const std::string metrics = read_file(d / "compare" / "metrics.json");
+  // The same stage files with another scene's hash (as another run's would be).
+  const fs::path other = fresh_dir("other_scene_source");
+  testing::SyntheticRun another = truth_;
+  another.force = 2 * truth_.force;
+  testing::write_synthetic_run(other.string(), another);
+  for (const std::string name : {"cg/summary.json", "fem/summary.json", "dem/summary.json"}) {
+    const std::string own = read_file(d / name);
+    fs::copy_file(other / name, d / name, fs::copy_options::overwrite_existing);
+    const Result r = run(cvd() + " compare " + d.string());
+    EXPECT_EQ(r.status, 2) << name << ": " << r.output;
+    EXPECT_NE(r.output.find((d / name).string() + ": made for another scene"), std::string::npos) << r.output;
+    EXPECT_EQ(read_file(d / "compare" / "metrics.json"), metrics) << name;
+    EXPECT_FALSE(fs::exists(d / ".compare.partial"));
+    const Result rep = run(cvd() + " report " + d.string());  // the report checks them too
+    EXPECT_EQ(rep.status, 2) << rep.output;
+    EXPECT_NE(rep.output.find((d / name).string()), std::string::npos) << rep.output;
+    EXPECT_FALSE(fs::exists(d / "report.html"));
+    std::ofstream(d / name) << own;
+  }
+  // metrics.json of another scene stops the report.
+  ASSERT_EQ(run(cvd() + " compare " + other.string()).status, 0);
+  fs::copy_file(other / "compare" / "metrics.json", d / "compare" / "metrics.json",
+                fs::copy_options::overwrite_existing);
+  const Result rep = run(cvd() + " report " + d.string());
+  EXPECT_EQ(rep.status, 2) << rep.output;
+  EXPECT_NE(rep.output.find((d / "compare" / "metrics.json").string() + ": made for another scene"),
+            std::string::npos)
+      << rep.output;
+  EXPECT_FALSE(fs::exists(d / "report.html"));
+  EXPECT_FALSE(fs::exists(d / ".report.partial"));
+  fs::remove_all(d);
+  fs::remove_all(other);
+}
+
+TEST_F(RunDirectory, ASecondWriterIsRefusedByTheLaterStages) {
+  const fs::path d = broken_copy(dir_, "locked");
+  const int fd = ::open((d / ".cvd.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);  // as a running cvd holds it
+  for (const char* stage : {"compare", "report"}) {
+    const Result r = run(cvd() + " " + stage + " " + d.string());
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("another cvd process is writing this run directory"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(d / "compare"));
+  EXPECT_FALSE(fs::exists(d / "report.html"));
+  ::close(fd);
+  fs::remove_all(d);
+}
+
+// `cvd fem` into a run directory of another scene is refused before it writes.
+TEST_F(RunDirectory, FemIntoARunOfAnotherSceneIsRefused) {
+  const fs::path d = broken_copy(dir_, "fem_other");
+  const fs::path scene = d / "other.toml";
+  std::ofstream(scene) << testing::synthetic_scene_toml(2 * truth_.force);
+  const std::string fem_before = read_file(d / "fem" / "summary.json");
+  const Result r = run(cvd() + " fem " + scene.string() + " -o " + d.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find((d / "scene.resolved.toml").string() + ": DIR holds a run of another scene"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(read_file(d / "fem" / "summary.json"), fem_before);
+  EXPECT_FALSE(fs::exists(d / ".fem.partial"));
+  fs::remove_all(d);
+}
+
+// The chart script on a full disk (/dev/full answers every write with
+// ENOSPC): it names the page it could not write and the cause, and exits
+// with the status by which `cvd report` tells a write failure from a chart
+// failure; nothing is left under the page's names.
+TEST_F(RunDirectory, AFullDiskStopsThePageNamingIt) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  ASSERT_EQ(compare_.status, 0) << compare_.output;
+  const fs::path d = fresh_dir("full_disk");
+  fs::create_directories(d);
+  const fs::path page = d / "report.html", tmp = d / "report.html.tmp";
+  fs::create_symlink("/dev/full", tmp);  // the script writes PAGE.tmp, then renames
+  const Result r = run(std::string(CVD_PYTHON) + " " + CVD_SOURCE_DIR + "/compare/report.py " + dir_.string() + " " +
+                       page.string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find(tmp.string() + ": cannot write: the disk is full (ENOSPC)"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(page));
+  EXPECT_FALSE(fs::is_symlink(tmp));
   fs::remove_all(d);
 }
 

@@ -18,10 +18,10 @@
 namespace cvd::compare::testing {
 namespace fs = std::filesystem;
 
-std::string synthetic_scene_toml(double force) {
-  return fmt::format("name = \"synthetic\"\n[box]\nn = 3\nlayers = 4\n[load]\nforce = {}\n"
+std::string synthetic_scene_toml(double force, const std::string& name) {
+  return fmt::format("name = \"{}\"\n[box]\nn = 3\nlayers = 4\n[load]\nforce = {}\n"
                      "[cg]\nside_walls = true\nspacing = 0.2\n[fem]\nnu = 0.25\n",
-                     force);
+                     name, force);
 }
 
 namespace {
@@ -60,7 +60,8 @@ Stress scaled(Stress s, double k) {
 
 void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
   const fs::path dir(dir_s);
-  const app::Scene scene = app::parse_scene_string(synthetic_scene_toml(run.force), "synthetic.toml");
+  const app::Scene scene = app::parse_scene_string(synthetic_scene_toml(run.force, run.name), "synthetic.toml");
+  const std::string hash = app::scene_hash_text(app::scene_hash(scene));
   write(dir / "scene.resolved.toml", app::resolved_scene_toml(scene) + "\n");
   const dem::DerivedNumbers d = dem::derive(scene.dem);
   const double h = scene.cg.spacing, zl = d.top_height, F = run.force;
@@ -114,10 +115,10 @@ void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
     write(dir / v / "base_traction.csv", bt);
     // Support reactions (on the solid): the x walls push inwards with 0.2 mg, the y walls pull 0.1 mg.
     write(dir / v / "summary.json",
-          fmt::format("{{\"material\": \"{}\", \"times_seconds\": {{\"mesh\": 0.5, \"solve_total\": 1.5}},"
+          fmt::format("{{\"scene_hash\": \"{}\", \"material\": \"{}\", \"times_seconds\": {{\"mesh\": 0.5, \"solve_total\": 1.5}},"
                       " \"reaction_force\": {{\"xlo\": [0.2, 0, 0.1], \"xhi\": [-0.2, 0, 0.1],"
                       " \"ylo\": [0, -0.1, 0.1], \"yhi\": [0, 0.1, 0.1]}}}}\n",
-                      v == "fem" ? "isotropic" : "lattice"));
+                      hash, v == "fem" ? "isotropic" : "lattice"));
   }
 
   // Side walls: x = +-lx/2 (axes y, z) and y = +-ly/2 (axes x, z), base to the load height.
@@ -155,8 +156,9 @@ void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
   write(dir / "fem" / "slice_y0_displacement.csv", slice(fem_h));
   write(dir / "fem_lattice" / "slice_y0_displacement.csv", slice(fem_h));
   // Wall forces (of the packing on the wall): the xlo wall's push grows by 0.3 mg and it carries 0.05 mg more.
+  write(dir / "cg" / "summary.json", fmt::format("{{\"scene_hash\": \"{}\", \"seconds\": 3.0}}\n", hash));
   write(dir / "dem" / "summary.json",
-        "{\"wall_seconds\": 12.0, \"lammps_version\": \"29Sep2021\", \"wall_forces\": {\"xlo\": "
+        "{\"scene_hash\": \"" + hash + "\", \"wall_seconds\": 12.0, \"lammps_version\": \"29Sep2021\", \"wall_forces\": {\"xlo\": "
         "{\"initial\": [-1.0, 0.0, -2.0], \"final\": [-1.3, 0.0, -2.05]}}}\n");
 }
 

@@ -102,8 +102,10 @@ TEST(CvdFem, NonConvergenceIsAFailure) {
   const std::string dir = ::testing::TempDir() + "/fem_fail";
   fs::remove_all(dir);
   EXPECT_EQ(run(std::string(CVD_BINARY) + " fem " + scene + " -o " + dir + " 2> " + dir + ".err > /dev/null"), 1);
-  EXPECT_FALSE(fs::exists(fs::path(dir) / "fem" / "summary.json"));
-  EXPECT_FALSE(fs::exists(fs::path(dir) / "fem" / "base.csv"));
+  // Nothing under the stage's final names, nor its scene; its temporary directory removed.
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "fem"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "scene.resolved.toml"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / ".fem.partial"));
   std::ifstream err(dir + ".err");
   std::stringstream ss;
   ss << err.rdbuf();

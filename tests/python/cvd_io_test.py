@@ -76,6 +76,9 @@ def main(cvd, work):
           f"particles: reader {final.count}, summary {summary['particles']}, lattice {expected}")
     check(final.step == summary["steps"], f"final step {final.step} == summary steps {summary['steps']}")
     check(initial.step < final.step, "the initial snapshot precedes the final one")
+    # The snapshots' headers record the scene hash dem/summary.json records (docs/run_directory.md).
+    check(f"{final.scene_hash:016x}" == f"{initial.scene_hash:016x}" == summary["scene_hash"],
+          f"scene hash: snapshots {final.scene_hash:016x}, {initial.scene_hash:016x}, summary {summary['scene_hash']}")
 
     final_vtp = out / "dem" / "particles_final.vtp"
     pts, radius = vtp_points(final_vtp)

@@ -27,6 +27,7 @@
 #include "app/errors.hpp"
 #include "app/run_directory.hpp"
 #include "app/scene.hpp"
+#include "common/write_failure.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/dem_output.hpp"
 #include "dem/dem_stage.hpp"
@@ -44,8 +45,13 @@ using Clock = std::chrono::steady_clock;
 void write_text_atomic(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
   {
+    errno = 0;
     std::ofstream f(tmp);
-    if (!f || !(f << text) || !f.flush()) throw RunFailure("cannot write " + tmp.string());
+    if (!f || !(f << text) || !f.flush()) {
+      const int err = errno;
+      fs::remove(tmp);
+      throw RunFailure(write_failure(tmp.string(), err));
+    }
   }
   fs::rename(tmp, path);
 }
@@ -199,8 +205,11 @@ dem::Checkpoint read_settled_state(const Scene& scene, const std::string& settle
 // is written when the settled state is recorded) and, when the scene asks,
 // the ParaView particles and contact network. Returns how many it wrote,
 // initial.snap counted.
-int write_state_files(const fs::path& dem_dir, const dem::ProtocolResult& r, const OutputConfig& output) {
-  dem::write_snapshot((dem_dir / "final.snap").string(), r.final_state);
+int write_state_files(const fs::path& dem_dir, const dem::ProtocolResult& r, const OutputConfig& output,
+                      std::uint64_t hash) {
+  dem::Snapshot stamped = r.final_state;
+  stamped.scene_hash = hash;
+  dem::write_snapshot((dem_dir / "final.snap").string(), stamped);
   int files = 3;
   if (!output.vtk) return files;
   dem::write_particles_vtp((dem_dir / "particles_initial.vtp").string(), r.initial, r.initial);
@@ -232,7 +241,7 @@ void remove_results_of_another_scene(const fs::path& dir, const std::string& res
 // --keep-settled) when the settled state is recorded; a checkpoint taken in
 // the relax stage relies on that initial.snap.
 dem::ProtocolHooks stage_hooks(const dem::DemConfig& c, const dem::Engine& engine, const std::string& resolved,
-                               const fs::path& dem_dir, bool keep_settled, ProgressLine& progress) {
+                               std::uint64_t hash, const fs::path& dem_dir, bool keep_settled, ProgressLine& progress) {
   dem::ProtocolHooks hooks;
   hooks.progress = [&progress](const dem::Progress& p) { progress(p); };
   const std::string checkpoint_path = (dem_dir / "checkpoint.bin").string();
@@ -243,9 +252,11 @@ dem::ProtocolHooks stage_hooks(const dem::DemConfig& c, const dem::Engine& engin
     dem::write_checkpoint(checkpoint_path, dem::capture_checkpoint(e, resolved, stage, settle));
     *last_checkpoint = e.step_count();
   };
-  hooks.initial_recorded = [&engine, &resolved, dem_dir, keep_settled](const dem::Snapshot& s,
-                                                                       const dem::StageSummary& settle) {
-    dem::write_snapshot((dem_dir / "initial.snap").string(), s);
+  hooks.initial_recorded = [&engine, &resolved, hash, dem_dir, keep_settled](const dem::Snapshot& s,
+                                                                             const dem::StageSummary& settle) {
+    dem::Snapshot stamped = s;
+    stamped.scene_hash = hash;
+    dem::write_snapshot((dem_dir / "initial.snap").string(), stamped);
     if (keep_settled)
       dem::write_checkpoint((dem_dir / "settled.bin").string(),
                             dem::capture_checkpoint(engine, resolved, dem::Stage::relax, settle));
@@ -284,6 +295,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   const dem::DemConfig& c = scene.dem;
   const std::string resolved = resolved_scene_toml(scene);
+  const std::uint64_t hash = scene_hash(scene);  // recorded in the snapshots and summary.json
   // The stage writes into DIR/.dem.partial (its checkpoints too) and
   // becomes DIR/dem only when it succeeds; nothing is written before every
   // refusal (exit 2) has had its chance.
@@ -315,11 +327,12 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
                d.t_c_pair / d.dt, by_speed ? "1 or " : "", engine.threads(), by_speed ? " by measured speed" : "");
 
   ProgressLine progress(isatty(STDERR_FILENO) != 0);
-  const dem::StageResult r =
-      run_stage_reporting(engine, c, start, stage_hooks(c, engine, resolved, dem_dir, keep_settled, progress), progress);
+  dem::StageResult r = run_stage_reporting(
+      engine, c, start, stage_hooks(c, engine, resolved, hash, dem_dir, keep_settled, progress), progress);
   for (const auto& line : r.route_lines) fmt::print("dem: {}\n", line);
 
-  const int files = write_state_files(dem_dir, r.states, scene.output);
+  const int files = write_state_files(dem_dir, r.states, scene.output, hash);
+  r.summary.scene_hash = scene_hash_text(hash);
   dem::write_summary_json((dem_dir / "summary.json").string(), r.summary);
   fs::remove(checkpoint_path);
   remove_results_of_another_scene(dir, resolved);

@@ -21,7 +21,7 @@ add_custom_target(cvd_commit
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/build_commit.hpp
   VERBATIM)
 add_dependencies(cvd cvd_commit)
-target_link_libraries(cvd PRIVATE cvd_scene CLI11::CLI11 fmt::fmt cvd_warnings)
+target_link_libraries(cvd PRIVATE cvd_scene cvd_process CLI11::CLI11 fmt::fmt cvd_warnings)
 # Every module library that exists is linked into the executable.
 foreach(lib cvd_dem cvd_cg cvd_static cvd_fem cvd_compare)
   if(TARGET ${lib})

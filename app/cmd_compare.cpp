@@ -23,6 +23,7 @@
 #include "dem/cg/grid.hpp"
 #include "dem/derived.hpp"
 #include "dem/snapshot_io.hpp"
+#include "process/child_process.hpp"
 
 namespace cvd::app {
 namespace fs = std::filesystem;
@@ -191,14 +192,14 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   if (dem_u) result.tables.push_back(*dem_u);
   versions["cvd"] = build_version();
   versions["deal.II"] = compare::dealii_version;
-  if (FILE* p = popen((std::string(build::gmsh) + " --version 2>&1").c_str(), "r")) {
-    char buf[128] = {};
-    if (std::fgets(buf, sizeof buf, p)) {
-      std::string v(buf);
-      while (!v.empty() && (v.back() == '\n' || v.back() == '\r')) v.pop_back();
-      versions["gmsh"] = v;
+  std::string gmsh_version;
+  try {
+    if (process::run_tied_child_capturing({build::gmsh, "--version"}, &gmsh_version, 128) == 0) {
+      gmsh_version = gmsh_version.substr(0, gmsh_version.find_first_of("\r\n"));
+      if (!gmsh_version.empty()) versions["gmsh"] = gmsh_version;
     }
-    pclose(p);
+  } catch (const std::runtime_error&) {
+    // no gmsh to ask: the version is left out
   }
   versions["compiler"] = __VERSION__;
   versions["nlohmann_json"] = fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,

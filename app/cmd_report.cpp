@@ -5,8 +5,6 @@
 // accuracy against time".
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +20,7 @@
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
 #include "compare/run_dir_reader.hpp"
+#include "process/child_process.hpp"
 #include "report_script.hpp"
 
 namespace cvd::app {
@@ -130,18 +129,14 @@ void validate_routes_csv(const fs::path& path) {
 
 }  // namespace
 
-// Runs python3 SCRIPT DIR OUT without a shell; returns its exit status.
+// Runs python3 SCRIPT DIR OUT without a shell, tied to cvd's life; returns
+// its wait status.
 int run_python(const std::string& script, const std::string& dir, const std::string& out) {
-  const pid_t pid = fork();
-  if (pid < 0) throw RunFailure("report: cannot start " + std::string(build::python));
-  if (pid == 0) {
-    const char* argv[] = {build::python, script.c_str(), dir.c_str(), out.c_str(), nullptr};
-    execv(build::python, const_cast<char* const*>(argv));
-    _exit(127);
+  try {
+    return process::run_tied_child({build::python, script, dir, out});
+  } catch (const std::runtime_error& e) {
+    throw RunFailure("report: " + std::string(e.what()));
   }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
 std::string run_report_stage(const std::string& dir_arg) {
@@ -161,7 +156,8 @@ std::string run_report_stage(const std::string& dir_arg) {
   fs::remove(script);
   if (rc != 0) {
     fs::remove(out.string() + ".tmp");
-    throw RunFailure(fmt::format("report: the chart script failed (exit {}; {} with matplotlib)", rc, build::python));
+    throw RunFailure(fmt::format("report: the chart script failed ({}; {} with matplotlib)",
+                                 process::describe_wait_status(rc), build::python));
   }
   return out.string();
 }

@@ -3,11 +3,9 @@
 // each stays the one implementation of its stage and the FEM may run under
 // mpirun; a stage whose results are already in DIR is not run again.
 #include <fmt/format.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <csignal>
 
 #include <chrono>
@@ -19,9 +17,9 @@
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
 #include "app/run_directory.hpp"
-#include "app/process_status.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
+#include "process/child_process.hpp"
 
 namespace cvd::app {
 namespace fs = std::filesystem;
@@ -41,27 +39,22 @@ std::string self_path() {
   return p.string();
 }
 
-// Runs argv without a shell; 0, or throws: status 2 is the stage's bad
-// input (its message is already printed), anything else a failure.
-void run_stage_process(const std::string& stage, std::vector<std::string> argv) {
-  std::vector<char*> cargs;
-  for (auto& a : argv) cargs.push_back(a.data());
-  cargs.push_back(nullptr);
+// Runs argv without a shell, tied to cvd run's life (SIGTERM when it dies,
+// which a stage and mpiexec pass on to their own children); 0, or throws:
+// status 2 is the stage's bad input (its message is already printed),
+// anything else a failure.
+void run_stage_process(const std::string& stage, const std::vector<std::string>& argv) {
   std::cout.flush();
-  const pid_t pid = fork();
-  if (pid < 0) throw RunFailure("cannot start the " + stage + " stage");
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);  // the stage dies with cvd run
-    execv(cargs[0], cargs.data());
-    _exit(127);
-  }
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  try {
+    status = process::run_tied_child(argv, {SIGTERM, ""});
+  } catch (const std::runtime_error& e) {
+    throw RunFailure(fmt::format("cannot start the {} stage: {}", stage, e.what()));
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 2)
     throw UsageError(fmt::format("the {} stage refused its input (see above)", stage));
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw RunFailure(fmt::format("the {} stage failed ({})", stage, describe_wait_status(status)));
+    throw RunFailure(fmt::format("the {} stage failed ({})", stage, process::describe_wait_status(status)));
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {

@@ -38,6 +38,7 @@
 #include "compare/run_dir_io.hpp"
 #include "dem/derived.hpp"
 #include "demo_scene.hpp"
+#include "process/child_process.hpp"
 #include "study_script.hpp"
 
 namespace cvd::app {
@@ -388,7 +389,7 @@ bool registered = register_command(
          summary["route"] = route_name(study.runs.front().scene.dem.protocol.route);
          compare::write_text_atomically((dir / "study.json").string(), summary.dump(2) + "\n");
          const int rc = run_study_page(dir);
-         if (rc != 0) throw RunFailure(fmt::format("study: the chart script failed (status {})", rc));
+         if (rc != 0) throw RunFailure(fmt::format("study: the chart script failed ({})", process::describe_wait_status(rc)));
          fmt::print("{}\n", (dir / "study.html").string());
          return 0;
        };

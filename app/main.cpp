@@ -17,13 +17,16 @@
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
 #include "build_info.hpp"
+#include "process/child_process.hpp"
 
 namespace {
 
 // SIGINT and SIGTERM end cvd with a line saying so (only async-signal-safe
-// calls here) and the shell's status 128 + n. Result files are written
-// under temporary names and renamed, so none is left half-written.
+// calls here) and the shell's status 128 + n, and end the children it runs
+// (process/child_process.hpp). Result files are written under temporary
+// names and renamed, so none is left half-written.
 extern "C" void interrupted(int sig) {
+  cvd::process::end_tied_children();
   const char* what = sig == SIGINT ? "\ncvd: interrupted by SIGINT\n"
                                    : "\ncvd: terminated by SIGTERM\n";
   [[maybe_unused]] const auto n = write(STDERR_FILENO, what, std::strlen(what));

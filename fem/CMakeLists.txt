@@ -35,5 +35,5 @@ set(CVD_DEAL_II_INCLUDES ${DEAL_II_INCLUDE_DIRS})
 list(REMOVE_ITEM CVD_DEAL_II_INCLUDES /usr/include)
 target_include_directories(cvd_fem SYSTEM PRIVATE ${CVD_DEAL_II_INCLUDES})
 # deal.II's release library with its Trilinos, p4est and TBB link interface.
-target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE ${DEAL_II_TARGET_RELEASE} fmt::fmt
+target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE cvd_process ${DEAL_II_TARGET_RELEASE} fmt::fmt
                       nlohmann_json::nlohmann_json cvd_warnings)

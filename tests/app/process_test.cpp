@@ -13,7 +13,7 @@
 #include <sstream>
 #include <thread>
 
-#include "app/process_status.hpp"
+#include "process/child_process.hpp"
 
 namespace {
 
@@ -33,9 +33,9 @@ TEST(ProcessStatus, AnAbortedChildIsNamedByItsSignal) {
     signal(SIGABRT, SIG_DFL);
     raise(SIGABRT);
   });
-  EXPECT_EQ(cvd::app::describe_wait_status(aborted), "killed by signal SIGABRT (Aborted)");
+  EXPECT_EQ(cvd::process::describe_wait_status(aborted), "killed by signal SIGABRT (Aborted)");
   const int exited = status_of_child([] { _exit(3); });
-  EXPECT_EQ(cvd::app::describe_wait_status(exited), "exit 3");
+  EXPECT_EQ(cvd::process::describe_wait_status(exited), "exit 3");
 }
 
 TEST(ProcessStatus, InterruptedCvdSaysSoAndExitsWith130) {
@@ -64,7 +64,7 @@ TEST(ProcessStatus, InterruptedCvdSaysSoAndExitsWith130) {
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << cvd::app::describe_wait_status(status);
+  ASSERT_TRUE(WIFEXITED(status)) << cvd::process::describe_wait_status(status);
   EXPECT_EQ(WEXITSTATUS(status), 130);
   std::stringstream text;
   text << std::ifstream(err).rdbuf();

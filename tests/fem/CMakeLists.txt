@@ -20,7 +20,7 @@ gtest_discover_tests(cvd_fem_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fem)
 
 # `cvd fem` as a program (one and two ranks): no MPI in the test process
 # itself, whose singleton environment would confuse a nested mpirun.
-add_executable(cvd_fem_cli_tests mpi_test.cpp)
+add_executable(cvd_fem_cli_tests mpi_test.cpp gmsh_child_test.cpp)
 target_link_libraries(cvd_fem_cli_tests PRIVATE GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_fem_cli_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 add_dependencies(cvd_fem_cli_tests cvd)

@@ -158,10 +158,25 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   // refusal (exit 2) has had its chance.
   const fs::path dir(out_dir), dem_dir = partial_stage_directory(dir, "dem");
   const fs::path checkpoint_path = dem_dir / "checkpoint.bin";
-  const RunDirectoryLock lock(dir);
-
-  const int threads = threads_arg > 0 ? threads_arg : c.protocol.threads;
   dem::Particles packing = dem::fcc_packing(c);
+
+  // Another run's settled state instead of a settle: checked before the
+  // lock, which creates DIR, so that a refused source leaves no trace.
+  dem::Checkpoint source;
+  const fs::path source_path = fs::path(settled_from) / "dem" / "settled.bin";
+  if (!settled_from.empty()) {
+    try {
+      source = dem::read_checkpoint(source_path.string());
+    } catch (const std::exception& e) {
+      throw UsageError(std::string(e.what()) + " (write it with `cvd dem SCENE -o " + settled_from +
+                       " --keep-settled`)");
+    }
+    check_same_settle(scene, source.scene, source_path.string());
+    check_particle_order(packing, source.particles, c.particle.diameter, source_path);
+  }
+
+  const RunDirectoryLock lock(dir);
+  const int threads = threads_arg > 0 ? threads_arg : c.protocol.threads;
   // 0: 1 or all cores, whichever measures faster (the result is the same).
   dem::Engine engine(c, packing, threads);
   const auto loaded = dem::loaded_particles(c.box, c.load.particles);
@@ -196,21 +211,8 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
                              checkpoint_path.string());
   }
 
-  // Another run's settled state instead of a settle.
-  dem::Checkpoint source;
-  const fs::path source_path = fs::path(settled_from) / "dem" / "settled.bin";
-  if (!settled_from.empty()) {
-    if (resuming)
-      throw UsageError(checkpoint_path.string() + ": a run from another run's settled state does not resume; delete it");
-    try {
-      source = dem::read_checkpoint(source_path.string());
-    } catch (const std::exception& e) {
-      throw UsageError(std::string(e.what()) + " (write it with `cvd dem SCENE -o " + settled_from +
-                       " --keep-settled`)");
-    }
-    check_same_settle(scene, source.scene, source_path.string());
-    check_particle_order(packing, source.particles, c.particle.diameter, source_path);
-  }
+  if (!settled_from.empty() && resuming)
+    throw UsageError(checkpoint_path.string() + ": a run from another run's settled state does not resume; delete it");
 
   if (!resuming) fs::remove_all(dem_dir);  // what a run killed before its first checkpoint left
   fs::create_directories(dem_dir);

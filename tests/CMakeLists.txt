@@ -14,7 +14,7 @@ set(CVD_TEST_DEFINITIONS
   CVD_GMSH="${GMSH_EXECUTABLE}")
 
 # One folder per module, each with its own CMakeLists.txt.
-foreach(suite app dem cg static fem compare python install)
+foreach(suite app dem cg static fem compare python install fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt)
     add_subdirectory(${suite})
   endif()

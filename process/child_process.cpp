@@ -61,10 +61,9 @@ int wait_for(pid_t pid) {
   return status;
 }
 
-// Starts the child with stdout+stderr on out_fd (or cvd's own when -1),
-// stderr kept on cvd's when only_stdout. Returns its pid and the slot.
-pid_t start(const std::vector<std::string>& argv, const ChildOptions& options, int out_fd, bool only_stdout,
-            int* slot) {
+// Starts the child with stdout and stderr on out_fd (or cvd's own when -1).
+// Returns its pid; *slot is its place among the running children.
+pid_t start(const std::vector<std::string>& argv, const ChildOptions& options, int out_fd, int* slot) {
   if (argv.empty()) throw std::runtime_error("no program to start");
   std::vector<std::string> copy = argv;
   std::vector<char*> cargs;
@@ -77,7 +76,7 @@ pid_t start(const std::vector<std::string>& argv, const ChildOptions& options, i
     if (null_fd >= 0) close(null_fd);
     throw std::runtime_error(fmt::format("cannot start {}: {}", argv[0], std::strerror(errno)));
   }
-  if (pid == 0) become_tied_child(cargs.data(), parent, options.death_signal, null_fd, out_fd, only_stdout ? -1 : out_fd);
+  if (pid == 0) become_tied_child(cargs.data(), parent, options.death_signal, null_fd, out_fd, out_fd);
   setpgid(pid, pid);  // also here, so the group exists before anything signals it
   *slot = claim_slot(pid, options.death_signal);
   if (null_fd >= 0) close(null_fd);
@@ -96,7 +95,7 @@ int run_tied_child(const std::vector<std::string>& argv, const ChildOptions& opt
   int slot = -1;
   pid_t pid = 0;
   try {
-    pid = start(argv, options, out_fd, false, &slot);
+    pid = start(argv, options, out_fd, &slot);
   } catch (...) {
     if (out_fd >= 0) close(out_fd);
     throw;
@@ -115,7 +114,7 @@ int run_tied_child_capturing(const std::vector<std::string>& argv, std::string* 
   int slot = -1;
   pid_t pid = 0;
   try {
-    pid = start(argv, options, fds[1], true, &slot);
+    pid = start(argv, options, fds[1], &slot);
   } catch (...) {
     close(fds[0]);
     close(fds[1]);

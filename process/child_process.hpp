@@ -32,7 +32,8 @@ struct ChildOptions {
 // be executed ends with exit 127.
 int run_tied_child(const std::vector<std::string>& argv, const ChildOptions& options = {});
 
-// The same, its stdout (at most max_bytes) returned in *output.
+// The same, its stdout and stderr together (at most max_bytes) returned in
+// *output (gmsh --version writes to stderr).
 int run_tied_child_capturing(const std::vector<std::string>& argv, std::string* output,
                              std::size_t max_bytes = 1 << 16, const ChildOptions& options = {});
 

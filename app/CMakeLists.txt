@@ -35,7 +35,7 @@ add_custom_target(cvd_commit
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/build_commit.hpp
   VERBATIM)
 add_dependencies(cvd cvd_commit)
-target_link_libraries(cvd PRIVATE cvd_scene CLI11::CLI11 fmt::fmt cvd_warnings)
+target_link_libraries(cvd PRIVATE cvd_scene cvd_process CLI11::CLI11 fmt::fmt cvd_warnings)
 # Every module is part of the executable; a missing one fails here, at configure time.
 target_link_libraries(cvd PRIVATE cvd_dem cvd_dem_stage cvd_cg cvd_static cvd_fem cvd_compare)
 set_target_properties(cvd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -301,18 +301,20 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   // refusal (exit 2) has had its chance.
   const fs::path dir(out_dir), dem_dir = partial_stage_directory(dir, "dem");
   const fs::path checkpoint_path = dem_dir / "checkpoint.bin";
+  const dem::Particles packing = dem::fcc_packing(c);
+  // Another run's settled state instead of a settle: checked before the
+  // lock, which creates DIR, so that a refused source leaves no trace.
+  dem::Checkpoint source;
+  if (!settled_from.empty()) source = read_settled_state(scene, settled_from, packing);
   const RunDirectoryLock lock(dir);
 
-  const dem::Particles packing = dem::fcc_packing(c);
   // 0: 1 or all cores, whichever measures faster (the result is the same).
   dem::Engine engine(c, packing, threads_arg > 0 ? threads_arg : c.protocol.threads);
   dem::StageStart start;
   const bool resuming = resume_from_checkpoint(checkpoint_path, dem_dir, resolved, c, packing, engine, start);
-  dem::Checkpoint source;
   if (!settled_from.empty()) {
     if (resuming)
       throw UsageError(checkpoint_path.string() + ": a run from another run's settled state does not resume; delete it");
-    source = read_settled_state(scene, settled_from, packing);
     start.settled = &source;
     start.settled_file = (fs::path(settled_from) / "dem" / "settled.bin").string();
     start.settled_dir = fs::absolute(settled_from).lexically_normal().string();

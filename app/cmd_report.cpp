@@ -25,6 +25,7 @@
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
 #include "compare/run_dir_reader.hpp"
+#include "process/child_process.hpp"
 #include "report_script.hpp"
 
 namespace cvd::app {
@@ -145,18 +146,14 @@ void validate_routes_csv(const fs::path& path) {
 
 }  // namespace
 
-// Runs python3 SCRIPT DIR OUT without a shell; returns its exit status.
+// Runs python3 SCRIPT DIR OUT without a shell, tied to cvd's life; returns
+// its wait status.
 int run_python(const std::string& script, const std::string& dir, const std::string& out) {
-  const pid_t pid = fork();
-  if (pid < 0) throw RunFailure("report: cannot start " + std::string(build::python));
-  if (pid == 0) {
-    const char* argv[] = {build::python, script.c_str(), dir.c_str(), out.c_str(), nullptr};
-    execv(build::python, const_cast<char* const*>(argv));
-    _exit(127);
+  try {
+    return process::run_tied_child({build::python, script, dir, out});
+  } catch (const std::runtime_error& e) {
+    throw RunFailure("report: " + std::string(e.what()));
   }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
 std::string run_report_stage(const std::string& dir_arg) {
@@ -177,13 +174,15 @@ std::string run_report_stage(const std::string& dir_arg) {
     f << compare::report_script;
     if (!f.flush()) throw RunFailure(write_failure(script.string(), errno));
   }
-  const int rc = run_python(script.string(), dir.string(), page.string());
+  const int status = run_python(script.string(), dir.string(), page.string());
+  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (rc == write_failure_status)
     throw RunFailure("report: " + (dir / "report.html").string() + " was not written (see above)");
   if (rc != 0 && disk_full(dir))
     throw RunFailure(write_failure((dir / "report.html").string(), ENOSPC));
   if (rc != 0)
-    throw RunFailure(fmt::format("report: the chart script failed (exit {}; {} with matplotlib)", rc, build::python));
+    throw RunFailure(fmt::format("report: the chart script failed ({}; {} with matplotlib)",
+                                 process::describe_wait_status(status), build::python));
   const fs::path out = dir / "report.html";
   fs::rename(page, out);
   return out.string();

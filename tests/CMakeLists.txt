@@ -15,6 +15,6 @@ set(CVD_TEST_DEFINITIONS
   CVD_GMSH="${GMSH_EXECUTABLE}")
 
 # One folder per module, each with its own CMakeLists.txt.
-foreach(suite app dem cg static fem compare python install)
+foreach(suite app dem cg static fem compare python install fuzz)
   add_subdirectory(${suite})
 endforeach()

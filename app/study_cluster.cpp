@@ -31,9 +31,18 @@ void write_script(const fs::path& path, const std::string& text) {
 std::string loop_script(const std::string& study_name, int ranks) {
   const std::string lmp = std::string(build::lammps).empty() ? "lmp" : build::lammps;
   const std::string mpiexec = std::string(build::mpiexec).empty() ? "mpirun" : build::mpiexec;
-  // OpenMPI's launcher refuses to start more ranks than cores and to run as
-  // root unless told (the flags the FEM stages get, app/cmd_run.cpp).
-  const std::string flags = build::mpiexec_is_openmpi ? "--oversubscribe" : "";
+  // The flags the FEM stages get (app/mpi_launch.hpp: OpenMPI's launcher
+  // refuses more ranks than cores, and root, unless told), the root one
+  // only when the script runs as root.
+  std::string flags;
+  bool root_flag = false;
+  for (const char* const* f = build::mpiexec_preflags; *f; ++f) {
+    if (std::string(*f) == "--allow-run-as-root") {
+      root_flag = true;
+      continue;
+    }
+    flags += (flags.empty() ? "" : " ") + std::string(*f);
+  }
   std::string s;
   s += "#!/bin/sh\n";
   s += fmt::format("# The LAMMPS runs of study '{}', one after another on this machine\n", study_name);
@@ -46,7 +55,7 @@ std::string loop_script(const std::string& study_name, int ranks) {
   s += fmt::format("LMP=\"${{LMP:-{}}}\"\n", lmp);
   s += fmt::format("MPIEXEC=\"${{MPIEXEC:-{}}}\"\n", mpiexec);
   s += fmt::format("MPIEXEC_FLAGS=\"${{MPIEXEC_FLAGS-{}}}\"\n", flags);
-  if (build::mpiexec_is_openmpi)
+  if (root_flag)
     s += "if [ \"$(id -u)\" = 0 ]; then MPIEXEC_FLAGS=\"$MPIEXEC_FLAGS --allow-run-as-root\"; fi\n";
   s += "export OMP_NUM_THREADS=1\n";
   s += fmt::format("while read -r run; do\n");

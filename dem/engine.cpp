@@ -241,24 +241,23 @@ Snapshot Engine::snapshot() const {
     for (int e = pl.offset[i]; e < pl.offset[i + 1]; ++e) {
       const std::size_t j = static_cast<std::size_t>(pl.j[e]);
       const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], dz = p_.z[i] - p_.z[j];
-      const double radsum = p_.radius[i] + p_.radius[j];
-      if (dx * dx + dy * dy + dz * dz >= radsum * radsum) continue;
-      const law::Geometry g = law::make_geometry(dx, dy, dz);
-      double sh[3] = {pl.shear[3 * e], pl.shear[3 * e + 1], pl.shear[3 * e + 2]};
-      const law::Vec wr = law::rotation_rate(p_.radius[i], p_.wx[i], p_.wy[i], p_.wz[i],
-                                             p_.radius[j], p_.wx[j], p_.wy[j], p_.wz[j], g);
-      const law::Result r = law::evaluate(
-          ff_.pair, g, radsum, law::effective_mass(p_.mass[i], p_.mass[j]), p_.vx[i] - p_.vx[j],
-          p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j], wr.x, wr.y, wr.z, sh, false);
+      law::Vec sh{pl.shear[3 * e], pl.shear[3 * e + 1], pl.shear[3 * e + 2]};
+      const law::Result r = law::pair_contact<law::Scalar, false>(
+          ff_.pair, dx, dy, dz, p_.radius[i], p_.radius[j],
+          law::effective_mass(p_.mass[i], p_.mass[j]),
+          {p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j]},
+          {p_.wx[i], p_.wy[i], p_.wz[i]}, {p_.wx[j], p_.wy[j], p_.wz[j]}, sh);
+      if (!r.touching) continue;
       PairContact c;
       c.i = static_cast<std::int32_t>(i);
       c.j = static_cast<std::int32_t>(j);
       c.force = {r.fx, r.fy, r.fz};
       c.branch = {dx, dy, dz};
       // Middle of the overlap, on the line of centres.
-      const double from_i = p_.radius[i] - 0.5 * (radsum - g.r);
-      c.point = {p_.x[i] - dx * g.rinv * from_i, p_.y[i] - dy * g.rinv * from_i,
-                 p_.z[i] - dz * g.rinv * from_i};
+      const double from_i = p_.radius[i] - 0.5 * r.overlap;
+      const double rinv = law::make_geometry(dx, dy, dz).rinv;
+      c.point = {p_.x[i] - dx * rinv * from_i, p_.y[i] - dy * rinv * from_i,
+                 p_.z[i] - dz * rinv * from_i};
       c.sliding = r.sliding;
       s.contacts.push_back(c);
     }
@@ -267,13 +266,11 @@ Snapshot Engine::snapshot() const {
     const WallList& wl = nl_.walls()[w];
     for (int i : wl.near) {
       const auto d = wall_offset(ff_.planes[w], p_.x[i], p_.y[i], p_.z[i]);
-      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      if (rsq > p_.radius[i] * p_.radius[i]) continue;
-      const law::Geometry g = law::make_geometry(d[0], d[1], d[2]);
-      double sh[3] = {wl.shear[3 * i], wl.shear[3 * i + 1], wl.shear[3 * i + 2]};
-      const law::Vec wr = law::rotation_rate_wall(p_.radius[i], p_.wx[i], p_.wy[i], p_.wz[i], g);
-      const law::Result r = law::evaluate(ff_.wall[w], g, p_.radius[i], p_.mass[i], p_.vx[i],
-                                          p_.vy[i], p_.vz[i], wr.x, wr.y, wr.z, sh, false);
+      law::Vec sh{wl.shear[3 * i], wl.shear[3 * i + 1], wl.shear[3 * i + 2]};
+      const law::Result r = law::wall_contact<law::Scalar, false>(
+          ff_.wall[w], d[0], d[1], d[2], p_.radius[i], p_.mass[i], {p_.vx[i], p_.vy[i], p_.vz[i]},
+          {p_.wx[i], p_.wy[i], p_.wz[i]}, sh);
+      if (!r.touching) continue;
       WallContact c;
       c.i = i;
       c.wall = w;

@@ -21,7 +21,7 @@ ForceField make_force_field(const DemConfig& c, double dt) {
 
 namespace {
 
-// The half list one contact at a time, law::evaluate per entry, forces added
+// The half list one contact at a time, law::pair_contact per entry, forces added
 // in list order (i side and j side). The time step uses the vector kernel
 // of pair_kernel.hpp instead; this serial path serves setup calls and the
 // static routes.
@@ -44,21 +44,16 @@ double pair_forces_impl(const Particles& p, PairList& pl, const law::Params& lp,
     for (int e = pl.offset[i]; e < pl.offset[i + 1]; ++e) {
       const int j = pl.j[e];
       double* shear = &pl.shear[3 * static_cast<std::size_t>(e)];
-      const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
-      const double rsq = dx * dx + dy * dy + dz * dz;
       const double radj = Uniform ? rad_uniform : rad[j];
-      if (!(rsq < (radi + radj) * (radi + radj))) {
-        shear[0] = shear[1] = shear[2] = 0.0;
-        continue;
-      }
-      const law::Geometry g = law::make_geometry(dx, dy, dz);
-      const law::Vec wr =
-          law::rotation_rate(radi, p.wx[i], p.wy[i], p.wz[i], radj, p.wx[j], p.wy[j], p.wz[j], g);
       const double meff = Uniform ? meff_uniform : law::effective_mass(m[i], m[j]);
-      const law::Result res =
-          law::evaluate(lp, g, radi + radj, meff, p.vx[i] - p.vx[j], p.vy[i] - p.vy[j],
-                        p.vz[i] - p.vz[j], wr.x, wr.y, wr.z, shear, Update);
-      max_overlap = std::max(max_overlap, radi + radj - g.r);
+      law::Vec s{shear[0], shear[1], shear[2]};
+      const law::Result res = law::pair_contact<law::Scalar, Update>(
+          lp, x[i] - x[j], y[i] - y[j], z[i] - z[j], radi, radj, meff,
+          {p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]}, {p.wx[i], p.wy[i], p.wz[i]},
+          {p.wx[j], p.wy[j], p.wz[j]}, s);
+      shear[0] = s.x, shear[1] = s.y, shear[2] = s.z;
+      if (!res.touching) continue;
+      max_overlap = std::max(max_overlap, res.overlap);
       fxi += res.fx;
       fyi += res.fy;
       fzi += res.fz;
@@ -110,23 +105,21 @@ double wall_force(Particles& p, WallList& wl, const law::Params& lp, const WallP
                   bool update, int i) {
   const double radi = p.radius[i];
   const auto d = wall_offset(plane, p.x[i], p.y[i], p.z[i]);
-  const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-  double* s = &wl.shear[3 * static_cast<std::size_t>(i)];
-  if (rsq > radi * radi) {
-    s[0] = s[1] = s[2] = 0.0;
-    return 0;
-  }
-  const law::Geometry g = law::make_geometry(d[0], d[1], d[2]);
-  const law::Vec wr = law::rotation_rate_wall(radi, p.wx[i], p.wy[i], p.wz[i], g);
-  const law::Result r = law::evaluate(lp, g, radi, p.mass[i], p.vx[i], p.vy[i], p.vz[i], wr.x,
-                                      wr.y, wr.z, s, update);
+  double* shear = &wl.shear[3 * static_cast<std::size_t>(i)];
+  law::Vec s{shear[0], shear[1], shear[2]};
+  const law::Vec v{p.vx[i], p.vy[i], p.vz[i]}, w{p.wx[i], p.wy[i], p.wz[i]};
+  const law::Result r =
+      update ? law::wall_contact<law::Scalar, true>(lp, d[0], d[1], d[2], radi, p.mass[i], v, w, s)
+             : law::wall_contact<law::Scalar, false>(lp, d[0], d[1], d[2], radi, p.mass[i], v, w, s);
+  shear[0] = s.x, shear[1] = s.y, shear[2] = s.z;
+  if (!r.touching) return 0;
   p.fx[i] += r.fx;
   p.fy[i] += r.fy;
   p.fz[i] += r.fz;
   p.tx[i] -= radi * r.tor1;
   p.ty[i] -= radi * r.tor2;
   p.tz[i] -= radi * r.tor3;
-  return radi - g.r;
+  return r.overlap;
 }
 
 // Gravity (LAMMPS fix gravity: f_z += m * (-g)), then the load (fix addforce).

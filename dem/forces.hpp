@@ -58,12 +58,17 @@ double body_forces(Particles& p, NeighbourList& nl, const ForceField& ff, bool u
 // Gravity (fix gravity) and the load (fix addforce) on particles [begin, end).
 void gravity_and_load(Particles& p, double gravity, int begin, int end);
 
+// The signed distance along wall w's axis from its plane to a centre whose
+// coordinate on that axis is c (LAMMPS fix wall/gran's dx, dy or dz).
+inline double wall_distance(const WallPlane& w, double c) {
+  return w.sign > 0 ? c - w.position : -(w.position - c);
+}
+
 // The signed distance vector from wall w's plane to particle i's centre
 // (LAMMPS fix wall/gran dx, dy, dz), zero off the wall's axis.
 inline std::array<double, 3> wall_offset(const WallPlane& w, double x, double y, double z) {
   std::array<double, 3> d{0, 0, 0};
-  const double c = w.axis == 0 ? x : w.axis == 1 ? y : z;
-  d[w.axis] = w.sign > 0 ? c - w.position : -(w.position - c);
+  d[w.axis] = wall_distance(w, w.axis == 0 ? x : w.axis == 1 ? y : z);
   return d;
 }
 

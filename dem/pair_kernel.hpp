@@ -27,15 +27,17 @@
 namespace cvd::dem {
 
 // The compiled variants of the kernel: the same source built for the
-// baseline instruction set (lanes one by one, law::evaluate), for AVX2 + FMA
-// and for AVX-512 (8 lanes at once, branch-free: two 4-wide registers per
-// value on AVX2, one 8-wide on AVX-512), picked at run time by what the CPU
-// has (`automatic`: the widest available). All use separate multiplies and
-// adds (-ffp-contract=off) and IEEE division and square root, and the
-// vector form is law::evaluate operation for operation, so they give the
-// same bits. The AVX2 build needs -fno-trapping-math: without AVX-512's
-// masks GCC if-converts the lane loop's selects only when it may evaluate
-// both arms (which changes no value, only which FP flags might be raised).
+// baseline instruction set (lanes one by one), for AVX2 + FMA and for
+// AVX-512 (8 lanes at once, branch-free: two 4-wide registers per value on
+// AVX2, one 8-wide on AVX-512), picked at run time by what the CPU has
+// (`automatic`: the widest available). All evaluate the one contact law of
+// contact_law.hpp (law::pair_contact, law::wall_contact; law::Scalar lanes
+// on the baseline, law::Lane on the vector builds) with separate multiplies
+// and adds (-ffp-contract=off) and IEEE division and square root, so they
+// give the same bits. The AVX2 build needs -fno-trapping-math: without
+// AVX-512's masks GCC if-converts the lane loop's selects only when it may
+// evaluate both arms (which changes no value, only which FP flags might be
+// raised).
 enum class KernelRoute { automatic, portable, avx2, avx512 };
 bool kernel_route_available(KernelRoute r);  // compiled in and supported by this CPU
 KernelRoute resolve_kernel_route(KernelRoute r);  // automatic -> the best available

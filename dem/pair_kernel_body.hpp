@@ -1,12 +1,16 @@
 // The pair kernel (pair_kernel.hpp), included once by each of
-// pair_kernel_{portable,avx512}.cpp, each compiled for its instruction set
-// and defining CVD_DEM_KERNEL_VARIANT as the name of its entry point.
+// pair_kernel_{portable,avx2,avx512}.cpp, each compiled for its instruction
+// set and defining CVD_DEM_KERNEL_VARIANT as the name of its entry point.
+// The contact law itself is dem/contact_law.hpp's evaluator, instantiated
+// here for this build's lane type; this file holds only the data layout
+// (blocks, slots, neighbour loads) and the accumulation.
 // No include guard on purpose: one inclusion per translation unit.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-// The lane loops' route: AVX-512 or AVX2 + FMA (FMA for the exp-free
-// selects only; -ffp-contract=off keeps every multiply and add separate).
+// The lane loops' route: AVX-512 or AVX2 + FMA. -ffp-contract=off
+// (dem/CMakeLists.txt) keeps every multiply and add of the law separate, so
+// the AVX2 build's FMA units never fuse them.
 #if defined(__AVX512F__) || defined(__AVX2__)
 #define CVD_DEM_VECTOR_LANES 1
 #endif
@@ -87,70 +91,19 @@ inline void load_neighbours(const double* __restrict rec, const double* __restri
 }
 #endif
 
+// The law's lane type for this build (contact_law.hpp): vector lanes are
+// branch-free; the portable build evaluates the lanes one by one and skips
+// what a lane does not need (no masked operations, emulated or slow
+// gathers there). The same arithmetic, so the same bits.
 #if defined(CVD_DEM_VECTOR_LANES)
-struct TangentialForce {
-  double fs1, fs2, fs3;
-};
-
-// law::evaluate's tangential part for one lane, written out operation for
-// operation and branch-free, for the pair and the wall lanes: the relative
-// tangential velocity at the contact, the history step and the spring and
-// dashpot capped at the Coulomb limit. (s0, s1, s2) is the stored shear,
-// updated in place.
-template <bool Update>
-inline TangentialForce tangential_lane(double dx, double dy, double dz, double rsqinv, double r,
-                                       double vr1, double vr2, double vr3, double vnnr, double wr1,
-                                       double wr2, double wr3, double ccel, double meff, double kt,
-                                       double gamma_t, double mu, double dt, double& s0,
-                                       double& s1, double& s2) {
-  // Tangential velocity at the contact.
-  const double vt1 = vr1 - dx * vnnr * rsqinv;
-  const double vt2 = vr2 - dy * vnnr * rsqinv;
-  const double vt3 = vr3 - dz * vnnr * rsqinv;
-  const double vtr1 = vt1 - (dz * wr2 - dy * wr3);
-  const double vtr2 = vt2 - (dx * wr3 - dz * wr1);
-  const double vtr3 = vt3 - (dy * wr1 - dx * wr2);
-  // History: increment, |s|^2, projection (law::advance_history).
-  if (Update) {
-    s0 += vtr1 * dt;
-    s1 += vtr2 * dt;
-    s2 += vtr3 * dt;
-  }
-  const double shrmag_sq = s0 * s0 + s1 * s1 + s2 * s2;
-  double rsht = s0 * dx + s1 * dy + s2 * dz;
-  rsht *= rsqinv;
-  if (Update) {
-    s0 -= rsht * dx;
-    s1 -= rsht * dy;
-    s2 -= rsht * dz;
-  }
-  // Tangential spring and dashpot, then the Coulomb cap (law::coulomb_cap:
-  // its early exit below (1 - 1e-12) fn^2 decides as fsmag > fn does).
-  double fs1 = -(kt * s0 + meff * gamma_t * vtr1);
-  double fs2 = -(kt * s1 + meff * gamma_t * vtr2);
-  double fs3 = -(kt * s2 + meff * gamma_t * vtr3);
-  const double fsmag = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
-  const double fn = mu * std::fabs(ccel * r);
-  const bool sliding = fsmag > fn;
-  const bool history = shrmag_sq != 0.0;
-  const double ratio = fn / fsmag;
-  const double cd = meff * gamma_t;
-  const double c1 = cd * vtr1 / kt, c2 = cd * vtr2 / kt, c3 = cd * vtr3 / kt;
-  const bool rescale = sliding && history;
-  s0 = rescale ? ratio * (s0 + c1) - c1 : s0;
-  s1 = rescale ? ratio * (s1 + c2) - c2 : s1;
-  s2 = rescale ? ratio * (s2 + c3) - c3 : s2;
-  fs1 = sliding ? (history ? fs1 * ratio : 0.0) : fs1;
-  fs2 = sliding ? (history ? fs2 * ratio : 0.0) : fs2;
-  fs3 = sliding ? (history ? fs3 * ratio : 0.0) : fs3;
-  return {fs1, fs2, fs3};
-}
+using LaneType = law::Lane;
+#else
+using LaneType = law::Scalar;
 #endif
 
-// One block of L particles: every slot's law in one branch-free vector loop
-// over the lanes (law::evaluate written out operation for operation, with
-// selects for the cap); the force on i is summed per lane, the force on j
-// goes to the slot's j-side buffer.
+// One block of L particles: every slot's law::pair_contact in one loop over
+// the lanes (a vector loop on the AVX2 and AVX-512 builds); the force on i
+// is summed per lane, the force on j goes to the slot's j-side buffer.
 // Tail: the last, partly filled block (its lanes are clamped to the last
 // particle and gathered instead of loaded).
 template <bool Update, bool Uniform, bool Tail>
@@ -171,10 +124,6 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   // 64-bit indices, like nbr: GCC then vectorises the lane loop 8 wide.
   const std::int64_t last = pb.particles - 1;
   const std::int64_t i0 = static_cast<std::int64_t>(L) * b;
-#if defined(CVD_DEM_VECTOR_LANES)
-  const double kn = lp.kn, kt = lp.kt, gamma_n = lp.gamma_n, gamma_t = lp.gamma_t, mu = lp.mu,
-               dt = lp.dt;
-#endif
   // Equal spheres: one radius, and m_eff once by the per-pair formula.
   const double rad_uniform = rad[0];
   const double meff_uniform = law::effective_mass(m[0], m[0]);
@@ -190,30 +139,32 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
     const std::int64_t* __restrict nb = pb.nbr.data() + L * s;
     double* __restrict sh = pb.shear.data() + 3 * L * s;
     double* __restrict js = pb.j_side.data() + 6 * L * s;
-#if !defined(CVD_DEM_VECTOR_LANES)
-    // Without vector lanes (no masked operations, emulated or slow gathers) the
-    // lanes are evaluated one by one by law::evaluate, which skips the cap
-    // below the Coulomb limit; the same arithmetic, so the same bits.
+#if defined(CVD_DEM_VECTOR_LANES)
+    load_neighbours(rec, wz, nb, nj);
+#pragma omp simd
+#endif
     for (std::int64_t l = 0; l < L; ++l) {
       const std::int64_t i = Tail ? std::min(i0 + l, last) : i0 + l;
       const std::int64_t j = nb[l];
+#if defined(CVD_DEM_VECTOR_LANES)
+      const double xj = nj[0][l], yj = nj[1][l], zj = nj[2][l];
+      const double vxj = nj[3][l], vyj = nj[4][l], vzj = nj[5][l];
+      const law::Vec wj{nj[6][l], nj[7][l], nj[8][l]};
+#else
       const double* rj = rec + W * j;
-      const double dx = x[i] - rj[0], dy = y[i] - rj[1], dz = z[i] - rj[2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double xj = rj[0], yj = rj[1], zj = rj[2];
+      const double vxj = rj[3], vyj = rj[4], vzj = rj[5];
+      const law::Vec wj{rj[6], rj[7], wz[j]};
+#endif
       const double radi = Uniform ? rad_uniform : rad[i], radj = Uniform ? rad_uniform : rad[j];
-      const double radsum = radi + radj;
-      if (j == i || !(rsq < radsum * radsum)) {
-        sh[l] = sh[L + l] = sh[2 * L + l] = 0.0;
-        for (int c = 0; c < 6; ++c) js[c * L + l] = 0.0;
-        continue;
-      }
-      const law::Geometry g = law::make_geometry(dx, dy, dz);
-      const law::Vec wr = law::rotation_rate(radi, wx[i], wy[i], wz[i], radj, rj[6], rj[7], wz[j], g);
       const double meff = Uniform ? meff_uniform : law::effective_mass(m[i], m[j]);
-      double s3[3] = {sh[l], sh[L + l], sh[2 * L + l]};
-      const law::Result res = law::evaluate(lp, g, radsum, meff, vx[i] - rj[3], vy[i] - rj[4],
-                                            vz[i] - rj[5], wr.x, wr.y, wr.z, s3, Update);
-      sh[l] = s3[0], sh[L + l] = s3[1], sh[2 * L + l] = s3[2];
+      law::Vec s3{sh[l], sh[L + l], sh[2 * L + l]};
+      // j == i pads a lane with fewer neighbours than the block's slots.
+      const law::Result res = law::pair_contact<LaneType, Update>(
+          lp, x[i] - xj, y[i] - yj, z[i] - zj, radi, radj, meff,
+          {vx[i] - vxj, vy[i] - vyj, vz[i] - vzj}, {wx[i], wy[i], wz[i]}, wj, s3, j != i);
+      sh[l] = s3.x, sh[L + l] = s3.y, sh[2 * L + l] = s3.z;
+      // The torque on i is -R_i tor, on j -R_j tor.
       sfx[l] += res.fx;
       sfy[l] += res.fy;
       sfz[l] += res.fz;
@@ -226,66 +177,8 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
       js[3 * L + l] = radj * res.tor1;
       js[4 * L + l] = radj * res.tor2;
       js[5 * L + l] = radj * res.tor3;
-      sov[l] = std::max(sov[l], radsum - g.r);
+      sov[l] = std::max(sov[l], res.overlap);
     }
-#else
-    load_neighbours(rec, wz, nb, nj);
-#pragma omp simd
-    for (std::int64_t l = 0; l < L; ++l) {
-      const std::int64_t i = Tail ? std::min(i0 + l, last) : i0 + l;
-      const std::int64_t j = nb[l];
-      const double xj = nj[0][l], yj = nj[1][l], zj = nj[2][l];
-      const double vxj = nj[3][l], vyj = nj[4][l], vzj = nj[5][l];
-      const double wxj = nj[6][l], wyj = nj[7][l], wzj = nj[8][l];
-      const double dx = x[i] - xj, dy = y[i] - yj, dz = z[i] - zj;
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double radi = Uniform ? rad_uniform : rad[i], radj = Uniform ? rad_uniform : rad[j];
-      const double radsum = radi + radj;
-      // j == i pads a lane with fewer neighbours than the block's slots.
-      const bool touching = (j != i) & (rsq < radsum * radsum);
-      const double r = std::sqrt(rsq);
-      const double rinv = 1.0 / r;
-      const double rsqinv = 1.0 / rsq;
-      const double wr1 = (radi * wx[i] + radj * wxj) * rinv;
-      const double wr2 = (radi * wy[i] + radj * wyj) * rinv;
-      const double wr3 = (radi * wz[i] + radj * wzj) * rinv;
-      const double meff = Uniform ? meff_uniform : m[i] * m[j] / (m[i] + m[j]);
-      const double vr1 = vx[i] - vxj, vr2 = vy[i] - vyj, vr3 = vz[i] - vzj;
-      // Normal: spring minus dashpot, as a coefficient of d.
-      const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
-      const double damp = meff * gamma_n * vnnr * rsqinv;
-      const double ccel = kn * (radsum - r) * rinv - damp;
-      double s0 = sh[l], s1 = sh[L + l], s2 = sh[2 * L + l];
-      const TangentialForce ft = tangential_lane<Update>(dx, dy, dz, rsqinv, r, vr1, vr2, vr3, vnnr,
-                                                         wr1, wr2, wr3, ccel, meff, kt, gamma_t,
-                                                         mu, dt, s0, s1, s2);
-      const double fs1 = ft.fs1, fs2 = ft.fs2, fs3 = ft.fs3;
-      // A pair not touching loses its history.
-      sh[l] = touching ? s0 : 0.0;
-      sh[L + l] = touching ? s1 : 0.0;
-      sh[2 * L + l] = touching ? s2 : 0.0;
-      const double fx = touching ? dx * ccel + fs1 : 0.0;
-      const double fy = touching ? dy * ccel + fs2 : 0.0;
-      const double fz = touching ? dz * ccel + fs3 : 0.0;
-      // (d x F_t) / r: the torque on i is -R_i times it, on j -R_j times it.
-      const double t1 = touching ? rinv * (dy * fs3 - dz * fs2) : 0.0;
-      const double t2 = touching ? rinv * (dz * fs1 - dx * fs3) : 0.0;
-      const double t3 = touching ? rinv * (dx * fs2 - dy * fs1) : 0.0;
-      sfx[l] += fx;
-      sfy[l] += fy;
-      sfz[l] += fz;
-      stx[l] -= radi * t1;
-      sty[l] -= radi * t2;
-      stz[l] -= radi * t3;
-      js[l] = fx;
-      js[L + l] = fy;
-      js[2 * L + l] = fz;
-      js[3 * L + l] = radj * t1;
-      js[4 * L + l] = radj * t2;
-      js[5 * L + l] = radj * t3;
-      sov[l] = std::max(sov[l], touching ? radsum - r : 0.0);
-    }
-#endif
   }
   const int count = Tail ? static_cast<int>(pb.particles - i0) : L;
   double max_overlap = 0;
@@ -302,50 +195,18 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
 }
 
 #if defined(CVD_DEM_VECTOR_LANES)
-// Wall w on particle i, as wall_force in forces.cpp does it: law::evaluate
-// with the wall's radius 0, velocity 0 and m_eff = m_i, branch-free for a
-// vector lane. (s0, s1, s2) is the particle's stored wall shear, updated in
-// place and zeroed when it does not touch; the force and torque are zero
-// then.
-struct WallLane {
-  double fx, fy, fz, tx, ty, tz, overlap;
-  std::int64_t touching;  // 0 or 1; 64-bit, so that the lanes are as wide as the doubles'
-};
-
+// Wall w on particle i, as wall_force in forces.cpp does it:
+// law::wall_contact in a vector lane. s is the particle's stored wall
+// shear, updated in place (zeroed when it does not touch; the force and
+// torque are zero then).
 template <bool Update>
-inline WallLane wall_lane(double c, double position, bool above, int axis, double radi, double meff,
-                          double vr1, double vr2, double vr3, double wxi, double wyi, double wzi,
-                          const law::Params& lp, double& s0, double& s1, double& s2) {
-  // wall_offset: the distance vector from the plane, zero off its axis.
-  const double d = above ? c - position : -(position - c);
-  const double dx = axis == 0 ? d : 0.0, dy = axis == 1 ? d : 0.0, dz = axis == 2 ? d : 0.0;
-  const double rsq = dx * dx + dy * dy + dz * dz;
-  const bool touching = !(rsq > radi * radi);
-  const double r = std::sqrt(rsq);
-  const double rinv = 1.0 / r;
-  const double rsqinv = 1.0 / rsq;
-  const double wr1 = radi * wxi * rinv;
-  const double wr2 = radi * wyi * rinv;
-  const double wr3 = radi * wzi * rinv;
-  const double vnnr = vr1 * dx + vr2 * dy + vr3 * dz;
-  const double damp = meff * lp.gamma_n * vnnr * rsqinv;
-  const double ccel = lp.kn * (radi - r) * rinv - damp;
-  const TangentialForce ft = tangential_lane<Update>(dx, dy, dz, rsqinv, r, vr1, vr2, vr3, vnnr, wr1, wr2, wr3,
-                                                     ccel, meff, lp.kt, lp.gamma_t, lp.mu, lp.dt, s0, s1, s2);
-  const double fs1 = ft.fs1, fs2 = ft.fs2, fs3 = ft.fs3;
-  s0 = touching ? s0 : 0.0;
-  s1 = touching ? s1 : 0.0;
-  s2 = touching ? s2 : 0.0;
-  WallLane out;
-  out.touching = touching ? 1 : 0;
-  out.fx = touching ? dx * ccel + fs1 : 0.0;
-  out.fy = touching ? dy * ccel + fs2 : 0.0;
-  out.fz = touching ? dz * ccel + fs3 : 0.0;
-  out.tx = touching ? radi * (rinv * (dy * fs3 - dz * fs2)) : 0.0;
-  out.ty = touching ? radi * (rinv * (dz * fs1 - dx * fs3)) : 0.0;
-  out.tz = touching ? radi * (rinv * (dx * fs2 - dy * fs1)) : 0.0;
-  out.overlap = touching ? radi - r : 0.0;
-  return out;
+inline law::Result wall_lane(const WallPlane& plane, double c, double radi, double mass,
+                             const law::Vec& v, const law::Vec& w, const law::Params& lp,
+                             law::Vec& s) {
+  const double d = wall_distance(plane, c);
+  const int axis = plane.axis;
+  return law::wall_contact<law::Lane, Update>(lp, axis == 0 ? d : 0.0, axis == 1 ? d : 0.0,
+                                              axis == 2 ? d : 0.0, radi, mass, v, w, s);
 }
 
 // Wall w on its listed particles idx[0 .. n) (ascending, distinct), adding
@@ -374,29 +235,29 @@ double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallP
   double* __restrict tya = p.ty.data();
   double* __restrict tza = p.tz.data();
   double* __restrict shear = wl.shear.data();
-  const int axis = plane.axis;
-  const double* __restrict coord = axis == 0 ? x : axis == 1 ? y : z;
-  const double position = plane.position;
-  const bool above = plane.sign > 0;
+  // Copies, so that the loop sees them as invariant.
+  const WallPlane pl = plane;
+  const law::Params lw = lp;
+  const double* __restrict coord = pl.axis == 0 ? x : pl.axis == 1 ? y : z;
   double max_overlap = 0;
 #if defined(__AVX512F__)
 #pragma omp simd reduction(max : max_overlap)
   for (int k = 0; k < n; ++k) {
     const std::int64_t i = idx[k];
     double* sh = shear + 3 * i;
-    double s0 = sh[0], s1 = sh[1], s2 = sh[2];
-    const WallLane o = wall_lane<Update>(coord[i], position, above, axis, rad[i], m[i], vx[i], vy[i], vz[i], wx[i],
-                                         wy[i], wz[i], lp, s0, s1, s2);
-    sh[0] = s0;
-    sh[1] = s1;
-    sh[2] = s2;
+    law::Vec s{sh[0], sh[1], sh[2]};
+    const law::Result o = wall_lane<Update>(pl, coord[i], rad[i], m[i], {vx[i], vy[i], vz[i]},
+                                            {wx[i], wy[i], wz[i]}, lw, s);
+    sh[0] = s.x;
+    sh[1] = s.y;
+    sh[2] = s.z;
     if (o.touching) {
       fxa[i] += o.fx;
       fya[i] += o.fy;
       fza[i] += o.fz;
-      txa[i] -= o.tx;
-      tya[i] -= o.ty;
-      tza[i] -= o.tz;
+      txa[i] -= rad[i] * o.tor1;
+      tya[i] -= rad[i] * o.tor2;
+      tza[i] -= rad[i] * o.tor3;
     }
     max_overlap = std::max(max_overlap, o.overlap);
   }
@@ -418,12 +279,14 @@ double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallP
 #pragma omp simd
     for (int l = 0; l < count; ++l) {
       const std::int64_t i = ii[l];
-      const WallLane o = wall_lane<Update>(coord[i], position, above, axis, rad[i], m[i], vx[i], vy[i], vz[i],
-                                           wx[i], wy[i], wz[i], lp, s0[l], s1[l], s2[l]);
+      law::Vec s{s0[l], s1[l], s2[l]};
+      const law::Result o = wall_lane<Update>(pl, coord[i], rad[i], m[i], {vx[i], vy[i], vz[i]},
+                                              {wx[i], wy[i], wz[i]}, lw, s);
+      s0[l] = s.x, s1[l] = s.y, s2[l] = s.z;
       ofx[l] = o.fx, ofy[l] = o.fy, ofz[l] = o.fz;
-      otx[l] = o.tx, oty[l] = o.ty, otz[l] = o.tz;
+      otx[l] = rad[i] * o.tor1, oty[l] = rad[i] * o.tor2, otz[l] = rad[i] * o.tor3;
       ovl[l] = o.overlap;
-      touching[l] = o.touching;
+      touching[l] = o.touching ? 1 : 0;
     }
     for (int l = 0; l < count; ++l) {
       const std::int64_t i = ii[l];

@@ -35,6 +35,15 @@
 // instructions. The order of operations alone would not stop GCC fusing.
 #include <cmath>
 
+// Every function here is inlined where it is called: in a vector loop a
+// call that stays a call stops the loop vectorising, and GCC's inliner
+// otherwise decides by the size of the whole translation unit.
+#if defined(__GNUC__)
+#define CVD_LAW_INLINE inline __attribute__((always_inline))
+#else
+#define CVD_LAW_INLINE inline
+#endif
+
 namespace cvd::dem::law {
 
 // The lane type the evaluator is instantiated for. The vector kernels are
@@ -69,7 +78,7 @@ struct Geometry {
   double rsq, r, rinv, rsqinv;
 };
 
-inline Geometry make_geometry(double dx, double dy, double dz) {
+CVD_LAW_INLINE Geometry make_geometry(double dx, double dy, double dz) {
   Geometry g{dx, dy, dz, dx * dx + dy * dy + dz * dz, 0, 0, 0};
   g.r = std::sqrt(g.rsq);
   g.rinv = 1.0 / g.r;
@@ -78,50 +87,50 @@ inline Geometry make_geometry(double dx, double dy, double dz) {
 }
 
 // Contact test (docs/model.md §3): r < R_i + R_j, as LAMMPS' rsq < radsum^2.
-inline bool touches(double rsq, double radsum) { return rsq < radsum * radsum; }
+CVD_LAW_INLINE bool touches(double rsq, double radsum) { return rsq < radsum * radsum; }
 // A wall (docs/model.md §4): LAMMPS fix wall/gran drops the contact only
 // when rsq > R^2 (a centre exactly one radius away still touches).
-inline bool touches_wall(double rsq, double radius) { return !(rsq > radius * radius); }
+CVD_LAW_INLINE bool touches_wall(double rsq, double radius) { return !(rsq > radius * radius); }
 
 // Overlap delta = R_i + R_j - r (docs/model.md §3; R_j = 0 for a wall).
-inline double overlap(double radsum, const Geometry& g) { return radsum - g.r; }
+CVD_LAW_INLINE double overlap(double radsum, const Geometry& g) { return radsum - g.r; }
 
 // Effective mass m_i m_j / (m_i + m_j) (docs/model.md §3); m_i for a wall.
-inline double effective_mass(double mi, double mj) { return mi * mj / (mi + mj); }
+CVD_LAW_INLINE double effective_mass(double mi, double mj) { return mi * mj / (mi + mj); }
 
 // Rotational part of the contact velocity: wr = (R_i w_i + R_j w_j) / r.
-inline Vec rotation_rate(double radi, double wix, double wiy, double wiz, double radj,
+CVD_LAW_INLINE Vec rotation_rate(double radi, double wix, double wiy, double wiz, double radj,
                          double wjx, double wjy, double wjz, const Geometry& g) {
   return {(radi * wix + radj * wjx) * g.rinv, (radi * wiy + radj * wjy) * g.rinv,
           (radi * wiz + radj * wjz) * g.rinv};
 }
 // A wall: wr = R_i w_i / r (LAMMPS fix wall/gran; docs/model.md §4).
-inline Vec rotation_rate_wall(double radi, double wix, double wiy, double wiz,
+CVD_LAW_INLINE Vec rotation_rate_wall(double radi, double wix, double wiy, double wiz,
                               const Geometry& g) {
   return {radi * wix * g.rinv, radi * wiy * g.rinv, radi * wiz * g.rinv};
 }
 
 // Normal relative velocity times r: vnnr = (v_i - v_j) . d.
-inline double normal_rate(const Geometry& g, double vr1, double vr2, double vr3) {
+CVD_LAW_INLINE double normal_rate(const Geometry& g, double vr1, double vr2, double vr3) {
   return vr1 * g.dx + vr2 * g.dy + vr3 * g.dz;
 }
 
 // Normal spring, as a coefficient of d: k_n (R_i + R_j - r) / r
 // (docs/model.md §3, F_n's first term).
-inline double normal_spring(double kn, double radsum, const Geometry& g) {
+CVD_LAW_INLINE double normal_spring(double kn, double radsum, const Geometry& g) {
   return kn * (radsum - g.r) * g.rinv;
 }
 
 // Normal dashpot, as a coefficient of d: m_eff gamma_n (v_r . d) / r^2
 // (docs/model.md §3, F_n's second term).
-inline double normal_damping(double meff, double gamma_n, double vnnr, const Geometry& g) {
+CVD_LAW_INLINE double normal_damping(double meff, double gamma_n, double vnnr, const Geometry& g) {
   return meff * gamma_n * vnnr * g.rsqinv;
 }
 
 // Tangential relative velocity at the contact point (docs/model.md §3),
 // v_t = v_r - (v_r.n) n - ((R_i w_i + R_j w_j) x n), written as LAMMPS does
 // with d and 1/r.
-inline Vec tangential_velocity(const Geometry& g, double vr1, double vr2, double vr3,
+CVD_LAW_INLINE Vec tangential_velocity(const Geometry& g, double vr1, double vr2, double vr3,
                                double vnnr, double wr1, double wr2, double wr3) {
   const double vn1 = g.dx * vnnr * g.rsqinv;
   const double vn2 = g.dy * vnnr * g.rsqinv;
@@ -136,7 +145,7 @@ inline Vec tangential_velocity(const Geometry& g, double vr1, double vr2, double
 // before the projection: LAMMPS takes its square root (shrmag) only to test
 // it against zero, which |s|^2 decides alike.
 template <bool Update>
-inline double advance_history(Vec& s, const Vec& vt, double dt, const Geometry& g) {
+CVD_LAW_INLINE double advance_history(Vec& s, const Vec& vt, double dt, const Geometry& g) {
   if (Update) {
     s.x += vt.x * dt;
     s.y += vt.y * dt;
@@ -153,7 +162,7 @@ inline double advance_history(Vec& s, const Vec& vt, double dt, const Geometry& 
   return shrmag_sq;
 }
 // The same on a stored history s[0..3), update chosen at run time.
-inline double advance_history(double* s, const Vec& vt, double dt, const Geometry& g,
+CVD_LAW_INLINE double advance_history(double* s, const Vec& vt, double dt, const Geometry& g,
                               bool update) {
   Vec v{s[0], s[1], s[2]};
   const double shrmag_sq = update ? advance_history<true>(v, vt, dt, g)
@@ -163,7 +172,7 @@ inline double advance_history(double* s, const Vec& vt, double dt, const Geometr
 }
 
 // Tangential spring and dashpot (docs/model.md §3): F_t = -(k_t s + m_eff gamma_t v_t).
-inline Vec tangential_force(double kt, double meff, double gamma_t, const Vec& s,
+CVD_LAW_INLINE Vec tangential_force(double kt, double meff, double gamma_t, const Vec& s,
                             const Vec& vt) {
   return {-(kt * s.x + meff * gamma_t * vt.x), -(kt * s.y + meff * gamma_t * vt.y),
           -(kt * s.z + meff * gamma_t * vt.z)};
@@ -176,7 +185,7 @@ inline Vec tangential_force(double kt, double meff, double gamma_t, const Vec& s
 // early when |F_t|^2 is clearly below the limit, where that test cannot
 // pass, and so roots |F_t| only near or beyond it.
 template <class LaneType>
-inline bool coulomb_cap(double mu, double ccel, const Geometry& g, double kt, double meff,
+CVD_LAW_INLINE bool coulomb_cap(double mu, double ccel, const Geometry& g, double kt, double meff,
                         double gamma_t, double shrmag_sq, Vec& s, const Vec& vt, Vec& fs) {
   const double fs_sq = fs.x * fs.x + fs.y * fs.y + fs.z * fs.z;
   const double fn = mu * std::fabs(ccel * g.r);
@@ -220,7 +229,7 @@ struct Result {
 // history and cap. v_r = v_i - v_j; wr = (R_i w_i + R_j w_j) / r; s is the
 // stored history, updated in place.
 template <class LaneType, bool Update>
-inline Result evaluate(const Params& p, const Geometry& g, double radsum, double meff,
+CVD_LAW_INLINE Result evaluate(const Params& p, const Geometry& g, double radsum, double meff,
                        const Vec& vr, const Vec& wr, Vec& s) {
   const double vnnr = normal_rate(g, vr.x, vr.y, vr.z);
   const double damp = normal_damping(meff, p.gamma_n, vnnr, g);
@@ -248,7 +257,7 @@ inline Result evaluate(const Params& p, const Geometry& g, double radsum, double
 
 // The same with the update chosen at run time, on a stored history
 // shear[0..3) (the snapshots, the static routes, the tests).
-inline Result evaluate(const Params& p, const Geometry& g, double radsum, double meff,
+CVD_LAW_INLINE Result evaluate(const Params& p, const Geometry& g, double radsum, double meff,
                        double vr1, double vr2, double vr3, double wr1, double wr2, double wr3,
                        double* shear, bool update) {
   Vec s{shear[0], shear[1], shear[2]};
@@ -262,7 +271,7 @@ inline Result evaluate(const Params& p, const Geometry& g, double radsum, double
 // A contact that does not touch (open, or a vector lane with no pair in it)
 // exerts nothing and loses its history (docs/model.md §3: deleted when the
 // contact opens): res and s are kept only where touching, as selects.
-inline Result keep_if(bool touching, const Result& res, const Vec& s_new, Vec& s) {
+CVD_LAW_INLINE Result keep_if(bool touching, const Result& res, const Vec& s_new, Vec& s) {
   s.x = touching ? s_new.x : 0.0;
   s.y = touching ? s_new.y : 0.0;
   s.z = touching ? s_new.z : 0.0;
@@ -288,7 +297,7 @@ inline Result keep_if(bool touching, const Result& res, const Vec& s_new, Vec& s
 // the particle itself). A Scalar lane returns before any root or division
 // when the pair does not touch.
 template <class LaneType, bool Update>
-inline Result pair_contact(const Params& p, double dx, double dy, double dz, double radi,
+CVD_LAW_INLINE Result pair_contact(const Params& p, double dx, double dy, double dz, double radi,
                            double radj, double meff, const Vec& vr, const Vec& wi, const Vec& wj,
                            Vec& s, bool listed = true) {
   const double radsum = radi + radj;
@@ -310,7 +319,7 @@ inline Result pair_contact(const Params& p, double dx, double dy, double dz, dou
 // wall's stored history of i; the law with the wall's radius 0, velocity 0
 // and m_eff = m_i.
 template <class LaneType, bool Update>
-inline Result wall_contact(const Params& p, double dx, double dy, double dz, double radius,
+CVD_LAW_INLINE Result wall_contact(const Params& p, double dx, double dy, double dz, double radius,
                            double mass, const Vec& v, const Vec& w, Vec& s) {
   const bool touching = touches_wall(dx * dx + dy * dy + dz * dz, radius);
   if constexpr (!LaneType::branch_free)

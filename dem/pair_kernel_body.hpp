@@ -124,6 +124,9 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
   // 64-bit indices, like nbr: GCC then vectorises the lane loop 8 wide.
   const std::int64_t last = pb.particles - 1;
   const std::int64_t i0 = static_cast<std::int64_t>(L) * b;
+  // A copy, so that the compiler keeps the parameters in registers across
+  // the slots (through the reference it reloads them after every store).
+  const law::Params law_params = lp;
   // Equal spheres: one radius, and m_eff once by the per-pair formula.
   const double rad_uniform = rad[0];
   const double meff_uniform = law::effective_mass(m[0], m[0]);
@@ -157,12 +160,23 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
       const law::Vec wj{rj[6], rj[7], wz[j]};
 #endif
       const double radi = Uniform ? rad_uniform : rad[i], radj = Uniform ? rad_uniform : rad[j];
+      const double dx = x[i] - xj, dy = y[i] - yj, dz = z[i] - zj;
+      // j == i pads a lane with fewer neighbours than the block's slots.
+      const bool listed = j != i;
+      if constexpr (!LaneType::branch_free)
+        // One by one, a pair that does not touch is skipped before its data
+        // are read (law::pair_contact would return no force and a deleted
+        // history, as here; the test is its own, so the same decision).
+        if (!(listed && law::touches(dx * dx + dy * dy + dz * dz, radi + radj))) {
+          sh[l] = sh[L + l] = sh[2 * L + l] = 0.0;
+          for (int c = 0; c < 6; ++c) js[c * L + l] = 0.0;
+          continue;
+        }
       const double meff = Uniform ? meff_uniform : law::effective_mass(m[i], m[j]);
       law::Vec s3{sh[l], sh[L + l], sh[2 * L + l]};
-      // j == i pads a lane with fewer neighbours than the block's slots.
       const law::Result res = law::pair_contact<LaneType, Update>(
-          lp, x[i] - xj, y[i] - yj, z[i] - zj, radi, radj, meff,
-          {vx[i] - vxj, vy[i] - vyj, vz[i] - vzj}, {wx[i], wy[i], wz[i]}, wj, s3, j != i);
+          law_params, dx, dy, dz, radi, radj, meff,
+          {vx[i] - vxj, vy[i] - vyj, vz[i] - vzj}, {wx[i], wy[i], wz[i]}, wj, s3, listed);
       sh[l] = s3.x, sh[L + l] = s3.y, sh[2 * L + l] = s3.z;
       // The torque on i is -R_i tor, on j -R_j tor.
       sfx[l] += res.fx;
@@ -196,19 +210,18 @@ double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& 
 
 #if defined(CVD_DEM_VECTOR_LANES)
 // Wall w on particle i, as wall_force in forces.cpp does it:
-// law::wall_contact in a vector lane. s is the particle's stored wall
-// shear, updated in place (zeroed when it does not touch; the force and
-// torque are zero then).
-template <bool Update>
-inline law::Result wall_lane(const WallPlane& plane, double c, double radi, double mass,
-                             const law::Vec& v, const law::Vec& w, const law::Params& lp,
-                             law::Vec& s) {
+// law::wall_contact for one lane. s is the particle's stored wall shear,
+// updated in place (zeroed when it does not touch; the force and torque are
+// zero then).
+template <class Lanes, bool Update>
+CVD_LAW_INLINE law::Result wall_lane(const WallPlane& plane, double c, double radi, double mass,
+                                     const law::Vec& v, const law::Vec& w, const law::Params& lp,
+                                     law::Vec& s) {
   const double d = wall_distance(plane, c);
   const int axis = plane.axis;
-  return law::wall_contact<law::Lane, Update>(lp, axis == 0 ? d : 0.0, axis == 1 ? d : 0.0,
-                                              axis == 2 ? d : 0.0, radi, mass, v, w, s);
+  return law::wall_contact<Lanes, Update>(lp, axis == 0 ? d : 0.0, axis == 1 ? d : 0.0,
+                                          axis == 2 ? d : 0.0, radi, mass, v, w, s);
 }
-
 // Wall w on its listed particles idx[0 .. n) (ascending, distinct), adding
 // into p.f, p.t in the order of wall_force (each particle's wall terms in
 // wall order): the lanes gather their particles' data and compute
@@ -235,7 +248,7 @@ double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallP
   double* __restrict tya = p.ty.data();
   double* __restrict tza = p.tz.data();
   double* __restrict shear = wl.shear.data();
-  // Copies, so that the loop sees them as invariant.
+  // Copies, so that the compiler keeps them in registers across the loop.
   const WallPlane pl = plane;
   const law::Params lw = lp;
   const double* __restrict coord = pl.axis == 0 ? x : pl.axis == 1 ? y : z;
@@ -246,8 +259,9 @@ double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallP
     const std::int64_t i = idx[k];
     double* sh = shear + 3 * i;
     law::Vec s{sh[0], sh[1], sh[2]};
-    const law::Result o = wall_lane<Update>(pl, coord[i], rad[i], m[i], {vx[i], vy[i], vz[i]},
-                                            {wx[i], wy[i], wz[i]}, lw, s);
+    const law::Result o = wall_lane<law::Lane, Update>(pl, coord[i], rad[i], m[i],
+                                                       {vx[i], vy[i], vz[i]}, {wx[i], wy[i], wz[i]},
+                                                       lw, s);
     sh[0] = s.x;
     sh[1] = s.y;
     sh[2] = s.z;
@@ -276,12 +290,17 @@ double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallP
       const double* sh = shear + 3 * ii[l];
       s0[l] = sh[0], s1[l] = sh[1], s2[l] = sh[2];
     }
+    // GCC 12 does not vectorise this loop with AVX2 ("no vectype" for the
+    // 64-bit index loads), so its lanes run one after another and take the
+    // law's Scalar form, which skips what a lane does not need (the same
+    // bits as the Lane form).
 #pragma omp simd
     for (int l = 0; l < count; ++l) {
       const std::int64_t i = ii[l];
       law::Vec s{s0[l], s1[l], s2[l]};
-      const law::Result o = wall_lane<Update>(pl, coord[i], rad[i], m[i], {vx[i], vy[i], vz[i]},
-                                              {wx[i], wy[i], wz[i]}, lw, s);
+      const law::Result o = wall_lane<law::Scalar, Update>(pl, coord[i], rad[i], m[i],
+                                                         {vx[i], vy[i], vz[i]},
+                                                         {wx[i], wy[i], wz[i]}, lw, s);
       s0[l] = s.x, s1[l] = s.y, s2[l] = s.z;
       ofx[l] = o.fx, ofy[l] = o.fy, ofz[l] = o.fz;
       otx[l] = rad[i] * o.tor1, oty[l] = rad[i] * o.tor2, otz[l] = rad[i] * o.tor3;

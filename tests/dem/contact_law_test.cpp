@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <random>
 
 #include "dem/contact_law.hpp"
 
@@ -102,6 +104,57 @@ TEST(ContactLaw, WallIsThePairLawWithZeroRadiusAndItsOwnMass) {
   const Result res = evaluate(p, g, 0.5, 1.0, 0, 0, -0.1, wr.x, wr.y, wr.z, s, true);
   EXPECT_NEAR(res.fz, p.kn * 0.01 + 1.0 * p.gamma_n * 0.1, 1e-9);
   EXPECT_DOUBLE_EQ(effective_mass(1, 1), 0.5);
+}
+
+// The evaluator's two lane types on the same states: the Scalar form's
+// early exits (no contact, below the Coulomb limit) must not change a bit
+// of what the branch-free Lane form (the vector kernels') computes. States
+// drawn to cover open pairs, sticking and sliding contacts, zero histories,
+// setup calls and walls.
+template <bool Update>
+void expect_lane_types_agree(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Params q{1e5, 2e4, 50, 25, 0.4, 1e-4};
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  int sliding = 0, sticking = 0, open = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const double r = 0.985 + 0.02 * (0.5 + 0.5 * u(rng));  // about a third open
+    const double nx = u(rng), ny = u(rng), nz = u(rng);
+    const double nn = std::sqrt(nx * nx + ny * ny + nz * nz);
+    const double dx = r * nx / nn, dy = r * ny / nn, dz = r * nz / nn;
+    const double hist = k % 7 == 0 ? 0.0 : 1e-3;
+    const Vec s0{hist * u(rng), hist * u(rng), hist * u(rng)};
+    const Vec vr{u(rng), u(rng), u(rng)}, wi{u(rng), u(rng), u(rng)}, wj{u(rng), u(rng), u(rng)};
+    Vec sa = s0, sb = s0;
+    const Result a = pair_contact<Scalar, Update>(q, dx, dy, dz, 0.5, 0.5, 0.5, vr, wi, wj, sa);
+    const Result b = pair_contact<Lane, Update>(q, dx, dy, dz, 0.5, 0.5, 0.5, vr, wi, wj, sb);
+    ASSERT_EQ(a.touching, b.touching) << k;
+    ASSERT_EQ(a.sliding, b.sliding) << k;
+    for (auto [x, y] : {std::pair{a.fx, b.fx}, {a.fy, b.fy}, {a.fz, b.fz}, {a.tor1, b.tor1},
+                        {a.tor2, b.tor2}, {a.tor3, b.tor3}, {sa.x, sb.x}, {sa.y, sb.y},
+                        {sa.z, sb.z}})
+      ASSERT_TRUE(same(x, y)) << "state " << k << ": " << x << " vs " << y;
+    Vec wa = s0, wb = s0;
+    const Result c = wall_contact<Scalar, Update>(q, 0, 0, dz, 0.5, 1.0, vr, wi, wa);
+    const Result d = wall_contact<Lane, Update>(q, 0, 0, dz, 0.5, 1.0, vr, wi, wb);
+    ASSERT_EQ(c.touching, d.touching) << k;
+    for (auto [x, y] : {std::pair{c.fx, d.fx}, {c.fz, d.fz}, {c.tor2, d.tor2}, {wa.x, wb.x},
+                        {wa.z, wb.z}})
+      ASSERT_TRUE(same(x, y)) << "wall state " << k;
+    open += !a.touching;
+    sliding += a.sliding;
+    sticking += a.touching && !a.sliding;
+  }
+  // The draw reached every branch.
+  EXPECT_GT(open, 1000);
+  EXPECT_GT(sliding, 200);
+  EXPECT_GT(sticking, 1000);
+}
+
+TEST(ContactLaw, ScalarAndLaneFormsGiveTheSameBits) {
+  std::mt19937_64 rng(12345);
+  expect_lane_types_agree<true>(rng);
+  expect_lane_types_agree<false>(rng);
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ std::optional<double> summary_seconds(const json& j) {
 }
 
 // Every string or number under a key naming a version, from a stage summary.
-void collect_versions(const json& j, const std::string& prefix, json& out) {
+void collect_versions(const json& j, const std::string& prefix, std::map<std::string, json>& out) {
   if (!j.is_object()) return;
   for (auto it = j.begin(); it != j.end(); ++it) {
     const bool named = it.key().find("version") != std::string::npos || it.key() == "reference";
@@ -148,8 +148,10 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   for (const auto& g : cg::requested_grids(scene.cg, scene.dem)) layout.grid_points[g.name] = g.size();
   // The base's wall map (base_force.csv) is on the base grid whether or not cg.base asks for its stress.
   layout.grid_points["base"] = cg::horizontal_plane("base", 0.0, d.lx, d.ly, scene.cg.spacing).size();
-  json timings = json::object(), versions = json::object(), labels = json::object(), constants = json::object();
+  compare::RunRecord run;
+  compare::PartClock clock;
   compare::ComparisonInput input;
+  std::optional<compare::PartClock::Scope> reading(std::in_place, &clock, "reading");
   try {
     input = compare::read_comparison_input(layout, s);
     for (const std::string& stage : {std::string("dem"), std::string("cg"), std::string("fem"),
@@ -157,20 +159,23 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
       const fs::path summary = dir / stage / "summary.json";
       if (!fs::exists(summary)) continue;
       const json j = compare::read_json(summary.string());
-      if (auto secs = summary_seconds(j)) timings[stage] = *secs;
-      collect_versions(j, stage, versions);
-      if (j.contains("material") && j["material"].is_string()) labels[stage] = j["material"];
+      if (auto secs = summary_seconds(j)) run.timings_seconds.stages[stage] = *secs;
+      collect_versions(j, stage, run.versions);
+      if (j.contains("material") && j["material"].is_string()) run.fem_labels[stage] = j["material"];
       // Which elastic constants each FEM variant solved with, and why (the lattice's kt).
-      if (j.contains("C11")) {
-        json c = {{"material", j.value("material", "")}, {"C11", j["C11"]}, {"C12", j["C12"]}, {"C44", j["C44"]}};
-        if (j.contains("lattice")) c["lattice"] = j["lattice"];
-        constants[stage] = c;
+      const auto number = [&](const char* k) { return j.contains(k) && j[k].is_number(); };
+      if (number("C11") && number("C12") && number("C44")) {
+        compare::FemConstants c{
+            j.contains("material") && j["material"].is_string() ? j["material"].get<std::string>() : "",
+            j["C11"].get<double>(), j["C12"].get<double>(), j["C44"].get<double>(), std::nullopt};
+        if (j.contains("lattice")) c.lattice = j["lattice"];
+        run.fem_constants[stage] = c;
       }
     }
   } catch (const compare::InputFileError& e) {
     throw UsageError(e.what());
   }
-  for (const auto& [stage, secs] : times) timings[stage] = secs;
+  for (const auto& [stage, secs] : times) run.timings_seconds.stages[stage] = secs;
   // The DEM's own displacements: particle centres near the central slice.
   std::optional<compare::OutputTable> dem_u;
   if (!input.slice_displacement.count("dem")) {
@@ -182,13 +187,15 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
     }
   }
 
+  reading.reset();
   compare::ComparisonResult result;
   try {
-    result = compare::run_comparison(input);
+    result = compare::run_comparison(input, &clock);
   } catch (const std::invalid_argument& e) {
     throw RunFailure(std::string("comparison: ") + e.what());
   }
   if (dem_u) result.tables.push_back(*dem_u);
+  std::map<std::string, json>& versions = run.versions;
   versions["cvd"] = build_version();
   versions["deal.II"] = compare::dealii_version;
   if (FILE* p = popen((std::string(build::gmsh) + " --version 2>&1").c_str(), "r")) {
@@ -203,60 +210,57 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   versions["compiler"] = __VERSION__;
   versions["nlohmann_json"] = fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
                                           NLOHMANN_JSON_VERSION_PATCH);
-  timings["compare"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  json scene_info = {{"name", scene.name},
-                     {"source", scene.source},
-                     {"particles", d.particles},
-                     {"box", {{"nx", scene.dem.box.nx}, {"ny", scene.dem.box.ny}, {"layers", scene.dem.box.layers},
-                              {"lx", d.lx}, {"ly", d.ly}}},
-                     {"top_centre_height", d.top_height},
-                     {"load_force", scene.dem.load.force},
-                     {"load_particles", scene.dem.load.particles},
-                     {"mu", scene.dem.contact.mu},
-                     {"mu_base", scene.dem.wall[0].mu},
-                     {"kn", scene.dem.contact.kn},
-                     {"kt", scene.dem.contact.kt},
-                     {"t_c_pair", d.t_c_pair},
-                     {"restitution_pair", d.e_pair},
-                     {"dt", d.dt},
-                     {"fem_nu", scene.fem.poisson_ratio},
-                     {"cg_omega", scene.cg.omega}};
-  if (result.fitted_nu) scene_info["fitted_nu"] = *result.fitted_nu;
+  run.timings_seconds.stages["compare"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.scene = {scene.name,
+               scene.source,
+               d.particles,
+               {scene.dem.box.nx, scene.dem.box.ny, scene.dem.box.layers, d.lx, d.ly},
+               d.top_height,
+               scene.dem.load.force,
+               scene.dem.load.particles,
+               scene.dem.contact.mu,
+               scene.dem.wall[0].mu,
+               scene.dem.contact.kn,
+               scene.dem.contact.kt,
+               d.t_c_pair,
+               d.e_pair,
+               d.dt,
+               scene.fem.poisson_ratio,
+               scene.cg.omega,
+               result.fitted_nu};
   // The solids fitted in the box (cvd fit), where that stage ran.
-  std::optional<json> fitted_in_box;
   if (const fs::path f = dir / "fit" / "summary.json"; fs::exists(f)) {
     try {
-      fitted_in_box = compare::read_json(f.string());
+      run.fitted_in_box = compare::read_json(f.string());
     } catch (const compare::InputFileError& e) {
       throw UsageError(e.what());
     }
   }
-  json extra = {{"scene", scene_info}, {"timings_seconds", timings}, {"versions", versions},
-                {"fem_labels", labels}, {"fem_constants", constants}};
-  if (fitted_in_box) extra["fitted_in_box"] = *fitted_in_box;
   // Whether the fitted nu made the fem_fitted variant, and why not.
   if (result.fitted_nu) {
     const std::string refusal = fitted_nu_refusal(*result.fitted_nu);
-    json f = {{"fitted_nu", *result.fitted_nu}, {"run", fs::exists(dir / "fem_fitted" / "summary.json")}};
-    if (!refusal.empty()) f["skipped_because"] = refusal;
-    extra["fem_fitted"] = f;
+    run.fem_fitted = compare::FemFittedRecord{*result.fitted_nu, fs::exists(dir / "fem_fitted" / "summary.json"),
+                                              std::nullopt};
+    if (!refusal.empty()) run.fem_fitted->skipped_because = refusal;
   }
-  compare::write_comparison(dir.string(), result, extra);
+  compare::write_comparison(dir.string(), result, run, &clock);
 }
 
 json force_sweep_summary(const std::vector<std::string>& dirs, double tolerance) {
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> series;
   json runs = json::array();
   for (const std::string& d : dirs) {
-    const json m = compare::read_json((fs::path(d) / "compare" / "metrics.json").string());
-    const double applied = m.at("settings").at("force").get<double>();
+    const compare::ComparisonMetrics m =
+        compare::read_metrics((fs::path(d) / "compare" / "metrics.json").string()).comparison;
+    const double applied = m.settings.force;
     json run = {{"dir", d}, {"force", applied}};
-    for (auto it = m["plane"]["sources"].begin(); it != m["plane"]["sources"].end(); ++it) {
-      const double fb = it.value().at("fitted_force").get<double>();
-      series[it.key()].first.push_back(applied);
-      series[it.key()].second.push_back(fb);
-      run[it.key()] = fb / applied;
-    }
+    if (m.plane.sources)
+      for (const auto& [source, metrics] : *m.plane.sources) {
+        const double fb = metrics.profile.fitted_force;
+        series[source].first.push_back(applied);
+        series[source].second.push_back(fb);
+        run[source] = fb / applied;
+      }
     runs.push_back(run);
   }
   json regimes = json::object();

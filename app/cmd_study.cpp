@@ -35,6 +35,7 @@
 #include "app/study_cost.hpp"
 #include "app/toml_section.hpp"
 #include "build_info.hpp"
+#include "compare/metrics.hpp"
 #include "compare/run_dir_io.hpp"
 #include "dem/derived.hpp"
 #include "demo_scene.hpp"
@@ -62,7 +63,8 @@ struct Study {
 };
 
 std::string value_text(const toml::node& v) {
-  if (v.is_floating_point()) return fmt::format("{}", v.value_or(0.0));  // shortest round trip: 0.1, not 0.10000000000000001
+  if (v.is_floating_point())
+    return fmt::format("{}", v.value_or(0.0));  // shortest round trip: 0.1, not 0.10000000000000001
   std::ostringstream o;
   v.visit([&](const auto& x) { o << x; });
   std::string t = o.str();
@@ -191,28 +193,27 @@ std::string run_dir_name(const std::string& key, const StudyRun& r) {
   std::string name = key + "_";
   for (char& c : name)
     if (c == '.') c = '_';
-  for (char c : r.value_text) name += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' ? c : '_';
+  for (char c : r.value_text)
+    name += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' ? c : '_';
   return name;
 }
 
 // The per-run numbers of docs/model.md §8 from a run's metrics.json: per source
 // (dem, fem, ...) width, width ratio, F_B/F_app, shape class and dip, misfits.
-nlohmann::json run_metrics(const nlohmann::json& m) {
+nlohmann::json run_metrics(const compare::PlaneMetrics& plane) {
   nlohmann::json out = nlohmann::json::object();
-  const nlohmann::json& plane = m.at("plane");
-  for (auto it = plane.at("sources").begin(); it != plane.at("sources").end(); ++it) {
-    const nlohmann::json& src = it.value();
-    nlohmann::json one = {{"fwhm", src.value("fwhm", nlohmann::json())},
-                          {"width_ratio", src.value("width_ratio", nlohmann::json())},
-                          {"width_ratio_formula", src.value("width_ratio_formula", nlohmann::json())},
-                          {"fitted_force_over_applied", src.value("fitted_force_over_applied", nlohmann::json())},
-                          {"misfit", src.value("misfit", nlohmann::json::object())}};
-    if (src.contains("shape")) {
-      one["shape_class"] = src["shape"].value("class", "");
-      one["dip"] = src["shape"].value("dip", 0.0);
+  auto nullable = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
+  if (plane.sources)
+    for (const auto& [source, src] : *plane.sources) {
+      const compare::ProfileMetrics& p = src.profile;
+      out[source] = {{"fwhm", nullable(p.fwhm)},
+                     {"width_ratio", nullable(p.width_ratio)},
+                     {"width_ratio_formula", nullable(p.width_ratio_formula)},
+                     {"fitted_force_over_applied", p.fitted_force_over_applied},
+                     {"misfit", src.misfit ? nlohmann::json(*src.misfit) : nlohmann::json::object()},
+                     {"shape_class", compare::to_string(p.shape.shape)},
+                     {"dip", p.shape.dip}};
     }
-    out[it.key()] = one;
-  }
   return out;
 }
 
@@ -242,9 +243,12 @@ bool keep_run(const Scene& scene, const fs::path& run_dir, std::string* why) {
   }
   std::string version;
   try {
-    version = compare::read_json(metrics.string()).at("versions").at("cvd").get<std::string>();
-  } catch (const std::exception&) {
-    return *why = "no recorded cvd version", false;
+    const compare::RunRecord run = compare::read_metrics(metrics.string()).run;
+    const auto v = run.versions.find("cvd");
+    if (v == run.versions.end() || !v->second.is_string()) return *why = "no recorded cvd version", false;
+    version = v->second.get<std::string>();
+  } catch (const compare::InputFileError&) {
+    return *why = "its metrics.json does not read as this version's", false;
   }
   if (version != build_version())
     return *why = fmt::format("made by cvd {}, this is cvd {}", version, build_version()), false;
@@ -254,13 +258,7 @@ bool keep_run(const Scene& scene, const fs::path& run_dir, std::string* why) {
 
 // The seconds each stage of a run took, as its compare/metrics.json recorded
 // them (the stages' summary.json figures and the pipeline's wall times).
-nlohmann::json run_seconds(const nlohmann::json& metrics) {
-  nlohmann::json out = nlohmann::json::object();
-  if (!metrics.contains("timings_seconds") || !metrics["timings_seconds"].is_object()) return out;
-  for (auto it = metrics["timings_seconds"].begin(); it != metrics["timings_seconds"].end(); ++it)
-    if (it.value().is_number()) out[it.key()] = it.value();
-  return out;
-}
+nlohmann::json run_seconds(const compare::RunRecord& run) { return run.timings_seconds.stages; }
 
 // The page: DIR/study.html from DIR/study.json (compare/study_report.py, embedded).
 int run_study_page(const fs::path& dir) {
@@ -276,13 +274,14 @@ int run_study_page(const fs::path& dir) {
 }
 
 bool registered = register_command(
-    {"study", "A sweep of one scene key (e.g. load.force, contact.mu, box.n): one run per value, metrics, study.html", 6,
-     [](CLI::App& sub) -> std::function<int()> {
+    {"study", "A sweep of one scene key (e.g. load.force, contact.mu, box.n): one run per value, metrics, study.html",
+     6, [](CLI::App& sub) -> std::function<int()> {
        auto file = std::make_shared<std::string>();
        auto out = std::make_shared<std::string>();
        auto np = std::make_shared<int>(1);
        auto dry_run = std::make_shared<bool>(false);
-       sub.add_option("study", *file, "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem)")->required();
+       sub.add_option("study", *file, "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem)")
+           ->required();
        sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>)")
            ->check(output_directory());
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
@@ -306,10 +305,11 @@ bool registered = register_command(
              // A force sweep settles once (below): the later runs only respond.
              const RunCost c = estimate_run_cost(r.scene, !(study.key == "load.force" && &r != &study.runs.front()));
              total += c.total();
-             fmt::print("study: {} = {} -> {} ({} particles, {}, estimated {:.3g} s: dem {:.3g}, cg {:.3g}, fem {:.3g}, "
-                        "other {:.3g})\n",
-                        study.key, r.value_text, run_dir.string(), dem::derive(r.scene.dem).particles,
-                        route_name(r.scene.dem.protocol.route), c.total(), c.dem, c.cg, c.fem, c.fixed);
+             fmt::print(
+                 "study: {} = {} -> {} ({} particles, {}, estimated {:.3g} s: dem {:.3g}, cg {:.3g}, fem {:.3g}, "
+                 "other {:.3g})\n",
+                 study.key, r.value_text, run_dir.string(), dem::derive(r.scene.dem).particles,
+                 route_name(r.scene.dem.protocol.route), c.total(), c.dem, c.cg, c.fem, c.fixed);
            }
            fmt::print("study: {} runs ({} kept), estimated {:.3g} s in all ({:.2g} h) with the page\n",
                       study.runs.size(), kept_runs, total, total / 3600);
@@ -368,9 +368,14 @@ bool registered = register_command(
            nlohmann::json& run = summary["runs"][k];
            const StudyRun& r = study.runs[k];
            run["value"] = r.value;
-           const nlohmann::json m = compare::read_json((fs::path(runs[k]) / "compare" / "metrics.json").string());
-           run["metrics"] = run_metrics(m);
-           run["seconds"] = run_seconds(m);
+           compare::MetricsFile m;
+           try {
+             m = compare::read_metrics((fs::path(runs[k]) / "compare" / "metrics.json").string());
+           } catch (const compare::InputFileError& e) {
+             throw UsageError(e.what());
+           }
+           run["metrics"] = run_metrics(m.comparison.plane);
+           run["seconds"] = run_seconds(m.run);
            for (auto it = run["seconds"].begin(); it != run["seconds"].end(); ++it)
              summary["seconds"][it.key()] = summary["seconds"].value(it.key(), 0.0) + it.value().get<double>();
            // Why the DEM stage took another route than asked (a linear
@@ -379,7 +384,7 @@ bool registered = register_command(
                compare::read_json((fs::path(runs[k]) / "dem" / "summary.json").string());
            run["dem_route_reason"] = dem_summary.value("route_reason", std::string());
            run["profile"] = (fs::path(run_dir_name(study.key, r)) / "compare" /
-                             ("profile_" + m.at("plane").at("plane").get<std::string>() + "_dem.csv"))
+                             ("profile_" + m.comparison.plane.plane + "_dem.csv"))
                                 .string();
          }
          summary["sweep"] = study.key;

@@ -1,10 +1,8 @@
 #pragma once
 // The comparison of one run (docs/model.md §8): every measured map set beside
 // its references, like with like, and every number of compare/metrics.json.
-// Typed inputs (the app layer reads the files), results as a JSON value plus
-// the reference fields the report draws.
-#include <nlohmann/json.hpp>
-
+// Typed inputs (the app layer reads the files); typed results
+// (compare/metrics.hpp) plus the reference fields the report draws.
 #include <array>
 #include <map>
 #include <optional>
@@ -15,6 +13,7 @@
 #include "compare/config.hpp"
 #include "compare/fit.hpp"
 #include "compare/layer.hpp"
+#include "compare/metrics.hpp"
 #include "compare/profile.hpp"
 
 namespace cvd::compare {
@@ -86,11 +85,14 @@ struct OutputTable {
 };
 
 struct ComparisonResult {
-  nlohmann::json metrics;
+  ComparisonMetrics metrics;
   std::vector<OutputTable> tables;
   std::optional<double> fitted_nu;  // from the DEM displacements, else from the FEM
 };
 
-ComparisonResult run_comparison(const ComparisonInput& input);
+// With a clock, the seconds of its parts are counted on it (compare/part_clock.hpp:
+// references, kernel_averaging, profiles, fits).
+class PartClock;
+ComparisonResult run_comparison(const ComparisonInput& input, PartClock* clock = nullptr);
 
 }  // namespace cvd::compare

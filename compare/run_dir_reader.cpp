@@ -134,7 +134,8 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
     const Table bt =
         read_table_one_of((fd / "base_traction.csv").string(), base_traction_headers);
     in.base_force.fem[v] = ScalarMap{bt.column("x"), bt.column("y"), bt.column("t_z")};
-    if (bt.columns.size() == 4) in.base_force.fem_reactions[v] = PointForces{bt.column("x"), bt.column("y"), bt.column("f_z")};
+    if (bt.columns.size() == 4)
+      in.base_force.fem_reactions[v] = PointForces{bt.column("x"), bt.column("y"), bt.column("f_z")};
     in.slice_displacement[v] =
         displacements(read_table((fd / "slice_y0_displacement.csv").string(), displacement_columns));
     if (L.side_walls)
@@ -146,7 +147,8 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
         side.fem_normal_mean[v] = normal;
         if (const auto r = support_reaction(fd / "summary.json", side.name.substr(5))) side.fem_reaction[v] = *r;
         if (vals.size() != side.z.size())
-          throw InputFileError(fmt::format("{}: {} points, the CG wall map has {}", t.path, vals.size(), side.z.size()));
+          throw InputFileError(
+              fmt::format("{}: {} points, the CG wall map has {}", t.path, vals.size(), side.z.size()));
         side.fem[v] = vals;
         const fs::path side_smoothed = fd / ("smoothed_" + side.name + ".csv");
         if (fs::exists(side_smoothed)) {
@@ -154,7 +156,8 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
           side_values(ts, side.name, nullptr, nullptr, nullptr, nullptr, vals, &normal);
           side.fem_smoothed_normal_mean[v] = normal;
           if (vals.size() != side.z.size())
-            throw InputFileError(fmt::format("{}: {} points, the CG wall map has {}", ts.path, vals.size(), side.z.size()));
+            throw InputFileError(
+                fmt::format("{}: {} points, the CG wall map has {}", ts.path, vals.size(), side.z.size()));
           side.fem_smoothed[v] = vals;
         }
       }
@@ -162,18 +165,20 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
   return in;
 }
 
-void write_comparison(const std::string& dir, const ComparisonResult& r, const nlohmann::json& extra) {
+void write_comparison(const std::string& dir, const ComparisonResult& r, RunRecord run, PartClock* clock) {
   const fs::path out = fs::path(dir) / "compare";
   fs::create_directories(out);
-  nlohmann::json files = nlohmann::json::object();
-  for (const OutputTable& t : r.tables) {
-    write_table((out / (t.name + ".csv")).string(), t.columns, t.data);
-    files[t.name] = {{"path", "compare/" + t.name + ".csv"}, {"columns", t.columns}};
+  std::map<std::string, TableFile> files;
+  {
+    const PartClock::Scope writing(clock, "writing");
+    for (const OutputTable& t : r.tables) {
+      write_table((out / (t.name + ".csv")).string(), t.columns, t.data);
+      files[t.name] = {"compare/" + t.name + ".csv", t.columns};
+    }
   }
-  nlohmann::json m = r.metrics;
-  for (auto it = extra.begin(); it != extra.end(); ++it) m[it.key()] = it.value();
-  m["files"] = files;
-  write_text_atomically((out / "metrics.json").string(), m.dump(2) + "\n");
+  if (clock) run.timings_seconds.compare_parts = clock->seconds();
+  const MetricsFile m{r.metrics, std::move(run), std::move(files)};
+  write_text_atomically((out / "metrics.json").string(), nlohmann::json(m).dump(2) + "\n");
 }
 
 }  // namespace cvd::compare

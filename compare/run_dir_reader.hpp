@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "compare/comparison.hpp"
+#include "compare/part_clock.hpp"
 
 namespace cvd::compare {
 
@@ -33,6 +34,10 @@ ComparisonInput read_comparison_input(const RunDirLayout& layout, const Comparis
 
 // Writes DIR/compare/<table>.csv for every table and DIR/compare/metrics.json
 // (each under a temporary name, then renamed; metrics last).
-void write_comparison(const std::string& dir, const ComparisonResult& result, const nlohmann::json& extra);
+// Writes the tables and then metrics.json; with a clock, the tables' writing
+// is counted as its part "writing" and every part's seconds go into
+// timings_seconds.compare_parts.
+void write_comparison(const std::string& dir, const ComparisonResult& result, RunRecord run,
+                      PartClock* clock = nullptr);
 
 }  // namespace cvd::compare

@@ -24,7 +24,7 @@ gtest_discover_tests(cvd_compare_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEO
 
 # `cvd run` end to end on a tiny scene (needs the DEM, CG and FEM stages).
 add_executable(cvd_compare_pipeline_tests run_pipeline_test.cpp)
-target_link_libraries(cvd_compare_pipeline_tests PRIVATE cvd_scene cvd_dem nlohmann_json::nlohmann_json GTest::gtest_main
+target_link_libraries(cvd_compare_pipeline_tests PRIVATE cvd_scene cvd_dem cvd_compare nlohmann_json::nlohmann_json GTest::gtest_main
                       cvd_warnings)
 target_compile_definitions(cvd_compare_pipeline_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 add_dependencies(cvd_compare_pipeline_tests cvd)

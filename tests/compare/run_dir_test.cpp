@@ -13,6 +13,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "compare/metrics.hpp"
+#include "compare/run_dir_io.hpp"
+#include "metrics_schema.hpp"
 #include "synthetic_run.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -74,7 +77,8 @@ TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
   EXPECT_NEAR(src["fem"]["width_ratio"].get<double>(), 1.0, 1e-6);
   EXPECT_NEAR(src["fem"]["misfit"]["boussinesq"]["relative_l2"].get<double>(), 0.0, 1e-6);
   EXPECT_NEAR(src["fem_lattice"]["fitted_force_over_applied"].get<double>(), truth_.lattice_factor, 1e-6);
-  EXPECT_NEAR(src["fem_lattice"]["misfit"]["boussinesq"]["relative_max"].get<double>(), 1 - truth_.lattice_factor, 1e-6);
+  EXPECT_NEAR(src["fem_lattice"]["misfit"]["boussinesq"]["relative_max"].get<double>(), 1 - truth_.lattice_factor,
+              1e-6);
   // The point field's interpolated width against 2 H sqrt(2^(2/5) - 1).
   EXPECT_NEAR(src["fem"]["width_ratio_formula"].get<double>(), 1.0, 1e-3);
   EXPECT_EQ(src["fem"]["shape"]["class"], "one-peak");
@@ -293,13 +297,68 @@ TEST_F(RunDirectory, CorruptComparisonFilesStopTheReport) {
   EXPECT_NE(r.output.find((d / "compare" / "metrics.json").string()), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "report.html"));
   // Metrics intact but one of the tables it lists emptied.
-  fs::copy_file(dir_ / "compare" / "metrics.json", d / "compare" / "metrics.json", fs::copy_options::overwrite_existing);
+  fs::copy_file(dir_ / "compare" / "metrics.json", d / "compare" / "metrics.json",
+                fs::copy_options::overwrite_existing);
   std::ofstream(d / "compare" / "profile_base_dem.csv") << "";
   r = run(cvd() + " report " + d.string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("profile_base_dem.csv"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "report.html"));
   fs::remove_all(d);
+}
+
+// metrics.json read through the records (compare/metrics.hpp) and written
+// again gives the file back key for key: every key the comparison writes is
+// one the records hold, and none is dropped or changed on the way.
+TEST_F(RunDirectory, MetricsReadBackThroughTheRecordsKeyForKey) {
+  ASSERT_EQ(compare_.status, 0) << compare_.output;
+  const fs::path path = dir_ / "compare" / "metrics.json";
+  const json original = json::parse(read_file(path));
+  const MetricsFile m = read_metrics(path.string());
+  EXPECT_EQ(json::parse(json(m).dump()), original);
+  // Typed values are the file's.
+  EXPECT_EQ(m.comparison.settings.force, original["settings"]["force"].get<double>());
+  ASSERT_TRUE(m.comparison.plane.sources.has_value());
+  EXPECT_EQ(m.comparison.plane.sources->at("dem").profile.fitted_force_over_applied,
+            original["plane"]["sources"]["dem"]["fitted_force_over_applied"].get<double>());
+}
+
+// Every key of the file is in docs/comparison.md's table (read from the document).
+TEST_F(RunDirectory, EveryMetricsKeyIsDocumented) {
+  ASSERT_EQ(compare_.status, 0) << compare_.output;
+  const auto doc = testing::documented_metrics_keys(std::string(CVD_SOURCE_DIR) + "/docs/comparison.md");
+  ASSERT_GT(doc.size(), 50u);
+  const json m = json::parse(read_file(dir_ / "compare" / "metrics.json"));
+  const auto missing = testing::undocumented_metrics_keys(m, doc);
+  std::string list;
+  for (const auto& k : missing) list += k + "\n";
+  EXPECT_TRUE(missing.empty()) << "undocumented keys:\n" << list;
+}
+
+// A key of the wrong type or missing is named with its path.
+TEST_F(RunDirectory, MetricsOfAnotherSchemaNameTheKey) {
+  ASSERT_EQ(compare_.status, 0) << compare_.output;
+  json m = json::parse(read_file(dir_ / "compare" / "metrics.json"));
+  const fs::path bad = fresh_dir("bad_metrics");
+  fs::create_directories(bad);
+  m["plane"]["sources"]["dem"]["fitted_force"] = "large";
+  std::ofstream(bad / "metrics.json") << m.dump();
+  try {
+    read_metrics((bad / "metrics.json").string());
+    ADD_FAILURE() << "a string fitted_force was read";
+  } catch (const InputFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("plane.sources.dem.fitted_force"), std::string::npos) << e.what();
+  }
+  m["plane"]["sources"]["dem"].erase("fitted_force");
+  m["settings"].erase("omega");
+  std::ofstream(bad / "metrics.json") << m.dump();
+  try {
+    read_metrics((bad / "metrics.json").string());
+    ADD_FAILURE() << "a file without settings.omega was read";
+  } catch (const InputFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("settings.omega"), std::string::npos) << e.what();
+  }
+  fs::remove_all(bad);
 }
 
 }  // namespace

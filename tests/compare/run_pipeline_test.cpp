@@ -19,6 +19,8 @@
 #include "dem/packing.hpp"
 #include "dem/protocol.hpp"
 #include "dem/snapshot_io.hpp"
+#include "compare/metrics.hpp"
+#include "metrics_schema.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace {
@@ -87,6 +89,17 @@ TEST(RunPipeline, TinySceneProducesTheWholeRunDirectory) {
   EXPECT_TRUE(fs::exists(dir / "fem" / "smoothed_side_xlo.csv"));
   EXPECT_FALSE(fs::exists(dir / "fem" / "smoothed_slice_y0.csv"));  // a slice inside the box, not a wall
   EXPECT_TRUE(m["side_walls"]["side_xlo"]["fem"]["smoothed_3d"]["dem_misfit"].is_object()) << m["side_walls"].dump();
+  // A whole pipeline's metrics: every key documented (docs/comparison.md's
+  // table), and read back through the records key for key.
+  {
+    const auto doc =
+        cvd::compare::testing::documented_metrics_keys(std::string(CVD_SOURCE_DIR) + "/docs/comparison.md");
+    std::string list;
+    for (const auto& k : cvd::compare::testing::undocumented_metrics_keys(m, doc)) list += k + "\n";
+    EXPECT_TRUE(list.empty()) << "undocumented keys:\n" << list;
+    const cvd::compare::MetricsFile typed = cvd::compare::read_metrics((dir / "compare" / "metrics.json").string());
+    EXPECT_EQ(nlohmann::json::parse(nlohmann::json(typed).dump()), m);
+  }
 
   // Run again: everything is reused (the snapshots are not rewritten).
   const auto stamp = fs::last_write_time(dir / "dem" / "final.snap");

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "compare/quadrature.hpp"
+#include "dem/cg/gaussian_kernel.hpp"
 
 namespace cvd::compare {
 namespace {
@@ -65,7 +66,7 @@ double reflect(double v, double lo, double hi) { return v < lo ? 2 * lo - v : (v
 double plane_kernel_weight(const PlaneKernel& k, double r2) {
   const double w2 = k.omega * k.omega, radius = k.cutoff * k.omega;
   if (!(r2 < radius * radius)) return 0.0;
-  return std::exp(-r2 / w2) / (pi * w2 * (1.0 - std::exp(-k.cutoff * k.cutoff)));
+  return cg::gaussian::norm_2d(k.omega, k.cutoff) * std::exp(-r2 / w2);
 }
 
 ScalarMap smooth_point_forces(const ScalarMap& points, const PointForces& sources, const PlaneKernel& k) {

@@ -4,7 +4,8 @@
 //
 // cg/base_force.csv is the base's wall-contact forces smoothed IN THE PLANE
 // (dem/cg/wall_force.cpp) with
-//   phi_2(R) = exp(-R^2/w^2) / (pi w^2 (1 - exp(-c^2))),  |R| < c w,
+//   phi_2(R) = exp(-R^2/w^2) / (pi w^2 (1 - exp(-c^2))),  |R| < c w
+// (dem/cg/gaussian_kernel.hpp norm_2d),
 // (c = cutoff in units of w), each source mirrored across the four edges of
 // the map (the box walls) once, so that no force leaks out of the base: the
 // map at p is  sum_n f_n K(p, x_n),  K(p, x) = sum over the images x' of x of

@@ -5,12 +5,11 @@
 #include <stdexcept>
 
 #include "compare/quadrature.hpp"
+#include "dem/cg/gaussian_kernel.hpp"
 #include "compare/radial_table.hpp"
 
 namespace cvd::compare {
 namespace {
-constexpr double pi = 3.14159265358979323846;
-
 std::vector<double> unique_sorted(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   std::vector<double> out;
@@ -50,8 +49,7 @@ std::vector<double> kernel_average(const UniformGrid& g, const DepthNodes& nodes
   for (const auto& p : planes)
     if (p.size() != n) throw std::invalid_argument("kernel_average: a plane does not fill the grid");
   const double radius = c * w;
-  const double mass = std::erf(c) - 2 * c / std::sqrt(pi) * std::exp(-c * c);
-  const double norm = 1.0 / (std::pow(pi, 1.5) * w * w * w * mass);
+  const double norm = cg::gaussian::norm_3d(w, c);
   // Trapezoid weights: half on the wall rows and columns.
   auto edge = [](int i, int m) { return (i == 0 || i == m - 1) && m > 1 ? 0.5 : 1.0; };
   std::vector<double> out(n, 0.0), weighted(n);
@@ -143,6 +141,7 @@ std::optional<ScalarMap> smooth_in_plane(const ScalarMap& m, double w) {
     grid[static_cast<std::size_t>(where[k])] = m.value[k];
   }
   // 1-D factor exp(-x^2/w^2)/(sqrt(pi) w), times the node spacing (trapezoid weights).
+  const double norm = cg::gaussian::norm_1d(w);
   auto pass = [&](const std::vector<double>& axis, std::vector<double>& data, bool along_x) {
     std::vector<double> out(data.size(), 0.0);
     const std::size_t n = axis.size();
@@ -158,7 +157,7 @@ std::optional<ScalarMap> smooth_in_plane(const ScalarMap& m, double w) {
         for (std::size_t b = b0; b < b1; ++b) {
           const double d = axis[b] - axis[a];
           const std::size_t idx = along_x ? b + nx * line : line + nx * b;
-          s += weight[b] * std::exp(-d * d / (w * w)) / (std::sqrt(pi) * w) * data[idx];
+          s += weight[b] * std::exp(-d * d / (w * w)) * norm * data[idx];
         }
         out[along_x ? a + nx * line : line + nx * a] = s;
       }

@@ -15,9 +15,9 @@ namespace cvd::compare {
 
 // ---- The full 3-D kernel average (like with like for the DEM) ----------
 // The DEM's coarse-grained field at x is integral phi(x - y) sigma(y) dy over
-// the material, with the CG kernel (dem/cg/kernel.hpp)
-//   phi(R) = exp(-|R|^2/w^2) / (pi^(3/2) w^3 m(c)),  |R| < c w,
-//   m(c) = erf(c) - (2c/sqrt(pi)) e^{-c^2}  (its mass inside the sphere),
+// the material, with the CG kernel (dem/cg/gaussian_kernel.hpp, docs/model.md §6)
+//   phi(R) = exp(-|R|^2/w^2) / (pi^(3/2) w^3 M3(c)),  |R| < c w,
+//   M3(c) = erf(c) - (2c/sqrt(pi)) e^{-c^2}  (its mass inside the sphere),
 // renormalised once over the whole sphere, so that where the sphere pokes
 // out of the packing (below the base, above the top) that part simply sees
 // no material. A continuum field is averaged the same way: sampled on

@@ -2,7 +2,7 @@
 // The Boussinesq field coarse-grained with the DEM kernel (docs/model.md §6-§7),
 // so that a coarse-grained DEM field is compared like with like:
 //   sigma_bar(x) = integral phi(x - y) sigma(y) dy,
-//   phi(R) = exp(-|R|^2/w^2) / (pi^(3/2) w^3),
+//   phi(R) = exp(-|R|^2/w^2) / (pi^(3/2) w^3)   (dem/cg/gaussian_kernel.hpp, untruncated here),
 // with the field taken as zero above the loaded surface (zeta < 0).
 //
 // Method: the half-space field is a Hankel integral over xi whose depth

@@ -3,9 +3,9 @@
 //
 //   phi(R) = exp(-|R|^2 / w^2) / (pi^(3/2) w^3)     (w = omega; std. deviation w/sqrt 2)
 //
-// truncated at |R| < c = cutoff * w and renormalised by its mass inside that
-// sphere, M(c) = erf(c/w) - (2/sqrt pi)(c/w) exp(-c^2/w^2), so that it still
-// integrates to one. The point term (mass, kinetic) and the line term
+// truncated at |R| < cutoff * w and renormalised by its mass inside that
+// sphere, M (dem/cg/gaussian_kernel.hpp, the one definition of the kernel's
+// normalisations), so that it still integrates to one. The point term (mass, kinetic) and the line term
 // (contact stress) use the same truncated kernel: the line integral covers
 // exactly the part of the branch that lies inside the cutoff sphere.
 #include <algorithm>
@@ -35,15 +35,12 @@ struct Kernel {
   double radius2 = 9;
   double inv_w = 1;             // 1 / w
   double inv_w2 = 1;            // 1 / w^2
-  double point_norm = 0;        // 1 / (pi^(3/2) w^3 M)
-  double line_norm = 0;         // 1 / (2 pi w^2 M)
-  double mass_inside = 1;       // M(c)
+  double point_norm = 0;        // 1 / (pi^(3/2) w^3 M): gaussian::norm_3d
+  double line_norm = 0;         // 1 / (2 pi w^2 M): gaussian::line_norm
+  double mass_inside = 1;       // M: gaussian::mass_inside_sphere
 };
 
 Kernel make_kernel(double omega, double cutoff);
-
-// Mass of the untruncated 3D kernel inside |R| < c: erf(a) - (2/sqrt pi) a exp(-a^2), a = c/w.
-double kernel_mass_inside(double omega, double radius);
 
 // phi_c(R), the truncated, renormalised kernel.
 double point_weight(const Kernel& k, const Vec3& R);

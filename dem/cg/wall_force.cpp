@@ -4,13 +4,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "dem/cg/gaussian_kernel.hpp"
 #include "dem/cg/samples.hpp"
 #include "dem/cg/scatter.hpp"
 
 namespace cvd::cg {
 namespace {
-
-constexpr double pi = 3.14159265358979323846;
 
 double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
@@ -83,7 +82,7 @@ WallMap wall_force_map(const dem::Snapshot& s, int wall, const Grid& plane, doub
   }
   // phi_2 truncated at the same radius and renormalised by its mass inside it.
   const double inv_w2 = 1.0 / (omega * omega);
-  const double norm = 1.0 / (pi * omega * omega * (1.0 - std::exp(-cutoff * cutoff)));
+  const double norm = gaussian::norm_2d(omega, cutoff);
   const double r2max = radius * radius;
   std::vector<double> out(3 * n, 0.0);
   detail::scatter<3>(

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dem/cg/coarse_grain.hpp"
+#include "dem/cg/gaussian_kernel.hpp"
 #include "dem/cg/kernel.hpp"
 #include "tests/cg/quadrature.hpp"
 
@@ -240,6 +241,29 @@ TEST(Kernel, TruncatedKernelHasUnitMass) {
         [&](double r) { return 4 * pi * r * r * point_weight(k, {r, 0, 0}); }, 0, k.radius, 1e-15);
     EXPECT_NEAR(m, 1.0, 1e-12) << "cutoff " << cutoff;
   }
+}
+
+// The one definition of the kernel's normalisations (dem/cg/gaussian_kernel.hpp):
+// each truncated kernel integrates to one over its sphere, disc or line, by
+// adaptive quadrature in the radius (4 pi r^2, 2 pi r, 2 dr), for several
+// widths and cutoffs, and the coarse-graining's Kernel carries them.
+TEST(GaussianKernel, EachNormalisationIntegratesToOne) {
+  for (double w : {0.5, 1.0, 2.5})
+    for (double c : {1.0, 2.0, 3.0}) {
+      const double R = c * w;
+      auto g = [&](double r) { return std::exp(-r * r / (w * w)); };
+      const double v3 = test::integrate([&](double r) { return 4 * pi * r * r * g(r); }, 0, R, 1e-14);
+      const double v2 = test::integrate([&](double r) { return 2 * pi * r * g(r); }, 0, R, 1e-14);
+      const double v1 = test::integrate([&](double r) { return 2 * g(r); }, 0, 40 * w, 1e-14);
+      EXPECT_NEAR(gaussian::norm_3d(w, c) * v3, 1.0, 1e-12) << w << " " << c;
+      EXPECT_NEAR(gaussian::norm_2d(w, c) * v2, 1.0, 1e-12) << w << " " << c;
+      EXPECT_NEAR(gaussian::norm_1d(w) * v1, 1.0, 1e-12) << w;
+      // The line term's factor is the point factor times sqrt(pi) w / 2 (one Gaussian direction integrated).
+      EXPECT_NEAR(gaussian::line_norm(w, c), gaussian::norm_3d(w, c) * std::sqrt(pi) * w / 2, 1e-15 * gaussian::line_norm(w, c));
+      const Kernel k = make_kernel(w, c);
+      EXPECT_EQ(k.point_norm, gaussian::norm_3d(w, c));
+      EXPECT_EQ(k.line_norm, gaussian::line_norm(w, c));
+    }
 }
 
 }  // namespace

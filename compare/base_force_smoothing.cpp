@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "compare/quadrature.hpp"
+#include "compare/radial_table.hpp"
 #include "dem/cg/gaussian_kernel.hpp"
 
 namespace cvd::compare {
@@ -92,36 +94,86 @@ ScalarMap smooth_point_forces(const ScalarMap& points, const PointForces& source
   return out;
 }
 
-ScalarMap smooth_base_field(const ScalarMap& points, const std::function<double(double, double)>& sigma,
-                            const PlaneKernel& k, int radial_nodes, int angles) {
-  const double radius = k.cutoff * k.omega;
-  if (radius > std::min(k.x_hi - k.x_lo, k.y_hi - k.y_lo))
-    throw std::invalid_argument("smooth_base_field: the kernel (c w) reaches past the opposite wall");
-  // integral_0^{cw} rho phi_2(rho) integral_0^{2pi} sigma_reflected(p + rho e_theta) dtheta drho.
-  const GaussRule& g = gauss_legendre(radial_nodes);
-  std::vector<double> rho(g.nodes.size()), weight(g.nodes.size());
-  for (std::size_t a = 0; a < g.nodes.size(); ++a) {
-    rho[a] = 0.5 * radius * (g.nodes[a] + 1);
-    weight[a] = 0.5 * radius * g.weights[a] * rho[a] * plane_kernel_weight(k, rho[a] * rho[a]) * 2 * pi / angles;
+namespace {
+
+// The polar quadrature of the base-force kernel's disc: Gauss-Legendre in
+// the radius, the trapezoid rule in the angle,
+//   integral_0^{cw} rho phi_2(rho) integral_0^{2pi} sigma(p + rho e_theta) dtheta drho.
+struct DiscRule {
+  std::vector<double> rho, weight, cs, sn;
+
+  DiscRule(const PlaneKernel& k, int radial_nodes, int angles) {
+    const double radius = k.cutoff * k.omega;
+    const GaussRule& g = gauss_legendre(radial_nodes);
+    rho.resize(g.nodes.size()), weight.resize(g.nodes.size());
+    for (std::size_t a = 0; a < g.nodes.size(); ++a) {
+      rho[a] = 0.5 * radius * (g.nodes[a] + 1);
+      weight[a] = 0.5 * radius * g.weights[a] * rho[a] * plane_kernel_weight(k, rho[a] * rho[a]) * 2 * pi / angles;
+    }
+    cs.resize(static_cast<std::size_t>(angles)), sn.resize(cs.size());
+    for (int t = 0; t < angles; ++t) {
+      // Offset by half a step: no node sits on a grid line through p.
+      const double theta = 2 * pi * (t + 0.5) / angles;
+      cs[static_cast<std::size_t>(t)] = std::cos(theta), sn[static_cast<std::size_t>(t)] = std::sin(theta);
+    }
   }
-  std::vector<double> cs(static_cast<std::size_t>(angles)), sn(cs.size());
-  for (int t = 0; t < angles; ++t) {
-    // Offset by half a step: no node sits on a grid line through p.
-    const double theta = 2 * pi * (t + 0.5) / angles;
-    cs[static_cast<std::size_t>(t)] = std::cos(theta), sn[static_cast<std::size_t>(t)] = std::sin(theta);
-  }
-  ScalarMap out{points.x, points.y, std::vector<double>(points.size(), 0.0)};
-  for (std::size_t i = 0; i < points.size(); ++i) {
+
+  // The average at (x, y) of f(node x, node y).
+  template <class F>
+  double average(double x, double y, const F& f) const {
     double sum = 0;
     for (std::size_t a = 0; a < rho.size(); ++a) {
       double ring = 0;
-      for (std::size_t t = 0; t < cs.size(); ++t)
-        ring += sigma(reflect(points.x[i] + rho[a] * cs[t], k.x_lo, k.x_hi),
-                      reflect(points.y[i] + rho[a] * sn[t], k.y_lo, k.y_hi));
+      for (std::size_t t = 0; t < cs.size(); ++t) ring += f(x + rho[a] * cs[t], y + rho[a] * sn[t]);
       sum += weight[a] * ring;
     }
-    out.value[i] = sum;
+    return sum;
   }
+};
+
+void check_reach(const PlaneKernel& k) {
+  if (k.cutoff * k.omega > std::min(k.x_hi - k.x_lo, k.y_hi - k.y_lo))
+    throw std::invalid_argument("smooth_base_field: the kernel (c w) reaches past the opposite wall");
+}
+
+}  // namespace
+
+ScalarMap smooth_base_field(const ScalarMap& points, const std::function<double(double, double)>& sigma,
+                            const PlaneKernel& k, int radial_nodes, int angles) {
+  check_reach(k);
+  const DiscRule rule(k, radial_nodes, angles);
+  auto reflected = [&](double x, double y) { return sigma(reflect(x, k.x_lo, k.x_hi), reflect(y, k.y_lo, k.y_hi)); };
+  ScalarMap out{points.x, points.y, std::vector<double>(points.size(), 0.0)};
+  for (std::size_t i = 0; i < points.size(); ++i) out.value[i] = rule.average(points.x[i], points.y[i], reflected);
+  return out;
+}
+
+ScalarMap smooth_radial_base_field(const ScalarMap& points, const std::function<double(double)>& sigma,
+                                   const PlaneKernel& k, int radial_nodes, int angles, double table_step) {
+  check_reach(k);
+  const DiscRule rule(k, radial_nodes, angles);
+  const double radius = k.cutoff * k.omega;
+  // Inside: the whole disc within the box, so no node is reflected.
+  auto inside = [&](std::size_t i) {
+    return points.x[i] - radius >= k.x_lo && points.x[i] + radius <= k.x_hi && points.y[i] - radius >= k.y_lo &&
+           points.y[i] + radius <= k.y_hi;
+  };
+  double reach = -1;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (inside(i)) reach = std::max(reach, std::hypot(points.x[i], points.y[i]));
+  std::optional<RadialTable> table;
+  if (reach >= 0) {
+    auto plain = [&](double x, double y) { return sigma(std::sqrt(x * x + y * y)); };
+    table.emplace([&](double r) { return rule.average(r, 0.0, plain); }, reach, table_step);
+  }
+  auto reflected = [&](double x, double y) {
+    x = reflect(x, k.x_lo, k.x_hi), y = reflect(y, k.y_lo, k.y_hi);
+    return sigma(std::sqrt(x * x + y * y));
+  };
+  ScalarMap out{points.x, points.y, std::vector<double>(points.size(), 0.0)};
+  for (std::size_t i = 0; i < points.size(); ++i)
+    out.value[i] = inside(i) ? (*table)(std::hypot(points.x[i], points.y[i]))
+                             : rule.average(points.x[i], points.y[i], reflected);
   return out;
 }
 

@@ -50,4 +50,18 @@ ScalarMap smooth_point_forces(const ScalarMap& points, const PointForces& source
 ScalarMap smooth_base_field(const ScalarMap& points, const std::function<double(double x, double y)>& sigma,
                             const PlaneKernel& k, int radial_nodes = 16, int angles = 96);
 
+// The same for a force per area sigma(r) axisymmetric about the load axis
+// (x = y = 0; the analytic base stresses). Where a point's disc lies inside
+// the box no image is taken, and the average depends on |p| alone: the
+// angular trapezoid rule integrates the smooth periodic ring exactly to
+// round-off, whichever way the nodes are turned. Those points read it from
+// a radial table (spacing table_step, 4-point interpolation) of the same
+// quadrature along the x axis; the points near the walls are averaged
+// directly. The table differs from the direct sum by ~ (table_step/H)^4 of
+// the peak for a field of scale H: 1e-13 for the base stresses of a
+// 14-layer box at the default step (tests/compare/base_force_smoothing_test.cpp).
+ScalarMap smooth_radial_base_field(const ScalarMap& points, const std::function<double(double r)>& sigma,
+                                   const PlaneKernel& k, int radial_nodes = 16, int angles = 96,
+                                   double table_step = 0.005);
+
 }  // namespace cvd::compare

@@ -326,14 +326,8 @@ BaseForceMetrics analyse_base_force(const ComparisonInput& in, ComparisonResult&
       timed("references", [&] { return RadialTable([&](double r) { return refs.layer(r, depth); }, reach, 0.05); });
   j.references.emplace();
   if (can_smooth) {
-    bous_cg = timed("kernel_averaging", [&] {
-      return smooth_base_field(
-          *points, [&](double x, double y) { return tb(std::sqrt(x * x + y * y)); }, kernel);
-    });
-    layer_cg = timed("kernel_averaging", [&] {
-      return smooth_base_field(
-          *points, [&](double x, double y) { return tl(std::sqrt(x * x + y * y)); }, kernel);
-    });
+    bous_cg = timed("kernel_averaging", [&] { return smooth_radial_base_field(*points, tb, kernel); });
+    layer_cg = timed("kernel_averaging", [&] { return smooth_radial_base_field(*points, tl, kernel); });
     for (auto [name, m, v] : {std::tuple{"boussinesq_cg", &*bous_cg, &bous_cg_scaled},
                               std::tuple{"layer_cg", &*layer_cg, &layer_cg_map_scaled}}) {
       *v = m->value;

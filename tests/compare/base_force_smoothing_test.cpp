@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "compare/base_force_smoothing.hpp"
@@ -144,4 +145,37 @@ TEST(BaseForceSmoothing, FieldMatchesItsFinePointForceDiscretisation) {
   EXPECT_GT(std::abs(polar.value[0] - sigma(0, 0)), 0.01 * peak);
 }
 
+}  // namespace
+
+namespace {
+// An axisymmetric base stress through the radial route (a table of the disc
+// average along the x axis where no image is taken) against the direct
+// quadrature at every point, inside and at the walls: they differ by the
+// table's 4-point interpolation alone, ~ (step/depth)^4 of the peak, which
+// halving the step cuts 16-fold (the rotated angular rule adds only
+// round-off).
+TEST(BaseForceSmoothing, RadialFieldThroughItsTableMatchesTheDirectAverage) {
+  const double lx = 14.3, ly = 12.19;
+  const PlaneKernel k = kernel_for(lx, ly, 1, 3);
+  const ScalarMap pts = grid_points(lx, ly, 0.1);
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    inside += std::abs(pts.x[i]) + 3 <= 0.5 * lx && std::abs(pts.y[i]) + 3 <= 0.5 * ly;
+  EXPECT_GT(inside, pts.size() / 4);  // the table serves many points
+  for (double depth : {3.5, 9.69}) {
+    auto sigma = [&](double r) { return boussinesq_szz(1.0, r, depth); };
+    const ScalarMap direct = smooth_base_field(pts, [&](double x, double y) { return sigma(std::hypot(x, y)); }, k);
+    const double peak = boussinesq_szz(1.0, 0, depth);
+    double worst[2] = {0, 0};
+    for (int n = 0; n < 2; ++n) {
+      const ScalarMap radial = smooth_radial_base_field(pts, sigma, k, 16, 96, n == 0 ? 0.01 : 0.005);
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        worst[n] = std::max(worst[n], std::abs(radial.value[i] - direct.value[i]) / peak);
+    }
+    EXPECT_LT(worst[0], 4 * std::pow(0.01 / depth, 4)) << depth;
+    EXPECT_LT(worst[1], worst[0] / 8) << depth << ": " << worst[0] << " " << worst[1];
+    std::cout << "depth " << depth << ": largest difference / peak " << worst[0] << " (step 0.01), " << worst[1]
+              << " (step 0.005)\n";
+  }
+}
 }  // namespace

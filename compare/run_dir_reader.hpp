@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "compare/comparison.hpp"
+#include "compare/part_clock.hpp"
 
 namespace cvd::compare {
 
@@ -33,7 +34,10 @@ ComparisonInput read_comparison_input(const RunDirLayout& layout, const Comparis
 
 // Writes OUT/<table>.csv for every table and OUT/metrics.json (each under a
 // temporary name, then renamed; metrics last). OUT becomes DIR/compare: the
-// metrics name the tables as compare/<table>.csv.
-void write_comparison(const std::string& out, const ComparisonResult& result, const nlohmann::json& extra);
+// metrics name the tables as compare/<table>.csv. With a clock, the tables'
+// writing is counted as its part "writing" and every part's seconds go into
+// timings_seconds.compare_parts.
+void write_comparison(const std::string& out, const ComparisonResult& result, RunRecord run,
+                      PartClock* clock = nullptr);
 
 }  // namespace cvd::compare

@@ -10,7 +10,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <optional>
 #include <fstream>
@@ -22,11 +21,11 @@
 #include "app/scene.hpp"
 #include "box_geo.hpp"
 #include "build_info.hpp"
-#include "compare/map_smoothing.hpp"
 #include "dem/cg/grid.hpp"
 #include "fem/box_problem.hpp"
 #include "fem/gmsh_mesh.hpp"
 #include "fem/grading.hpp"
+#include "fem/kernel_averaging.hpp"
 #include "fem/mpi_session.hpp"
 #include "fem/output.hpp"
 
@@ -35,49 +34,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// The FEM stress on a CG grid averaged with the CG kernel
-// (compare/map_smoothing.hpp), for a horizontal plane and a side wall alike:
-// the grid is sampled again on the parallel planes moved by
-// (nodes.z[k] - node_origin) along `direction` (up for a plane, whose nodes
-// are heights; into the box for a wall, whose nodes are distances from it),
-// and each component is averaged on the grid's own lattice `uniform` at
-// `z_in_grid`. Collective (every rank samples); the result is on rank 0.
-std::vector<fem::Stress6> kernel_averaged_stress(const fem::ElasticBox& solver, const cg::Grid& grid,
-                                                 const compare::DepthNodes& nodes, const fem::Vec3& direction,
-                                                 double node_origin, const compare::UniformGrid& uniform,
-                                                 double z_in_grid, double omega, double cutoff, const char* node_name,
-                                                 int rank) {
-  std::vector<std::array<std::vector<double>, 6>> planes(nodes.z.size());
-  for (std::size_t k = 0; k < nodes.z.size(); ++k) {
-    fem::PlanarGrid planar{grid.origin, grid.du, grid.dv, grid.nu, grid.nv};
-    for (std::size_t a = 0; a < 3; ++a) planar.origin[a] += direction[a] * (nodes.z[k] - node_origin);
-    fem::GridSample sample;
-    try {
-      sample = solver.sample_grid(planar);
-    } catch (const fem::SolverFailure& e) {
-      throw RunFailure(fmt::format("grid {} at {} {}: {}", grid.name, node_name, nodes.z[k], e.what()));
-    }
-    if (rank != 0) continue;
-    for (int c = 0; c < 6; ++c) {
-      planes[k][c].resize(sample.stress.size());
-      for (std::size_t p = 0; p < sample.stress.size(); ++p) planes[k][c][p] = sample.stress[p][c];
-    }
-  }
-  std::vector<fem::Stress6> smoothed;
-  if (rank != 0) return smoothed;
-  smoothed.resize(grid.size());
-  for (int c = 0; c < 6; ++c) {
-    std::vector<std::vector<double>> component;
-    for (auto& p : planes) component.push_back(std::move(p[c]));
-    const auto avg = compare::kernel_average(uniform, nodes, component, z_in_grid, omega, cutoff);
-    for (std::size_t p = 0; p < avg.size(); ++p) smoothed[p][c] = avg[p];
-  }
-  return smoothed;
-}
+fem::PlanarGrid planar_of(const cg::Grid& g) { return {g.origin, g.du, g.dv, g.nu, g.nv}; }
 
 const char* face_name(fem::FaceCondition c) {
   switch (c) {
@@ -154,8 +111,11 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
   MPI_Barrier(MPI_COMM_WORLD);
 
   const fem::BoxSize box = fem::box_of(scene.dem);
+  fem::SummaryInfo info;
   const std::string msh = (dir / "box.msh").string();
+  fem::PartTimer part;
   if (scene.fem.mesh == fem::MeshSource::gmsh) make_gmsh_mesh(scene, box, msh, rank);
+  info.before_solve.add("gmsh", part.elapsed());
 
   std::vector<std::string> warnings = scene.warnings;
   fem::ElasticProblem problem;
@@ -181,67 +141,53 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     throw RunFailure(e.what());
   }
 
-  // Stresses at exactly the CG grid points (dem/cg/grid.hpp), gathered on rank 0.
-  auto t0 = std::chrono::steady_clock::now();
-  for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
-    const fem::PlanarGrid planar{grid.origin, grid.du, grid.dv, grid.nu, grid.nv};
+  // Stresses at exactly the CG grid points (dem/cg/grid.hpp), gathered on
+  // rank 0; then their kernel averages (fem/kernel_averaging.hpp) where the
+  // grid is horizontal or on a side wall.
+  const std::vector<cg::Grid> grids = cg::requested_grids(scene.cg, scene.dem);
+  fem::PartTimes& times = info.after_solve;
+  for (const auto& grid : grids) {
+    part.restart();
     fem::GridSample sample;
     try {
-      sample = solver.sample_grid(planar);
+      sample = solver.sample_grid(planar_of(grid));
     } catch (const fem::SolverFailure& e) {
       throw RunFailure(fmt::format("grid {}: {}", grid.name, e.what()));
     }
+    times.add("sampling", part.elapsed());
     if (rank != 0) continue;
+    part.restart();
     const std::vector<fem::Vec3> points = grid.points();
     fem::write_stress_csv((dir / (grid.name + ".csv")).string(), points, sample.stress);
     if (grid.name == "slice_y0")
-      fem::write_displacement_csv((dir / "slice_y0_displacement.csv").string(), points,
-                                  sample.displacement);
+      fem::write_displacement_csv((dir / "slice_y0_displacement.csv").string(), points, sample.displacement);
+    times.add("writing", part.elapsed());
   }
-  // The CG kernel average of the FEM stress on each horizontal grid
-  // (compare/map_smoothing.hpp): the grid sampled again at Gauss-Legendre
-  // heights through the kernel's depth, inside the box 0 <= z <= H only, as
-  // the DEM packing ends at its base.
-  const double omega = scene.cg.omega, cutoff = scene.cg.cutoff;
-  for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
-    if (grid.du[2] != 0 || grid.dv[2] != 0 || grid.du[1] != 0 || grid.dv[0] != 0) continue;
-    const double z = grid.origin[2];
-    const compare::DepthNodes nodes = compare::kernel_depth_nodes(z, omega, cutoff, 0.0, box.height);
-    const compare::UniformGrid uniform{grid.origin[0], grid.origin[1], grid.du[0], grid.dv[1], grid.nu, grid.nv};
-    const auto smoothed = kernel_averaged_stress(solver, grid, nodes, {0, 0, 1}, z, uniform, z, omega, cutoff,
-                                                 "depth node z =", rank);
-    if (rank == 0) fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), smoothed);
+  for (const auto& grid : grids) {
+    std::optional<std::vector<fem::Stress6>> averaged;
+    try {
+      averaged = fem::kernel_averaged_stress(solver, planar_of(grid), box, scene.cg.omega, scene.cg.cutoff, times);
+    } catch (const fem::SolverFailure& e) {
+      throw RunFailure(fmt::format("grid {} (kernel average): {}", grid.name, e.what()));
+    }
+    if (rank != 0 || !averaged) continue;
+    part.restart();
+    fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), *averaged);
+    times.add("writing", part.elapsed());
   }
 
-  // The same on each side wall (side_xlo ...): planes parallel to the wall at
-  // distances into the box (wall_normal_nodes), the kernel cut at the wall
-  // (nothing outside the box) and, in the wall's own grid, at the base.
-  for (const auto& grid : cg::requested_grids(scene.cg, scene.dem)) {
-    const bool x_wall = grid.du[0] == 0 && grid.dv[0] == 0, y_wall = grid.du[1] == 0 && grid.dv[1] == 0;
-    // Only the walls themselves (slice_y0 is vertical too, but inside the box).
-    if (grid.name.rfind("side_", 0) != 0 || !(x_wall || y_wall) || grid.dv[2] == 0 || grid.du[2] != 0) continue;
-    const int normal = x_wall ? 0 : 1, along = x_wall ? 1 : 0;
-    fem::Vec3 inward{0, 0, 0};
-    inward[static_cast<std::size_t>(normal)] = grid.origin[static_cast<std::size_t>(normal)] < 0 ? 1.0 : -1.0;
-    const double width = 2 * std::abs(grid.origin[static_cast<std::size_t>(normal)]);
-    const compare::DepthNodes nodes = compare::wall_normal_nodes(omega, cutoff, width);
-    const compare::UniformGrid uniform{grid.origin[static_cast<std::size_t>(along)], grid.origin[2],
-                                       grid.du[static_cast<std::size_t>(along)], grid.dv[2], grid.nu, grid.nv};
-    const auto smoothed = kernel_averaged_stress(solver, grid, nodes, inward, 0.0, uniform, 0.0, omega, cutoff,
-                                                 "wall distance", rank);
-    if (rank == 0) fem::write_stress_csv((dir / ("smoothed_" + grid.name + ".csv")).string(), grid.points(), smoothed);
-  }
-
+  part.restart();
   const auto traction = solver.base_traction();
+  times.add("sampling", part.elapsed());
+  part.restart();
   if (rank == 0) fem::write_base_traction_csv((dir / "base_traction.csv").string(), traction);
-  const double sampling_seconds = seconds_since(t0);
+  times.add("writing", part.elapsed());
 
-  t0 = std::chrono::steady_clock::now();
+  part.restart();
   if (scene.output.vtk) solver.write_vtu(dir.string(), "solution");
-  const double output_seconds = seconds_since(t0);
+  times.add("vtu", part.elapsed());
 
   if (rank == 0) {
-    fem::SummaryInfo info;
     info.material = scene.fem.material == fem::Material::isotropic ? "isotropic"
                     : scene.fem.material == fem::Material::cubic   ? "cubic" : "lattice";
     info.constants = {problem.stiffness[0][0], problem.stiffness[0][1], problem.stiffness[3][3]};
@@ -254,8 +200,6 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     for (unsigned id = fem::BoundaryId::base; id <= fem::BoundaryId::top; ++id)
       info.faces[id] = face_name(problem.faces[id]);
     info.warnings = warnings;
-    info.sampling_seconds = sampling_seconds;
-    info.output_seconds = output_seconds;
     fem::write_summary_json((dir / "summary.json").string(), solver.report(), info);
     const auto& r = solver.report();
     const auto& last = r.cycles.back();
@@ -263,6 +207,10 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
                "reactions sum to {:.10g} of F_app = {:.6g}\n",
                last.cells, last.dofs, r.solver, last.iterations, last.residual, r.ranks,
                r.total_seconds, r.total_reaction[2], problem.load_force);
+    std::string parts;
+    for (const fem::PartTimes* t : std::initializer_list<const fem::PartTimes*>{&info.before_solve, &r.parts, &info.after_solve})
+      for (const auto& [name, sec] : t->parts) parts += fmt::format(" {} {:.2f}/{:.2f}", name, sec.wall, sec.cpu);
+    fmt::print("fem: seconds (wall/cpu, rank 0):{}\n", parts);
   }
   return 0;
 }

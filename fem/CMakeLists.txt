@@ -23,6 +23,8 @@ add_library(cvd_fem STATIC
   mesh.cpp
   solution_vtu.cpp
   grid_sampling.cpp
+  kernel_convolution.cpp
+  kernel_averaging.cpp
 )
 target_include_directories(cvd_fem PUBLIC ${CVD_INCLUDE_ROOT} ${PROJECT_BINARY_DIR}/generated)
 
@@ -35,5 +37,10 @@ set(CVD_DEAL_II_INCLUDES ${DEAL_II_INCLUDE_DIRS})
 list(REMOVE_ITEM CVD_DEAL_II_INCLUDES /usr/include)
 target_include_directories(cvd_fem SYSTEM PRIVATE ${CVD_DEAL_II_INCLUDES})
 # deal.II's release library with its Trilinos, p4est and TBB link interface.
-target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE ${DEAL_II_TARGET_RELEASE} fmt::fmt
+# FFTW (Debian's libfftw3-dev) for the kernel average's convolution
+# (fem/kernel_convolution.hpp); the kernel itself is the DEM's (cvd_cg) and
+# the depth nodes the comparison's (cvd_compare).
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE ${DEAL_II_TARGET_RELEASE} PkgConfig::FFTW3
+                      cvd_cg cvd_compare fmt::fmt
                       nlohmann_json::nlohmann_json cvd_warnings)

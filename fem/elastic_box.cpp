@@ -526,31 +526,43 @@ ElasticBox::~ElasticBox() = default;
 void ElasticBox::run() {
   Impl& s = *impl_;
   Timer total;
-  {
-    Timer t;
-    s.build_mesh();
-    s.refine_under_load(s.problem.mesh.load_refinements);
-    s.report.mesh_seconds = t.wall_time();
-  }
+  PartTimes& parts = s.report.parts;
+  PartTimer part;
+  s.build_mesh();
+  s.refine_under_load(s.problem.mesh.load_refinements);
+  parts.add("mesh", part.elapsed());
+  s.report.mesh_seconds = parts.parts.back().second.wall;
   for (int cycle = 0; cycle <= s.problem.mesh.adaptive_cycles; ++cycle) {
-    if (cycle > 0) s.refine_adaptively();
+    if (cycle > 0) {
+      part.restart();
+      s.refine_adaptively();
+      parts.add("refine", part.elapsed());
+    }
     s.report.cycles.emplace_back();
     CycleReport& r = s.report.cycles.back();
-    Timer t;
+    part.restart();
     s.setup_system();
-    r.setup_seconds = t.wall_time();
+    PartSeconds setup = part.elapsed();
+    r.setup_seconds = setup.wall;
+    parts.add("setup", setup);
     r.cells = static_cast<long>(s.triangulation.n_global_active_cells());
     r.dofs = static_cast<long>(s.dof_handler.n_dofs());
     s.say("cycle " + std::to_string(cycle) + ": " + std::to_string(r.cells) + " cells, " +
           std::to_string(r.dofs) + " DOFs; assembling");
-    t.restart();
+    part.restart();
     s.assemble_system();
-    r.assemble_seconds = t.wall_time();
+    const PartSeconds assemble = part.elapsed();
+    r.assemble_seconds = assemble.wall;
+    parts.add("assemble", assemble);
     s.say("solving");
+    part.restart();
     s.solve();
+    parts.add("solve", part.elapsed());
     s.say("solved: " + s.report.solver + ", " + std::to_string(r.iterations) + " iterations");
   }
+  part.restart();
   s.compute_reactions();
+  parts.add("reactions", part.elapsed());
   s.report.total_seconds = total.wall_time();
 }
 

@@ -23,6 +23,7 @@
 #include "fem/config.hpp"
 #include "fem/formulation.hpp"
 #include "fem/materials.hpp"
+#include "fem/part_times.hpp"
 
 namespace cvd::fem {
 
@@ -95,6 +96,8 @@ struct SolveReport {
   std::string elements;             // "Q1", "Q2" or "Q2-Q1"
   int ranks = 1;
   double mesh_seconds = 0, total_seconds = 0;
+  // mesh, setup, assemble, solve (summed over the cycles), refine, reactions.
+  PartTimes parts;
   double load_area = 0;             // disc area as integrated
   Vec3 applied_load{};              // total applied force (tension-positive axes)
   // Reaction forces of the supports on the solid, per BoundaryId (a DOF on

@@ -25,6 +25,13 @@ void write_atomically(const std::string& path, WriteBody&& body) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp);
 }
 
+// {part: seconds} in the order the parts ran (nlohmann's ordered_json keeps it).
+nlohmann::ordered_json part_seconds(const PartTimes& t, double PartSeconds::*which) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& [name, s] : t.parts) j[name] = s.*which;
+  return j;
+}
+
 }  // namespace
 
 void write_stress_csv(const std::string& path, const std::vector<Vec3>& points,
@@ -73,6 +80,9 @@ void write_summary_json(const std::string& path, const SolveReport& r, const Sum
   json faces = json::object();
   for (unsigned id = BoundaryId::base; id <= BoundaryId::top; ++id) faces[boundary_names[id]] = info.faces[id];
   const auto& last = r.cycles.back();
+  PartTimes all_parts = info.before_solve;
+  all_parts.add(r.parts);
+  all_parts.add(info.after_solve);
   // Force balance: the supports' vertical reactions carry F_app.
   const double balance = std::abs(r.total_reaction[2] - info.load_force) / info.load_force;
   json j = {
@@ -96,8 +106,10 @@ void write_summary_json(const std::string& path, const SolveReport& r, const Sum
       {"total_reaction_force", vec(r.total_reaction)},
       {"reaction_balance_relative_error", balance},
       {"sign_convention", "stresses and t_z compression positive; reactions are forces of the supports on the solid"},
-      {"times_seconds", {{"mesh", r.mesh_seconds}, {"solve_total", r.total_seconds},
-                         {"sampling", info.sampling_seconds}, {"output", info.output_seconds}}},
+      // The stage's parts in order; they add up to its wall time (rank 0).
+      {"times_seconds", part_seconds(all_parts, &PartSeconds::wall)},
+      {"cpu_seconds", part_seconds(all_parts, &PartSeconds::cpu)},
+      {"solver_seconds", r.total_seconds},
       {"warnings", info.warnings},
   };
   if (info.lattice) {

@@ -31,7 +31,9 @@ struct SummaryInfo {
   double load_force = 0, load_radius = 0;
   std::array<std::string, 7> faces;  // condition per BoundaryId
   std::vector<std::string> warnings;
-  double sampling_seconds = 0, output_seconds = 0;
+  // The stage's parts outside the solver (gmsh before it; sampling,
+  // averaging, writing, vtu after it), merged with SolveReport::parts.
+  PartTimes before_solve, after_solve;
 };
 void write_summary_json(const std::string& path, const SolveReport& report, const SummaryInfo& info);
 

@@ -124,7 +124,7 @@ def run_case(args, n, degree, level, nu, ranks=1, mu=1, formulation="displacemen
             "dofs": summary["dofs"], "iterations": summary["iterations"], "wall": wall,
             "formulation": summary.get("formulation", "displacement"), "elements": summary.get("elements", f"Q{degree}"),
             "solver": summary["solver"],
-            "solve_total": summary["times_seconds"]["solve_total"], "szz": [b[2] for b in base]}
+            "solve_total": summary.get("solver_seconds", summary["times_seconds"].get("solve_total", 0.0)), "szz": [b[2] for b in base]}
 
 
 # ---------------------------------------------------------------- the layer

@@ -46,7 +46,8 @@ std::pair<std::string, std::string> run_one_and_two_ranks(const std::string& nam
 
 void expect_same_files(const std::string& one, const std::string& two) {
   for (const char* f : {"base.csv", "layer_2.csv", "side_xlo.csv", "side_yhi.csv", "slice_y0.csv",
-                        "slice_y0_displacement.csv", "base_traction.csv"}) {
+                        "slice_y0_displacement.csv", "base_traction.csv", "smoothed_base.csv",
+                        "smoothed_side_xlo.csv"}) {
     SCOPED_TRACE(f);
     std::string h1, h2;
     const auto a = cvd::testing_support::read_numeric_csv(fs::path(one) / "fem" / f, &h1);

@@ -3,10 +3,12 @@
 // each stays the one implementation of its stage and the FEM may run under
 // mpirun; a stage whose results are already in DIR is not run again.
 #include <fmt/format.h>
+#include <sched.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 
@@ -70,6 +72,17 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 void say(const std::string& m) {
   if (isatty(STDERR_FILENO)) std::cerr << "run: " << m << "\n";
+}
+
+// The FEM stages' ranks: as asked, or (0, the default) one per core this
+// process may run on where the build found an MPI launcher, else one.
+int fem_ranks_for(int requested) {
+  if (requested > 0) return requested;
+  if (std::string(build::mpiexec).empty()) return 1;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) != 0) return 1;
+  return std::max(1, CPU_COUNT(&set));
 }
 
 std::vector<std::string> fem_command(const PipelineOptions& o, const std::string& self, const std::string& scene,
@@ -211,7 +224,7 @@ bool registered = register_command(
      [](CLI::App& sub) -> std::function<int()> {
        auto scene = std::make_shared<std::string>();
        auto out = std::make_shared<std::string>();
-       auto np = std::make_shared<int>(1);
+       auto np = std::make_shared<int>(0);
        auto no_variants = std::make_shared<bool>(false);
        auto fit = std::make_shared<bool>(false);
        // Listed by --help only once the build has every stage it drives.
@@ -219,7 +232,8 @@ bool registered = register_command(
        sub.add_option("scene", *scene, "Scene file (TOML)")->required();
        sub.add_option("-o,--output", *out, "Run directory (default: run_<scene name>)")
            ->check(output_directory());
-       sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
+       sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun; default: one per core where MPI is installed)")
+           ->check(CLI::PositiveNumber);
        sub.add_flag("--no-fem-variants", *no_variants, "Only the scene's FEM material (no cubic, no fitted nu)");
        sub.add_flag("--fit", *fit, "Also fit isotropic and cubic constants in the box (cvd fit: many FEM solves)");
        return [scene, out, np, no_variants, fit] {
@@ -227,7 +241,7 @@ bool registered = register_command(
          for (const auto& w : s.warnings) std::cerr << "warning: " << w << "\n";
          const std::string dir = out->empty() ? "run_" + s.name : *out;
          PipelineOptions options;
-         options.fem_ranks = *np;
+         options.fem_ranks = fem_ranks_for(*np);
          options.fem_variants = !*no_variants;
          options.fit = *fit;
          const std::string report = run_pipeline(s, dir, options);

@@ -22,6 +22,7 @@
 #include "box_geo.hpp"
 #include "build_info.hpp"
 #include "dem/cg/grid.hpp"
+#include "app/fem_box_scene.hpp"
 #include "fem/box_problem.hpp"
 #include "fem/gmsh_mesh.hpp"
 #include "fem/grading.hpp"
@@ -59,18 +60,17 @@ std::string box_geo(const std::string& msh) {
 }
 
 // Rank 0 runs gmsh; every rank learns whether it worked (no rank waits forever).
-void make_gmsh_mesh(const Scene& scene, const fem::BoxSize& box, const std::string& msh, int rank) {
+void make_gmsh_mesh(const fem::ElasticProblem& problem, const std::string& msh, int rank) {
   std::string error;
   if (rank == 0) {
     fem::GmshBoxParameters g;
-    g.lx = box.lx;
-    g.ly = box.ly;
-    g.height = box.height;
-    g.load_element_size = scene.fem.load_element_size;
-    g.element_size = scene.fem.element_size;
-    g.vertical_element_size =
-        fem::vertical_element_size(scene.fem.element_size, box.height, scene.fem.vertical_element_size);
-    g.fine_zone = 1.5 * scene.fem.load_radius;
+    g.lx = problem.box.lx;
+    g.ly = problem.box.ly;
+    g.height = problem.box.height;
+    g.load_element_size = problem.mesh.load_element_size;
+    g.element_size = problem.mesh.element_size;
+    g.vertical_element_size = problem.mesh.vertical_element_size;
+    g.fine_zone = problem.mesh.fine_zone_radius;
     g.grading = fem::grading_ratio;
     try {
       fem::run_gmsh_box(build::gmsh, box_geo(msh), g, msh);
@@ -110,20 +110,21 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
   }
   MPI_Barrier(MPI_COMM_WORLD);
 
-  const fem::BoxSize box = fem::box_of(scene.dem);
+  const fem::BoxScene box_scene = fem_box_scene(scene.dem);
+  const fem::BoxSize box = box_scene.box;
   fem::SummaryInfo info;
   const std::string msh = (dir / "box.msh").string();
-  fem::PartTimer part;
-  if (scene.fem.mesh == fem::MeshSource::gmsh) make_gmsh_mesh(scene, box, msh, rank);
-  info.before_solve.add("gmsh", part.elapsed());
-
   std::vector<std::string> warnings = scene.warnings;
   fem::ElasticProblem problem;
   try {
-    problem = fem::box_problem(scene.dem, scene.fem, msh, warnings);
+    problem = fem::box_problem(box_scene, scene.fem, msh, warnings);
   } catch (const fem::MaterialError& e) {
     throw SceneError(scene.source, 0, "fem.material", e.what());
   }
+  // The mesh of the problem's sizes (chosen by fem.accuracy or given).
+  fem::PartTimer part;
+  if (scene.fem.mesh == fem::MeshSource::gmsh) make_gmsh_mesh(problem, msh, rank);
+  info.before_solve.add("gmsh", part.elapsed());
   // The material's own warnings, unless the scene already said the same (locking).
   if (rank == 0)
     for (std::size_t k = scene.warnings.size(); k < warnings.size(); ++k) {
@@ -191,7 +192,7 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     info.material = scene.fem.material == fem::Material::isotropic ? "isotropic"
                     : scene.fem.material == fem::Material::cubic   ? "cubic" : "lattice";
     info.constants = {problem.stiffness[0][0], problem.stiffness[0][1], problem.stiffness[3][3]};
-    if (scene.fem.material == fem::Material::lattice) info.lattice = fem::lattice_network(scene.dem);
+    if (scene.fem.material == fem::Material::lattice) info.lattice = fem::lattice_network(box_scene);
     info.degree = problem.degree;
     info.mesh = scene.fem.mesh == fem::MeshSource::gmsh ? "gmsh" : "dealii";
     info.box = box;

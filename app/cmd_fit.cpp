@@ -19,6 +19,7 @@
 #include "compare/constants_fit.hpp"
 #include "compare/run_dir_io.hpp"
 #include "dem/derived.hpp"
+#include "app/fem_box_scene.hpp"
 #include "fem/box_problem.hpp"
 #include "fem/mpi_session.hpp"
 
@@ -65,7 +66,7 @@ FitData fit_data(const std::string& dir, const Scene& scene) {
 // map's kernel on that map's points, and its (u_x, u_z) at the DEM's points.
 compare::FitResponse respond(const Scene& scene, const fem::FemConfig& f, const FitData& data) {
   std::vector<std::string> warnings;
-  fem::ElasticBox box(fem::box_problem(scene.dem, f, "", warnings));
+  fem::ElasticBox box(fem::box_problem(fem_box_scene(scene.dem), f, "", warnings));
   try {
     box.run();
   } catch (const fem::SolverFailure& e) {

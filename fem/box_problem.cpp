@@ -1,14 +1,8 @@
 #include "fem/box_problem.hpp"
 
-#include "dem/derived.hpp"
 #include "fem/grading.hpp"
 
 namespace cvd::fem {
-
-BoxSize box_of(const dem::DemConfig& dem) {
-  const auto n = dem::derive(dem);
-  return {n.lx, n.ly, n.top_height};
-}
 
 FaceCondition face_condition(WallCondition requested, double wall_friction) {
   switch (requested) {
@@ -19,27 +13,24 @@ FaceCondition face_condition(WallCondition requested, double wall_friction) {
   return wall_friction > 0 ? FaceCondition::bonded : FaceCondition::sliding;
 }
 
-LatticeParameters lattice_network(const dem::DemConfig& dem) {
-  return lattice_parameters(dem.contact.kn, dem.contact.kt, dem.contact.mu, dem.particle.diameter);
+LatticeParameters lattice_network(const BoxScene& scene) {
+  return lattice_parameters(scene.kn, scene.kt, scene.mu, scene.diameter);
 }
 
-ElasticProblem box_problem(const dem::DemConfig& dem, const FemConfig& config,
-                           const std::string& msh_file, std::vector<std::string>& warnings) {
+ElasticProblem box_problem(const BoxScene& scene, const FemConfig& config, const std::string& msh_file,
+                           std::vector<std::string>& warnings) {
   ElasticProblem p;
-  p.box = box_of(dem);
-  p.stiffness = stiffness_for(config, lattice_network(dem), warnings);
+  p.box = scene.box;
+  p.stiffness = stiffness_for(config, lattice_network(scene), warnings);
   p.degree = config.degree;
   // "auto" resolved here, so that the summary says what was solved.
   p.formulation = resolved_formulation(config.formulation, p.stiffness);
   if (p.formulation == Formulation::mixed) p.degree = 2;  // Taylor-Hood Q2-Q1
-  auto wall_mu = [&](dem::Wall w) { return dem.wall[static_cast<int>(w)].mu; };
-  p.faces[BoundaryId::base] = face_condition(config.base, wall_mu(dem::Wall::base));
-  p.faces[BoundaryId::xlo] = face_condition(config.sides, wall_mu(dem::Wall::xlo));
-  p.faces[BoundaryId::xhi] = face_condition(config.sides, wall_mu(dem::Wall::xhi));
-  p.faces[BoundaryId::ylo] = face_condition(config.sides, wall_mu(dem::Wall::ylo));
-  p.faces[BoundaryId::yhi] = face_condition(config.sides, wall_mu(dem::Wall::yhi));
+  p.faces[BoundaryId::base] = face_condition(config.base, scene.wall_friction[BoundaryId::base]);
+  for (const unsigned id : {BoundaryId::xlo, BoundaryId::xhi, BoundaryId::ylo, BoundaryId::yhi})
+    p.faces[id] = face_condition(config.sides, scene.wall_friction[id]);
   p.faces[BoundaryId::top] = FaceCondition::free;
-  p.load_force = dem.load.force;
+  p.load_force = scene.load_force;
   p.load_radius = config.load_radius;
   p.mesh.source = config.mesh;
   p.mesh.msh_file = msh_file;

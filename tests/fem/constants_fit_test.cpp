@@ -14,6 +14,7 @@
 #include "compare/base_force_smoothing.hpp"
 #include "compare/constants_fit.hpp"
 #include "dem/config.hpp"
+#include "app/fem_box_scene.hpp"
 #include "fem/box_problem.hpp"
 
 namespace cvd::fem {
@@ -56,7 +57,7 @@ Sampling sampling_of(const BoxSize& box) {
 
 compare::FitResponse respond(const dem::DemConfig& dem, const FemConfig& f, const Sampling& s) {
   std::vector<std::string> warnings;
-  ElasticProblem p = box_problem(dem, f, "", warnings);
+  ElasticProblem p = box_problem(app::fem_box_scene(dem), f, "", warnings);
   ElasticBox box(p);
   box.run();
   compare::PointForces reactions;
@@ -90,7 +91,7 @@ FemConfig isotropic(double E, double nu) {
 
 TEST(ConstantsFit, IsotropicNuOfAnFemFieldIsRecovered) {
   const dem::DemConfig dem = frictionless_box();
-  const Sampling s = sampling_of(box_of(dem));
+  const Sampling s = sampling_of(app::fem_box_scene(dem).box);
   const double E = 3.0e4, nu = 0.25;
   const compare::FitResponse truth = respond(dem, isotropic(E, nu), s);
   const compare::FitTarget target{truth.base, truth.displacement};
@@ -153,7 +154,7 @@ FemConfig cubic(double c11, double r12, double r44) {
 // the target; the scan's grid (0.15, 0.45, 0.75) misses it on purpose.
 TEST(ConstantsFit, CubicRatiosOfAZenerTwoFieldAreRecovered) {
   const dem::DemConfig dem = frictionless_box();
-  const Sampling s = sampling_of(box_of(dem));
+  const Sampling s = sampling_of(app::fem_box_scene(dem).box);
   const double c11 = 2.0e4;
   const compare::FitResponse truth = respond(dem, cubic(c11, 0.5, 0.5), s);
   const compare::FitTarget target{truth.base, truth.displacement};

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "app/fem_box_scene.hpp"
 #include "fem/box_problem.hpp"
 #include "fem/materials.hpp"
 
@@ -141,13 +142,13 @@ TEST(Materials, LatticeMaterialOfAFrictionlessSceneIsCubicWithZenerTwo) {
   FemConfig f;
   f.material = Material::lattice;
   std::vector<std::string> warnings;
-  const ElasticProblem p = box_problem(dem, f, "", warnings);
+  const ElasticProblem p = box_problem(app::fem_box_scene(dem), f, "", warnings);
   const double kn = dem.contact.kn, d = dem.particle.diameter;
   EXPECT_NEAR(p.stiffness[0][0], std::sqrt(2.0) * kn / d, 1e-9 * kn);
   EXPECT_NEAR(p.stiffness[0][1], kn / (std::sqrt(2.0) * d), 1e-9 * kn);
   EXPECT_NEAR(p.stiffness[3][3], kn / (std::sqrt(2.0) * d), 1e-9 * kn);
   dem.contact.mu = 1;
-  const ElasticProblem q = box_problem(dem, f, "", warnings);
+  const ElasticProblem q = box_problem(app::fem_box_scene(dem), f, "", warnings);
   const CubicConstants c = lattice_constants(kn, dem.contact.kt, d);
   EXPECT_NEAR(q.stiffness[0][0], c.c11, 1e-9 * kn);
   EXPECT_NEAR(q.stiffness[3][3], c.c44, 1e-9 * kn);

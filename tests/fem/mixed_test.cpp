@@ -17,6 +17,7 @@
 
 #include "boussinesq.hpp"
 #include "dem/config.hpp"
+#include "app/fem_box_scene.hpp"
 #include "fem/box_problem.hpp"
 #include "fem/formulation.hpp"
 
@@ -195,7 +196,7 @@ MixedRun solve_scene(Solver solver, double nu) {
   f.solver = solver;
   f.tolerance = 1e-12;
   std::vector<std::string> warnings;
-  ElasticBox box(box_problem(small_scene(), f, "", warnings));
+  ElasticBox box(box_problem(app::fem_box_scene(small_scene()), f, "", warnings));
   box.run();
   std::vector<Vec3> points;
   for (int i = 0; i < 7; ++i) points.push_back({-0.9 + 0.3 * i, 0.2 - 0.1 * i, 0.05 + 0.45 * i});

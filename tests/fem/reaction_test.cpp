@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "dem/config.hpp"
+#include "app/fem_box_scene.hpp"
 #include "fem/box_problem.hpp"
 
 namespace cvd::fem {
@@ -31,7 +32,7 @@ BoxRun solve(const dem::DemConfig& dem, FemConfig f) {
   f.solver = Solver::cg_amg;
   f.tolerance = 1e-12;
   std::vector<std::string> warnings;
-  ElasticBox box(box_problem(dem, f, "", warnings));
+  ElasticBox box(box_problem(app::fem_box_scene(dem), f, "", warnings));
   box.run();
   return {box.report(), box.base_traction()};
 }
@@ -79,7 +80,7 @@ TEST(Reactions, WallConditionFollowsFrictionUnlessOverridden) {
   dem::DemConfig d = small_scene(0.0);
   d.wall[static_cast<int>(dem::Wall::base)].mu = 1.0;
   std::vector<std::string> w;
-  const auto p = box_problem(d, FemConfig{}, "", w);
+  const auto p = box_problem(app::fem_box_scene(d), FemConfig{}, "", w);
   EXPECT_EQ(p.faces[BoundaryId::base], FaceCondition::bonded);
   EXPECT_EQ(p.faces[BoundaryId::xlo], FaceCondition::sliding);
   EXPECT_EQ(p.faces[BoundaryId::top], FaceCondition::free);

@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "build_info.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace {
@@ -43,7 +44,7 @@ std::string slurp(const fs::path& p) {
 }
 
 bool have_tools() {
-  const std::string lmp = CVD_LAMMPS, mpi = CVD_MPIEXEC;
+  const std::string lmp = CVD_LAMMPS, mpi = cvd::build::mpiexec;
   return !lmp.empty() && lmp.find("NOTFOUND") == std::string::npos && !mpi.empty() &&
          mpi.find("NOTFOUND") == std::string::npos;
 }

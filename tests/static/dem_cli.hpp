@@ -54,4 +54,17 @@ inline std::string file_bytes(const fs::path& p) {
   return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
 }
 
+// A snapshot's bytes with its scene hash cleared: the state itself, bit for
+// bit, for runs of scenes that differ only in how the state was reached
+// (another route, another run's settle), whose headers record other hashes.
+inline std::string state_bytes(const fs::path& p) {
+  dem::Snapshot s = dem::read_snapshot(p.string());
+  s.scene_hash = 0;
+  const fs::path copy = p.string() + ".state";
+  dem::write_snapshot(copy.string(), s);
+  std::string bytes = file_bytes(copy);
+  fs::remove(copy);
+  return bytes;
+}
+
 }  // namespace cvd::static_tests

@@ -34,6 +34,15 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+// A .snap file's state: its bytes without the header's scene hash (each
+// run of a sweep is its own scene) and the checksum over it, by the layout
+// of docs/output.md (magic 8, version 4, marker 4, hash 8 bytes; checksum
+// the last 8).
+std::string snapshot_state(const std::string& bytes) {
+  constexpr std::size_t header = 8 + 4 + 4 + 8, checksum = 8;
+  return bytes.size() < header + checksum ? bytes : bytes.substr(header, bytes.size() - header - checksum);
+}
+
 class Study : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -93,7 +102,9 @@ TEST_F(Study, LinearRouteSweepIsLinearAndItsRegimeSpansEveryForce) {
   for (const char* later : {"force_0.1", "force_0.2"}) {
     const json dem = json::parse(slurp(out / later / "dem" / "summary.json"));
     EXPECT_EQ(fs::path(dem["settled_from"].get<std::string>()), fs::absolute(first).lexically_normal()) << later;
-    EXPECT_EQ(slurp(out / later / "dem" / "initial.snap"), slurp(first / "dem" / "initial.snap")) << later;
+    EXPECT_EQ(snapshot_state(slurp(out / later / "dem" / "initial.snap")),
+              snapshot_state(slurp(first / "dem" / "initial.snap")))
+        << later;
   }
   const json& lin = s["linear_regime"]["dem"];
   EXPECT_EQ(lin["runs"], 3);

@@ -411,7 +411,7 @@ bool registered = register_command(
            fs::remove_all(run_dir);
            PipelineOptions options;
            options.fem_ranks = *np;
-           options.fem_variants = false;
+           options.fem_variants = true;  // the lattice and fitted-nu solids too: the verdict weighs them
            options.keep_settled = share_settle && settled_from.empty();
            options.settled_from = settled_from;
            run_pipeline(r.scene, run_dir, options);

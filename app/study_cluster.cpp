@@ -180,7 +180,7 @@ void collect_lammps_run(const fs::path& run_dir, const Scene& scene, int fem_ran
   PipelineOptions o;
   o.lammps_states = true;
   o.fem_ranks = fem_ranks;
-  o.fem_variants = false;  // as `cvd study` runs them
+  o.fem_variants = true;  // as `cvd study` runs them
   run_pipeline(scene, run_dir.string(), o);
 }
 

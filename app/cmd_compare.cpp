@@ -248,8 +248,9 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   run.scene_hash = scene_hash_text(scene_hash(scene));
   // Written into DIR/.compare.partial, which replaces DIR/compare only when complete.
   StageDirectory stage(dir, "compare");
-  compare::write_comparison(stage.path().string(), result, run, &clock);
+  const std::optional<compare::Verdict> verdict = compare::write_comparison(stage.path().string(), result, run, &clock);
   stage.commit();
+  if (verdict) fmt::print("compare: {}\n", verdict->text);
 }
 
 json force_sweep_summary(const std::vector<std::string>& dirs, double tolerance) {

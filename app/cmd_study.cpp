@@ -439,6 +439,7 @@ bool registered = register_command(
              throw UsageError(e.what());
            }
            run["metrics"] = run_metrics(m.comparison.plane);
+           run["verdict"] = m.verdict ? nlohmann::json(*m.verdict) : nlohmann::json();
            run["seconds"] = run_seconds(m.run);
            for (auto it = run["seconds"].begin(); it != run["seconds"].end(); ++it)
              summary["seconds"][it.key()] = summary["seconds"].value(it.key(), 0.0) + it.value().get<double>();

@@ -14,6 +14,7 @@ add_library(cvd_compare STATIC
   base_force_smoothing.cpp
   comparison.cpp
   metrics_json.cpp
+  verdict.cpp
   run_dir_io.cpp
   run_dir_reader.cpp
 )

@@ -26,6 +26,7 @@
 #include "compare/anisotropy.hpp"
 #include "compare/fit.hpp"
 #include "compare/profile.hpp"
+#include "compare/verdict.hpp"
 
 namespace cvd::compare {
 
@@ -230,6 +231,7 @@ struct MetricsFile {
   ComparisonMetrics comparison;  // its keys at the top level
   RunRecord run;                 // its keys at the top level
   std::map<std::string, TableFile> files;  // table -> compare/<table>.csv
+  std::optional<Verdict> verdict;          // absent where no continuum was measured
 };
 
 // JSON of each record (compare/metrics_json.cpp), found by nlohmann through ADL.
@@ -264,6 +266,8 @@ CVD_METRICS_DECLARE(Timings)
 CVD_METRICS_DECLARE(RunRecord)
 CVD_METRICS_DECLARE(TableFile)
 CVD_METRICS_DECLARE(ComparisonMetrics)
+CVD_METRICS_DECLARE(ContinuumMisfit)
+CVD_METRICS_DECLARE(Verdict)
 CVD_METRICS_DECLARE(MetricsFile)
 #undef CVD_METRICS_DECLARE
 

@@ -372,10 +372,30 @@ void table_file_fields(V& v, S& t) {
 }
 
 template <class V, class S>
+void continuum_misfit_fields(V& v, S& c) {
+  v.req("continuum", c.continuum);
+  v.req("misfit", c.misfit);
+}
+
+// The class is written by Verdict's own to_json / from_json (a name).
+template <class V, class S>
+void verdict_fields(V& v, S& d) {
+  v.req("text", d.text);
+  v.req("within", d.within);
+  v.req("fails", d.fails);
+  v.req("measure", d.measure);
+  v.req("misfits", d.misfits);
+  v.nul("best_isotropic", d.best_isotropic);
+  v.nul("best_anisotropic", d.best_anisotropic);
+  v.nul("best", d.best);
+}
+
+template <class V, class S>
 void metrics_file_fields(V& v, S& m) {
   comparison_fields(v, m.comparison);
   run_record_fields(v, m.run);
   v.req("files", m.files);
+  v.opt("verdict", m.verdict);
 }
 
 }  // namespace
@@ -414,10 +434,29 @@ CVD_METRICS_JSON(FemConstants, fem_constants_fields)
 CVD_METRICS_JSON(FemFittedRecord, fem_fitted_fields)
 CVD_METRICS_JSON(RunRecord, run_record_fields)
 CVD_METRICS_JSON(TableFile, table_file_fields)
+CVD_METRICS_JSON(ContinuumMisfit, continuum_misfit_fields)
 CVD_METRICS_JSON(MetricsFile, metrics_file_fields)
 #undef CVD_METRICS_JSON
 
 // ---- records with a derived or mixed layout ----
+
+// "class" is the verdict class's name (compare/verdict.hpp to_string).
+void to_json(json& j, const Verdict& d) {
+  Writer w(j);
+  verdict_fields(w, d);
+  j["class"] = to_string(d.verdict_class);
+}
+void from_json(const json& j, Verdict& d) {
+  Reader r(j);
+  std::string name;
+  r.req("class", name);
+  bool known = false;
+  for (VerdictClass c : {VerdictClass::isotropic, VerdictClass::anisotropic, VerdictClass::approximate,
+                         VerdictClass::none})
+    if (to_string(c) == name) d.verdict_class = c, known = true;
+  if (!known) throw KeyError("class", "unknown verdict class '" + name + "'");
+  verdict_fields(r, d);
+}
 
 // "class" is the shape class's name (compare/profile.hpp to_string).
 void to_json(json& j, const Shape& s) {

@@ -99,6 +99,23 @@ def fmt(v, digits=4):
 
 sections = []
 scene = M.get("scene", {})
+
+# ---- the verdict first (docs/model.md §10), then the evidence -------------
+V = M.get("verdict")
+if V:
+    def misfit_row(kind):
+        b = V.get(kind)
+        return fmt(b["misfit"] * 100, 3) + " % (" + html.escape(b["continuum"]) + ")" if b else "–"
+    sections.append(
+        "<h2>Verdict</h2><p class='verdict'><b>" + html.escape(V["text"]) + "</b></p>"
+        "<p>Measure: " + html.escape(V["measure"]) + "; isotropic within {:g} %, no continuum beyond {:g} %.</p>".format(
+            100 * V["within"], 100 * V["fails"]) +
+        "<table><tr><th>best isotropic</th><td>" + misfit_row("best_isotropic") + "</td></tr>"
+        "<tr><th>best anisotropic</th><td>" + misfit_row("best_anisotropic") + "</td></tr>" +
+        "".join(f"<tr><th>{html.escape(k)}</th><td>{fmt(v * 100, 3)} %</td></tr>"
+                for k, v in sorted(V["misfits"].items(), key=lambda kv: kv[1])) + "</table>")
+else:
+    sections.append("<h2>Verdict</h2><p>No verdict: no continuum was compared with the DEM's base-force map.</p>")
 plane = M.get("plane", {})
 pname = plane.get("plane", "base")
 files = M.get("files", {})

@@ -165,7 +165,8 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
   return in;
 }
 
-void write_comparison(const std::string& out_dir, const ComparisonResult& r, RunRecord run, PartClock* clock) {
+std::optional<Verdict> write_comparison(const std::string& out_dir, const ComparisonResult& r, RunRecord run,
+                                        PartClock* clock) {
   const fs::path out(out_dir);
   fs::create_directories(out);
   std::map<std::string, TableFile> files;
@@ -177,8 +178,10 @@ void write_comparison(const std::string& out_dir, const ComparisonResult& r, Run
     }
   }
   if (clock) run.timings_seconds.compare_parts = clock->seconds();
-  const MetricsFile m{r.metrics, std::move(run), std::move(files)};
+  std::optional<Verdict> verdict = judge(continuum_misfits(r.metrics, run), run);
+  const MetricsFile m{r.metrics, std::move(run), std::move(files), std::move(verdict)};
   write_text_atomically((out / "metrics.json").string(), nlohmann::json(m).dump(2) + "\n");
+  return m.verdict;
 }
 
 }  // namespace cvd::compare

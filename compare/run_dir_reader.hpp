@@ -7,11 +7,13 @@
 // naming it.
 #include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "compare/comparison.hpp"
 #include "compare/part_clock.hpp"
+#include "compare/verdict.hpp"
 
 namespace cvd::compare {
 
@@ -36,8 +38,9 @@ ComparisonInput read_comparison_input(const RunDirLayout& layout, const Comparis
 // temporary name, then renamed; metrics last). OUT becomes DIR/compare: the
 // metrics name the tables as compare/<table>.csv. With a clock, the tables'
 // writing is counted as its part "writing" and every part's seconds go into
-// timings_seconds.compare_parts.
-void write_comparison(const std::string& out, const ComparisonResult& result, RunRecord run,
-                      PartClock* clock = nullptr);
+// timings_seconds.compare_parts. metrics.json holds the run's verdict
+// (compare/verdict.hpp), which is also returned.
+std::optional<Verdict> write_comparison(const std::string& out, const ComparisonResult& result, RunRecord run,
+                                        PartClock* clock = nullptr);
 
 }  // namespace cvd::compare

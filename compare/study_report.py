@@ -36,7 +36,7 @@ def fmt(v, digits=4):
 
 runs = S.get("runs", [])
 SWEEP = S.get("sweep", "load.force")
-RUN_KEYS = ("dir", "force", "value", "metrics", "profile", "seconds", "dem_route_reason")
+RUN_KEYS = ("dir", "force", "value", "metrics", "profile", "seconds", "dem_route_reason", "verdict")
 
 
 def png(fig):
@@ -143,7 +143,13 @@ if SWEEP == "load.force":
             html.escape(LABELS.get(src, src)),
             "none" if not lin else "{} to {} mg ({} runs), mean F_B/F_app {}".format(
                 fmt(lin["force_lo"]), fmt(lin["force_hi"]), lin["runs"], fmt(lin["mean_ratio"])))
-imgs = "".join(f"<h2>{html.escape(t)}</h2><img alt='{html.escape(t)}' src='{i}'>" for t, i in images)
+# Each run's verdict (docs/model.md §10), first.
+verdict_rows = "".join("<tr><td>{}</td><td>{}</td><td>{}</td></tr>".format(
+    fmt(r.get("value", r.get("force"))), html.escape(os.path.basename(r["dir"])),
+    html.escape(r["verdict"]["text"]) if r.get("verdict") else "no verdict recorded") for r in runs)
+verdicts = "<h2>Verdicts</h2><table><tr><th>{}</th><th>run</th><th>verdict</th></tr>{}</table>".format(
+    html.escape(SWEEP), verdict_rows)
+imgs = verdicts + "".join(f"<h2>{html.escape(t)}</h2><img alt='{html.escape(t)}' src='{i}'>" for t, i in images)
 lin_section = "<h2>Linear regime</h2><p>{}.</p><table>{}</table>".format(
     html.escape(S.get("definition", "")), lin_rows) if SWEEP == "load.force" else ""
 page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd study: {name}</title>"

@@ -70,6 +70,7 @@ inline std::set<std::string> spellings(const std::vector<std::string>& s, std::s
     if (top == "versions" && i == 1) alt.push_back("<tool>");
     if ((top == "fem_labels" || top == "fem_constants") && i == 1) alt.push_back("<variant>");
     if (top == "files" && i == 1) alt.push_back("<table>");
+    if (top == "verdict" && parent == "misfits") alt.push_back("<continuum>");
     if (s[i] == "smoothed_3d" || s[i] == "smoothed_in_plane") alt.push_back("<smoothed>");
     std::set<std::string> next;
     for (const std::string& p : out)

@@ -146,6 +146,33 @@ TEST_F(RunDirectory, CompareRecoversTheFactorsTheFieldsWereBuiltWith) {
   for (const auto& f : m["files"]) EXPECT_TRUE(fs::exists(dir_ / f["path"].get<std::string>())) << f;
 }
 
+// The verdict weighs the continua the run has, each by its like-with-like
+// base-force misfit: the DEM map is 0.9 x the smoothed Boussinesq, so 10 %
+// from Boussinesq and from the FEM (the point Boussinesq's reactions), and
+// 1 - 0.9/0.95 from the lattice FEM (0.95 x Boussinesq). No isotropic
+// continuum is within 5 %, the cubic one is not either (5.3 %): approximate.
+TEST_F(RunDirectory, VerdictWeighsEveryContinuumByItsBaseForceMisfit) {
+  ASSERT_EQ(compare_.status, 0) << compare_.output;
+  const json m = json::parse(read_file(dir_ / "compare" / "metrics.json"));
+  ASSERT_TRUE(m.contains("verdict")) << m.dump().substr(0, 400);
+  const json& v = m["verdict"];
+  const json& misfits = v["misfits"];
+  EXPECT_NEAR(misfits["boussinesq"].get<double>(), 1 - truth_.dem_base_force_factor, 1e-6);
+  EXPECT_NEAR(misfits["fem"].get<double>(), 1 - truth_.dem_base_force_factor, 3e-3);
+  EXPECT_NEAR(misfits["fem_lattice"].get<double>(), 1 - truth_.dem_base_force_factor / truth_.lattice_factor, 3e-3);
+  EXPECT_EQ(misfits["layer"], m["base_force"]["sources"]["dem"]["misfit"]["layer_cg"]["relative_l2"]);
+  EXPECT_FALSE(misfits.contains("fitted_cubic"));  // cvd fit did not run
+  // The class by the documented rule, from the misfits as written.
+  double iso = 1e300, cubic = 1e300;
+  for (const auto& [name, value] : misfits.items())
+    (name == "fem_lattice" ? cubic : iso) = std::min(name == "fem_lattice" ? cubic : iso, value.get<double>());
+  const std::string want = iso <= 0.05 ? "isotropic" : cubic <= 0.05 ? "anisotropic"
+                           : std::min(iso, cubic) <= 0.2 ? "approximate" : "none";
+  EXPECT_EQ(v["class"], want);
+  EXPECT_EQ(v["best_anisotropic"]["continuum"], "fem_lattice");
+  EXPECT_NE(compare_.output.find(v["text"].get<std::string>()), std::string::npos) << compare_.output;
+}
+
 TEST_F(RunDirectory, ReportIsOneSelfContainedPage) {
   ASSERT_EQ(compare_.status, 0) << compare_.output;
   ASSERT_EQ(report_.status, 0) << report_.output;
@@ -168,6 +195,10 @@ TEST_F(RunDirectory, ReportIsOneSelfContainedPage) {
                            "central slice", "matplotlib", "Anisotropy", "signed cos 4θ"})
     EXPECT_NE(page.find(text), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(dir_ / "compare" / ".report.py"));
+  // The page opens with the verdict, in the words metrics.json holds.
+  const json m = json::parse(read_file(dir_ / "compare" / "metrics.json"));
+  EXPECT_EQ(page.find("<h2>"), page.find("<h2>Verdict</h2>"));
+  EXPECT_NE(page.find(m["verdict"]["text"].get<std::string>()), std::string::npos);
 }
 
 TEST_F(RunDirectory, ReportRendersInHeadlessChromium) {

@@ -165,12 +165,17 @@ TEST_F(Study, FrictionSweepCollectsEachRunsMetricsAndItsScaledProfile) {
     EXPECT_DOUBLE_EQ(got["misfit"]["boussinesq_cg"]["relative_l2"].get<double>(),
                      m["misfit"]["boussinesq_cg"]["relative_l2"].get<double>());
     EXPECT_TRUE(fs::is_regular_file(out / run_entry["profile"].get<std::string>()));
+    // Each run's verdict, as its own metrics.json holds it (no FEM: the analytic continua alone).
+    const json verdict = json::parse(slurp(run_dir / "compare" / "metrics.json"))["verdict"];
+    EXPECT_EQ(run_entry["verdict"], verdict);
+    EXPECT_TRUE(verdict["misfits"].contains("boussinesq")) << verdict;
   }
   EXPECT_EQ(s["runs"][0]["metrics"]["dem"]["shape_class"], "two-peak");
   EXPECT_EQ(s["runs"][1]["metrics"]["dem"]["shape_class"], "one-peak");
   const std::string page = slurp(out / "study.html");
   EXPECT_NE(page.find("metrics against contact.mu"), std::string::npos);
   EXPECT_NE(page.find("DEM profiles scaled by their maximum"), std::string::npos);
+  EXPECT_NE(page.find(s["runs"][1]["verdict"]["text"].get<std::string>()), std::string::npos);
   std::size_t images = 0;
   for (std::size_t at = page.find("data:image/png;base64,"); at != std::string::npos;
        at = page.find("data:image/png;base64,", at + 1))

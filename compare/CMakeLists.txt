@@ -10,6 +10,7 @@ add_library(cvd_compare STATIC
   anisotropy.cpp
   constants_fit.cpp
   fit.cpp
+  kernel_convolution.cpp
   map_smoothing.cpp
   base_force_smoothing.cpp
   comparison.cpp
@@ -19,7 +20,10 @@ add_library(cvd_compare STATIC
   run_dir_reader.cpp
 )
 target_include_directories(cvd_compare PUBLIC ${CVD_INCLUDE_ROOT})
-target_link_libraries(cvd_compare PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt cvd_warnings)
+# FFTW (Debian's libfftw3-dev) for the kernel average's convolution (compare/kernel_convolution.hpp).
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+target_link_libraries(cvd_compare PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt cvd_warnings
+                      PkgConfig::FFTW3)
 
 # The report script, embedded in the binary (compare/report_script.hpp).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report.py CVD_REPORT_SCRIPT)

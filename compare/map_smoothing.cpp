@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "compare/kernel_convolution.hpp"
 #include "compare/quadrature.hpp"
 #include "dem/cg/gaussian_kernel.hpp"
 #include "compare/radial_table.hpp"
@@ -41,6 +42,8 @@ DepthNodes wall_normal_nodes(double w, double c, double box_width, int n) {
   return kernel_depth_nodes(0.0, w, c, 0.0, box_width, n);
 }
 
+// By FFT (compare/kernel_convolution.hpp): the sum over the sphere's taps
+// of every depth node's plane.
 std::vector<double> kernel_average(const UniformGrid& g, const DepthNodes& nodes,
                                    const std::vector<std::vector<double>>& planes, double z, double w,
                                    double c) {
@@ -48,48 +51,9 @@ std::vector<double> kernel_average(const UniformGrid& g, const DepthNodes& nodes
   if (planes.size() != nodes.z.size()) throw std::invalid_argument("kernel_average: one plane per depth node");
   for (const auto& p : planes)
     if (p.size() != n) throw std::invalid_argument("kernel_average: a plane does not fill the grid");
-  const double radius = c * w;
-  const double norm = cg::gaussian::norm_3d(w, c);
-  // Trapezoid weights: half on the wall rows and columns.
-  auto edge = [](int i, int m) { return (i == 0 || i == m - 1) && m > 1 ? 0.5 : 1.0; };
-  std::vector<double> out(n, 0.0), weighted(n);
-  for (std::size_t k = 0; k < planes.size(); ++k) {
-    const double t = nodes.z[k] - z;
-    const double rho2 = radius * radius - t * t;
-    if (rho2 <= 0) continue;
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) {
-        const std::size_t a = static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
-        weighted[a] = planes[k][a] * edge(i, g.nx) * edge(j, g.ny);
-      }
-    // The in-plane disc of this depth, row by row: in row dj the taps
-    // |di| <= m(dj) carry exp(-(di hx)^2/w^2) exp(-(dj hy)^2/w^2).
-    const double depth_factor = nodes.weight[k] * g.hx * g.hy * norm * std::exp(-t * t / (w * w));
-    const int mj = static_cast<int>(std::floor(std::sqrt(rho2) / g.hy));
-    std::vector<double> row;
-    for (int dj = -mj; dj <= mj; ++dj) {
-      const double left = rho2 - dj * g.hy * dj * g.hy;
-      if (left <= 0) continue;
-      int mi = static_cast<int>(std::floor(std::sqrt(left) / g.hx));
-      while (mi >= 0 && mi * g.hx * mi * g.hx >= left) --mi;  // strictly inside the sphere
-      if (mi < 0) continue;
-      const double row_factor = depth_factor * std::exp(-dj * g.hy * dj * g.hy / (w * w));
-      row.assign(static_cast<std::size_t>(2 * mi + 1), 0.0);
-      for (int di = -mi; di <= mi; ++di)
-        row[static_cast<std::size_t>(di + mi)] = row_factor * std::exp(-di * g.hx * di * g.hx / (w * w));
-      for (int j = std::max(0, -dj); j < std::min(g.ny, g.ny - dj); ++j) {
-        const double* src = &weighted[static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(j + dj)];
-        double* dst = &out[static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(j)];
-        for (int i = 0; i < g.nx; ++i) {
-          const int lo = std::max(-mi, -i), hi = std::min(mi, g.nx - 1 - i);
-          double sum = 0;
-          for (int di = lo; di <= hi; ++di) sum += row[static_cast<std::size_t>(di + mi)] * src[i + di];
-          dst[i] += sum;
-        }
-      }
-    }
-  }
-  return out;
+  KernelConvolution sum({g.hx, g.hy, g.nx, g.ny}, w, c, 1);
+  for (std::size_t k = 0; k < planes.size(); ++k) sum.add_plane(nodes.z[k] - z, nodes.weight[k], planes[k].data(), 1);
+  return sum.result(0);
 }
 
 std::optional<ScalarMap> kernel_average_axisymmetric(const ScalarMap& m, double z,

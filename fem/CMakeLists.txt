@@ -23,7 +23,6 @@ add_library(cvd_fem STATIC
   mesh.cpp
   solution_vtu.cpp
   grid_sampling.cpp
-  kernel_convolution.cpp
   kernel_averaging.cpp
 )
 target_include_directories(cvd_fem PUBLIC ${CVD_INCLUDE_ROOT} ${PROJECT_BINARY_DIR}/generated)
@@ -37,10 +36,8 @@ set(CVD_DEAL_II_INCLUDES ${DEAL_II_INCLUDE_DIRS})
 list(REMOVE_ITEM CVD_DEAL_II_INCLUDES /usr/include)
 target_include_directories(cvd_fem SYSTEM PRIVATE ${CVD_DEAL_II_INCLUDES})
 # deal.II's release library with its Trilinos, p4est and TBB link interface.
-# FFTW (Debian's libfftw3-dev) for the kernel average's convolution
-# (fem/kernel_convolution.hpp); the kernel itself is the DEM's (cvd_cg) and
-# the depth nodes the comparison's (cvd_compare).
-pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
-target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE cvd_process ${DEAL_II_TARGET_RELEASE} PkgConfig::FFTW3
+# The kernel average's FFT convolution and depth nodes are the comparison's
+# (cvd_compare, compare/kernel_convolution.hpp).
+target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE cvd_process ${DEAL_II_TARGET_RELEASE}
                       cvd_cg cvd_compare fmt::fmt
                       nlohmann_json::nlohmann_json cvd_warnings)

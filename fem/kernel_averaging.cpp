@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "compare/map_smoothing.hpp"
-#include "fem/kernel_convolution.hpp"
+#include "compare/kernel_convolution.hpp"
 
 namespace cvd::fem {
 namespace {
@@ -39,7 +39,7 @@ std::optional<std::vector<Stress6>> kernel_averaged_stress(const ElasticBox& sol
   compare::DepthNodes nodes;
   Vec3 direction{0, 0, 1};
   double target = 0;  // the grid's own position on the offset axis
-  PlaneLattice lattice;
+  compare::PlaneLattice lattice;
   if (where == GridPlacement::horizontal) {
     target = g.origin[2];
     nodes = compare::kernel_depth_nodes(target, omega, cutoff, 0.0, box.height);
@@ -52,7 +52,7 @@ std::optional<std::vector<Stress6>> kernel_averaged_stress(const ElasticBox& sol
     lattice = {g.du[static_cast<std::size_t>(along)], g.dv[2], g.nu, g.nv};
   }
   const bool root = solver.rank() == 0;
-  std::optional<KernelConvolution> sum;
+  std::optional<compare::KernelConvolution> sum;
   if (root) sum.emplace(lattice, omega, cutoff, 6);
   for (std::size_t k = 0; k < nodes.z.size(); ++k) {
     PartTimer part;

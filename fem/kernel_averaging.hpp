@@ -8,7 +8,7 @@
 // parallel to the grid at Gauss-Legendre offsets through the part of the
 // kernel's depth inside the box (compare::kernel_depth_nodes), summed in the
 // plane with trapezoid weights over the grid nodes inside the sphere
-// (fem/kernel_convolution.hpp, by FFT).
+// (compare/kernel_convolution.hpp, by FFT).
 //
 // Two placements have a defined average: a horizontal plane grid (the base,
 // a layer, a height), averaged through 0 <= z <= H; and a grid on a side

@@ -7,6 +7,7 @@ add_executable(cvd_compare_tests
   metrics_test.cpp
   anisotropy_test.cpp
   verdict_test.cpp
+  kernel_convolution_test.cpp
 )
 target_link_libraries(cvd_compare_tests PRIVATE cvd_compare GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_compare_tests PRIVATE ${CVD_TEST_DEFINITIONS})

@@ -11,7 +11,7 @@ add_executable(cvd_fem_tests
   mixed_test.cpp
   vtu_output_test.cpp
   constants_fit_test.cpp
-  kernel_convolution_test.cpp
+  kernel_averaging_test.cpp
   accuracy_test.cpp
 )
 target_link_libraries(cvd_fem_tests PRIVATE cvd_fem cvd_dem cvd_compare GTest::gtest VTK::CommonCore VTK::CommonDataModel

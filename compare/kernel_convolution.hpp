@@ -3,20 +3,22 @@
 // an FFT convolution. The average at node (i, j) of a plane grid is
 //   sum_k sum_(di,dj) W_k hx hy phi_c(di hx, dj hy, t_k) e_(i+di) e_(j+dj) f_k(i+di, j+dj),
 // over the depth nodes t_k (weights W_k) and the taps inside the cutoff
-// sphere, with phi_c the DEM's truncated kernel (dem/cg/kernel.hpp), the
+// sphere, with phi_c the DEM's truncated kernel (dem/cg/gaussian_kernel.hpp), the
 // trapezoid weights e = 1/2 on the grid's edge rows and columns, and nothing
-// outside the grid: the direct sum of compare::kernel_average, whose cost
-// grows as the disc's tap count (~2800 at w = 1 d, c = 3, h = 0.1 d) per node
-// and depth node. Here every depth node costs one FFT of the kernel and one
-// per component, summed in Fourier space, and one inverse FFT per component
-// at the end: the same sum to round-off, at O(N log N) per plane.
+// outside the grid. Summed directly it costs the disc's tap count (~2800 at
+// w = 1 d, c = 3, h = 0.1 d) per node and depth node; here every depth node
+// costs one FFT of the kernel and one per component, summed in Fourier
+// space, and one inverse FFT per component at the end: the same sum to
+// round-off (tests/compare/kernel_convolution_test.cpp), at O(N log N) per
+// plane. The FEM's stress averages (fem/kernel_averaging.hpp) and the
+// comparison's reference averages (compare/map_smoothing.hpp) both use it.
 // The grid is zero-padded by the kernel's reach, so the circular
 // convolution is the linear one on the grid.
 #include <cstddef>
 #include <memory>
 #include <vector>
 
-namespace cvd::fem {
+namespace cvd::compare {
 
 // A uniform plane grid: nodes (i hx, j hy), i < nx, j < ny, values at i + nx j.
 struct PlaneLattice {
@@ -26,7 +28,7 @@ struct PlaneLattice {
 
 class KernelConvolution {
  public:
-  // omega, cutoff: the CG kernel (dem/cg/kernel.hpp); components: values per node.
+  // omega, cutoff: the CG kernel (docs/model.md §6); components: values per node.
   KernelConvolution(const PlaneLattice& lattice, double omega, double cutoff, int components);
   ~KernelConvolution();
   KernelConvolution(const KernelConvolution&) = delete;
@@ -52,4 +54,4 @@ class KernelConvolution {
 // The smallest n >= m whose only prime factors are 2, 3, 5 and 7 (fast FFT sizes).
 int fft_friendly_size(int m);
 
-}  // namespace cvd::fem
+}  // namespace cvd::compare

@@ -1,4 +1,4 @@
-#include "fem/kernel_convolution.hpp"
+#include "compare/kernel_convolution.hpp"
 
 #include <fftw3.h>
 
@@ -6,9 +6,9 @@
 #include <complex>
 #include <stdexcept>
 
-#include "dem/cg/kernel.hpp"
+#include "dem/cg/gaussian_kernel.hpp"
 
-namespace cvd::fem {
+namespace cvd::compare {
 
 int fft_friendly_size(int m) {
   for (int n = std::max(1, m);; ++n) {
@@ -21,7 +21,7 @@ int fft_friendly_size(int m) {
 
 struct KernelConvolution::Impl {
   PlaneLattice grid;
-  cg::Kernel kernel;
+  double omega = 1, radius = 3, norm = 0;  // w, c w and the 3-D kernel's factor (dem/cg/gaussian_kernel.hpp)
   int components = 1, px = 1, py = 1, mx = 0, my = 0;
   std::size_t n_real = 0, n_complex = 0;
   double* real = nullptr;
@@ -46,12 +46,14 @@ KernelConvolution::KernelConvolution(const PlaneLattice& g, double omega, double
     throw std::invalid_argument("KernelConvolution: empty grid or no components");
   Impl& s = *impl_;
   s.grid = g;
-  s.kernel = cg::make_kernel(omega, cutoff);
+  s.omega = omega;
+  s.radius = cutoff * omega;
+  s.norm = cg::gaussian::norm_3d(omega, cutoff);
   s.components = components;
   // Taps reach |di| hx < c w; padding by that reach (plus one) keeps the
   // wrapped-around taps on zeros.
-  s.mx = static_cast<int>(std::floor(s.kernel.radius / g.hx)) + 1;
-  s.my = static_cast<int>(std::floor(s.kernel.radius / g.hy)) + 1;
+  s.mx = static_cast<int>(std::floor(s.radius / g.hx)) + 1;
+  s.my = static_cast<int>(std::floor(s.radius / g.hy)) + 1;
   s.px = fft_friendly_size(g.nx + s.mx);
   s.py = fft_friendly_size(g.ny + s.my);
   s.n_real = static_cast<std::size_t>(s.px) * static_cast<std::size_t>(s.py);
@@ -79,14 +81,17 @@ int KernelConvolution::padded_ny() const { return impl_->py; }
 void KernelConvolution::add_plane(double t, double weight, const double* values, std::size_t stride) {
   Impl& s = *impl_;
   const PlaneLattice& g = s.grid;
-  if (t * t >= s.kernel.radius2) return;  // the sphere misses this plane
+  const double radius2 = s.radius * s.radius, w2 = s.omega * s.omega;
+  if (t * t >= radius2) return;  // the sphere misses this plane
   // The kernel's taps, centred at (0, 0) with negative offsets wrapped.
   std::fill(s.real, s.real + s.n_real, 0.0);
   const double scale = weight * g.hx * g.hy;
   for (int dj = -s.my; dj <= s.my; ++dj)
     for (int di = -s.mx; di <= s.mx; ++di) {
-      const double w = cg::point_weight(s.kernel, {di * g.hx, dj * g.hy, t});
-      if (w == 0) continue;
+      // phi_c(R) = norm exp(-|R|^2/w^2) strictly inside the cutoff sphere (docs/model.md §6).
+      const double r2 = di * g.hx * di * g.hx + dj * g.hy * dj * g.hy + t * t;
+      if (!(r2 < radius2)) continue;
+      const double w = s.norm * std::exp(-r2 / w2);
       const std::size_t i = static_cast<std::size_t>((di + s.px) % s.px);
       const std::size_t j = static_cast<std::size_t>((dj + s.py) % s.py);
       s.real[i + static_cast<std::size_t>(s.px) * j] = scale * w;
@@ -133,4 +138,4 @@ std::vector<double> KernelConvolution::result(int component) const {
   return out;
 }
 
-}  // namespace cvd::fem
+}  // namespace cvd::compare

@@ -108,7 +108,7 @@ if V:
         return fmt(b["misfit"] * 100, 3) + " % (" + html.escape(b["continuum"]) + ")" if b else "–"
     sections.append(
         "<h2>Verdict</h2><p class='verdict'><b>" + html.escape(V["text"]) + "</b></p>"
-        "<p>Measure: " + html.escape(V["measure"]) + "; isotropic within {:g} %, no continuum beyond {:g} %.</p>".format(
+        "<p>Measure: " + html.escape(V["measure"]) + "; elastic (isotropic, else anisotropic) within {:g} %, no continuum beyond {:g} %.</p>".format(
             100 * V["within"], 100 * V["fails"]) +
         "<table><tr><th>best isotropic</th><td>" + misfit_row("best_isotropic") + "</td></tr>"
         "<tr><th>best anisotropic</th><td>" + misfit_row("best_anisotropic") + "</td></tr>" +

@@ -6,8 +6,9 @@ add_library(cvd_scene STATIC
   toml_section.cpp
 )
 target_include_directories(cvd_scene PUBLIC ${CVD_INCLUDE_ROOT} ${PROJECT_BINARY_DIR}/generated)
-# The scene needs only the modules' config headers and dem/derived.
-target_link_libraries(cvd_scene PUBLIC cvd_dem PkgConfig::TOMLPP fmt::fmt PRIVATE cvd_warnings)
+# The scene needs only the modules' config headers, dem/derived and the
+# FEM's deal.II-free part (fem.accuracy chooses the mesh at parse time).
+target_link_libraries(cvd_scene PUBLIC cvd_dem cvd_fem_model PkgConfig::TOMLPP fmt::fmt PRIVATE cvd_warnings)
 
 # Each subcommand is one file, app/cmd_*.cpp, registering itself at start-up;
 # they are compiled into the executable directly (not a static library, whose

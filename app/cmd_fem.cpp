@@ -84,6 +84,22 @@ void make_gmsh_mesh(const fem::ElasticProblem& problem, const std::string& msh, 
   if (failed) throw RunFailure(rank == 0 ? error : "gmsh failed on rank 0");
 }
 
+// What fem.accuracy could not take as asked (fem/accuracy.hpp): below the
+// error model's floor or finer than its finest measured mesh, or looser
+// than its coarsest one gives. Empty when the request lay inside the model.
+std::string accuracy_limit_note(const fem::AccuracyChoice& a, int degree) {
+  if (!a.limited) return "";
+  const std::string element = degree == 2 ? "Q2" : "Q1";
+  if (a.predicted_error > a.requested * (1 + 1e-9))
+    return fmt::format("fem.accuracy = {} is finer than the error model can promise for {} (its floor or its "
+                       "finest measured mesh): the finest measured mesh (scale {:.4g}) is used, with a predicted "
+                       "base-peak error of {:.3g}",
+                       a.requested, element, a.scale, a.predicted_error);
+  return fmt::format("fem.accuracy = {} is looser than the coarsest measured {} mesh gives: that mesh (scale {:.4g}) "
+                     "is used, with a predicted base-peak error of {:.3g}",
+                     a.requested, element, a.scale, a.predicted_error);
+}
+
 int run_fem(const std::string& scene_path, const std::string& out_dir) {
   const Scene scene = parse_scene_file(scene_path);
   if (!scene.fem.enabled) {
@@ -132,6 +148,10 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     problem = fem::box_problem(box_scene, scene.fem, msh, warnings);
   } catch (const fem::MaterialError& e) {
     throw SceneError(scene.source, 0, "fem.material", e.what());
+  }
+  if (scene.fem.accuracy.requested > 0) {
+    const std::string note = accuracy_limit_note(scene.fem.accuracy, problem.degree);
+    if (!note.empty()) warnings.push_back(note);
   }
   // The mesh of the problem's sizes (chosen by fem.accuracy or given).
   fem::PartTimer part;
@@ -214,6 +234,7 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
     for (unsigned id = fem::BoundaryId::base; id <= fem::BoundaryId::top; ++id)
       info.faces[id] = face_name(problem.faces[id]);
     info.warnings = warnings;
+    if (scene.fem.accuracy.requested > 0) info.accuracy = scene.fem.accuracy;
     fem::write_summary_json((dir / "summary.json").string(), solver.report(), info);
   }
   MPI_Barrier(MPI_COMM_WORLD);  // every rank's solution piece is written
@@ -226,6 +247,11 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
                "reactions sum to {:.10g} of F_app = {:.6g}\n",
                last.cells, last.dofs, r.solver, last.iterations, last.residual, r.ranks,
                r.total_seconds, r.total_reaction[2], problem.load_force);
+    if (const auto& a = scene.fem.accuracy; a.requested > 0)
+      fmt::print("fem: fem.accuracy = {}: Q{} elements at scale {:.4g} of the measured mesh family (element_size "
+                 "{:.4g}, load_element_size {:.4g}, vertical_element_size {:.4g}), predicted base-peak error {:.3g}\n",
+                 a.requested, problem.degree, a.scale, problem.mesh.element_size, problem.mesh.load_element_size,
+                 problem.mesh.vertical_element_size, a.predicted_error);
     std::string parts;
     for (const fem::PartTimes* t : std::initializer_list<const fem::PartTimes*>{&info.before_solve, &r.parts, &info.after_solve})
       for (const auto& [name, sec] : t->parts) parts += fmt::format(" {} {:.2f}/{:.2f}", name, sec.wall, sec.cpu);

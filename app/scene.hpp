@@ -30,6 +30,13 @@ struct Scene {
   std::vector<std::string> warnings;  // accepted but worth saying (nu near 0.5, ...)
 };
 
+// The [fem] keys whose values fem.accuracy chooses (the degree, the sizes)
+// or would change under it (the refinements): a scene gives either these or
+// the accuracy.
+inline constexpr const char* fem_keys_chosen_by_accuracy[] = {
+    "degree", "element_size", "load_element_size", "vertical_element_size",
+    "global_refinements", "load_refinements", "adaptive_cycles"};
+
 // Parse and validate. Throws SceneError (app/errors.hpp) naming the file,
 // the line and the key on any bad input.
 Scene parse_scene_file(const std::string& path);

@@ -18,6 +18,8 @@
 #include "app/toml_section.hpp"
 #include "dem/derived.hpp"
 #include "dem/vacancies.hpp"
+#include "fem/accuracy_choice.hpp"
+#include "fem/formulation.hpp"
 
 namespace cvd::app {
 namespace {
@@ -203,6 +205,25 @@ fem::WallCondition wall_condition(const std::string& s) {
          : s == "sliding" ? fem::WallCondition::sliding : fem::WallCondition::automatic;
 }
 
+// fem.accuracy (docs/fem.md "Error model"): the element and the sizes of
+// the measured mesh family that meet it with the fewest unknowns, for the
+// formulation the material will be solved in (fem/accuracy_choice.hpp).
+void apply_accuracy(const TomlSection& fem, Scene& scene) {
+  auto& f = scene.fem;
+  const double accuracy = fem.number("accuracy", 0, Range::positive);
+  if (!(accuracy < 1))
+    fem.fail("accuracy", fmt::format("is a relative error of the base peak and must lie in (0, 1) (got {})", accuracy));
+  fem::Formulation solved = fem::Formulation::displacement;
+  try {
+    const auto& c = scene.dem.contact;
+    solved = fem::solved_formulation(f, fem::lattice_parameters(c.kn, c.kt, c.mu, scene.dem.particle.diameter));
+  } catch (const fem::MaterialError& e) {
+    fem.fail("material", e.what());
+  }
+  const auto d = dem::derive(scene.dem);
+  fem::choose_mesh_for_accuracy(f, accuracy, d.lx, d.ly, d.top_height, solved);
+}
+
 // The [fem] table, key by key: long (about 85 lines) for the reason read_dem
 // is, one line per key of docs/scenes.md's [fem] table, in its order.
 void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
@@ -210,7 +231,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
                   {"enabled", "material", "E", "nu", "C11", "C12", "C44", "degree", "mesh",
                    "element_size", "load_element_size", "vertical_element_size", "global_refinements",
                    "adaptive_cycles", "load_refinements", "load_radius", "base", "sides", "solver", "tolerance",
-                   "max_iterations", "formulation"});
+                   "max_iterations", "formulation", "accuracy"});
   fem.reject_unknown_keys();
   auto& f = scene.fem;
   f.enabled = fem.boolean("enabled", true);
@@ -254,6 +275,14 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   f.poisson_ratio = fem.number("nu", 0.25);
   if (!(f.poisson_ratio > -1.0 && f.poisson_ratio < 0.5))
     fem.fail("nu", fmt::format("must lie in (-1, 0.5) for a positive-definite isotropic solid (got {})", f.poisson_ratio));
+  // fem.accuracy chooses the element and the mesh (applied at the end, once
+  // the material and the load radius are known): no key may set them too.
+  if (fem.has("accuracy"))
+    for (const char* k : fem_keys_chosen_by_accuracy)
+      if (fem.has(k))
+        fem.fail(k, fmt::format("contradicts fem.accuracy (line {}), which chooses the element and the mesh "
+                                "from the error model (docs/fem.md): give either the accuracy or the sizes",
+                                fem.line("accuracy")));
   f.degree = fem.integer<int>("degree", 1, 1);
   if (f.degree > 2) fem.fail("degree", fmt::format("must be 1 or 2 (got {})", f.degree));
   // fem.degree is the displacement formulation's; the mixed one is always
@@ -291,6 +320,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   f.tolerance = fem.number("tolerance", 1e-10, Range::positive);
   if (f.tolerance >= 1) fem.fail("tolerance", fmt::format("must be below 1 (got {})", f.tolerance));
   f.max_iterations = fem.integer<int>("max_iterations", 10000, 1);
+  if (fem.has("accuracy")) apply_accuracy(fem, scene);
 }
 
 void read_compare(const std::string& file, const toml::table& root, Scene& scene) {

@@ -95,6 +95,12 @@ std::string resolved_scene_toml(const Scene& s) {
     fem.insert("C12", f.c12);
     fem.insert("C44", f.c44);
   }
+  // fem.accuracy stands for the element and the sizes it chose (the parser
+  // chooses them again): giving both would contradict.
+  if (f.accuracy.requested > 0) {
+    for (const char* k : fem_keys_chosen_by_accuracy) fem.erase(k);
+    fem.insert("accuracy", f.accuracy.requested);
+  }
   root.insert("fem", fem);
   root.insert("compare", toml::table{{"plane", s.compare.plane},
                                      {"fit_depth", s.compare.fit_depth == compare::FitDepth::geometry ? "geometry" : "free"},

@@ -7,8 +7,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/fem_box_scene.hpp"
 #include "app/scene.hpp"
 #include "dem/derived.hpp"
+#include "fem/formulation.hpp"
+#include "fem/mesh_count.hpp"
 
 namespace cvd::app {
 
@@ -41,10 +44,9 @@ inline constexpr double dem_static_response_seconds_per_particle = 2 * 9.8 / 137
 inline constexpr double cg_seconds_per_point = 29.0 / 988036 / 2;
 // FEM: the 100 d box's default mesh (element_size 8, load_element_size 0.5),
 // Q2, 301401 unknowns in 15-16 s on 2 ranks (bench/fem/RESULTS.md): seconds
-// per unknown, and that mesh's unknowns per unit base area, scaled for other
-// element sizes and degrees.
+// per unknown, applied to the unknowns of the scene's own mesh (the one
+// fem.accuracy chose, or the sizes given), counted from the grading rule.
 inline constexpr double fem_seconds_per_dof = 15.5 / 301401;
-inline constexpr double fem_reference_dofs = 301401, fem_reference_area = 99.3 * 99.3;
 // Per run: the stage processes' start, reading and writing the run
 // directory and the comparison. Measured on this CPU (shared), a 2-run study
 // of a 72-particle box without FEM: cg 1.1-1.6 s and compare 2.0-2.2 s wall
@@ -52,6 +54,22 @@ inline constexpr double fem_reference_dofs = 301401, fem_reference_area = 99.3 *
 inline constexpr double run_fixed_seconds = 3.0;
 // Per study: the page (python with matplotlib), the same study: about 4 s.
 inline constexpr double study_page_seconds = 4.0;
+
+// The unknowns of the scene's FEM (fem/mesh_count.hpp): its coarse mesh
+// after the global refinements, in the formulation its material is solved
+// in (the mixed one is Q2-Q1 whatever fem.degree says).
+inline double fem_unknowns(const Scene& s) {
+  const dem::DerivedNumbers d = dem::derive(s.dem);
+  const fem::BoxScene box = fem_box_scene(s.dem);
+  bool mixed = false;
+  try {
+    mixed = fem::solved_formulation(s.fem, fem::lattice_network(box)) == fem::Formulation::mixed;
+  } catch (const fem::MaterialError&) {
+    // the FEM stage will refuse the material; its cost is that of the displacement formulation's mesh
+  }
+  return fem::box_mesh_unknowns(fem::box_mesh_cells(s.fem, d.lx, d.ly, d.top_height), s.fem.degree, mixed,
+                                s.fem.global_refinements);
+}
 
 struct RunCost {
   double dem = 0, cg = 0, fem = 0, fixed = run_fixed_seconds;
@@ -77,14 +95,7 @@ inline RunCost estimate_run_cost(const Scene& s, bool settles = true) {
                   (static_cast<double>(s.cg.base) + s.cg.layers.size() + s.cg.heights.size());
   if (s.cg.central_slice) points += (d.lx / h + 1) * (d.top_height / h + 1);
   c.cg = points * cg_seconds_per_point;
-  if (s.fem.enabled) {
-    // Unknowns grow with the base area, as 1/element_size^2 far from the load
-    // (the mesh is graded towards it) and as degree^3 (Q1: 1/8 of Q2's).
-    const double dofs = fem_reference_dofs * d.lx * d.ly / fem_reference_area *
-                        std::pow(8.0 / std::max(s.fem.element_size, 1e-3), 2) *
-                        std::pow(s.fem.degree / 2.0, 3) * std::pow(8.0, s.fem.global_refinements);
-    c.fem = dofs * fem_seconds_per_dof;
-  }
+  if (s.fem.enabled) c.fem = fem_unknowns(s) * fem_seconds_per_dof;
   return c;
 }
 

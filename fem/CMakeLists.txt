@@ -10,14 +10,23 @@ if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
   set_target_properties(${DEAL_II_TARGET_RELEASE} PROPERTIES IMPORTED_GLOBAL TRUE)
 endif()
 
-add_library(cvd_fem STATIC
+# The parts without deal.II that the scene parser needs too (the materials,
+# the formulation's choice, the mesh rule and its count, fem.accuracy).
+add_library(cvd_fem_model STATIC
   materials.cpp
-  box_problem.cpp
+  formulation.cpp
   grading.cpp
+  mesh_count.cpp
+  accuracy_choice.cpp
+)
+target_include_directories(cvd_fem_model PUBLIC ${CVD_INCLUDE_ROOT})
+target_link_libraries(cvd_fem_model PRIVATE cvd_warnings)
+
+add_library(cvd_fem STATIC
+  box_problem.cpp
   gmsh_mesh.cpp
   output.cpp
   mpi_session.cpp
-  formulation.cpp
   elastic_box.cpp
   mixed_solver.cpp
   mesh.cpp
@@ -41,6 +50,6 @@ target_include_directories(cvd_fem SYSTEM PRIVATE ${CVD_DEAL_II_INCLUDES})
 # (fem/kernel_convolution.hpp); the kernel itself is the DEM's (cvd_cg) and
 # the depth nodes the comparison's (cvd_compare).
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
-target_link_libraries(cvd_fem PUBLIC cvd_dem MPI::MPI_CXX PRIVATE cvd_process ${DEAL_II_TARGET_RELEASE} PkgConfig::FFTW3
+target_link_libraries(cvd_fem PUBLIC cvd_fem_model cvd_dem MPI::MPI_CXX PRIVATE cvd_process ${DEAL_II_TARGET_RELEASE} PkgConfig::FFTW3
                       cvd_cg cvd_compare fmt::fmt
                       nlohmann_json::nlohmann_json cvd_warnings)

@@ -41,15 +41,18 @@ struct AccuracySizes {
   double scale = 1;
   double element_size = 1, load_element_size = 0.25, vertical_element_size = 0;
   double predicted_error = 0;  // e(scale)
-  bool limited = false;        // the request lies beyond the measured range
+  // The request lies outside what was measured: below the floor or finer
+  // than the finest scale (not met: the finest scale is used), or looser
+  // than the coarsest scale gives (met with room: the coarsest is used).
+  bool limited = false;
 };
 
 inline AccuracySizes sizes_for_accuracy(double accuracy, const ErrorModel& m, double height, double load_radius) {
   AccuracySizes a;
   double s = std::pow(accuracy / m.coefficient, 1.0 / m.exponent);
-  a.limited = s < m.smallest_scale || accuracy < m.floor;
+  a.limited = s < m.smallest_scale || s > m.largest_scale || accuracy < m.floor;
   // Below the floor refining does not help (measured): the finest scale measured.
-  s = a.limited ? m.smallest_scale : std::min(s, m.largest_scale);
+  s = s < m.smallest_scale || accuracy < m.floor ? m.smallest_scale : std::min(s, m.largest_scale);
   a.scale = s;
   a.element_size = 0.8256 * height * s;
   a.load_element_size = std::min({load_radius * s, load_radius, a.element_size});

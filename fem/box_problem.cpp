@@ -38,7 +38,7 @@ ElasticProblem box_problem(const BoxScene& scene, const FemConfig& config, const
   p.mesh.load_element_size = config.load_element_size;
   p.mesh.vertical_element_size = vertical_element_size(config.element_size, p.box.height,
                                                       config.vertical_element_size);
-  p.mesh.fine_zone_radius = 1.5 * config.load_radius;
+  p.mesh.fine_zone_radius = fine_zone_load_radii * config.load_radius;
   p.mesh.global_refinements = config.global_refinements;
   p.mesh.load_refinements = config.load_refinements;
   p.mesh.adaptive_cycles = config.adaptive_cycles;

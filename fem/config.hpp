@@ -13,6 +13,17 @@ enum class Solver { automatic, cg_amg, direct };
 // incompressible.
 enum class Formulation { automatic, displacement, mixed };
 
+// What `fem.accuracy` chose (fem/accuracy.hpp, docs/fem.md "Error model"),
+// filled in by the scene parser together with the degree and the sizes.
+struct AccuracyChoice {
+  double requested = 0;        // fem.accuracy (relative); 0: not asked, the sizes are the scene's
+  double predicted_error = 0;  // the model's base-peak error at the chosen scale
+  double scale = 0;            // s of the measured mesh family
+  // The request lies outside what the model measured: below its floor (the
+  // finest scale measured is used) or looser than its coarsest scale gives.
+  bool limited = false;
+};
+
 struct FemConfig {
   bool enabled = true;
   Material material = Material::isotropic;
@@ -34,6 +45,7 @@ struct FemConfig {
   Solver solver = Solver::automatic;
   double tolerance = 1e-10;     // relative residual
   int max_iterations = 10000;
+  AccuracyChoice accuracy;      // requested > 0: degree and sizes above come from the error model
 };
 
 }  // namespace cvd::fem

@@ -54,6 +54,11 @@ Formulation resolved_formulation(Formulation requested, const Voigt& c) {
                                                                                 : Formulation::displacement;
 }
 
+Formulation solved_formulation(const FemConfig& config, const LatticeParameters& lattice) {
+  std::vector<std::string> warnings;
+  return resolved_formulation(config.formulation, stiffness_for(config, lattice, warnings));
+}
+
 std::string formulation_name(Formulation f) {
   return f == Formulation::mixed ? "mixed" : f == Formulation::displacement ? "displacement" : "auto";
 }

@@ -41,6 +41,11 @@ constexpr double mixed_above_poisson_ratio = 0.3;
 // one when K/G of the stiffness is above isotropic_bulk_to_shear(0.3).
 Formulation resolved_formulation(Formulation requested, const Voigt& c);
 
+// The formulation a config is solved in: resolved_formulation of its
+// stiffness (stiffness_for, with `lattice` for the lattice material; its
+// warnings are the stage's to give). Throws MaterialError as stiffness_for.
+Formulation solved_formulation(const FemConfig& config, const LatticeParameters& lattice);
+
 std::string formulation_name(Formulation f);
 
 }  // namespace cvd::fem

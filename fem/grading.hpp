@@ -9,10 +9,18 @@
 namespace cvd::fem {
 
 inline constexpr double grading_ratio = 1.3;
+// Half-width of the fine zone around the load axis, in load radii (the
+// disc and the field just outside it stay at load_element_size).
+inline constexpr double fine_zone_load_radii = 1.5;
 
 // Steps from the axis (index 0) out to the distance `length`.
 std::vector<double> graded_half_steps(double length, double h0, double h1, double w,
                                       double q = grading_ratio);
+
+// How many steps graded_half_steps gives, without building them: the
+// uniform steps of h1 are counted in closed form, so that a mesh far too
+// large to build can still be counted (cost estimates).
+double graded_half_step_count(double length, double h0, double h1, double w, double q = grading_ratio);
 
 // Steps over a whole side of length L centred on the axis: the mirrored half
 // steps, so that a node lies on the axis.

@@ -129,6 +129,12 @@ void write_summary_json(const std::string& path, const SolveReport& r, const Sum
                     {"formula", "affine FCC: C11 = sqrt2 (kn + kt)/d, C12 = (kn - kt)/(sqrt2 d), "
                                 "C44 = (kn + kt)/(sqrt2 d)"}};
   }
+  if (info.accuracy) {
+    const AccuracyChoice& a = *info.accuracy;
+    j["accuracy"] = {{"requested", a.requested}, {"predicted_error", a.predicted_error}, {"scale", a.scale},
+                     {"limited", a.limited},
+                     {"model", "base-peak error against the analytic bonded layer, fem/accuracy.hpp"}};
+  }
   write_atomically(path, [&](std::FILE* f) { fmt::print(f, "{}\n", j.dump(2)); });
 }
 

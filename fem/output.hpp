@@ -32,6 +32,8 @@ struct SummaryInfo {
   double load_force = 0, load_radius = 0;
   std::array<std::string, 7> faces;  // condition per BoundaryId
   std::vector<std::string> warnings;
+  // What fem.accuracy asked and chose, when it was given.
+  std::optional<AccuracyChoice> accuracy;
   // The stage's parts outside the solver (gmsh before it; sampling,
   // averaging, writing, vtu after it), merged with SolveReport::parts.
   PartTimes before_solve, after_solve;

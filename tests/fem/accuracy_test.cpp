@@ -1,17 +1,24 @@
-// The error model of fem/accuracy.hpp: the sizes it chooses meet
-// the requested base-peak accuracy against the analytic bonded layer under
-// the same disc load (compare/layer.hpp's transfer function K(s), Hankel
-// integral by Simpson's rule here), on a box half the size of the one the
-// model was measured on (20 d side, 7 layers, walls at 2.1 H), for Q2 and Q1;
-// and the model's arithmetic (the scale for a request, the clamps).
+// fem.accuracy and its error model (fem/accuracy.hpp): the sizes the model
+// chooses meet the requested base-peak accuracy against the analytic bonded
+// layer under the same disc (compare/layer.hpp's transfer function K(s),
+// Hankel integral by Simpson's rule here), on a box half the size of the one
+// the model was measured on (20 d side, 7 layers, walls at 2.1 H), for Q2
+// and Q1; the scene key maps a request to the sizes of the documented model
+// (its constants written out again here), refuses what contradicts it, and
+// the mesh it picks has the unknowns deal.II counts; the model's arithmetic.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "app/errors.hpp"
 #include "app/fem_box_scene.hpp"
+#include "app/scene.hpp"
 #include "compare/layer.hpp"
+#include "dem/derived.hpp"
 #include "fem/accuracy.hpp"
 #include "fem/box_problem.hpp"
+#include "fem/mesh_count.hpp"
 
 namespace cvd::fem {
 namespace {
@@ -37,44 +44,191 @@ double bonded_layer_axis_szz(double H, double nu, double a, double F) {
 struct AccuracyRun {
   double error = 0, predicted = 0;
   long dofs = 0;
+  double counted_dofs = 0;  // fem/mesh_count.hpp's count for the same mesh
+  int degree = 0;
 };
 
-AccuracyRun solve_with_accuracy(int degree, double accuracy) {
-  dem::DemConfig d;
-  d.box = {14, 14, 7};
-  for (auto& w : d.wall) w.mu = 1;  // bonded base and sides
-  FemConfig f;
-  f.degree = degree;
-  f.formulation = Formulation::displacement;
-  f.mesh = MeshSource::dealii;
+// The box of these tests, its walls bonded (mu > 0), deal.II's generator.
+constexpr const char* bonded_box = "[box]\nn = 14\nlayers = 7\n[walls]\nmu = 1\n[fem]\nmesh = \"dealii\"\n";
+
+AccuracyRun solve(const FemConfig& f, const dem::DemConfig& d) {
   const BoxScene scene = app::fem_box_scene(d);
-  const AccuracySizes a =
-      sizes_for_accuracy(accuracy, base_peak_error_model(degree == 2), scene.box.height, f.load_radius);
-  f.element_size = a.element_size;
-  f.load_element_size = a.load_element_size;
-  f.vertical_element_size = a.vertical_element_size;
   std::vector<std::string> warnings;
   ElasticProblem p = box_problem(scene, f, "", warnings);
   ElasticBox box(p);
   box.run();
   const double fem = box.stress_at({{0, 0, 0}})[0][2];
   const double layer = bonded_layer_axis_szz(scene.box.height, f.poisson_ratio, f.load_radius, scene.load_force);
-  return {fem / layer - 1, a.predicted_error, box.report().cycles.back().dofs};
+  const double counted = box_mesh_unknowns(box_mesh_cells(f, scene.box.lx, scene.box.ly, scene.box.height),
+                                           p.degree, p.formulation == Formulation::mixed, f.global_refinements);
+  return {fem / layer - 1, f.accuracy.predicted_error, box.report().cycles.back().dofs, counted, p.degree};
+}
+
+// The sizes of the model for `degree`, set by hand (no scene key can force
+// the degree beside fem.accuracy).
+AccuracyRun solve_with_model(int degree, double accuracy) {
+  const app::Scene s = app::parse_scene_string(bonded_box, "box.toml");
+  FemConfig f = s.fem;
+  f.degree = degree;
+  f.formulation = Formulation::displacement;
+  const BoxScene scene = app::fem_box_scene(s.dem);
+  const AccuracySizes a =
+      sizes_for_accuracy(accuracy, base_peak_error_model(degree == 2), scene.box.height, f.load_radius);
+  f.element_size = a.element_size;
+  f.load_element_size = a.load_element_size;
+  f.vertical_element_size = a.vertical_element_size;
+  f.accuracy.predicted_error = a.predicted_error;
+  return solve(f, s.dem);
+}
+
+// The scene key: the parser chooses the element and the sizes.
+AccuracyRun solve_scene_with_accuracy(double accuracy, const std::string& extra = "") {
+  const app::Scene s =
+      app::parse_scene_string(std::string(bonded_box) + extra + "accuracy = " + std::to_string(accuracy) + "\n",
+                              "accuracy.toml");
+  return solve(s.fem, s.dem);
+}
+
+TEST(FemAccuracy, SceneKeyMeetsTheRequestAgainstTheBondedLayer) {
+  const AccuracyRun r = solve_scene_with_accuracy(0.01);
+  std::printf("fem.accuracy = 0.01: Q%d, %ld DOFs, base peak %+.4f against the layer (model %.4f)\n", r.degree,
+              r.dofs, r.error, r.predicted);
+  EXPECT_EQ(r.degree, 2);
+  EXPECT_LE(std::abs(r.error), 0.01);
+  EXPECT_NEAR(r.predicted, 0.01, 1e-12);
+  EXPECT_EQ(r.counted_dofs, static_cast<double>(r.dofs));  // the count is deal.II's
 }
 
 TEST(FemAccuracy, Q2MeetsTheRequestAgainstTheBondedLayer) {
-  const AccuracyRun r = solve_with_accuracy(2, 0.02);
+  const AccuracyRun r = solve_with_model(2, 0.02);
   std::printf("Q2, accuracy 0.02: %ld DOFs, base peak %+.4f against the layer (model %.4f)\n", r.dofs, r.error,
               r.predicted);
   EXPECT_LE(std::abs(r.error), 0.02);
   EXPECT_NEAR(r.predicted, 0.02, 1e-12);
+  EXPECT_EQ(r.counted_dofs, static_cast<double>(r.dofs));
 }
 
 TEST(FemAccuracy, Q1MeetsTheRequestAgainstTheBondedLayer) {
-  const AccuracyRun r = solve_with_accuracy(1, 0.09);
+  const AccuracyRun r = solve_with_model(1, 0.09);
   std::printf("Q1, accuracy 0.09: %ld DOFs, base peak %+.4f against the layer (model %.4f)\n", r.dofs, r.error,
               r.predicted);
   EXPECT_LE(std::abs(r.error), 0.09);
+  EXPECT_EQ(r.counted_dofs, static_cast<double>(r.dofs));
+}
+
+// The documented model (docs/fem.md "Error model"), written out again:
+// Q2 e = max(0.45 %, 6.0e-4 s^2.9) on 1 <= s <= 4, Q1 e = 0.102 s^0.38 on
+// 0.25 <= s <= 1; element_size 0.8256 H s, load_element_size min(a s, a),
+// vertical_element_size H s / 12.
+struct Documented {
+  double scale, predicted;
+  bool limited;
+};
+Documented documented_q2(double accuracy) {
+  const double s = std::pow(accuracy / 6.0e-4, 1 / 2.9);
+  if (accuracy < 0.0045 || s < 1) return {1, 0.0045, true};
+  if (s > 4) return {4, 6.0e-4 * std::pow(4.0, 2.9), true};
+  return {s, accuracy, false};
+}
+
+void expect_documented_sizes(const FemConfig& f, double H, double a, const Documented& d) {
+  EXPECT_NEAR(f.accuracy.scale, d.scale, 1e-9 * d.scale);
+  EXPECT_NEAR(f.accuracy.predicted_error, d.predicted, 1e-9 * d.predicted);
+  EXPECT_EQ(f.accuracy.limited, d.limited);
+  EXPECT_NEAR(f.element_size, 0.8256 * H * d.scale, 1e-9);
+  EXPECT_NEAR(f.load_element_size, std::min(a * d.scale, a), 1e-12);
+  EXPECT_NEAR(f.vertical_element_size, H / 12 * d.scale, 1e-12);
+}
+
+TEST(FemAccuracy, SceneKeyTakesTheDocumentedSizes) {
+  // Requests Q1 cannot meet (its finest measured mesh gives 6 %), and a
+  // loose one in the mixed formulation (Q2-Q1, so the Q2 model).
+  for (const double accuracy : {0.006, 0.01, 0.02, 0.001, 0.2}) {
+    SCOPED_TRACE(accuracy);
+    const std::string formulation = accuracy > 0.05 ? "formulation = \"mixed\"\n" : "";
+    const app::Scene s = app::parse_scene_string(
+        "[box]\nn = 14\nlayers = 7\n[fem]\n" + formulation + "accuracy = " + std::to_string(accuracy) + "\n",
+        "a.toml");
+    const double H = dem::derive(s.dem).top_height;
+    EXPECT_EQ(s.fem.degree, 2);
+    EXPECT_DOUBLE_EQ(s.fem.accuracy.requested, accuracy);
+    expect_documented_sizes(s.fem, H, 0.5, documented_q2(accuracy));
+  }
+  // The mixed formulation (here chosen by "auto" at nu = 0.4) is Q2-Q1 on Q2's model.
+  const app::Scene mixed = app::parse_scene_string(
+      "[box]\nn = 14\nlayers = 7\n[fem]\nnu = 0.4\nload_radius = 0.7\naccuracy = 0.01\n", "m.toml");
+  EXPECT_EQ(mixed.fem.degree, 2);
+  expect_documented_sizes(mixed.fem, dem::derive(mixed.dem).top_height, 0.7, documented_q2(0.01));
+  // Absent: the scene's sizes, nothing recorded, and the resolved scene says nothing of it.
+  const app::Scene plain = app::parse_scene_string("[box]\nn = 14\nlayers = 7\n", "p.toml");
+  EXPECT_EQ(plain.fem.accuracy.requested, 0);
+  EXPECT_DOUBLE_EQ(plain.fem.element_size, 1.0);
+  EXPECT_EQ(app::resolved_scene_toml(plain).find("accuracy"), std::string::npos);
+}
+
+// Of Q1 and Q2 the element whose mesh meets the request with fewer
+// unknowns: on this small box a loose request (9 %) is met by Q2's coarsest
+// measured mesh and by Q1 at s = 0.72; the choice is the smaller count.
+TEST(FemAccuracy, SceneKeyChoosesTheElementWithFewerUnknowns) {
+  const app::Scene s = app::parse_scene_string("[box]\nn = 14\nlayers = 7\n[fem]\naccuracy = 0.09\n", "l.toml");
+  const auto d = dem::derive(s.dem);
+  auto unknowns = [&](int degree) {
+    FemConfig f = s.fem;
+    const AccuracySizes a = sizes_for_accuracy(0.09, base_peak_error_model(degree == 2), d.top_height, 0.5);
+    f.element_size = a.element_size;
+    f.load_element_size = a.load_element_size;
+    f.vertical_element_size = a.vertical_element_size;
+    return box_mesh_unknowns(box_mesh_cells(f, d.lx, d.ly, d.top_height), degree, false, 0);
+  };
+  const double q1 = unknowns(1), q2 = unknowns(2);
+  std::printf("accuracy 0.09 on the 20 d box: Q1 %.0f, Q2 %.0f unknowns; chosen Q%d\n", q1, q2, s.fem.degree);
+  EXPECT_EQ(s.fem.degree, q1 < q2 ? 1 : 2);
+  // The mixed formulation never takes Q1.
+  const app::Scene m = app::parse_scene_string(
+      "[box]\nn = 14\nlayers = 7\n[fem]\nformulation = \"mixed\"\naccuracy = 0.09\n", "lm.toml");
+  EXPECT_EQ(m.fem.degree, 2);
+}
+
+// A scene gives either fem.accuracy or the keys it chooses; the request is
+// a relative error in (0, 1). Each refusal names the file, the line, the key.
+TEST(FemAccuracy, ContradictionsAndBadRequestsAreRefusedNamingTheKey) {
+  for (const char* key : {"degree", "element_size", "load_element_size", "vertical_element_size",
+                          "global_refinements", "load_refinements", "adaptive_cycles"}) {
+    SCOPED_TRACE(key);
+    const std::string text = std::string("[fem]\naccuracy = 0.01\n") + key + " = 1\n";
+    try {
+      app::parse_scene_string(text, "c.toml");
+      ADD_FAILURE() << "accepted";
+    } catch (const app::SceneError& e) {
+      EXPECT_EQ(e.line(), 3);
+      EXPECT_EQ(e.key(), std::string("fem.") + key);
+      EXPECT_NE(std::string(e.what()).find("contradicts fem.accuracy (line 2)"), std::string::npos) << e.what();
+    }
+  }
+  for (const char* value : {"0", "-0.01", "1", "2.5"}) {
+    SCOPED_TRACE(value);
+    try {
+      app::parse_scene_string(std::string("[fem]\n\naccuracy = ") + value + "\n", "r.toml");
+      ADD_FAILURE() << "accepted";
+    } catch (const app::SceneError& e) {
+      EXPECT_EQ(e.line(), 3);
+      EXPECT_EQ(e.key(), "fem.accuracy");
+    }
+  }
+}
+
+// The resolved scene keeps the request, not the sizes: it parses back to
+// the same choice.
+TEST(FemAccuracy, ResolvedSceneParsesBackToTheSameChoice) {
+  const app::Scene s = app::parse_scene_string("[box]\nn = 14\nlayers = 7\n[fem]\naccuracy = 0.015\n", "r.toml");
+  const std::string resolved = app::resolved_scene_toml(s);
+  EXPECT_EQ(resolved.find("element_size"), std::string::npos) << resolved;
+  const app::Scene back = app::parse_scene_string(resolved, "back.toml");
+  EXPECT_EQ(back.fem.degree, s.fem.degree);
+  EXPECT_DOUBLE_EQ(back.fem.element_size, s.fem.element_size);
+  EXPECT_DOUBLE_EQ(back.fem.load_element_size, s.fem.load_element_size);
+  EXPECT_DOUBLE_EQ(back.fem.vertical_element_size, s.fem.vertical_element_size);
+  EXPECT_EQ(app::scene_content(resolved), app::scene_content(app::resolved_scene_toml(back)));
 }
 
 TEST(FemAccuracy, ModelArithmetic) {
@@ -89,6 +243,8 @@ TEST(FemAccuracy, ModelArithmetic) {
   // A looser request gives coarser elements, never past the measured range.
   const AccuracySizes loose = sizes_for_accuracy(0.5, q2, H, a);
   EXPECT_DOUBLE_EQ(loose.scale, q2.largest_scale);
+  EXPECT_TRUE(loose.limited);  // outside the measured range, though met
+  EXPECT_LT(loose.predicted_error, 0.5);
   EXPECT_GT(loose.element_size, one.element_size);
   // Below the model's floor the request cannot be met: limited, at the finest measured scale.
   const AccuracySizes tight = sizes_for_accuracy(0.001, q2, H, a);

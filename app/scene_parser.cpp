@@ -213,15 +213,27 @@ void apply_accuracy(const TomlSection& fem, Scene& scene) {
   const double accuracy = fem.number("accuracy", 0, Range::positive);
   if (!(accuracy < 1))
     fem.fail("accuracy", fmt::format("is a relative error of the base peak and must lie in (0, 1) (got {})", accuracy));
-  fem::Formulation solved = fem::Formulation::displacement;
+  const auto& c = scene.dem.contact;
+  const fem::LatticeParameters lattice = fem::lattice_parameters(c.kn, c.kt, c.mu, scene.dem.particle.diameter);
+  fem::FemConfig automatic = f;
+  automatic.formulation = fem::Formulation::automatic;
+  fem::Formulation solved = fem::Formulation::displacement, unlocked = solved;
   try {
-    const auto& c = scene.dem.contact;
-    solved = fem::solved_formulation(f, fem::lattice_parameters(c.kn, c.kt, c.mu, scene.dem.particle.diameter));
+    solved = fem::solved_formulation(f, lattice);
+    unlocked = fem::solved_formulation(automatic, lattice);
   } catch (const fem::MaterialError& e) {
     fem.fail("material", e.what());
   }
   const auto d = dem::derive(scene.dem);
   fem::choose_mesh_for_accuracy(f, accuracy, d.lx, d.ly, d.top_height, solved);
+  // The model was measured where the displacement formulation does not lock;
+  // where "auto" would go mixed, its prediction does not hold.
+  if (solved == fem::Formulation::displacement && unlocked == fem::Formulation::mixed)
+    scene.warnings.push_back(fmt::format(
+        "{}:{}: fem.accuracy's error model holds where the displacement formulation does not lock; this material "
+        "is nearly incompressible enough for \"auto\" to go mixed, so the predicted error is not promised with "
+        "fem.formulation = \"displacement\"",
+        fem.file(), fem.line("accuracy")));
 }
 
 // The [fem] table, key by key: long (about 85 lines) for the reason read_dem
@@ -290,13 +302,6 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   const std::string formulation = fem.choice("formulation", "auto", {"auto", "displacement", "mixed"});
   f.formulation = formulation == "mixed" ? fem::Formulation::mixed
                   : formulation == "displacement" ? fem::Formulation::displacement : fem::Formulation::automatic;
-  // Locking concerns the displacement formulation only ("auto" is mixed there).
-  if (f.poisson_ratio > 0.45 && f.formulation == fem::Formulation::displacement)
-    scene.warnings.push_back(fmt::format(
-        "{}:{}: fem.nu = {} is near 0.5: {}", file, fem.line("nu"), f.poisson_ratio,
-        f.degree == 1 ? "Q1 elements lock; use fem.formulation = \"mixed\" (or \"auto\")"
-                      : "Q2 locks less than Q1 but still loses accuracy (bench/fem, 100 d box: base stress "
-                        "3.8% off at nu = 0.45, 20% at 0.49, 157% at 0.499); fem.formulation = \"mixed\" does not lock"));
   f.mesh = fem.choice("mesh", "gmsh", {"gmsh", "dealii"}) == "gmsh" ? fem::MeshSource::gmsh
                                                                     : fem::MeshSource::dealii;
   f.element_size = fem.number("element_size", 1.0, Range::positive);
@@ -321,6 +326,14 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   if (f.tolerance >= 1) fem.fail("tolerance", fmt::format("must be below 1 (got {})", f.tolerance));
   f.max_iterations = fem.integer<int>("max_iterations", 10000, 1);
   if (fem.has("accuracy")) apply_accuracy(fem, scene);
+  // Locking concerns the displacement formulation only ("auto" is mixed
+  // there); said once the degree is known (fem.accuracy chooses it).
+  if (f.poisson_ratio > 0.45 && f.formulation == fem::Formulation::displacement)
+    scene.warnings.push_back(fmt::format(
+        "{}:{}: fem.nu = {} is near 0.5: {}", file, fem.line("nu"), f.poisson_ratio,
+        f.degree == 1 ? "Q1 elements lock; use fem.formulation = \"mixed\" (or \"auto\")"
+                      : "Q2 locks less than Q1 but still loses accuracy (bench/fem, 100 d box: base stress "
+                        "3.8% off at nu = 0.45, 20% at 0.49, 157% at 0.499); fem.formulation = \"mixed\" does not lock"));
 }
 
 void read_compare(const std::string& file, const toml::table& root, Scene& scene) {

@@ -217,6 +217,19 @@ TEST(FemAccuracy, ContradictionsAndBadRequestsAreRefusedNamingTheKey) {
   }
 }
 
+// Where "auto" would go mixed, a forced displacement formulation locks and
+// the model's prediction does not hold: said at parse time.
+TEST(FemAccuracy, LockingDisplacementFormulationIsWarnedOf) {
+  const app::Scene locked = app::parse_scene_string(
+      "[fem]\nnu = 0.4\nformulation = \"displacement\"\naccuracy = 0.01\n", "w.toml");
+  ASSERT_EQ(locked.warnings.size(), 1u);
+  EXPECT_NE(locked.warnings[0].find("w.toml:4: fem.accuracy's error model holds where"), std::string::npos)
+      << locked.warnings[0];
+  EXPECT_TRUE(app::parse_scene_string("[fem]\nnu = 0.4\naccuracy = 0.01\n", "m.toml").warnings.empty());
+  EXPECT_TRUE(app::parse_scene_string("[fem]\nformulation = \"displacement\"\naccuracy = 0.01\n", "d.toml")
+                  .warnings.empty());
+}
+
 // The resolved scene keeps the request, not the sizes: it parses back to
 // the same choice.
 TEST(FemAccuracy, ResolvedSceneParsesBackToTheSameChoice) {

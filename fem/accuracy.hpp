@@ -2,17 +2,24 @@
 // Element sizes from a requested accuracy of the base stress (fem.accuracy,
 // docs/fem.md "Error model"). One mesh family, scaled by s: far from the
 // load element_size = 0.8256 H s (8 s d on the 14-layer box, H = 9.69 d),
-// under the load load_element_size = a s (a the load radius), through the
-// height vertical_element_size = (H/12) s. Its base-peak error against the
+// under the load load_element_size = 0.0516 H s (0.5 s d there), through
+// the height vertical_element_size = (H/12) s: every size in units of H. Its base-peak error against the
 // analytic bonded layer (bench/fem/RESULTS.md "Error model") was measured
 // for Q1 and Q2 at nu = 0.25 and fitted as
 //   e(s) = max(e_0, C s^p),
 // e_0 the level below which refining did not lower it (on the 40 d box the
 // walls at 2 H and the elements' shape keep it there); the sizes are those
 // of the largest s whose e(s) meets the request, within the measured range
-// of s. The load element is kept no larger than the load radius, so the
-// disc and the field near it stay resolved (finer than the model needs). The mixed formulation (Q2-Q1) uses Q2's
-// model: on the s = 1 mesh its base peak is within 1 % at every nu measured.
+// of s. The load element scales with H like the others (also above the
+// load radius), so that on the 14-layer box the sizes are those the model
+// was measured on. Holding it at the load radius instead made a costlier
+// mesh that missed the request there (40 d box at 1 %: 103275 DOFs and
+// -1.9 %, against 27753 and -0.3 %): graded from 0.5 d, the height's last
+// element, merged into the base, grew to 2.8 d. Between the measured
+// scales the error is not smooth in s (that merge again): bench/fem/
+// RESULTS.md "Error model" lists a miss on a smaller box. The mixed
+// formulation (Q2-Q1) uses Q2's model: on the s = 1 mesh its base peak is
+// within 1 % at every nu measured.
 // Header only (no deal.II): the scene parser and the FEM both call it.
 #include <algorithm>
 #include <cmath>
@@ -47,7 +54,7 @@ struct AccuracySizes {
   bool limited = false;
 };
 
-inline AccuracySizes sizes_for_accuracy(double accuracy, const ErrorModel& m, double height, double load_radius) {
+inline AccuracySizes sizes_for_accuracy(double accuracy, const ErrorModel& m, double height) {
   AccuracySizes a;
   double s = std::pow(accuracy / m.coefficient, 1.0 / m.exponent);
   a.limited = s < m.smallest_scale || s > m.largest_scale || accuracy < m.floor;
@@ -55,7 +62,7 @@ inline AccuracySizes sizes_for_accuracy(double accuracy, const ErrorModel& m, do
   s = s < m.smallest_scale || accuracy < m.floor ? m.smallest_scale : std::min(s, m.largest_scale);
   a.scale = s;
   a.element_size = 0.8256 * height * s;
-  a.load_element_size = std::min({load_radius * s, load_radius, a.element_size});
+  a.load_element_size = std::min(0.0516 * height * s, a.element_size);  // 0.5 d / 9.69 d
   a.vertical_element_size = height / 12 * s;
   a.predicted_error = std::max(m.floor, m.coefficient * std::pow(s, m.exponent));
   return a;

@@ -15,7 +15,7 @@ void choose_mesh_for_accuracy(FemConfig& config, double accuracy, double lx, dou
   };
   auto candidate = [&](int degree) {
     FemConfig trial = config;
-    const AccuracySizes a = sizes_for_accuracy(accuracy, base_peak_error_model(degree == 2), height, config.load_radius);
+    const AccuracySizes a = sizes_for_accuracy(accuracy, base_peak_error_model(degree == 2), height);
     trial.element_size = a.element_size;
     trial.load_element_size = a.load_element_size;
     trial.vertical_element_size = a.vertical_element_size;

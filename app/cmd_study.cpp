@@ -22,6 +22,9 @@
 // --lammps DIR writes the runs as LAMMPS decks with job scripts instead
 // (app/study_cluster.hpp, docs/cluster.md), and --collect DIR makes the
 // study's page from those runs' dumps.
+// A study file of one key, `studies = ["a.toml", ...]`, lists studies: each
+// runs into DIR/<stem> as its own `cvd study` would, then DIR/validity.json
+// and DIR/validity.html map them all (app/study_validity.hpp).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -37,6 +40,7 @@
 #include "app/errors.hpp"
 #include "app/study_cluster.hpp"
 #include "app/study_cost.hpp"
+#include "app/study_validity.hpp"
 #include "app/toml_section.hpp"
 #include "build_info.hpp"
 #include "compare/metrics.hpp"
@@ -292,8 +296,180 @@ int run_study_page(const fs::path& dir) {
   return rc;
 }
 
+// What --dry-run found for one study: its runs, those it would keep, and
+// the estimated seconds of the rest with its page.
+struct DryRunTotals {
+  std::size_t runs = 0, kept = 0;
+  double seconds = 0;
+};
+
+// --dry-run: one line per run (kept, or its particles, route and estimated
+// seconds per stage) and the study's total; runs nothing.
+DryRunTotals dry_run_study(const Study& study, const fs::path& dir) {
+  // Runs an earlier study left that would be kept cost nothing.
+  DryRunTotals t;
+  t.seconds = study_page_seconds;
+  t.runs = study.runs.size();
+  for (const StudyRun& r : study.runs) {
+    const fs::path run_dir = dir / run_dir_name(study.key, r);
+    std::string why;
+    if (keep_run(r.scene, run_dir, &why)) {
+      ++t.kept;
+      fmt::print("study: {} = {} -> {} (kept: {})\n", study.key, r.value_text, run_dir.string(), why);
+      continue;
+    }
+    // A force sweep settles once (run_study): the later runs only respond.
+    const RunCost c = estimate_run_cost(r.scene, !(study.key == "load.force" && &r != &study.runs.front()));
+    t.seconds += c.total();
+    fmt::print(
+        "study: {} = {} -> {} ({} particles, {}, estimated {:.3g} s: dem {:.3g}, cg {:.3g}, fem {:.3g}, "
+        "other {:.3g})\n",
+        study.key, r.value_text, run_dir.string(), dem::derive(r.scene.dem).particles,
+        route_name(r.scene.dem.protocol.route), c.total(), c.dem, c.cg, c.fem, c.fixed);
+  }
+  fmt::print("study: {} runs ({} kept), estimated {:.3g} s in all ({:.2g} h) with the page\n", t.runs, t.kept,
+             t.seconds, t.seconds / 3600);
+  return t;
+}
+
+void print_estimate_note() {
+  fmt::print(
+      "study: an estimate, not a measurement: measured throughput of this CPU class (AVX2, 2 cores; "
+      "bench/*/RESULTS.md), dynamics at {:.2g} particle-steps/s over a typical {:.2g}-step settle and "
+      "{:.2g}-step response (each capped at dem.max_steps), the static routes at {:.2g} s per particle; "
+      "a frictional settle or a static route falling back to dynamics can take several times more\n",
+      dem_particle_steps_per_second, dem_settle_steps, dem_response_steps, dem_static_seconds_per_particle);
+}
+
+// Runs (or keeps) every run of the study into DIR, or with `collected`
+// reads the LAMMPS dumps there, then writes DIR/study.json and DIR/study.html.
+void run_study(const Study& study, const std::string& file, const fs::path& dir, int np, bool collected) {
+  // Every run's dumps are checked before any is read: a missing one
+  // leaves nothing written.
+  if (collected)
+    for (const StudyRun& r : study.runs) check_lammps_run(dir / run_dir_name(study.key, r), r.scene);
+  fs::create_directories(dir);
+  std::vector<std::string> runs;
+  // A force sweep settles once: the force does not enter the settle, so
+  // every later run starts from the first run's settled state (cvd dem
+  // --settled-from, bit for bit the state it would settle to itself).
+  const bool share_settle = study.key == "load.force";
+  std::string settled_from;
+  for (const StudyRun& r : study.runs) {
+    const std::string run_dir = (dir / run_dir_name(study.key, r)).string();
+    if (collected) {
+      fmt::print("study: {} = {} -> {} (LAMMPS dumps)\n", study.key, r.value_text, run_dir);
+      std::cout.flush();
+      collect_lammps_run(run_dir, r.scene, np);
+      runs.push_back(run_dir);
+      continue;
+    }
+    std::string why;
+    const bool kept = keep_run(r.scene, run_dir, &why);
+    fmt::print("study: {} = {} -> {} ({}: {})\n", study.key, r.value_text, run_dir, kept ? "kept" : "runs", why);
+    std::cout.flush();
+    if (kept) {
+      if (share_settle && settled_from.empty() && fs::exists(fs::path(run_dir) / "dem" / "settled.bin"))
+        settled_from = run_dir;
+      runs.push_back(run_dir);
+      continue;
+    }
+    // Only a run directory of this study's (or an empty one) is removed.
+    if (fs::exists(run_dir) && !fs::is_empty(run_dir) && !fs::exists(fs::path(run_dir) / "scene.resolved.toml"))
+      throw UsageError(fmt::format("{}: not a run directory; give another -o DIR or remove it", run_dir));
+    fs::remove_all(run_dir);
+    PipelineOptions options;
+    options.fem_ranks = np;
+    options.fem_variants = true;  // the lattice and fitted-nu solids too: the verdict weighs them
+    options.keep_settled = share_settle && settled_from.empty();
+    options.settled_from = settled_from;
+    run_pipeline(r.scene, run_dir, options);
+    // A reused first run may have kept no settled state: then each settles.
+    if (options.keep_settled && fs::exists(fs::path(run_dir) / "dem" / "settled.bin")) settled_from = run_dir;
+    runs.push_back(run_dir);
+  }
+  nlohmann::json summary;
+  if (study.key == "load.force") {
+    summary = force_sweep_summary(runs, study.tolerance);
+  } else {
+    summary["runs"] = nlohmann::json::array();
+    for (const std::string& d : runs) summary["runs"].push_back({{"dir", d}});
+  }
+  summary["seconds"] = nlohmann::json::object();  // per stage, over every run
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    nlohmann::json& run = summary["runs"][k];
+    const StudyRun& r = study.runs[k];
+    run["value"] = r.value;
+    compare::MetricsFile m;
+    try {
+      m = compare::read_metrics((fs::path(runs[k]) / "compare" / "metrics.json").string());
+    } catch (const compare::InputFileError& e) {
+      throw UsageError(e.what());
+    }
+    run["metrics"] = run_metrics(m.comparison.plane);
+    run["seconds"] = run_seconds(m.run);
+    for (auto it = run["seconds"].begin(); it != run["seconds"].end(); ++it)
+      summary["seconds"][it.key()] = summary["seconds"].value(it.key(), 0.0) + it.value().get<double>();
+    // Why the DEM stage took another route than asked (a linear
+    // response beyond its regime falls back to dynamics); "" when none.
+    const fs::path dem_summary_file = fs::path(runs[k]) / "dem" / "summary.json";  // none for LAMMPS
+    run["dem_route_reason"] = fs::exists(dem_summary_file)
+                                  ? compare::read_json(dem_summary_file.string()).value("route_reason", std::string())
+                                  : std::string();
+    run["profile"] =
+        (fs::path(run_dir_name(study.key, r)) / "compare" / ("profile_" + m.comparison.plane.plane + "_dem.csv"))
+            .string();
+  }
+  summary["sweep"] = study.key;
+  summary["scene"] = study.name;
+  summary["study_file"] = file;
+  summary["route"] = route_name(collected ? dem::Route::dynamics : study.runs.front().scene.dem.protocol.route);
+  summary["dem_source"] = collected ? "LAMMPS" : "cvd";
+  compare::write_text_atomically((dir / "study.json").string(), summary.dump(2) + "\n");
+  const int rc = run_study_page(dir);
+  if (rc != 0) throw RunFailure(fmt::format("study: the chart script failed ({})", process::describe_wait_status(rc)));
+  fmt::print("{}\n", (dir / "study.html").string());
+}
+
+void print_warnings(const Study& study) {
+  for (const auto& w : study.runs.front().scene.warnings) std::cerr << "warning: " << w << "\n";
+}
+
+// A list of studies (app/study_validity.hpp): every listed study parsed
+// before anything runs, each then run (or listed, with --dry-run) into
+// DIR/<stem> as `cvd study <stem>.toml -o DIR/<stem>` would, and the
+// validity map of them all in DIR.
+int run_study_list(const StudyList& list, const std::string& out, int np, bool dry_run) {
+  std::vector<Study> studies;
+  for (const ListedStudy& listed : list.studies) studies.push_back(parse_study(listed.file));
+  const fs::path dir = out.empty() ? fs::path("study_" + fs::path(list.file).stem().string()) : fs::path(out);
+  if (dry_run) {
+    DryRunTotals all;
+    all.seconds = study_page_seconds;  // the validity page
+    for (std::size_t k = 0; k < studies.size(); ++k) {
+      print_warnings(studies[k]);
+      const DryRunTotals t = dry_run_study(studies[k], dir / list.studies[k].stem);
+      all.runs += t.runs, all.kept += t.kept, all.seconds += t.seconds;
+    }
+    fmt::print("studies: {} studies, {} runs ({} kept), estimated {:.3g} s in all ({:.2g} h) with the pages\n",
+               studies.size(), all.runs, all.kept, all.seconds, all.seconds / 3600);
+    print_estimate_note();
+    return 0;
+  }
+  for (std::size_t k = 0; k < studies.size(); ++k) {
+    print_warnings(studies[k]);
+    fmt::print("studies: {} ({} of {})\n", list.studies[k].file, k + 1, studies.size());
+    std::cout.flush();
+    run_study(studies[k], list.studies[k].file, dir / list.studies[k].stem, np, false);
+  }
+  fmt::print("{}\n", write_validity_map(dir, list));
+  return 0;
+}
+
 bool registered = register_command(
-    {"study", "A sweep of one scene key (e.g. load.force, contact.mu, box.n): one run per value, metrics, study.html",
+    {"study",
+     "A sweep of one scene key (e.g. load.force, contact.mu, box.n): one run per value, metrics, study.html; "
+     "or a list of studies and their validity map",
      6, [](CLI::App& sub) -> std::function<int()> {
        auto file = std::make_shared<std::string>();
        auto out = std::make_shared<std::string>();
@@ -301,7 +477,10 @@ bool registered = register_command(
        auto dry_run = std::make_shared<bool>(false);
        auto lammps = std::make_shared<std::string>();
        auto collect = std::make_shared<std::string>();
-       sub.add_option("study", *file, "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem)")->required();
+       sub.add_option("study", *file,
+                      "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem; or studies, a list "
+                      "of study files)")
+           ->required();
        auto* out_option = sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>)")
                               ->check(output_directory());
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
@@ -321,8 +500,16 @@ bool registered = register_command(
            ->excludes(out_option)
            ->excludes(export_option);
        return [file, out, np, dry_run, lammps, collect] {
+         if (const std::optional<StudyList> list = read_study_list(*file)) {
+           if (!lammps->empty() || !collect->empty())
+             throw UsageError(fmt::format(
+                 "{} lists studies: --lammps and --collect take a study of one sweep; export and collect each "
+                 "listed study on its own",
+                 *file));
+           return run_study_list(*list, *out, *np, *dry_run);
+         }
          const Study study = parse_study(*file);
-         for (const auto& w : study.runs.front().scene.warnings) std::cerr << "warning: " << w << "\n";
+         print_warnings(study);
          if (!lammps->empty() || !collect->empty())
            for (const StudyRun& r : study.runs)
              if (r.scene.dem.protocol.route != dem::Route::dynamics) {
@@ -344,123 +531,11 @@ bool registered = register_command(
          const bool collected = !collect->empty();
          const fs::path dir = collected ? fs::path(*collect) : fs::path(out->empty() ? "study_" + study.name : *out);
          if (*dry_run) {
-           // Runs an earlier study left that would be kept cost nothing.
-           double total = study_page_seconds;
-           std::size_t kept_runs = 0;
-           for (const StudyRun& r : study.runs) {
-             const fs::path run_dir = dir / run_dir_name(study.key, r);
-             std::string why;
-             if (keep_run(r.scene, run_dir, &why)) {
-               ++kept_runs;
-               fmt::print("study: {} = {} -> {} (kept: {})\n", study.key, r.value_text, run_dir.string(), why);
-               continue;
-             }
-             // A force sweep settles once (below): the later runs only respond.
-             const RunCost c = estimate_run_cost(r.scene, !(study.key == "load.force" && &r != &study.runs.front()));
-             total += c.total();
-             fmt::print(
-                 "study: {} = {} -> {} ({} particles, {}, estimated {:.3g} s: dem {:.3g}, cg {:.3g}, fem {:.3g}, "
-                 "other {:.3g})\n",
-                 study.key, r.value_text, run_dir.string(), dem::derive(r.scene.dem).particles,
-                 route_name(r.scene.dem.protocol.route), c.total(), c.dem, c.cg, c.fem, c.fixed);
-           }
-           fmt::print("study: {} runs ({} kept), estimated {:.3g} s in all ({:.2g} h) with the page\n",
-                      study.runs.size(), kept_runs, total, total / 3600);
-           fmt::print(
-               "study: an estimate, not a measurement: measured throughput of this CPU class (AVX2, 2 cores; "
-               "bench/*/RESULTS.md), dynamics at {:.2g} particle-steps/s over a typical {:.2g}-step settle and "
-               "{:.2g}-step response (each capped at dem.max_steps), the static routes at {:.2g} s per particle; "
-               "a frictional settle or a static route falling back to dynamics can take several times more\n",
-               dem_particle_steps_per_second, dem_settle_steps, dem_response_steps, dem_static_seconds_per_particle);
+           dry_run_study(study, dir);
+           print_estimate_note();
            return 0;
          }
-         // Every run's dumps are checked before any is read: a missing one
-         // leaves nothing written.
-         if (collected)
-           for (const StudyRun& r : study.runs) check_lammps_run(dir / run_dir_name(study.key, r), r.scene);
-         fs::create_directories(dir);
-         std::vector<std::string> runs;
-         // A force sweep settles once: the force does not enter the settle, so
-         // every later run starts from the first run's settled state (cvd dem
-         // --settled-from, bit for bit the state it would settle to itself).
-         const bool share_settle = study.key == "load.force";
-         std::string settled_from;
-         for (const StudyRun& r : study.runs) {
-           const std::string run_dir = (dir / run_dir_name(study.key, r)).string();
-           if (collected) {
-             fmt::print("study: {} = {} -> {} (LAMMPS dumps)\n", study.key, r.value_text, run_dir);
-             std::cout.flush();
-             collect_lammps_run(run_dir, r.scene, *np);
-             runs.push_back(run_dir);
-             continue;
-           }
-           std::string why;
-           const bool kept = keep_run(r.scene, run_dir, &why);
-           fmt::print("study: {} = {} -> {} ({}: {})\n", study.key, r.value_text, run_dir, kept ? "kept" : "runs",
-                      why);
-           std::cout.flush();
-           if (kept) {
-             if (share_settle && settled_from.empty() && fs::exists(fs::path(run_dir) / "dem" / "settled.bin"))
-               settled_from = run_dir;
-             runs.push_back(run_dir);
-             continue;
-           }
-           // Only a run directory of this study's (or an empty one) is removed.
-           if (fs::exists(run_dir) && !fs::is_empty(run_dir) && !fs::exists(fs::path(run_dir) / "scene.resolved.toml"))
-             throw UsageError(fmt::format("{}: not a run directory; give another -o DIR or remove it", run_dir));
-           fs::remove_all(run_dir);
-           PipelineOptions options;
-           options.fem_ranks = *np;
-           options.fem_variants = true;  // the lattice and fitted-nu solids too: the verdict weighs them
-           options.keep_settled = share_settle && settled_from.empty();
-           options.settled_from = settled_from;
-           run_pipeline(r.scene, run_dir, options);
-           // A reused first run may have kept no settled state: then each settles.
-           if (options.keep_settled && fs::exists(fs::path(run_dir) / "dem" / "settled.bin"))
-             settled_from = run_dir;
-           runs.push_back(run_dir);
-         }
-         nlohmann::json summary;
-         if (study.key == "load.force") {
-           summary = force_sweep_summary(runs, study.tolerance);
-         } else {
-           summary["runs"] = nlohmann::json::array();
-           for (const std::string& d : runs) summary["runs"].push_back({{"dir", d}});
-         }
-         summary["seconds"] = nlohmann::json::object();  // per stage, over every run
-         for (std::size_t k = 0; k < runs.size(); ++k) {
-           nlohmann::json& run = summary["runs"][k];
-           const StudyRun& r = study.runs[k];
-           run["value"] = r.value;
-           compare::MetricsFile m;
-           try {
-             m = compare::read_metrics((fs::path(runs[k]) / "compare" / "metrics.json").string());
-           } catch (const compare::InputFileError& e) {
-             throw UsageError(e.what());
-           }
-           run["metrics"] = run_metrics(m.comparison.plane);
-           run["seconds"] = run_seconds(m.run);
-           for (auto it = run["seconds"].begin(); it != run["seconds"].end(); ++it)
-             summary["seconds"][it.key()] = summary["seconds"].value(it.key(), 0.0) + it.value().get<double>();
-           // Why the DEM stage took another route than asked (a linear
-           // response beyond its regime falls back to dynamics); "" when none.
-           const fs::path dem_summary_file = fs::path(runs[k]) / "dem" / "summary.json";  // none for LAMMPS
-           run["dem_route_reason"] = fs::exists(dem_summary_file)
-                                         ? compare::read_json(dem_summary_file.string()).value("route_reason", std::string())
-                                         : std::string();
-           run["profile"] = (fs::path(run_dir_name(study.key, r)) / "compare" /
-                             ("profile_" + m.comparison.plane.plane + "_dem.csv"))
-                                .string();
-         }
-         summary["sweep"] = study.key;
-         summary["scene"] = study.name;
-         summary["study_file"] = *file;
-         summary["route"] = route_name(collected ? dem::Route::dynamics : study.runs.front().scene.dem.protocol.route);
-         summary["dem_source"] = collected ? "LAMMPS" : "cvd";
-         compare::write_text_atomically((dir / "study.json").string(), summary.dump(2) + "\n");
-         const int rc = run_study_page(dir);
-         if (rc != 0) throw RunFailure(fmt::format("study: the chart script failed ({})", process::describe_wait_status(rc)));
-         fmt::print("{}\n", (dir / "study.html").string());
+         run_study(study, *file, dir, *np, collected);
          return 0;
        };
      }});

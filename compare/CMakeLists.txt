@@ -30,6 +30,11 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/study_report.py CVD_STUDY_SCRIPT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study_report.py)
 configure_file(study_script.hpp.in ${PROJECT_BINARY_DIR}/generated/study_script.hpp @ONLY)
 
+# The validity map of a list of studies (compare/validity_script.hpp), embedded the same way.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/validity_report.py CVD_VALIDITY_SCRIPT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validity_report.py)
+configure_file(validity_script.hpp.in ${PROJECT_BINARY_DIR}/generated/validity_script.hpp @ONLY)
+
 # The built-in demo scene of `cvd demo`, from scenes/demo.toml (one source).
 file(READ ${PROJECT_SOURCE_DIR}/scenes/demo.toml CVD_DEMO_SCENE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/demo.toml)

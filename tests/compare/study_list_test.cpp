@@ -142,23 +142,26 @@ TEST_F(StudyList, ValidityRowsAreEachRunsOwnMetricsAndVerdict) {
   for (auto it = v["counts"].begin(); it != v["counts"].end(); ++it) counted[it.key()] = it.value().get<int>();
   EXPECT_EQ(counted, classes);
 
+  EXPECT_TRUE(any_verdict);  // every comparison records one (compare/verdict.hpp)
+
   // The page: the verdict table first, then the charts of the data there is.
-  // A box.n and a force sweep: the shape chart and F_B/F_app against F; the
-  // misfit and verdict-map charts only with verdicts; no friction sweep.
+  // A box.n and a force sweep with verdicts: the misfits against L, F_B/F_app
+  // against F, the shape class against the side and the verdict map; no
+  // friction sweep, and the page says so.
   const std::string page = slurp(out / "validity.html");
   EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_LT(page.find("<h2>Verdicts</h2>"), page.find("data:image/png;base64,"));
-  EXPECT_EQ(count(page, "data:image/png;base64,"), any_verdict ? 4u : 2u);
+  EXPECT_EQ(count(page, "data:image/png;base64,"), 4u);
   EXPECT_NE(page.find("No friction sweep"), std::string::npos);
-  if (!any_verdict) {
-    EXPECT_NE(page.find("no verdict recorded"), std::string::npos);
-  }
+  for (const json& row : v["rows"])
+    EXPECT_NE(page.find(row["verdict"]["text"].get<std::string>()), std::string::npos) << row["run"];
   EXPECT_FALSE(fs::exists(out / ".validity_report.py"));
 }
 
 // --dry-run of a list gives each study's runs under DIR/<stem> and their sum;
 // after the list has run, it finds every run kept, and a rerun keeps every
-// run (their metrics.json untouched) and writes the same rows again.
+// run (their metrics.json untouched) and writes the same rows again; a kept
+// run without a verdict gets a null one.
 TEST_F(StudyList, DryRunSumsTheStudiesAndARerunKeepsEveryRun) {
   write("list.toml", two_studies);
   const fs::path out = work_ / "out";
@@ -196,6 +199,22 @@ TEST_F(StudyList, DryRunSumsTheStudiesAndARerunKeepsEveryRun) {
   EXPECT_EQ(count(again.output, "(runs: "), 0u) << again.output;
   for (const auto& [metrics, time] : written) EXPECT_EQ(fs::last_write_time(metrics), time) << metrics;
   EXPECT_EQ(json::parse(slurp(out / "validity.json"))["rows"], first["rows"]);
+
+  // A run whose metrics.json records no verdict (made before there was one)
+  // is kept; its row's verdict is null, counted and shown as such.
+  const fs::path no_verdict = out / "sizes" / "box_n_4" / "compare" / "metrics.json";
+  json metrics = json::parse(slurp(no_verdict));
+  ASSERT_TRUE(metrics.contains("verdict"));
+  metrics.erase("verdict");
+  std::ofstream(no_verdict) << metrics.dump();
+  const auto without = study("list.toml", "-o " + out.string());
+  ASSERT_EQ(without.status, 0) << without.output;
+  EXPECT_EQ(count(without.output, "(kept: same scene"), 4u) << without.output;
+  const json v = json::parse(slurp(out / "validity.json"));
+  EXPECT_TRUE(v["rows"][1]["verdict"].is_null());
+  EXPECT_FALSE(v["rows"][0]["verdict"].is_null());
+  EXPECT_EQ(v["counts"]["no verdict"], 1);
+  EXPECT_NE(slurp(out / "validity.html").find("no verdict recorded"), std::string::npos);
 }
 
 TEST_F(StudyList, BadListsExitTwoNamingFileLineAndKeyAndWriteNothing) {

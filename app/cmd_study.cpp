@@ -482,7 +482,7 @@ bool registered = register_command(
                       "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem; or studies, a list "
                       "of study files)")
            ->required();
-       auto* out_option = sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>)")
+       auto* out_option = sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>; study_<list name> for a list of studies)")
                               ->check(output_directory());
        sub.add_option("--np", *np, "MPI ranks for the FEM stages (mpirun)")->check(CLI::PositiveNumber);
        auto* dry = sub.add_flag("--dry-run", *dry_run, "Validate the study file and list its runs; run and write nothing");

@@ -12,6 +12,7 @@
 #include "app/errors.hpp"
 #include "app/toml_section.hpp"
 #include "compare/run_dir_io.hpp"
+#include "compare/verdict.hpp"
 #include "process/child_process.hpp"
 #include "validity_script.hpp"
 
@@ -143,14 +144,19 @@ json validity_map(const fs::path& dir, const StudyList& list) {
       throw UsageError(fmt::format("{}: not a study of this version ({})", (study_dir / "study.json").string(), e.what()));
     }
   }
-  // Runs per verdict class; runs without a verdict under "no verdict".
-  json counts = json::object();
+  // Runs per verdict class; runs without a verdict under "no verdict". The
+  // name each continuum of the verdicts' misfits is reported by.
+  json counts = json::object(), labels = json::object();
   for (const json& row : rows) {
     const json cls = at_or_null(row["verdict"], {"class"});
     const std::string key = cls.is_string() ? cls.get<std::string>() : "no verdict";
     counts[key] = counts.value(key, 0) + 1;
+    const json misfits = at_or_null(row["verdict"], {"misfits"});
+    if (misfits.is_object())
+      for (auto it = misfits.begin(); it != misfits.end(); ++it) labels[it.key()] = compare::continuum_label(it.key());
   }
-  return {{"list_file", list.file}, {"studies", studies}, {"rows", rows}, {"counts", counts}};
+  return {{"list_file", list.file}, {"studies", studies},           {"rows", rows},
+          {"counts", counts},       {"continuum_labels", labels}};
 }
 
 std::string write_validity_map(const fs::path& dir, const StudyList& list) {

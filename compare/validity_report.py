@@ -27,9 +27,10 @@ DIR, OUT = sys.argv[1], sys.argv[2]
 V = json.load(open(os.path.join(DIR, "validity.json")))
 ROWS = V.get("rows", [])
 STUDIES = V.get("studies", [])
-CONTINUA = {"boussinesq": "Boussinesq", "layer": "layer", "fem": "FEM isotropic",
-            "fem_lattice": "FEM cubic (lattice)", "fem_fitted": "FEM isotropic (fitted nu)",
-            "fitted_isotropic": "fitted isotropic", "fitted_cubic": "fitted cubic"}
+# The continua of the verdicts' misfits in a fixed order (for their colours)
+# and the names cvd reports them by (compare/verdict.cpp continuum_label).
+CONTINUA = ["boussinesq", "layer", "fem", "fem_lattice", "fem_fitted", "fitted_isotropic", "fitted_cubic"]
+LABELS = V.get("continuum_labels", {})
 CLASS_COLOURS = {"isotropic": "tab:green", "anisotropic": "tab:blue", "approximate": "tab:orange",
                  "none": "tab:red", "no verdict": "0.6"}
 SHAPES = ["one-peak", "two-peak", "four-fold"]
@@ -50,8 +51,7 @@ def fmt(v, digits=4):
 
 def continuum_colour(name):
     """The same colour for a continuum in every panel."""
-    names = list(CONTINUA)
-    return plt.get_cmap("tab10")(names.index(name) if name in names else len(names))
+    return plt.get_cmap("tab10")(CONTINUA.index(name) if name in CONTINUA else len(CONTINUA))
 
 
 def plural(n, one, many):
@@ -109,12 +109,12 @@ if with_misfits:
     fig, axes = plt.subplots(1, len(panel_mus), figsize=(5.0 * len(panel_mus), 3.6), squeeze=False)
     for ax, mu in zip(axes[0], panel_mus):
         rows = sorted((r for r in with_misfits if r["mu"] == mu), key=side)
-        names = sorted({c for r in rows for c in r["verdict"]["misfits"]}, key=lambda c: list(CONTINUA).index(c)
-                       if c in CONTINUA else len(CONTINUA))
+        names = sorted({c for r in rows for c in r["verdict"]["misfits"]},
+                       key=lambda c: CONTINUA.index(c) if c in CONTINUA else len(CONTINUA))
         for c in names:
             pts = [(side(r), r["verdict"]["misfits"][c]) for r in rows if number(r["verdict"]["misfits"].get(c))]
             if pts:
-                ax.plot(*zip(*pts), marker="o", color=continuum_colour(c), label=CONTINUA.get(c, c))
+                ax.plot(*zip(*pts), marker="o", color=continuum_colour(c), label=LABELS.get(c, c))
         v = rows[0]["verdict"]
         for key, style in (("within", "--"), ("fails", ":")):
             if number(v.get(key)) is not None:

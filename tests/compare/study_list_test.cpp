@@ -143,6 +143,9 @@ TEST_F(StudyList, ValidityRowsAreEachRunsOwnMetricsAndVerdict) {
   EXPECT_EQ(counted, classes);
 
   EXPECT_TRUE(any_verdict);  // every comparison records one (compare/verdict.hpp)
+  for (const json& row : v["rows"])
+    for (auto it = row["verdict"]["misfits"].begin(); it != row["verdict"]["misfits"].end(); ++it)
+      EXPECT_TRUE(v["continuum_labels"][it.key()].is_string()) << it.key();
 
   // The page: the verdict table first, then the charts of the data there is.
   // A box.n and a force sweep with verdicts: the misfits against L, F_B/F_app

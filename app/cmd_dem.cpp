@@ -207,9 +207,7 @@ dem::Checkpoint read_settled_state(const Scene& scene, const std::string& settle
 // initial.snap counted.
 int write_state_files(const fs::path& dem_dir, const dem::ProtocolResult& r, const OutputConfig& output,
                       std::uint64_t hash) {
-  dem::Snapshot stamped = r.final_state;
-  stamped.scene_hash = hash;
-  dem::write_snapshot((dem_dir / "final.snap").string(), stamped);
+  dem::write_snapshot((dem_dir / "final.snap").string(), r.final_state, hash);
   int files = 3;
   if (!output.vtk) return files;
   dem::write_particles_vtp((dem_dir / "particles_initial.vtp").string(), r.initial, r.initial);
@@ -254,9 +252,7 @@ dem::ProtocolHooks stage_hooks(const dem::DemConfig& c, const dem::Engine& engin
   };
   hooks.initial_recorded = [&engine, &resolved, hash, dem_dir, keep_settled](const dem::Snapshot& s,
                                                                              const dem::StageSummary& settle) {
-    dem::Snapshot stamped = s;
-    stamped.scene_hash = hash;
-    dem::write_snapshot((dem_dir / "initial.snap").string(), stamped);
+    dem::write_snapshot((dem_dir / "initial.snap").string(), s, hash);
     if (keep_settled)
       dem::write_checkpoint((dem_dir / "settled.bin").string(),
                             dem::capture_checkpoint(engine, resolved, dem::Stage::relax, settle));

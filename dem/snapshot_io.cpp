@@ -57,7 +57,9 @@ void get_contacts(Reader& r, std::vector<Record>& c) {
 
 }  // namespace
 
-void write_snapshot(const std::string& path, const Snapshot& s) {
+void write_snapshot(const std::string& path, const Snapshot& s) { write_snapshot(path, s, s.scene_hash); }
+
+void write_snapshot(const std::string& path, const Snapshot& s, std::uint64_t scene_hash) {
   const std::uint64_t n = s.size();
   for (const auto* v : {&s.velocity, &s.omega, &s.force, &s.torque})
     if (v->size() != n) throw std::invalid_argument("write_snapshot: per-particle arrays differ in length");
@@ -68,7 +70,7 @@ void write_snapshot(const std::string& path, const Snapshot& s) {
   w.buf.insert(w.buf.end(), magic, magic + sizeof magic);
   w.put(version);
   w.put(endian_marker);
-  w.put(s.scene_hash);
+  w.put(scene_hash);
   w.put(s.time);
   w.put(s.step);
   w.put(n);

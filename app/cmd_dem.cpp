@@ -262,14 +262,14 @@ dem::ProtocolHooks stage_hooks(const dem::DemConfig& c, const dem::Engine& engin
 
 // The stage itself (dem/dem_stage.hpp), its failures turned into the
 // command's: no result written, exit 1.
-dem::StageResult run_stage_reporting(dem::Engine& engine, const dem::DemConfig& c, const dem::StageStart& start,
-                                     const dem::ProtocolHooks& hooks, ProgressLine& progress) {
+dem::StageResult settle_and_load_reporting(dem::Engine& engine, const dem::DemConfig& c, const dem::StageStart& start,
+                                           const dem::ProtocolHooks& hooks, ProgressLine& progress) {
   const auto note = [&](const std::string& line) {
     progress.finish();
     std::cerr << line << "\n";
   };
   try {
-    dem::StageResult r = dem::run_stage(engine, c, start, hooks, note);
+    dem::StageResult r = dem::settle_and_load(engine, c, start, hooks, note);
     progress.finish();
     return r;
   } catch (const dem::SimulationFailure& e) {
@@ -325,7 +325,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
                d.t_c_pair / d.dt, by_speed ? "1 or " : "", engine.threads(), by_speed ? " by measured speed" : "");
 
   ProgressLine progress(isatty(STDERR_FILENO) != 0);
-  dem::StageResult r = run_stage_reporting(
+  dem::StageResult r = settle_and_load_reporting(
       engine, c, start, stage_hooks(c, engine, resolved, hash, dem_dir, keep_settled, progress), progress);
   for (const auto& line : r.route_lines) fmt::print("dem: {}\n", line);
 

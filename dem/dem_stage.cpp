@@ -1,4 +1,4 @@
-// run_stage() reads as the stage: pick the start, run the route, summarise.
+// settle_and_load() reads as the stage: pick the start, run the route, summarise.
 // Each piece below says what it adds.
 #include "dem/dem_stage.hpp"
 
@@ -153,8 +153,8 @@ void add_static_route(DemSummary& s, Route route, const StaticRouteResult& stati
 
 bool route_resumes(Route r) { return r == Route::dynamics; }
 
-StageResult run_stage(Engine& e, const DemConfig& c, const StageStart& start, const ProtocolHooks& hooks,
-                      const std::function<void(const std::string&)>& note) {
+StageResult settle_and_load(Engine& e, const DemConfig& c, const StageStart& start, const ProtocolHooks& hooks,
+                            const std::function<void(const std::string&)>& note) {
   const auto loaded = loaded_particles(c.box, c.load.particles);
   // The wall time is split where the settled state is recorded.
   const auto t0 = Clock::now();

@@ -52,7 +52,7 @@ bool route_resumes(Route r);
 // not come to rest, std::runtime_error when a linear solve refuses the
 // network. The summary's wall times are split at the recorded settled
 // state (settle time 0 for a state taken over from another run).
-StageResult run_stage(Engine& e, const DemConfig& c, const StageStart& start, const ProtocolHooks& hooks,
-                      const std::function<void(const std::string&)>& note);
+StageResult settle_and_load(Engine& e, const DemConfig& c, const StageStart& start, const ProtocolHooks& hooks,
+                            const std::function<void(const std::string&)>& note);
 
 }  // namespace cvd::dem

@@ -57,8 +57,8 @@ LoadRamp load_ramp(const DemConfig& c, const std::vector<long>& loaded, std::int
 
 // `start` is the global step the stage began at (the settle starts at 0,
 // the relax where the settle ended), so a resumed stage counts the same.
-StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
-                       double energy_bound, const ProtocolHooks& hooks,
+StageSummary damp_to_rest(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
+                          double energy_bound, const ProtocolHooks& hooks,
                        const StageSummary& settle, std::int64_t start, const LoadRamp* ramp) {
   const auto& pr = c.protocol;
   const double n = static_cast<double>(e.particles().size());
@@ -115,8 +115,8 @@ ProtocolResult relax_loaded(Engine& e, const DemConfig& c, const std::vector<lon
   else
     apply_load(e.particles(), c, loaded);
   e.setup();
-  r.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle,
-                      r.settle.end_step, &ramp);
+  r.relax = damp_to_rest(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle,
+                         r.settle.end_step, &ramp);
   e.setup();
   r.final_state = e.snapshot();
   return r;
@@ -130,7 +130,7 @@ ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<lon
   const double bound = kinetic_energy_bound(c, e.particles());
   if (from == Stage::settle) {
     if (!resuming) e.setup();
-    r.settle = run_stage(e, c, Stage::settle, c.protocol.settle_ke_tol, bound, hooks, {}, 0);
+    r.settle = damp_to_rest(e, c, Stage::settle, c.protocol.settle_ke_tol, bound, hooks, {}, 0);
     // Forces of the recorded state at its full-step velocities, as the
     // deck's zero-step dump run computes them.
     e.setup();
@@ -141,8 +141,8 @@ ProtocolResult run_protocol(Engine& e, const DemConfig& c, const std::vector<lon
   // A resumed relax: the ramp's load at each step follows from the global
   // step count, so a run resumed inside the ramp takes the same steps.
   const LoadRamp ramp = load_ramp(c, loaded, r.settle.end_step);
-  r.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle,
-                      r.settle.end_step, &ramp);
+  r.relax = damp_to_rest(e, c, Stage::relax, c.protocol.relax_ke_tol, bound, hooks, r.settle,
+                         r.settle.end_step, &ramp);
   e.setup();
   r.final_state = e.snapshot();
   return r;

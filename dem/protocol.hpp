@@ -92,10 +92,10 @@ ProtocolResult perturb_and_relax(Engine& e, const DemConfig& c, const std::vecto
 // With a `ramp`, the loaded particles' fext_z follows it step by step while
 // it rises, and the stage cannot end before it has risen (the ramp's steps
 // count towards max_steps).
-StageSummary run_stage(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
-                       double energy_bound, const ProtocolHooks& hooks,
-                       const StageSummary& settle, std::int64_t start,
-                       const LoadRamp* ramp = nullptr);
+StageSummary damp_to_rest(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
+                          double energy_bound, const ProtocolHooks& hooks,
+                          const StageSummary& settle, std::int64_t start,
+                          const LoadRamp* ramp = nullptr);
 
 // Puts the load F_app / count on the loaded particles (fext_z).
 void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loaded);

@@ -11,8 +11,8 @@ LinearRouteResult run_linear_route(Engine& e, const DemConfig& c, const std::vec
   // The settle of run_protocol, up to the recorded state.
   ProtocolResult settled;
   e.setup();
-  settled.settle = run_stage(e, c, Stage::settle, c.protocol.settle_ke_tol, kinetic_energy_bound(c, e.particles()),
-                             hooks, {}, 0);
+  settled.settle = damp_to_rest(e, c, Stage::settle, c.protocol.settle_ke_tol, kinetic_energy_bound(c, e.particles()),
+                                hooks, {}, 0);
   e.setup();
   settled.initial = e.snapshot();
   if (hooks.initial_recorded) hooks.initial_recorded(settled.initial, settled.settle);

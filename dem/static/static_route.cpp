@@ -140,7 +140,7 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
       info.max_force = a.max_force;
       const Particles solved = e.particles();
       e.setup();
-      const StageSummary s = run_stage(e, c, stage, ke_tol, energy_bound, hooks, settle, start);
+      const StageSummary s = damp_to_rest(e, c, stage, ke_tol, energy_bound, hooks, settle, start);
       info.hold_steps = s.steps;
       info.hold_drift = largest_displacement(solved, e.particles());
       info.reason = failures.empty() ? "" : "after " + failures;
@@ -156,7 +156,7 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
   note(fmt::format("dem: the static {} did not converge ({}); falling back to damped dynamics",
                    info.stage, failures));
   e.setup();
-  const StageSummary s = run_stage(e, c, stage, ke_tol, energy_bound, hooks, settle, start);
+  const StageSummary s = damp_to_rest(e, c, stage, ke_tol, energy_bound, hooks, settle, start);
   info.seconds = seconds_since(t0);
   return s;
 }

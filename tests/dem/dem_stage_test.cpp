@@ -28,7 +28,7 @@ StageResult fresh(const DemConfig& c, Checkpoint* settled) {
   hooks.initial_recorded = [&](const Snapshot&, const StageSummary& s) {
     if (settled) *settled = capture_checkpoint(e, "scene", Stage::relax, s);
   };
-  return run_stage(e, c, StageStart{}, hooks, [](const std::string&) {});
+  return settle_and_load(e, c, StageStart{}, hooks, [](const std::string&) {});
 }
 
 void expect_same_positions(const Snapshot& a, const Snapshot& b) {
@@ -52,7 +52,7 @@ TEST_P(FromSettled, GivesTheFreshRunsResponse) {
   start.settled = &settled;
   start.settled_file = "SRC/dem/settled.bin";
   start.settled_dir = "SRC";
-  const StageResult taken = run_stage(e, c, start, {}, [](const std::string&) {});
+  const StageResult taken = settle_and_load(e, c, start, {}, [](const std::string&) {});
   expect_same_positions(taken.states.initial, reference.states.initial);
   expect_same_positions(taken.states.final_state, reference.states.final_state);
   EXPECT_EQ(taken.summary.settled_from, "SRC");

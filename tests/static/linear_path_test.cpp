@@ -59,8 +59,8 @@ ProtocolResult ramped_dynamics(const DemConfig& c, int increments) {
   Engine e(c, fcc_packing(c), 1);
   ProtocolResult out;
   e.setup();
-  out.settle = run_stage(e, c, Stage::settle, c.protocol.settle_ke_tol, kinetic_energy_bound(c, e.particles()), {},
-                         {}, 0);
+  out.settle = damp_to_rest(e, c, Stage::settle, c.protocol.settle_ke_tol, kinetic_energy_bound(c, e.particles()), {},
+                            {}, 0);
   e.setup();
   out.initial = e.snapshot();
   const auto loaded = loaded_particles(c.box, c.load.particles);
@@ -69,8 +69,8 @@ ProtocolResult ramped_dynamics(const DemConfig& c, int increments) {
     level.load.force = c.load.force * k / increments;
     apply_load(e.particles(), level, loaded);
     e.setup();
-    out.relax = run_stage(e, c, Stage::relax, c.protocol.relax_ke_tol, kinetic_energy_bound(c, e.particles()), {},
-                          out.settle, e.step_count());
+    out.relax = damp_to_rest(e, c, Stage::relax, c.protocol.relax_ke_tol, kinetic_energy_bound(c, e.particles()), {},
+                             out.settle, e.step_count());
   }
   e.setup();
   out.final_state = e.snapshot();

@@ -8,6 +8,7 @@
 
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/mpi_launch.hpp"
 #include "app/study_cost.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
@@ -31,18 +32,10 @@ void write_script(const fs::path& path, const std::string& text) {
 std::string loop_script(const std::string& study_name, int ranks) {
   const std::string lmp = std::string(build::lammps).empty() ? "lmp" : build::lammps;
   const std::string mpiexec = std::string(build::mpiexec).empty() ? "mpirun" : build::mpiexec;
-  // The flags the FEM stages get (app/mpi_launch.hpp: OpenMPI's launcher
-  // refuses more ranks than cores, and root, unless told), the root one
-  // only when the script runs as root.
-  std::string flags;
-  bool root_flag = false;
-  for (const char* const* f = build::mpiexec_preflags; *f; ++f) {
-    if (std::string(*f) == "--allow-run-as-root") {
-      root_flag = true;
-      continue;
-    }
-    flags += (flags.empty() ? "" : " ") + std::string(*f);
-  }
+  // The flags the FEM stages get (OpenMPI's launcher refuses more ranks
+  // than cores, and root, unless told), the root one only when the script
+  // runs as root.
+  const ScriptLaunchFlags launch = mpi_launch_flags_for_script();
   std::string s;
   s += "#!/bin/sh\n";
   s += fmt::format("# The LAMMPS runs of study '{}', one after another on this machine\n", study_name);
@@ -54,9 +47,9 @@ std::string loop_script(const std::string& study_name, int ranks) {
   s += fmt::format("NP=\"${{NP:-{}}}\"\n", ranks);
   s += fmt::format("LMP=\"${{LMP:-{}}}\"\n", lmp);
   s += fmt::format("MPIEXEC=\"${{MPIEXEC:-{}}}\"\n", mpiexec);
-  s += fmt::format("MPIEXEC_FLAGS=\"${{MPIEXEC_FLAGS-{}}}\"\n", flags);
-  if (root_flag)
-    s += "if [ \"$(id -u)\" = 0 ]; then MPIEXEC_FLAGS=\"$MPIEXEC_FLAGS --allow-run-as-root\"; fi\n";
+  s += fmt::format("MPIEXEC_FLAGS=\"${{MPIEXEC_FLAGS-{}}}\"\n", launch.flags);
+  if (launch.root_flag)
+    s += fmt::format("if [ \"$(id -u)\" = 0 ]; then MPIEXEC_FLAGS=\"$MPIEXEC_FLAGS {}\"; fi\n", mpi_root_flag);
   s += "export OMP_NUM_THREADS=1\n";
   s += fmt::format("while read -r run; do\n");
   s += fmt::format("  if [ -f \"$run/{}\" ]; then echo \"$run: done before\"; continue; fi\n", cluster_done_marker);

@@ -14,6 +14,10 @@ set(CVD_TEST_DEFINITIONS
   CVD_PYTHON="${CVD_PYTHON}"
   CVD_GMSH="${GMSH_EXECUTABLE}")
 
+# The support library first: every suite's targets link it.
+add_subdirectory(support)
+link_libraries(cvd_test_support)
+
 # One folder per module, each with its own CMakeLists.txt.
 foreach(suite app dem cg static fem compare python install fuzz)
   add_subdirectory(${suite})

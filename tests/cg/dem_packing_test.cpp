@@ -280,10 +280,8 @@ TEST(SettledPacking, BaseForceMapIntegratesToTheDemBaseForce) {
   }
 }
 
-int run_command(const std::string& cmd) {
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+// The exit status of `cmd` (its output is not looked at).
+int exit_status(const std::string& cmd) { return testing_support::run_command(cmd).status; }
 
 
 // The same scene run natively and by LAMMPS from the deck of `cvd lammps`;
@@ -303,9 +301,9 @@ TEST(SettledPacking, NativeAndLammpsRunsGiveTheSameResponse) {
   dem::write_snapshot((native / "dem" / "initial.snap").string(), r.result.initial);
   dem::write_snapshot((native / "dem" / "final.snap").string(), r.result.final_state);
   std::ofstream(root / "scene.toml") << settled_scene;
-  ASSERT_EQ(run_command(std::string(CVD_BINARY) + " lammps " + (root / "scene.toml").string() + " -o " +
+  ASSERT_EQ(exit_status(std::string(CVD_BINARY) + " lammps " + (root / "scene.toml").string() + " -o " +
                         deck.string() + " > /dev/null"), 0);
-  ASSERT_EQ(run_command("cd '" + deck.string() + "' && OMP_NUM_THREADS=1 " + lmp +
+  ASSERT_EQ(exit_status("cd '" + deck.string() + "' && OMP_NUM_THREADS=1 " + lmp +
                         " -in in.cvd -log log.lammps -screen none > lmp.out 2>&1"), 0);
   // The scene `cvd lammps` left in the deck is the scene it was given.
   ASSERT_TRUE(fs::exists(deck / "scene.resolved.toml"));
@@ -315,8 +313,8 @@ TEST(SettledPacking, NativeAndLammpsRunsGiveTheSameResponse) {
     return t.substr(t.find('\n') + 1);
   };
   EXPECT_EQ(settings(app::parse_scene_file((deck / "scene.resolved.toml").string())), settings(scene));
-  ASSERT_EQ(run_command(std::string(CVD_BINARY) + " cg " + native.string() + " > /dev/null"), 0);
-  ASSERT_EQ(run_command(std::string(CVD_BINARY) + " cg " + deck.string() + " > /dev/null"), 0);
+  ASSERT_EQ(exit_status(std::string(CVD_BINARY) + " cg " + native.string() + " > /dev/null"), 0);
+  ASSERT_EQ(exit_status(std::string(CVD_BINARY) + " cg " + deck.string() + " > /dev/null"), 0);
   for (const char* grid : {"base.csv", "slice_y0.csv", "base_force.csv"}) {
     const auto a = cvd::testing_support::read_numeric_csv(native / "cg" / grid), b = cvd::testing_support::read_numeric_csv(deck / "cg" / grid);
     ASSERT_EQ(a.size(), b.size()) << grid;
@@ -340,7 +338,7 @@ TEST(SettledPacking, NativeAndLammpsRunsGiveTheSameResponse) {
   // of 0.1) gives about a quarter of the base points.
   const std::size_t fine_points = cvd::testing_support::read_numeric_csv(deck / "cg" / "base.csv").size();
   std::ofstream(root / "coarse.toml") << settled_scene << "[cg]\nspacing = 0.2\n";
-  ASSERT_EQ(run_command(std::string(CVD_BINARY) + " cg " + deck.string() + " --scene " + (root / "coarse.toml").string() +
+  ASSERT_EQ(exit_status(std::string(CVD_BINARY) + " cg " + deck.string() + " --scene " + (root / "coarse.toml").string() +
                         " > /dev/null"), 0);
   const std::size_t coarse_points = cvd::testing_support::read_numeric_csv(deck / "cg" / "base.csv").size();
   std::printf("[ measured ] base points: deck scene %zu, --scene with spacing 0.2: %zu\n", fine_points, coarse_points);

@@ -29,27 +29,12 @@ const char* small_scene = "[box]\nn = 3\nlayers = 4\n[load]\nparticles = 1\n[dem
 const char* other_scene = "[box]\nn = 4\nlayers = 5\n[load]\nparticles = 1\n[cg]\nspacing = 0.2\n"
                           "[output]\nvtk = false\n";
 
-std::string write(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path) << text;
-  return path.string();
-}
-
-std::string bytes(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
-
-// Every file under dir with its contents.
-std::map<std::string, std::string> contents(const fs::path& dir) {
-  std::map<std::string, std::string> m;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) m[fs::relative(e.path(), dir).string()] = bytes(e.path());
-  return m;
-}
+using testing_support::directory_contents;
+using testing_support::read_file;
+using testing_support::write_file;
 
 std::string recorded_hash(const fs::path& summary) {
-  return nlohmann::json::parse(bytes(summary)).at("scene_hash").get<std::string>();
+  return nlohmann::json::parse(read_file(summary)).at("scene_hash").get<std::string>();
 }
 
 // One 72-particle DEM run, shared by the tests (each copies it).
@@ -58,7 +43,7 @@ class CgStage : public ::testing::Test {
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("cvd_cg_stage_" + std::to_string(::getpid()));
     fs::remove_all(root_);
-    const auto r = run_command(std::string(CVD_BINARY) + " dem " + write(root_ / "a.toml", small_scene) + " -o " +
+    const auto r = run_command(std::string(CVD_BINARY) + " dem " + write_file(root_ / "a.toml", small_scene) + " -o " +
                                (root_ / "dem_run").string());
     ASSERT_EQ(r.status, 0) << r.output;
   }
@@ -79,7 +64,7 @@ class CgStage : public ::testing::Test {
 fs::path CgStage::root_;
 
 TEST_F(CgStage, SnapshotsOfAnotherSceneAreRefusedAndTheSameSceneByAnotherPathIsNot) {
-  const auto refused = cg("--scene " + write(root_ / "big.toml", other_scene));
+  const auto refused = cg("--scene " + write_file(root_ / "big.toml", other_scene));
   EXPECT_EQ(refused.status, 2) << refused.output;
   const std::string own = (run / "scene.resolved.toml").string();
   EXPECT_NE(refused.output.find((run / "dem" / "initial.snap").string() + ": made for another scene, the one in " +
@@ -90,7 +75,7 @@ TEST_F(CgStage, SnapshotsOfAnotherSceneAreRefusedAndTheSameSceneByAnotherPathIsN
   EXPECT_FALSE(fs::exists(run / ".cg.partial"));
 
   // The same scene text at another path (its comment line names that path) is the same scene.
-  const auto accepted = cg("--scene " + write(root_ / "elsewhere" / "copy.toml", small_scene));
+  const auto accepted = cg("--scene " + write_file(root_ / "elsewhere" / "copy.toml", small_scene));
   ASSERT_EQ(accepted.status, 0) << accepted.output;
   // Every stage file records one hash: the snapshot's header, dem/ and cg/ summaries.
   const std::string h = recorded_hash(run / "cg" / "summary.json");
@@ -102,9 +87,9 @@ TEST_F(CgStage, SnapshotsOfAnotherSceneAreRefusedAndTheSameSceneByAnotherPathIsN
 
 TEST_F(CgStage, ARefusedStageLeavesThePreviousResultsWhole) {
   ASSERT_EQ(cg("").status, 0);
-  const auto before = contents(run / "cg");
-  EXPECT_EQ(cg("--scene " + write(root_ / "big.toml", other_scene)).status, 2);
-  EXPECT_EQ(contents(run / "cg"), before);
+  const auto before = directory_contents(run / "cg");
+  EXPECT_EQ(cg("--scene " + write_file(root_ / "big.toml", other_scene)).status, 2);
+  EXPECT_EQ(directory_contents(run / "cg"), before);
 }
 
 // A file-size limit (SIGXFSZ ignored, so writes fail with EFBIG) stands in
@@ -112,14 +97,14 @@ TEST_F(CgStage, ARefusedStageLeavesThePreviousResultsWhole) {
 // exits 1, and DIR/cg is the previous run's, whole; nothing temporary stays.
 TEST_F(CgStage, AWriteThatFailsNamesTheFileAndLeavesThePreviousResultsWhole) {
   ASSERT_EQ(cg("").status, 0);
-  const auto before = contents(run / "cg");
+  const auto before = directory_contents(run / "cg");
   const auto failed = cg("", "trap '' XFSZ; ulimit -f 16; ");
   EXPECT_EQ(failed.status, 1) << failed.output;
   EXPECT_NE(failed.output.find((run / ".cg.partial").string()), std::string::npos) << failed.output;
   EXPECT_NE(failed.output.find(".csv.tmp: cannot write: the file would exceed the size limit (EFBIG)"),
             std::string::npos)
       << failed.output;
-  EXPECT_EQ(contents(run / "cg"), before);
+  EXPECT_EQ(directory_contents(run / "cg"), before);
   EXPECT_FALSE(fs::exists(run / ".cg.partial"));
 }
 

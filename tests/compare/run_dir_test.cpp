@@ -31,12 +31,7 @@ constexpr auto& run = cvd::testing_support::run_command;
 
 std::string cvd() { return CVD_BINARY; }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using cvd::testing_support::read_file;
 
 fs::path fresh_dir(const std::string& tag) {
   const fs::path d = fs::temp_directory_path() / ("cvd_compare_" + tag + "_" + std::to_string(getpid()));

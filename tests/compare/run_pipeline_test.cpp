@@ -26,22 +26,13 @@
 namespace {
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
+using cvd::testing_support::read_file;
 using Result = cvd::testing_support::CommandResult;
 constexpr auto& run = cvd::testing_support::run_command;
 
-const char* tiny_scene =
-    "name = \"tiny\"\n"
-    "[box]\nn = 3\nlayers = 4\n"
-    "[dem]\nsettle_ke_tol = 1e-10\nrelax_ke_tol = 1e-12\nforce_tol = 1e-4\nthreads = 2\n"
-    "[cg]\nspacing = 0.25\nside_walls = true\n"
-    "[fem]\nelement_size = 1.0\nload_element_size = 0.5\n";
+const std::string tiny_scene = std::string(cvd::testing_support::tiny_scene) +
+                               "side_walls = true\n"
+                               "[fem]\nelement_size = 1.0\nload_element_size = 0.5\n";
 
 // The DEM stage through the library: settle, load, relax; both snapshots.
 void make_dem_states(const fs::path& dir) {
@@ -131,7 +122,7 @@ TEST(RunPipeline, TinySceneProducesTheWholeRunDirectory) {
   EXPECT_GT(cub["C11"].get<double>() + 2 * cub["C12"].get<double>(), 0.0);
   // Two ratios fit at least as well as one (the isotropic line lies in the cubic plane).
   EXPECT_LE(cub["misfit"].get<double>(), iso["misfit"].get<double>() * (1 + 1e-3));
-  EXPECT_NE(read_text(dir / "report.html").find("Constants fitted in the box"), std::string::npos);
+  EXPECT_NE(read_file(dir / "report.html").find("Constants fitted in the box"), std::string::npos);
 
   // Another scene into the same directory is refused, naming the file.
   std::ofstream(work / "other.toml") << std::string(tiny_scene) + "[load]\nforce = 2\n";

@@ -36,12 +36,7 @@ const char* tiny_scene =
     "[fem]\nenabled = false\n";
 const char* study_file = "scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\n";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using cvd::testing_support::read_file;
 
 bool have_tools() {
   const std::string lmp = CVD_LAMMPS, mpi = cvd::build::mpiexec;
@@ -75,14 +70,14 @@ TEST_F(StudyCluster, ExportRunCollectMatchesCvdsOwnStudy) {
   const auto exported = cvd("study study.toml --lammps cluster --np 2");
   ASSERT_EQ(exported.status, 0) << exported.output;
   const fs::path cluster = work_ / "cluster";
-  EXPECT_EQ(slurp(cluster / "runs.txt"), "contact_mu_0\ncontact_mu_1\n");
+  EXPECT_EQ(read_file(cluster / "runs.txt"), "contact_mu_0\ncontact_mu_1\n");
   for (const char* r : {"contact_mu_0", "contact_mu_1"}) {
     // 72 sites, round(0.014 x 72) = 1 vacancy: the deck carries 71 atoms.
-    EXPECT_NE(slurp(cluster / r / "data.cvd").find("\n71 atoms\n"), std::string::npos) << r;
+    EXPECT_NE(read_file(cluster / r / "data.cvd").find("\n71 atoms\n"), std::string::npos) << r;
     EXPECT_TRUE(fs::is_regular_file(cluster / r / "in.cvd"));
     EXPECT_TRUE(fs::is_regular_file(cluster / r / "scene.resolved.toml"));
   }
-  const std::string slurm = slurp(cluster / "slurm_array.sh");
+  const std::string slurm = read_file(cluster / "slurm_array.sh");
   EXPECT_NE(slurm.find("#SBATCH --array=0-1\n"), std::string::npos) << slurm;
   EXPECT_NE(slurm.find("#SBATCH --ntasks=2\n"), std::string::npos) << slurm;
   EXPECT_FALSE(fs::exists(cluster / "study.json"));  // an export runs nothing
@@ -122,8 +117,8 @@ TEST_F(StudyCluster, ExportRunCollectMatchesCvdsOwnStudy) {
   const auto collected = cvd("study study.toml --collect cluster");
   ASSERT_EQ(collected.status, 0) << collected.output;
   EXPECT_TRUE(fs::is_regular_file(cluster / "study.html"));
-  const json mine = json::parse(slurp(work_ / "own" / "study.json"));
-  const json theirs = json::parse(slurp(cluster / "study.json"));
+  const json mine = json::parse(read_file(work_ / "own" / "study.json"));
+  const json theirs = json::parse(read_file(cluster / "study.json"));
   EXPECT_EQ(theirs["dem_source"], "LAMMPS");
   EXPECT_EQ(mine["dem_source"], "cvd");
   ASSERT_EQ(theirs["runs"].size(), 2u);

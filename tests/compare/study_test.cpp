@@ -19,20 +19,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 constexpr auto& run = cvd::testing_support::run_command;
+using cvd::testing_support::read_file;
 
-const char* tiny_scene =
-    "name = \"tiny\"\n"
-    "[box]\nn = 3\nlayers = 4\n"
-    "[dem]\nsettle_ke_tol = 1e-10\nrelax_ke_tol = 1e-12\nforce_tol = 1e-4\nthreads = 2\n"
-    "[cg]\nspacing = 0.25\n"
-    "[fem]\nenabled = false\n";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+const std::string tiny_scene = std::string(cvd::testing_support::tiny_scene) + "[fem]\nenabled = false\n";
 
 // A .snap file's state: its bytes without the header's scene hash (each
 // run of a sweep is its own scene) and the checksum over it, by the layout
@@ -72,7 +61,7 @@ TEST_F(Study, LinearRouteSweepIsLinearAndItsRegimeSpansEveryForce) {
   const auto r = study("scene = \"tiny.toml\"\nforces = [0.2, 0.05, 0.1]\nroute = \"linear\"\n", out);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find((out / "study.html").string()), std::string::npos);
-  const json s = json::parse(slurp(out / "study.json"));
+  const json s = json::parse(read_file(out / "study.json"));
   ASSERT_EQ(s["runs"].size(), 3u);
   EXPECT_EQ(s["route"], "linear");
   double lo = 1e300, hi = 0;
@@ -80,13 +69,13 @@ TEST_F(Study, LinearRouteSweepIsLinearAndItsRegimeSpansEveryForce) {
     const fs::path dir = run_entry["dir"].get<std::string>();
     const fs::path run_dir = dir.is_absolute() ? dir : work_ / dir;
     // Each run is the scene at its own force, compared on its own.
-    const json m = json::parse(slurp(run_dir / "compare" / "metrics.json"));
+    const json m = json::parse(read_file(run_dir / "compare" / "metrics.json"));
     EXPECT_DOUBLE_EQ(m["settings"]["force"].get<double>(), run_entry["force"].get<double>());
     EXPECT_DOUBLE_EQ(run_entry["dem"].get<double>(),
                      m["plane"]["sources"]["dem"]["fitted_force_over_applied"].get<double>());
     EXPECT_FALSE(fs::exists(run_dir / "report.html"));  // one page for the study
     EXPECT_EQ(run_entry["dem_route_reason"], "");
-    const json dem = json::parse(slurp(run_dir / "dem" / "summary.json"));
+    const json dem = json::parse(read_file(run_dir / "dem" / "summary.json"));
     EXPECT_EQ(dem["route"], "linear");
     EXPECT_FALSE(dem.contains("route_reason")) << "fell back: " << dem["route_reason"];
     EXPECT_EQ(dem["linear_response"]["active_set"]["solves"], 1);
@@ -100,17 +89,17 @@ TEST_F(Study, LinearRouteSweepIsLinearAndItsRegimeSpansEveryForce) {
   const fs::path first = out / "force_0.05";
   EXPECT_TRUE(fs::exists(first / "dem" / "settled.bin"));
   for (const char* later : {"force_0.1", "force_0.2"}) {
-    const json dem = json::parse(slurp(out / later / "dem" / "summary.json"));
+    const json dem = json::parse(read_file(out / later / "dem" / "summary.json"));
     EXPECT_EQ(fs::path(dem["settled_from"].get<std::string>()), fs::absolute(first).lexically_normal()) << later;
-    EXPECT_EQ(snapshot_state(slurp(out / later / "dem" / "initial.snap")),
-              snapshot_state(slurp(first / "dem" / "initial.snap")))
+    EXPECT_EQ(snapshot_state(read_file(out / later / "dem" / "initial.snap")),
+              snapshot_state(read_file(first / "dem" / "initial.snap")))
         << later;
   }
   const json& lin = s["linear_regime"]["dem"];
   EXPECT_EQ(lin["runs"], 3);
   EXPECT_DOUBLE_EQ(lin["force_lo"].get<double>(), 0.05);
   EXPECT_DOUBLE_EQ(lin["force_hi"].get<double>(), 0.2);
-  const std::string page = slurp(out / "study.html");
+  const std::string page = read_file(out / "study.html");
   EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_NE(page.find("data:image/png;base64,"), std::string::npos);
   EXPECT_FALSE(fs::exists(out / ".study_report.py"));
@@ -123,7 +112,7 @@ TEST_F(Study, DynamicsSweepEndsItsLinearRegimeBeforeALargeForce) {
   const fs::path out = work_ / "out";
   const auto r = study("scene = \"tiny.toml\"\nforces = [0.5, 1, 50]\n", out);
   ASSERT_EQ(r.status, 0) << r.output;
-  const json s = json::parse(slurp(out / "study.json"));
+  const json s = json::parse(read_file(out / "study.json"));
   const json& lin = s["linear_regime"]["dem"];
   EXPECT_DOUBLE_EQ(lin["force_lo"].get<double>(), 0.5);
   EXPECT_DOUBLE_EQ(lin["force_hi"].get<double>(), 1.0);
@@ -139,7 +128,7 @@ TEST_F(Study, FrictionSweepCollectsEachRunsMetricsAndItsScaledProfile) {
   const fs::path out = work_ / "out";
   const auto r = study("scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\nroute = \"linear\"\n", out);
   ASSERT_EQ(r.status, 0) << r.output;
-  const json s = json::parse(slurp(out / "study.json"));
+  const json s = json::parse(read_file(out / "study.json"));
   EXPECT_EQ(s["sweep"], "contact.mu");
   ASSERT_EQ(s["runs"].size(), 2u);
   EXPECT_FALSE(s.contains("linear_regime"));  // only a force sweep has one
@@ -150,13 +139,13 @@ TEST_F(Study, FrictionSweepCollectsEachRunsMetricsAndItsScaledProfile) {
     const fs::path dir = run_entry["dir"].get<std::string>();
     const fs::path run_dir = dir.is_absolute() ? dir : work_ / dir;
     EXPECT_EQ(run_dir.filename().string(), k == 0 ? "contact_mu_0" : "contact_mu_1");
-    const std::string resolved = slurp(run_dir / "scene.resolved.toml");
+    const std::string resolved = read_file(run_dir / "scene.resolved.toml");
     const std::size_t contact = resolved.find("[contact]");
     ASSERT_NE(contact, std::string::npos);
     const std::size_t mu_at = resolved.find("\nmu = ", contact);
     ASSERT_NE(mu_at, std::string::npos);
     EXPECT_DOUBLE_EQ(std::stod(resolved.substr(mu_at + 6)), mu);
-    const json m = json::parse(slurp(run_dir / "compare" / "metrics.json"))["plane"]["sources"]["dem"];
+    const json m = json::parse(read_file(run_dir / "compare" / "metrics.json"))["plane"]["sources"]["dem"];
     const json& got = run_entry["metrics"]["dem"];
     EXPECT_DOUBLE_EQ(got["fitted_force_over_applied"].get<double>(), m["fitted_force_over_applied"].get<double>());
     EXPECT_DOUBLE_EQ(got["fwhm"].get<double>(), m["fwhm"].get<double>());
@@ -168,7 +157,7 @@ TEST_F(Study, FrictionSweepCollectsEachRunsMetricsAndItsScaledProfile) {
   }
   EXPECT_EQ(s["runs"][0]["metrics"]["dem"]["shape_class"], "two-peak");
   EXPECT_EQ(s["runs"][1]["metrics"]["dem"]["shape_class"], "one-peak");
-  const std::string page = slurp(out / "study.html");
+  const std::string page = read_file(out / "study.html");
   EXPECT_NE(page.find("metrics against contact.mu"), std::string::npos);
   EXPECT_NE(page.find("DEM profiles scaled by their maximum"), std::string::npos);
   std::size_t images = 0;
@@ -233,14 +222,14 @@ TEST_F(Study, DryRunCountsTheRunsAndTheParticlesTheStudyMakes) {
   ASSERT_EQ(particles.size(), counted) << dry.output;
   const auto r = study("scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\n", out);
   ASSERT_EQ(r.status, 0) << r.output;
-  const json s = json::parse(slurp(out / "study.json"));
+  const json s = json::parse(read_file(out / "study.json"));
   EXPECT_EQ(counted, s["runs"].size());
   EXPECT_EQ(counted, 2u);
   std::map<std::string, double> sums;
   std::size_t index = 0;
   for (const json& run_entry : s["runs"]) {
     const fs::path run_dir = out / fs::path(run_entry["dir"].get<std::string>()).filename();
-    const json dem = json::parse(slurp(run_dir / "dem" / "summary.json"));
+    const json dem = json::parse(read_file(run_dir / "dem" / "summary.json"));
     EXPECT_EQ(dem["particles"].get<long>(), particles.at(index++));
     for (const char* stage : {"dem", "cg", "compare"}) {
       ASSERT_TRUE(run_entry["seconds"].contains(stage)) << run_entry["seconds"];
@@ -262,7 +251,7 @@ TEST_F(Study, RerunKeepsMatchingRunsAndRerunsOnlyTheChangedOne) {
   const std::string text = "scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.0, 1.0]\n";
   ASSERT_EQ(study(text, out).status, 0);
   const fs::path kept = out / "contact_mu_0", changed = out / "contact_mu_1";
-  json m = json::parse(slurp(changed / "compare" / "metrics.json"));
+  json m = json::parse(read_file(changed / "compare" / "metrics.json"));
   const std::string version = m["versions"]["cvd"];
   m["versions"]["cvd"] = "0.0.0-other";
   std::ofstream(changed / "compare" / "metrics.json") << m.dump();
@@ -276,11 +265,11 @@ TEST_F(Study, RerunKeepsMatchingRunsAndRerunsOnlyTheChangedOne) {
   EXPECT_EQ(fs::last_write_time(kept / "compare" / "metrics.json"), kept_time);
   EXPECT_EQ(fs::last_write_time(kept / "dem" / "final.snap"), kept_dem);
   EXPECT_NE(fs::last_write_time(changed / "dem" / "final.snap"), changed_dem);  // the DEM ran again
-  EXPECT_EQ(json::parse(slurp(changed / "compare" / "metrics.json"))["versions"]["cvd"], version);
-  EXPECT_EQ(json::parse(slurp(out / "study.json"))["runs"].size(), 2u);
+  EXPECT_EQ(json::parse(read_file(changed / "compare" / "metrics.json"))["versions"]["cvd"], version);
+  EXPECT_EQ(json::parse(read_file(out / "study.json"))["runs"].size(), 2u);
 
   // Another scene in a run directory: that run alone is to run again.
-  std::string scene = slurp(kept / "scene.resolved.toml");
+  std::string scene = read_file(kept / "scene.resolved.toml");
   const std::size_t at = scene.find("\nmu = ", scene.find("[contact]"));
   ASSERT_NE(at, std::string::npos);
   scene.replace(at, 7, "\nmu = 0.5\n# was: ");

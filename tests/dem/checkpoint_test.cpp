@@ -28,12 +28,8 @@ Checkpoint taken() {
   return capture_checkpoint(e, "scene text", Stage::settle, StageSummary{});
 }
 
-std::string bytes(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
-
-void put_bytes(const std::string& p, const std::string& b) { std::ofstream(p, std::ios::binary) << b; }
+using testing_support::read_file;
+using testing_support::write_file;
 
 // The message read_checkpoint refuses `path` with ("" when it reads it).
 std::string refusal(const std::string& path) {
@@ -64,17 +60,17 @@ TEST(Checkpoint, EveryBitFlipAndTruncationIsRefused) {
   // or cutting the file anywhere is caught by the checksum.
   const auto dir = testing::fresh_dir("ckpt_flip");
   write_checkpoint(dir + "/c.bin", taken());
-  const std::string good = bytes(dir + "/c.bin");
+  const std::string good = read_file(dir + "/c.bin");
   int accepted = 0, tried = 0;
   for (std::size_t k = 8; k < good.size(); k += 37) {
     std::string bad = good;
     bad[k] = static_cast<char>(bad[k] ^ (1 << (k % 8)));
-    put_bytes(dir + "/bad.bin", bad);
+    write_file(dir + "/bad.bin", bad);
     ++tried;
     if (refusal(dir + "/bad.bin").empty()) ++accepted;
   }
   for (std::size_t len : {std::size_t{0}, std::size_t{7}, good.size() / 2, good.size() - 1}) {
-    put_bytes(dir + "/bad.bin", good.substr(0, len));
+    write_file(dir + "/bad.bin", good.substr(0, len));
     ++tried;
     if (refusal(dir + "/bad.bin").empty()) ++accepted;
   }
@@ -122,9 +118,9 @@ TEST(Checkpoint, DemRefusesADamagedCheckpointWithExitTwo) {
   std::ofstream(dir + "/scene.toml") << small << "[dem]\nsettle_ke_tol = 1e-6\ncheckpoint_every = 200\n";
   fs::create_directories(dir + "/run/.dem.partial");
   write_checkpoint(dir + "/run/.dem.partial/checkpoint.bin", taken());
-  std::string b = bytes(dir + "/run/.dem.partial/checkpoint.bin");
+  std::string b = read_file(dir + "/run/.dem.partial/checkpoint.bin");
   b[b.size() / 2] = static_cast<char>(b[b.size() / 2] ^ 4);  // one bit in the histories
-  put_bytes(dir + "/run/.dem.partial/checkpoint.bin", b);
+  write_file(dir + "/run/.dem.partial/checkpoint.bin", b);
   const auto r = testing_support::run_command(std::string(CVD_BINARY) + " dem " + dir + "/scene.toml -o " + dir +
                                               "/run");
   EXPECT_EQ(r.status, 2) << r.output;

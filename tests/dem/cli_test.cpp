@@ -24,21 +24,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using testing_support::read_file;
+
 std::string write_scene(const std::string& dir, const std::string& text) {
-  const std::string path = dir + "/scene.toml";
-  std::ofstream(path) << text;
-  return path;
+  return testing_support::write_file(dir + "/scene.toml", text);
 }
 
+// The exit status of `cvd ARGS` (its output is not looked at).
 int run_cvd(const std::string& args) {
-  const std::string cmd = std::string(CVD_BINARY) + " " + args + " > /dev/null 2>&1";
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string bytes(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), {}};
+  return testing_support::run_command(std::string(CVD_BINARY) + " " + args).status;
 }
 
 const char* small = R"(
@@ -143,8 +137,8 @@ TEST(DemCli, KilledRunResumesToTheSameFinalStateBitForBit) {
            fs::last_write_time(ck) > fs::last_write_time(cut / ".dem.partial/initial.snap");
   });
   ASSERT_EQ(run_cvd("dem " + scene + " -o " + cut.string() + " -j 2"), 0);
-  EXPECT_EQ(bytes(cut / "dem/final.snap"), bytes(fs::path(dir) / "whole/dem/final.snap"));
-  EXPECT_EQ(bytes(cut / "dem/initial.snap"), bytes(fs::path(dir) / "whole/dem/initial.snap"));
+  EXPECT_EQ(read_file(cut / "dem/final.snap"), read_file(fs::path(dir) / "whole/dem/final.snap"));
+  EXPECT_EQ(read_file(cut / "dem/initial.snap"), read_file(fs::path(dir) / "whole/dem/initial.snap"));
   const auto j = nlohmann::json::parse(std::ifstream(cut / "dem/summary.json"));
   EXPECT_TRUE(j["resumed_from_checkpoint"].get<bool>());
 }
@@ -169,7 +163,7 @@ TEST(DemCli, RunKilledInsideTheLoadRampResumesToTheSameFinalStateBitForBit) {
   ASSERT_EQ(taken.stage, Stage::relax);
   EXPECT_LT(taken.step, taken.settle.end_step + 40000) << "the checkpoint is not inside the ramp";
   ASSERT_EQ(run_cvd("dem " + scene + " -o " + cut.string() + " -j 2"), 0);
-  EXPECT_EQ(bytes(cut / "dem/final.snap"), bytes(fs::path(dir) / "whole/dem/final.snap"));
+  EXPECT_EQ(read_file(cut / "dem/final.snap"), read_file(fs::path(dir) / "whole/dem/final.snap"));
   const auto j = nlohmann::json::parse(std::ifstream(cut / "dem/summary.json"));
   EXPECT_TRUE(j["resumed_from_checkpoint"].get<bool>());
   EXPECT_EQ(j["load"]["ramp_steps"], 40000);

@@ -29,23 +29,9 @@ const char* quick = "[box]\nn = 2\nlayers = 2\n[load]\nparticles = 1\n[dem]\nset
 const char* blows_up = "[box]\nn = 2\nlayers = 2\n[load]\nparticles = 1\nforce = 1e9\n[dem]\n"
                        "settle_ke_tol = 1e-6\nrelax_ke_tol = 1e-6\nforce_tol = 1e-2\n";
 
-std::string write(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string bytes(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
-
-// Every file under dir with its contents.
-std::map<std::string, std::string> contents(const fs::path& dir) {
-  std::map<std::string, std::string> m;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) m[fs::relative(e.path(), dir).string()] = bytes(e.path());
-  return m;
-}
+using testing_support::directory_contents;
+using testing_support::read_file;
+using testing_support::write_file;
 
 std::string dem(const std::string& args, int* status) {
   const auto r = run_command(std::string(CVD_BINARY) + " dem " + args);
@@ -56,13 +42,13 @@ std::string dem(const std::string& args, int* status) {
 TEST(RunDirectory, AFailingRunLeavesThePreviousRunWhole) {
   const auto dir = testing::fresh_dir("rundir_fail");
   int st = 0;
-  const auto out = dem(write(dir + "/a.toml", quick) + " -o " + dir + "/run", &st);
+  const auto out = dem(write_file(dir + "/a.toml", quick) + " -o " + dir + "/run", &st);
   ASSERT_EQ(st, 0) << out;
-  const auto before = contents(dir + "/run");
-  dem(write(dir + "/b.toml", blows_up) + " -o " + dir + "/run", &st);
+  const auto before = directory_contents(dir + "/run");
+  dem(write_file(dir + "/b.toml", blows_up) + " -o " + dir + "/run", &st);
   EXPECT_EQ(st, 1);
   // DIR/dem and DIR/scene.resolved.toml are still the first run's, all of them.
-  auto after = contents(dir + "/run");
+  auto after = directory_contents(dir + "/run");
   for (auto it = after.begin(); it != after.end();)
     it = it->first.rfind(".dem.partial", 0) == 0 || it->first == ".cvd.lock" ? after.erase(it) : std::next(it);
   auto first = before;
@@ -74,13 +60,13 @@ TEST(RunDirectory, AFailingRunLeavesThePreviousRunWhole) {
 TEST(RunDirectory, ARefusedRunChangesNothing) {
   const auto dir = testing::fresh_dir("rundir_refused");
   int st = 0;
-  ASSERT_EQ((dem(write(dir + "/a.toml", quick) + " -o " + dir + "/run", &st), st), 0);
-  const auto before = contents(dir + "/run");
-  const auto out = dem(write(dir + "/b.toml", std::string(quick) + "[particles]\nmass = 1\n") + " -o " + dir +
+  ASSERT_EQ((dem(write_file(dir + "/a.toml", quick) + " -o " + dir + "/run", &st), st), 0);
+  const auto before = directory_contents(dir + "/run");
+  const auto out = dem(write_file(dir + "/b.toml", std::string(quick) + "[particles]\nmass = 1\n") + " -o " + dir +
                            "/run --settled-from " + dir + "/nowhere",
                        &st);
   EXPECT_EQ(st, 2) << out;
-  EXPECT_EQ(contents(dir + "/run"), before);
+  EXPECT_EQ(directory_contents(dir + "/run"), before);
   EXPECT_FALSE(fs::exists(dir + "/run/.dem.partial"));
   fs::remove_all(dir);
 }
@@ -92,7 +78,7 @@ TEST(RunDirectory, ASecondWriterIsRefusedWhileTheLockIsHeld) {
   ASSERT_GE(fd, 0);
   ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);  // as a running cvd holds it
   int st = 0;
-  const auto out = dem(write(dir + "/a.toml", quick) + " -o " + dir + "/run", &st);
+  const auto out = dem(write_file(dir + "/a.toml", quick) + " -o " + dir + "/run", &st);
   EXPECT_EQ(st, 2) << out;
   EXPECT_NE(out.find("another cvd process is writing this run directory"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir + "/run/dem"));
@@ -103,9 +89,9 @@ TEST(RunDirectory, ASecondWriterIsRefusedWhileTheLockIsHeld) {
 
 TEST(RunDirectory, TheSameSceneByAnotherPathResumesItsCheckpoint) {
   const auto dir = testing::fresh_dir("rundir_path");
-  const std::string first = write(dir + "/a.toml", quick);
+  const std::string first = write_file(dir + "/a.toml", quick);
   fs::create_directories(dir + "/copy");
-  const std::string second = write(dir + "/copy/a.toml", quick);
+  const std::string second = write_file(dir + "/copy/a.toml", quick);
   // A checkpoint as `cvd dem a.toml` takes it, 200 steps into the settle.
   const app::Scene scene = app::parse_scene_file(first);
   Engine e(scene.dem, fcc_packing(scene.dem), 1);

@@ -22,21 +22,14 @@
 #include <thread>
 #include <vector>
 
+#include "tests/support/test_support.hpp"
+
 namespace cvd::fuzz {
 
 namespace fs = std::filesystem;
 
-inline std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-inline void write_file(const fs::path& p, const std::string& data) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out.write(data.data(), static_cast<std::streamsize>(data.size()));
-}
+using testing_support::read_file;
+using testing_support::write_file;
 
 struct Settings {
   std::uint64_t seed = 1;

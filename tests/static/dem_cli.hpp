@@ -21,8 +21,7 @@ namespace fs = std::filesystem;
 inline fs::path scene_dir(const std::string& name, const std::string& toml) {
   const fs::path dir = fs::temp_directory_path() / ("cvd_static_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "scene.toml") << toml;
+  testing_support::write_file(dir / "scene.toml", toml);
   return dir;
 }
 
@@ -49,11 +48,6 @@ inline double wall_load(const fs::path& run) {
   return dz;
 }
 
-inline std::string file_bytes(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
-
 // A snapshot's bytes with its scene hash cleared: the state itself, bit for
 // bit, for runs of scenes that differ only in how the state was reached
 // (another route, another run's settle), whose headers record other hashes.
@@ -62,7 +56,7 @@ inline std::string state_bytes(const fs::path& p) {
   s.scene_hash = 0;
   const fs::path copy = p.string() + ".state";
   dem::write_snapshot(copy.string(), s);
-  std::string bytes = file_bytes(copy);
+  std::string bytes = testing_support::read_file(copy);
   fs::remove(copy);
   return bytes;
 }

@@ -22,10 +22,7 @@ namespace {
 
 const char* header = "n,mu,force,route,settle_route,settle_s,response_s,wall_s,l2_misfit,max_misfit,methods,fell_back\n";
 
-std::string page_of(const fs::path& dir) {
-  std::ifstream f(dir / "report.html");
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
+std::string page_of(const fs::path& dir) { return cvd::testing_support::read_file(dir / "report.html"); }
 
 std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;

@@ -1,12 +1,9 @@
 #pragma once
-// Shared by the test suites: running a command and reading the
-// numeric CSV tables the stages write.
-#include <sys/wait.h>
-
-#include <cstdio>
+// Shared by the test suites (library cvd_test_support): running a command,
+// reading and writing files, what a directory holds, the numeric CSV tables
+// the stages write, and the tiny scene the end-to-end tests run.
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,33 +15,24 @@ struct CommandResult {
 };
 
 // Runs `cmd` through the shell and collects its output and exit status.
-inline CommandResult run_command(const std::string& cmd) {
-  CommandResult r{-1, ""};
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+CommandResult run_command(const std::string& cmd);
+
+// The file's bytes ("" when it cannot be read).
+std::string read_file(const std::filesystem::path& p);
+
+// Writes `text` to `p` (its directory made first, an earlier file replaced);
+// returns p, for the command lines that name it.
+std::string write_file(const std::filesystem::path& p, const std::string& text);
+
+// Every regular file under `dir` with its bytes, by its path relative to dir.
+std::map<std::string, std::string> directory_contents(const std::filesystem::path& dir);
 
 // Rows of a comma-separated table of numbers after its header line.
-inline std::vector<std::vector<double>> read_numeric_csv(const std::filesystem::path& p,
-                                                         std::string* header = nullptr) {
-  std::ifstream in(p);
-  std::string line;
-  std::getline(in, line);
-  if (header) *header = line;
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-    rows.push_back(row);
-  }
-  return rows;
-}
+std::vector<std::vector<double>> read_numeric_csv(const std::filesystem::path& p, std::string* header = nullptr);
+
+// A 72-particle box (3 x 3 lattice constants, 4 layers) with tight rest
+// tolerances on two threads, ending in its [cg] section (spacing 0.25),
+// which a test may extend before adding sections of its own.
+extern const char* const tiny_scene;
 
 }  // namespace cvd::testing_support

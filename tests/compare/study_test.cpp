@@ -23,15 +23,6 @@ using cvd::testing_support::read_file;
 
 const std::string tiny_scene = std::string(cvd::testing_support::tiny_scene) + "[fem]\nenabled = false\n";
 
-// A .snap file's state: its bytes without the header's scene hash (each
-// run of a sweep is its own scene) and the checksum over it, by the layout
-// of docs/output.md (magic 8, version 4, marker 4, hash 8 bytes; checksum
-// the last 8).
-std::string snapshot_state(const std::string& bytes) {
-  constexpr std::size_t header = 8 + 4 + 4 + 8, checksum = 8;
-  return bytes.size() < header + checksum ? bytes : bytes.substr(header, bytes.size() - header - checksum);
-}
-
 class Study : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -91,8 +82,9 @@ TEST_F(Study, LinearRouteSweepIsLinearAndItsRegimeSpansEveryForce) {
   for (const char* later : {"force_0.1", "force_0.2"}) {
     const json dem = json::parse(read_file(out / later / "dem" / "summary.json"));
     EXPECT_EQ(fs::path(dem["settled_from"].get<std::string>()), fs::absolute(first).lexically_normal()) << later;
-    EXPECT_EQ(snapshot_state(read_file(out / later / "dem" / "initial.snap")),
-              snapshot_state(read_file(first / "dem" / "initial.snap")))
+    // Each run of a sweep is its own scene: the states compare without the headers' hashes.
+    EXPECT_EQ(cvd::testing_support::snapshot_state(out / later / "dem" / "initial.snap"),
+              cvd::testing_support::snapshot_state(first / "dem" / "initial.snap"))
         << later;
   }
   const json& lin = s["linear_regime"]["dem"];

@@ -48,17 +48,8 @@ inline double wall_load(const fs::path& run) {
   return dz;
 }
 
-// A snapshot's bytes with its scene hash cleared: the state itself, bit for
-// bit, for runs of scenes that differ only in how the state was reached
-// (another route, another run's settle), whose headers record other hashes.
-inline std::string state_bytes(const fs::path& p) {
-  dem::Snapshot s = dem::read_snapshot(p.string());
-  s.scene_hash = 0;
-  const fs::path copy = p.string() + ".state";
-  dem::write_snapshot(copy.string(), s);
-  std::string bytes = testing_support::read_file(copy);
-  fs::remove(copy);
-  return bytes;
-}
+// Runs of scenes that differ only in how the state was reached compare
+// their snapshots' states (the scene hash cleared), not their headers.
+using testing_support::snapshot_state;
 
 }  // namespace cvd::static_tests

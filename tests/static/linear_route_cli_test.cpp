@@ -43,6 +43,6 @@ TEST(LinearRouteCli, FallsBackToDynamicsBeyondItsRegime) {
   const auto d = cvd::testing_support::run_command("'" CVD_BINARY "' dem '" + (dir / "dynamics.toml").string() +
                                                   "' -o '" + (dir / "dyn").string() + "'");
   ASSERT_EQ(d.status, 0) << d.output;
-  EXPECT_EQ(state_bytes(dir / "run" / "dem" / "final.snap"), state_bytes(dir / "dyn" / "dem" / "final.snap"));
+  EXPECT_EQ(snapshot_state(dir / "run" / "dem" / "final.snap"), snapshot_state(dir / "dyn" / "dem" / "final.snap"));
   fs::remove_all(dir);
 }

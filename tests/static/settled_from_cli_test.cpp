@@ -43,7 +43,7 @@ TEST_F(SettledFrom, DynamicsFromTheSettledStateIsTheSameRun) {
   const auto r = run_dem(dir, "run", "--settled-from '" + source().string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* f : {"initial.snap", "final.snap"})
-    EXPECT_EQ(state_bytes(dir / "run" / "dem" / f), state_bytes(source() / "dem" / f)) << f;
+    EXPECT_EQ(snapshot_state(dir / "run" / "dem" / f), snapshot_state(source() / "dem" / f)) << f;
   const auto a = read_summary(source()), b = read_summary(dir / "run");
   EXPECT_EQ(b["settled_from"], fs::absolute(source()).lexically_normal().string());
   EXPECT_EQ(b["settle"]["steps"], a["settle"]["steps"]);
@@ -59,7 +59,7 @@ TEST_F(SettledFrom, EveryRouteStartsFromTheSameState) {
     const fs::path dir = scene_dir(std::string("settled_") + route, scene(1, 0.1, route));
     const auto r = run_dem(dir, "run", "--settled-from '" + source().string() + "'");
     ASSERT_EQ(r.status, 0) << r.output;
-    EXPECT_EQ(state_bytes(dir / "run" / "dem" / "initial.snap"), state_bytes(source() / "dem" / "initial.snap"))
+    EXPECT_EQ(snapshot_state(dir / "run" / "dem" / "initial.snap"), snapshot_state(source() / "dem" / "initial.snap"))
         << route;
     const auto s = read_summary(dir / "run");
     EXPECT_EQ(s["route"], route);

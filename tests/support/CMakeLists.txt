@@ -1,4 +1,4 @@
 # What the test suites share (test_support.hpp): running commands, files,
-# tables, the tiny scene.
+# tables, snapshots' states, the tiny scene.
 add_library(cvd_test_support STATIC test_support.cpp)
-target_link_libraries(cvd_test_support PRIVATE cvd_warnings)
+target_link_libraries(cvd_test_support PRIVATE cvd_dem cvd_warnings)

@@ -7,6 +7,8 @@
 #include <iterator>
 #include <sstream>
 
+#include "dem/snapshot_io.hpp"
+
 namespace cvd::testing_support {
 
 namespace fs = std::filesystem;
@@ -54,6 +56,16 @@ std::vector<std::vector<double>> read_numeric_csv(const fs::path& p, std::string
     rows.push_back(row);
   }
   return rows;
+}
+
+// Read (so that a damaged file is refused) and written again with hash 0 by
+// the snapshot code itself, which alone knows the layout.
+std::string snapshot_state(const fs::path& snap) {
+  const fs::path copy = snap.string() + ".state";
+  dem::write_snapshot(copy.string(), dem::read_snapshot(snap.string()), 0);
+  std::string bytes = read_file(copy);
+  fs::remove(copy);
+  return bytes;
 }
 
 const char* const tiny_scene =

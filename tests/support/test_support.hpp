@@ -1,7 +1,8 @@
 #pragma once
 // Shared by the test suites (library cvd_test_support): running a command,
 // reading and writing files, what a directory holds, the numeric CSV tables
-// the stages write, and the tiny scene the end-to-end tests run.
+// the stages write, a snapshot's state, and the tiny scene the end-to-end
+// tests run.
 #include <filesystem>
 #include <map>
 #include <string>
@@ -29,6 +30,12 @@ std::map<std::string, std::string> directory_contents(const std::filesystem::pat
 
 // Rows of a comma-separated table of numbers after its header line.
 std::vector<std::vector<double>> read_numeric_csv(const std::filesystem::path& p, std::string* header = nullptr);
+
+// A snapshot file's bytes with its scene hash cleared: the state itself, bit
+// for bit, for runs of scenes that differ only in how the state was reached
+// (another route, another run's settle, another value of a sweep), whose
+// headers record other hashes.
+std::string snapshot_state(const std::filesystem::path& snap);
 
 // A 72-particle box (3 x 3 lattice constants, 4 layers) with tight rest
 // tolerances on two threads, ending in its [cg] section (spacing 0.25),

@@ -16,15 +16,31 @@ int effective_threads(int requested, std::size_t particles) {
   return std::max(1, std::min(wanted, useful));
 }
 
+namespace {
+
+// The threads the engine's loops run on for a request of `requested`
+// (0: all cores), one for a box too small to split.
+int loop_threads(int requested, std::size_t particles) {
+  if (requested > 0) return requested;
+  return static_cast<std::int64_t>(particles) < ThreadPicker::fewest_to_split ? 1 : omp_get_max_threads();
+}
+
+// The picker for that request: a given count leaves it nothing to choose;
+// for 0 it chooses between 1 and `threads` by measured speed, trying first
+// the count effective_threads expects faster.
+ThreadPicker thread_picker(int requested, int threads, std::size_t particles) {
+  return ThreadPicker(requested > 0 ? 1 : threads, static_cast<std::int64_t>(particles),
+                      effective_threads(requested, particles));
+}
+
+}  // namespace
+
 Engine::Engine(const DemConfig& c, Particles initial, int threads)
     : config_(c),
       dt_(c.protocol.dt),
       requested_threads_(threads),
-      threads_(threads > 0                                                    ? threads
-               : static_cast<std::int64_t>(initial.size()) < ThreadPicker::fewest_to_split ? 1
-                                                                              : omp_get_max_threads()),
-      picker_(threads > 0 ? 1 : threads_, static_cast<std::int64_t>(initial.size()),
-              effective_threads(threads, initial.size())),
+      threads_(loop_threads(threads, initial.size())),
+      picker_(thread_picker(threads, threads_, initial.size())),
       p_(std::move(initial)),
       ff_(make_force_field(c, c.protocol.dt)),
       nl_(c.protocol.skin, threads_) {
@@ -42,11 +58,8 @@ void Engine::setup() {
 
 void Engine::set_threads(int threads) {
   requested_threads_ = threads;
-  threads_ = threads > 0                                                   ? threads
-             : static_cast<std::int64_t>(p_.size()) < ThreadPicker::fewest_to_split ? 1
-                                                                          : omp_get_max_threads();
-  picker_ = ThreadPicker(threads > 0 ? 1 : threads_, static_cast<std::int64_t>(p_.size()),
-                         effective_threads(threads, p_.size()));
+  threads_ = loop_threads(threads, p_.size());
+  picker_ = thread_picker(threads, threads_, p_.size());
 }
 
 void Engine::run(std::int64_t steps) {

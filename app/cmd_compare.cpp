@@ -123,17 +123,12 @@ std::string fitted_nu_refusal(double nu) {
   return "";
 }
 
-void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const fs::path dir(dir_arg);
-  if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
-  const RunDirectoryLock lock(dir);
-  const fs::path scene_path = dir / "scene.resolved.toml";
-  if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
-  const Scene scene = parse_scene_file(scene_path.string());
-  check_stage_files(dir, scene, false);  // every stage summary belongs to this scene
-  const dem::DerivedNumbers d = dem::derive(scene.dem);
+namespace {
 
+// The comparison's settings from the scene: the load and its height, the
+// box, the Poisson ratio of the references, the CG kernel, the base
+// condition of the layer solution and the scene's [compare] table.
+compare::ComparisonSettings comparison_settings(const Scene& scene, const dem::DerivedNumbers& d) {
   compare::ComparisonSettings s;
   s.force = scene.dem.load.force;
   s.z_load = d.top_height;
@@ -144,60 +139,70 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   s.cutoff = scene.cg.cutoff;
   s.base = layer_base(scene);
   s.config = scene.compare;
+  return s;
+}
 
+// Where the comparison finds its fields in DIR: the plane compared, which
+// stages ran, and how many points each grid has.
+compare::RunDirLayout run_dir_layout(const fs::path& dir, const Scene& scene, const dem::DerivedNumbers& d) {
   compare::RunDirLayout layout{dir.string(), plane_grid(scene.compare.plane), scene.fem.enabled,
                                scene.cg.side_walls, {}};
   for (const auto& g : cg::requested_grids(scene.cg, scene.dem)) layout.grid_points[g.name] = g.size();
   // The base's wall map (base_force.csv) is on the base grid whether or not cg.base asks for its stress.
   layout.grid_points["base"] = cg::horizontal_plane("base", 0.0, d.lx, d.ly, scene.cg.spacing).size();
-  compare::RunRecord run;
-  compare::PartClock clock;
-  compare::ComparisonInput input;
-  std::optional<compare::PartClock::Scope> reading(std::in_place, &clock, "reading");
-  try {
-    input = compare::read_comparison_input(layout, s);
-    for (const std::string& stage : {std::string("dem"), std::string("cg"), std::string("fem"),
-                                     std::string("fem_lattice"), std::string("fem_fitted")}) {
-      const fs::path summary = dir / stage / "summary.json";
-      if (!fs::exists(summary)) continue;
-      const json j = compare::read_json(summary.string());
-      if (auto secs = summary_seconds(j)) run.timings_seconds.stages[stage] = *secs;
-      collect_versions(j, stage, run.versions);
-      if (j.contains("material") && j["material"].is_string()) run.fem_labels[stage] = j["material"];
-      // Which elastic constants each FEM variant solved with, and why (the lattice's kt).
-      const auto number = [&](const char* k) { return j.contains(k) && j[k].is_number(); };
-      if (number("C11") && number("C12") && number("C44")) {
-        compare::FemConstants c{
-            j.contains("material") && j["material"].is_string() ? j["material"].get<std::string>() : "",
-            j["C11"].get<double>(), j["C12"].get<double>(), j["C44"].get<double>(), std::nullopt};
-        if (j.contains("lattice")) c.lattice = j["lattice"];
-        run.fem_constants[stage] = c;
-      }
-    }
-  } catch (const compare::InputFileError& e) {
-    throw UsageError(e.what());
-  }
-  for (const auto& [stage, secs] : times) run.timings_seconds.stages[stage] = secs;
-  // The DEM's own displacements: particle centres near the central slice.
-  std::optional<compare::OutputTable> dem_u;
-  if (!input.slice_displacement.count("dem")) {
-    const DemDisplacement u = dem_slice_displacement(dir.string(), scene);
-    if (u.present) {
-      input.slice_displacement["dem"] = {u.x, u.y, u.z, u.ux, u.uy, u.uz};
-      dem_u = compare::OutputTable{"dem_slice_displacement", {"x", "y", "z", "u_x", "u_y", "u_z"},
-                                   {u.x, u.y, u.z, u.ux, u.uy, u.uz}};
-    }
-  }
+  return layout;
+}
 
-  reading.reset();
-  compare::ComparisonResult result;
+// What the stages' summaries in DIR tell the record: each stage's seconds
+// and versions, and each FEM variant's material and the elastic constants
+// it solved with (and why: the lattice's kt). InputFileError when one is
+// unreadable.
+void record_stage_summaries(const fs::path& dir, compare::RunRecord& run) {
+  for (const std::string& stage : {std::string("dem"), std::string("cg"), std::string("fem"),
+                                   std::string("fem_lattice"), std::string("fem_fitted")}) {
+    const fs::path summary = dir / stage / "summary.json";
+    if (!fs::exists(summary)) continue;
+    const json j = compare::read_json(summary.string());
+    if (auto secs = summary_seconds(j)) run.timings_seconds.stages[stage] = *secs;
+    collect_versions(j, stage, run.versions);
+    if (j.contains("material") && j["material"].is_string()) run.fem_labels[stage] = j["material"];
+    const auto number = [&](const char* k) { return j.contains(k) && j[k].is_number(); };
+    if (number("C11") && number("C12") && number("C44")) {
+      compare::FemConstants c{
+          j.contains("material") && j["material"].is_string() ? j["material"].get<std::string>() : "",
+          j["C11"].get<double>(), j["C12"].get<double>(), j["C44"].get<double>(), std::nullopt};
+      if (j.contains("lattice")) c.lattice = j["lattice"];
+      run.fem_constants[stage] = c;
+    }
+  }
+}
+
+// The DEM's own displacements (particle centres near the central slice),
+// where the run directory holds none: added to the comparison's input, and
+// returned as the table written beside its results.
+std::optional<compare::OutputTable> add_dem_slice_displacement(const fs::path& dir, const Scene& scene,
+                                                               compare::ComparisonInput& input) {
+  if (input.slice_displacement.count("dem")) return std::nullopt;
+  const DemDisplacement u = dem_slice_displacement(dir.string(), scene);
+  if (!u.present) return std::nullopt;
+  input.slice_displacement["dem"] = {u.x, u.y, u.z, u.ux, u.uy, u.uz};
+  return compare::OutputTable{"dem_slice_displacement", {"x", "y", "z", "u_x", "u_y", "u_z"},
+                              {u.x, u.y, u.z, u.ux, u.uy, u.uz}};
+}
+
+// The comparison itself (compare/comparison.hpp); inputs it refuses are a
+// failure of the run, exit 1.
+compare::ComparisonResult compare_fields(const compare::ComparisonInput& input, compare::PartClock& clock) {
   try {
-    result = compare::run_comparison(input, &clock);
+    return compare::run_comparison(input, &clock);
   } catch (const std::invalid_argument& e) {
     throw RunFailure(std::string("comparison: ") + e.what());
   }
-  if (dem_u) result.tables.push_back(*dem_u);
-  std::map<std::string, json>& versions = run.versions;
+}
+
+// The versions of what made the results: cvd, deal.II, gmsh (when there is
+// one to ask), the compiler and nlohmann_json.
+void record_tool_versions(std::map<std::string, json>& versions) {
   versions["cvd"] = build_version();
   versions["deal.II"] = compare::dealii_version;
   std::string gmsh_version;
@@ -212,25 +217,33 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
   versions["compiler"] = __VERSION__;
   versions["nlohmann_json"] = fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
                                           NLOHMANN_JSON_VERSION_PATCH);
-  run.timings_seconds.stages["compare"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  run.scene = {scene.name,
-               scene.source,
-               d.particles,
-               {scene.dem.box.nx, scene.dem.box.ny, scene.dem.box.layers, d.lx, d.ly},
-               d.top_height,
-               scene.dem.load.force,
-               scene.dem.load.particles,
-               scene.dem.contact.mu,
-               scene.dem.wall[0].mu,
-               scene.dem.contact.kn,
-               scene.dem.contact.kt,
-               d.t_c_pair,
-               d.e_pair,
-               d.dt,
-               scene.fem.poisson_ratio,
-               scene.cg.omega,
-               result.fitted_nu};
-  // The solids fitted in the box (cvd fit), where that stage ran.
+}
+
+// The scene's numbers as the record names them, with the Poisson ratio the
+// comparison fitted to the DEM.
+compare::SceneRecord scene_record(const Scene& scene, const dem::DerivedNumbers& d, std::optional<double> fitted_nu) {
+  return {scene.name,
+          scene.source,
+          d.particles,
+          {scene.dem.box.nx, scene.dem.box.ny, scene.dem.box.layers, d.lx, d.ly},
+          d.top_height,
+          scene.dem.load.force,
+          scene.dem.load.particles,
+          scene.dem.contact.mu,
+          scene.dem.wall[0].mu,
+          scene.dem.contact.kn,
+          scene.dem.contact.kt,
+          d.t_c_pair,
+          d.e_pair,
+          d.dt,
+          scene.fem.poisson_ratio,
+          scene.cg.omega,
+          fitted_nu};
+}
+
+// The solids fitted in the box (cvd fit), where that stage ran, and whether
+// the fitted nu made the fem_fitted variant, and why not.
+void record_fitted_solids(const fs::path& dir, std::optional<double> fitted_nu, compare::RunRecord& run) {
   if (const fs::path f = dir / "fit" / "summary.json"; fs::exists(f)) {
     try {
       run.fitted_in_box = compare::read_json(f.string());
@@ -238,14 +251,57 @@ void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
       throw UsageError(e.what());
     }
   }
-  // Whether the fitted nu made the fem_fitted variant, and why not.
-  if (result.fitted_nu) {
-    const std::string refusal = fitted_nu_refusal(*result.fitted_nu);
-    run.fem_fitted = compare::FemFittedRecord{*result.fitted_nu, fs::exists(dir / "fem_fitted" / "summary.json"),
-                                              std::nullopt};
-    if (!refusal.empty()) run.fem_fitted->skipped_because = refusal;
+  if (!fitted_nu) return;
+  const std::string refusal = fitted_nu_refusal(*fitted_nu);
+  run.fem_fitted = compare::FemFittedRecord{*fitted_nu, fs::exists(dir / "fem_fitted" / "summary.json"),
+                                            std::nullopt};
+  if (!refusal.empty()) run.fem_fitted->skipped_because = refusal;
+}
+
+}  // namespace
+
+// The stage: read the run's scene and fields, compare them, record what
+// made them, and write DIR/compare whole.
+void run_compare_stage(const std::string& dir_arg, const StageTimes& times) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path dir(dir_arg);
+  if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
+  const RunDirectoryLock lock(dir);
+  const fs::path scene_path = dir / "scene.resolved.toml";
+  if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
+  const Scene scene = parse_scene_file(scene_path.string());
+  check_stage_files(dir, scene, false);  // every stage summary belongs to this scene
+  const dem::DerivedNumbers d = dem::derive(scene.dem);
+
+  // Reading: the fields, the stages' summaries and the DEM's displacements.
+  const compare::RunDirLayout layout = run_dir_layout(dir, scene, d);
+  const compare::ComparisonSettings settings = comparison_settings(scene, d);
+  compare::RunRecord run;
+  compare::PartClock clock;
+  compare::ComparisonInput input;
+  std::optional<compare::OutputTable> dem_u;
+  {
+    const compare::PartClock::Scope reading(&clock, "reading");
+    try {
+      input = compare::read_comparison_input(layout, settings);
+      record_stage_summaries(dir, run);
+    } catch (const compare::InputFileError& e) {
+      throw UsageError(e.what());
+    }
+    for (const auto& [stage, secs] : times) run.timings_seconds.stages[stage] = secs;
+    dem_u = add_dem_slice_displacement(dir, scene, input);
   }
+
+  compare::ComparisonResult result = compare_fields(input, clock);
+  if (dem_u) result.tables.push_back(*dem_u);
+
+  // The record beside the results: versions, seconds, the scene, the fits.
+  record_tool_versions(run.versions);
+  run.timings_seconds.stages["compare"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.scene = scene_record(scene, d, result.fitted_nu);
+  record_fitted_solids(dir, result.fitted_nu, run);
   run.scene_hash = scene_hash_text(scene_hash(scene));
+
   // Written into DIR/.compare.partial, which replaces DIR/compare only when complete.
   StageDirectory stage(dir, "compare");
   compare::write_comparison(stage.path().string(), result, run, &clock);

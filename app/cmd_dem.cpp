@@ -207,9 +207,7 @@ dem::Checkpoint read_settled_state(const Scene& scene, const std::string& settle
 // initial.snap counted.
 int write_state_files(const fs::path& dem_dir, const dem::ProtocolResult& r, const OutputConfig& output,
                       std::uint64_t hash) {
-  dem::Snapshot stamped = r.final_state;
-  stamped.scene_hash = hash;
-  dem::write_snapshot((dem_dir / "final.snap").string(), stamped);
+  dem::write_snapshot((dem_dir / "final.snap").string(), r.final_state, hash);
   int files = 3;
   if (!output.vtk) return files;
   dem::write_particles_vtp((dem_dir / "particles_initial.vtp").string(), r.initial, r.initial);
@@ -254,9 +252,7 @@ dem::ProtocolHooks stage_hooks(const dem::DemConfig& c, const dem::Engine& engin
   };
   hooks.initial_recorded = [&engine, &resolved, hash, dem_dir, keep_settled](const dem::Snapshot& s,
                                                                              const dem::StageSummary& settle) {
-    dem::Snapshot stamped = s;
-    stamped.scene_hash = hash;
-    dem::write_snapshot((dem_dir / "initial.snap").string(), stamped);
+    dem::write_snapshot((dem_dir / "initial.snap").string(), s, hash);
     if (keep_settled)
       dem::write_checkpoint((dem_dir / "settled.bin").string(),
                             dem::capture_checkpoint(engine, resolved, dem::Stage::relax, settle));
@@ -266,14 +262,14 @@ dem::ProtocolHooks stage_hooks(const dem::DemConfig& c, const dem::Engine& engin
 
 // The stage itself (dem/dem_stage.hpp), its failures turned into the
 // command's: no result written, exit 1.
-dem::StageResult run_stage_reporting(dem::Engine& engine, const dem::DemConfig& c, const dem::StageStart& start,
-                                     const dem::ProtocolHooks& hooks, ProgressLine& progress) {
+dem::StageResult settle_and_load_reporting(dem::Engine& engine, const dem::DemConfig& c, const dem::StageStart& start,
+                                           const dem::ProtocolHooks& hooks, ProgressLine& progress) {
   const auto note = [&](const std::string& line) {
     progress.finish();
     std::cerr << line << "\n";
   };
   try {
-    dem::StageResult r = dem::run_stage(engine, c, start, hooks, note);
+    dem::StageResult r = dem::settle_and_load(engine, c, start, hooks, note);
     progress.finish();
     return r;
   } catch (const dem::SimulationFailure& e) {
@@ -329,7 +325,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
                d.t_c_pair / d.dt, by_speed ? "1 or " : "", engine.threads(), by_speed ? " by measured speed" : "");
 
   ProgressLine progress(isatty(STDERR_FILENO) != 0);
-  dem::StageResult r = run_stage_reporting(
+  dem::StageResult r = settle_and_load_reporting(
       engine, c, start, stage_hooks(c, engine, resolved, hash, dem_dir, keep_settled, progress), progress);
   for (const auto& line : r.route_lines) fmt::print("dem: {}\n", line);
 

@@ -21,8 +21,7 @@ namespace fs = std::filesystem;
 inline fs::path scene_dir(const std::string& name, const std::string& toml) {
   const fs::path dir = fs::temp_directory_path() / ("cvd_static_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "scene.toml") << toml;
+  testing_support::write_file(dir / "scene.toml", toml);
   return dir;
 }
 
@@ -49,22 +48,8 @@ inline double wall_load(const fs::path& run) {
   return dz;
 }
 
-inline std::string file_bytes(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
-
-// A snapshot's bytes with its scene hash cleared: the state itself, bit for
-// bit, for runs of scenes that differ only in how the state was reached
-// (another route, another run's settle), whose headers record other hashes.
-inline std::string state_bytes(const fs::path& p) {
-  dem::Snapshot s = dem::read_snapshot(p.string());
-  s.scene_hash = 0;
-  const fs::path copy = p.string() + ".state";
-  dem::write_snapshot(copy.string(), s);
-  std::string bytes = file_bytes(copy);
-  fs::remove(copy);
-  return bytes;
-}
+// Runs of scenes that differ only in how the state was reached compare
+// their snapshots' states (the scene hash cleared), not their headers.
+using testing_support::snapshot_state;
 
 }  // namespace cvd::static_tests

@@ -22,6 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 constexpr auto& run = cvd::testing_support::run_command;
+constexpr auto& slurp = cvd::testing_support::read_file;
 
 // One DEM thread: on a tiny box a second thread buys nothing and, on a
 // loaded machine, waits for a core at every step.
@@ -37,13 +38,6 @@ const char* tiny_scene =
 const char* sizes_study = "scene = \"tiny.toml\"\nsweep = \"box.n\"\nvalues = [3, 4]\nroute = \"linear\"\n";
 const char* forces_study = "scene = \"tiny.toml\"\nforces = [0.05, 0.1]\nroute = \"linear\"\n";
 const char* two_studies = "studies = [\"sizes.toml\", \"forces.toml\"]\n";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;

@@ -147,7 +147,7 @@ TEST_F(Study, FrictionSweepCollectsEachRunsMetricsAndItsScaledProfile) {
                      m["misfit"]["boussinesq_cg"]["relative_l2"].get<double>());
     EXPECT_TRUE(fs::is_regular_file(out / run_entry["profile"].get<std::string>()));
     // Each run's verdict, as its own metrics.json holds it (no FEM: the analytic continua alone).
-    const json verdict = json::parse(slurp(run_dir / "compare" / "metrics.json"))["verdict"];
+    const json verdict = json::parse(read_file(run_dir / "compare" / "metrics.json"))["verdict"];
     EXPECT_EQ(run_entry["verdict"], verdict);
     EXPECT_TRUE(verdict["misfits"].contains("boussinesq")) << verdict;
   }

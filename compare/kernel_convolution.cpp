@@ -21,7 +21,7 @@ int fft_friendly_size(int m) {
 
 struct KernelConvolution::Impl {
   PlaneLattice grid;
-  double omega = 1, radius = 3, norm = 0;  // w, c w and the 3-D kernel's factor (dem/cg/gaussian_kernel.hpp)
+  double radius = 3, radius2 = 9, inv_w2 = 1, norm = 0;  // c w, (c w)^2, 1/w^2, norm_3d (dem/cg/gaussian_kernel.hpp)
   int components = 1, px = 1, py = 1, mx = 0, my = 0;
   std::size_t n_real = 0, n_complex = 0;
   double* real = nullptr;
@@ -46,8 +46,9 @@ KernelConvolution::KernelConvolution(const PlaneLattice& g, double omega, double
     throw std::invalid_argument("KernelConvolution: empty grid or no components");
   Impl& s = *impl_;
   s.grid = g;
-  s.omega = omega;
   s.radius = cutoff * omega;
+  s.radius2 = s.radius * s.radius;
+  s.inv_w2 = 1.0 / (omega * omega);
   s.norm = cg::gaussian::norm_3d(omega, cutoff);
   s.components = components;
   // Taps reach |di| hx < c w; padding by that reach (plus one) keeps the
@@ -81,17 +82,15 @@ int KernelConvolution::padded_ny() const { return impl_->py; }
 void KernelConvolution::add_plane(double t, double weight, const double* values, std::size_t stride) {
   Impl& s = *impl_;
   const PlaneLattice& g = s.grid;
-  const double radius2 = s.radius * s.radius, w2 = s.omega * s.omega;
-  if (t * t >= radius2) return;  // the sphere misses this plane
+  if (t * t >= s.radius2) return;  // the sphere misses this plane
   // The kernel's taps, centred at (0, 0) with negative offsets wrapped.
   std::fill(s.real, s.real + s.n_real, 0.0);
   const double scale = weight * g.hx * g.hy;
   for (int dj = -s.my; dj <= s.my; ++dj)
     for (int di = -s.mx; di <= s.mx; ++di) {
-      // phi_c(R) = norm exp(-|R|^2/w^2) strictly inside the cutoff sphere (docs/model.md §6).
-      const double r2 = di * g.hx * di * g.hx + dj * g.hy * dj * g.hy + t * t;
-      if (!(r2 < radius2)) continue;
-      const double w = s.norm * std::exp(-r2 / w2);
+      const double x = di * g.hx, y = dj * g.hy;
+      const double w = cg::gaussian::truncated_weight(x * x + y * y + t * t, s.radius2, s.inv_w2, s.norm);
+      if (w == 0) continue;
       const std::size_t i = static_cast<std::size_t>((di + s.px) % s.px);
       const std::size_t j = static_cast<std::size_t>((dj + s.py) % s.py);
       s.real[i + static_cast<std::size_t>(s.px) * j] = scale * w;

@@ -32,6 +32,12 @@ inline double mass_inside_disc(double c) { return 1.0 - std::exp(-c * c); }
 // 1 / (pi^(3/2) w^3 M3(c)): phi(R) = norm_3d exp(-|R|^2/w^2) inside the sphere.
 inline double norm_3d(double w, double c) { return 1.0 / (std::pow(pi, 1.5) * w * w * w * mass_inside_sphere(c)); }
 
+// phi_c at |R|^2 = r2: norm exp(-r2 inv_w2) strictly inside the cutoff
+// sphere (radius2 = (c w)^2), nothing outside; norm = norm_3d(w, c).
+inline double truncated_weight(double r2, double radius2, double inv_w2, double norm) {
+  return r2 < radius2 ? norm * std::exp(-r2 * inv_w2) : 0.0;
+}
+
 // 1 / (2 pi w^2 M3(c)): the line term's factor (times 1/|b|).
 inline double line_norm(double w, double c) { return 1.0 / (2.0 * pi * w * w * mass_inside_sphere(c)); }
 

@@ -29,8 +29,7 @@ Kernel make_kernel(double omega, double cutoff) {
 }
 
 double point_weight(const Kernel& k, const Vec3& R) {
-  const double r2 = dot(R, R);
-  return r2 < k.radius2 ? k.point_norm * std::exp(-r2 * k.inv_w2) : 0.0;
+  return gaussian::truncated_weight(dot(R, R), k.radius2, k.inv_w2, k.point_norm);
 }
 
 double line_weight(const Kernel& k, const Vec3& p, const Vec3& b) {

@@ -67,7 +67,9 @@ Eigen::Vector4d layer_coefficients(const Layer& L, double xi) {
   else
     M.row(3) = base.p1;  // u_r(H) = 0
   Eigen::Vector4d rhs(-1.0 / (2 * pi), 0, 0, 0);
-  return M.fullPivLu().solve(rhs);
+  // Partial pivoting suffices: the decaying exponentials keep M's rows of
+  // order 1 for every xi H (the check against K(s) in tests/compare/layer_test.cpp).
+  return M.partialPivLu().solve(rhs);
 }
 
 LayerTransforms transforms_from(const PhiRows& p, const Eigen::Vector4d& c, double nu, double xi) {

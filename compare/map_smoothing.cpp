@@ -76,11 +76,18 @@ std::optional<ScalarMap> kernel_average_axisymmetric(const ScalarMap& m, double 
     for (double y : {ys.front(), ys.back()}) reach = std::max(reach, std::hypot(x, y));
   const DepthNodes nodes = kernel_depth_nodes(z, w, c, z_lo, z_hi);
   std::vector<std::vector<double>> planes;
+  // Every depth's table has the same nodes, so each grid point is located
+  // among them once (the first table's stencils serve them all).
+  std::vector<RadialTable::Stencil> stencils;
   for (double zk : nodes.z) {
     const RadialTable table([&](double r) { return field(r, zk); }, reach + 2 * table_step, table_step);
+    if (stencils.empty()) {
+      stencils.resize(nx * ny);
+      for (std::size_t j = 0; j < ny; ++j)
+        for (std::size_t i = 0; i < nx; ++i) stencils[i + nx * j] = table.stencil(std::hypot(xs[i], ys[j]));
+    }
     std::vector<double> p(nx * ny);
-    for (std::size_t j = 0; j < ny; ++j)
-      for (std::size_t i = 0; i < nx; ++i) p[i + nx * j] = table(std::hypot(xs[i], ys[j]));
+    for (std::size_t k = 0; k < p.size(); ++k) p[k] = table(stencils[k]);
     planes.push_back(std::move(p));
   }
   const std::vector<double> avg = kernel_average(g, nodes, planes, z, w, c);

@@ -10,6 +10,10 @@ RadialTable::RadialTable(const std::function<double(double)>& f, double r_max, d
   if (!(h > 0) || !(r_max >= 0)) throw std::invalid_argument("RadialTable: bad range");
   const long n = static_cast<long>(std::ceil(r_max / h)) + 3;  // two nodes beyond r_max for the stencil
   values_.resize(static_cast<std::size_t>(n) + 1);
+  // Each node is independent (an expensive reference costs a Hankel
+  // integral per node), so the nodes are shared among threads; the values do
+  // not depend on the thread count.
+#pragma omp parallel for schedule(dynamic, 4)
   for (long i = 0; i <= n; ++i) values_[static_cast<std::size_t>(i)] = f(h * static_cast<double>(i));
 }
 
@@ -19,16 +23,23 @@ double RadialTable::at(long i) const {
   return parity_ == Parity::even ? v : -v;
 }
 
-double RadialTable::operator()(double r) const {
+RadialTable::Stencil RadialTable::stencil(double r) const {
   r = std::abs(r);
   const long last = static_cast<long>(values_.size()) - 1;
   if (r > h_ * static_cast<double>(last)) throw std::out_of_range("RadialTable: radius beyond the table");
   const long i = std::min(last - 2, static_cast<long>(std::floor(r / h_)));
   const double t = r / h_ - static_cast<double>(i);  // in [0, 1] between nodes i and i+1
   // Lagrange weights on nodes i-1, i, i+1, i+2 (t measured from node i).
-  const double w0 = -t * (t - 1) * (t - 2) / 6, w1 = (t + 1) * (t - 1) * (t - 2) / 2,
-               w2 = -(t + 1) * t * (t - 2) / 2, w3 = (t + 1) * t * (t - 1) / 6;
-  return w0 * at(i - 1) + w1 * at(i) + w2 * at(i + 1) + w3 * at(i + 2);
+  return {i - 1,
+          {-t * (t - 1) * (t - 2) / 6, (t + 1) * (t - 1) * (t - 2) / 2, -(t + 1) * t * (t - 2) / 2,
+           (t + 1) * t * (t - 1) / 6}};
+}
+
+double RadialTable::operator()(const Stencil& s) const {
+  if (s.first + 3 >= static_cast<long>(values_.size()))
+    throw std::out_of_range("RadialTable: stencil of another, smaller table");
+  const long i = s.first + 1;
+  return s.weight[0] * at(i - 1) + s.weight[1] * at(i) + s.weight[2] * at(i + 1) + s.weight[3] * at(i + 2);
 }
 
 }  // namespace cvd::compare

@@ -12,8 +12,20 @@ namespace cvd::compare {
 class RadialTable {
  public:
   enum class Parity { even, odd };
+  // f is called once per node, from several threads at once (OpenMP): it
+  // must be safe to call concurrently (the references are pure functions).
   RadialTable(const std::function<double(double)>& f, double r_max, double h, Parity parity = Parity::even);
-  double operator()(double r) const;
+  double operator()(double r) const { return (*this)(stencil(r)); }
+
+  // Where r falls among the nodes and its 4 Lagrange weights: the part of
+  // an interpolation that depends on r only. Tables of the same spacing and
+  // size (one per depth, say) share it, so a map's radii are located once.
+  struct Stencil {
+    long first;        // node of the first weight (may be -1: the parity fills it)
+    double weight[4];  // on nodes first .. first + 3
+  };
+  Stencil stencil(double r) const;
+  double operator()(const Stencil& s) const;
   double r_max() const { return h_ * static_cast<double>(values_.size() - 1); }
 
  private:

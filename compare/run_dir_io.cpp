@@ -4,6 +4,9 @@
 #include <fmt/format.h>
 
 #include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <iterator>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -43,35 +46,66 @@ std::string join(const std::vector<std::string>& v) {
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
   return s;
 }
+
+// One cell of a data row, trimmed of spaces (and a '\r'), as a finite
+// double; false if it is none. std::from_chars reads what the writers write
+// (shortest round-trip text) exactly and is several times faster than
+// strtod, which matters for the million-row maps of a large box.
+bool parse_cell(const char* begin, const char* end, double& v) {
+  while (begin < end && *begin == ' ') ++begin;
+  while (end > begin && (end[-1] == ' ' || end[-1] == '\r')) --end;
+  if (begin < end && *begin == '+' && end - begin > 1 && begin[1] != '-' && begin[1] != '+') ++begin;
+  if (begin == end) return false;
+  const auto [stop, error] = std::from_chars(begin, end, v);
+  return error == std::errc() && stop == end && std::isfinite(v);
+}
+
+std::string trimmed(const char* begin, const char* end) {
+  while (begin < end && *begin == ' ') ++begin;
+  while (end > begin && (end[-1] == ' ' || end[-1] == '\r')) --end;
+  return std::string(begin, end);
+}
 }  // namespace
 
 Table read_table(const std::string& path, const std::vector<std::string>& expected) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputFileError(fmt::format("{}: missing or unreadable", path));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   Table t;
   t.path = path;
-  std::string line;
-  if (!std::getline(in, line)) throw InputFileError(fmt::format("{}: empty file (expected header {})", path, join(expected)));
-  t.columns = split(line);
+  const char* p = text.data();
+  const char* const text_end = p + text.size();
+  auto next_line = [&](const char*& line_end) {
+    line_end = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(text_end - p)));
+    if (!line_end) line_end = text_end;
+  };
+  const char* line_end = nullptr;
+  if (text.empty()) throw InputFileError(fmt::format("{}: empty file (expected header {})", path, join(expected)));
+  next_line(line_end);
+  const std::string header(p, line_end);
+  t.columns = split(header);
   if (t.columns != expected)
-    throw InputFileError(fmt::format("{}:1: header '{}' is not the expected '{}'", path, line, join(expected)));
+    throw InputFileError(fmt::format("{}:1: header '{}' is not the expected '{}'", path, header, join(expected)));
   t.data.assign(expected.size(), {});
   int lineno = 1;
-  while (std::getline(in, line)) {
+  for (p = line_end < text_end ? line_end + 1 : text_end; p < text_end; p = line_end < text_end ? line_end + 1 : text_end) {
     ++lineno;
-    if (line.empty() || line == "\r") continue;
-    const auto cells = split(line);
-    if (cells.size() != expected.size())
-      throw InputFileError(fmt::format("{}:{}: expected {} values, found {}", path, lineno, expected.size(), cells.size()));
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      const char* s = cells[c].c_str();
-      char* end = nullptr;
-      errno = 0;
-      const double v = std::strtod(s, &end);
-      if (cells[c].empty() || end == s || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-        throw InputFileError(fmt::format("{}:{}: column '{}': '{}' is not a finite number", path, lineno, expected[c], cells[c]));
-      t.data[c].push_back(v);
+    next_line(line_end);
+    if (p == line_end || (line_end - p == 1 && *p == '\r')) continue;
+    std::size_t c = 0;
+    for (const char* cell = p;; ++c) {
+      const char* comma = static_cast<const char*>(std::memchr(cell, ',', static_cast<std::size_t>(line_end - cell)));
+      const char* cell_end = comma ? comma : line_end;
+      double v = 0;
+      if (c < expected.size() && !parse_cell(cell, cell_end, v))
+        throw InputFileError(fmt::format("{}:{}: column '{}': '{}' is not a finite number", path, lineno, expected[c],
+                                         trimmed(cell, cell_end)));
+      if (c < expected.size()) t.data[c].push_back(v);
+      if (!comma) break;
+      cell = comma + 1;
     }
+    if (c + 1 != expected.size())
+      throw InputFileError(fmt::format("{}:{}: expected {} values, found {}", path, lineno, expected.size(), c + 1));
   }
   if (t.rows() == 0) throw InputFileError(fmt::format("{}: no data rows", path));
   return t;

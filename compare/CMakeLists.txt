@@ -22,7 +22,8 @@ add_library(cvd_compare STATIC
 target_include_directories(cvd_compare PUBLIC ${CVD_INCLUDE_ROOT})
 # FFTW (Debian's libfftw3-dev) for the kernel average's convolution (compare/kernel_convolution.hpp).
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
-# OpenMP shares the nodes of an expensive reference's radial table among threads (compare/radial_table.cpp).
+# OpenMP shares an expensive reference's radial-table nodes and a base map's points among threads
+# (compare/radial_table.cpp, compare/base_force_smoothing.cpp).
 target_link_libraries(cvd_compare PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt cvd_warnings
                       PkgConfig::FFTW3 OpenMP::OpenMP_CXX)
 

@@ -148,8 +148,13 @@ ScalarMap smooth_base_field(const ScalarMap& points, const std::function<double(
   return out;
 }
 
-ScalarMap smooth_radial_base_field(const ScalarMap& points, const std::function<double(double)>& sigma,
-                                   const PlaneKernel& k, int radial_nodes, int angles, double table_step) {
+namespace {
+// smooth_radial_base_field for any callable sigma(r): a radial table is
+// called directly (inlined), not through std::function, at the ~10^8 disc
+// nodes of the points near the walls of a large box.
+template <class Sigma>
+ScalarMap smooth_radial(const ScalarMap& points, const Sigma& sigma, const PlaneKernel& k, int radial_nodes,
+                        int angles, double table_step) {
   check_reach(k);
   const DiscRule rule(k, radial_nodes, angles);
   const double radius = k.cutoff * k.omega;
@@ -171,10 +176,26 @@ ScalarMap smooth_radial_base_field(const ScalarMap& points, const std::function<
     return sigma(std::sqrt(x * x + y * y));
   };
   ScalarMap out{points.x, points.y, std::vector<double>(points.size(), 0.0)};
-  for (std::size_t i = 0; i < points.size(); ++i)
+  // Each point on its own: shared among threads, the same values for any count.
+  const auto n = static_cast<std::ptrdiff_t>(points.size());
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t p = 0; p < n; ++p) {
+    const auto i = static_cast<std::size_t>(p);
     out.value[i] = inside(i) ? (*table)(std::hypot(points.x[i], points.y[i]))
                              : rule.average(points.x[i], points.y[i], reflected);
+  }
   return out;
+}
+}  // namespace
+
+ScalarMap smooth_radial_base_field(const ScalarMap& points, const std::function<double(double)>& sigma,
+                                   const PlaneKernel& k, int radial_nodes, int angles, double table_step) {
+  return smooth_radial(points, sigma, k, radial_nodes, angles, table_step);
+}
+
+ScalarMap smooth_radial_base_field(const ScalarMap& points, const RadialTable& sigma, const PlaneKernel& k,
+                                   int radial_nodes, int angles, double table_step) {
+  return smooth_radial(points, sigma, k, radial_nodes, angles, table_step);
 }
 
 }  // namespace cvd::compare

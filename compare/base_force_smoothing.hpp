@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "compare/profile.hpp"
+#include "compare/radial_table.hpp"
 
 namespace cvd::compare {
 
@@ -63,5 +64,9 @@ ScalarMap smooth_base_field(const ScalarMap& points, const std::function<double(
 ScalarMap smooth_radial_base_field(const ScalarMap& points, const std::function<double(double r)>& sigma,
                                    const PlaneKernel& k, int radial_nodes = 16, int angles = 96,
                                    double table_step = 0.005);
+// The same with sigma a radial table (the comparison's references), called
+// directly rather than through std::function.
+ScalarMap smooth_radial_base_field(const ScalarMap& points, const RadialTable& sigma, const PlaneKernel& k,
+                                   int radial_nodes = 16, int angles = 96, double table_step = 0.005);
 
 }  // namespace cvd::compare

@@ -21,6 +21,12 @@ void print_derived(const Scene& scene) {
   if (n.vacancies > 0)
     fmt::print("vacancies             {} of {} sites (box.vacancy_fraction = {:g}, vacancy_seed = {})\n", n.vacancies,
                n.particles + n.vacancies, b.vacancy_fraction, b.vacancy_seed);
+  const auto& size = scene.dem.particle.size;
+  if (size.spread > 0)
+    fmt::print("diameters             mean d, spread {:g} ({}, size_seed = {}), from {:.6g} d to {:.6g} d; sites "
+               "{:.6g} d apart\n",
+               size.spread, size.distribution == dem::SizeDistribution::gaussian ? "gaussian" : "uniform", size.seed,
+               dem::smallest_diameter(scene.dem.particle), n.site_diameter, n.site_diameter);
   fmt::print("lattice constant      {:.6g} d\n", n.lattice_constant);
   fmt::print("box (inner)           {:.6g} d x {:.6g} d, base centred on x = y = 0\n", n.lx, n.ly);
   fmt::print("top centres at        z = {:.6g} d (packing height {:.6g} d)\n", n.top_height,

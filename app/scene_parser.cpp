@@ -17,6 +17,7 @@
 #include "app/scene.hpp"
 #include "app/toml_section.hpp"
 #include "dem/derived.hpp"
+#include "dem/size_dispersity.hpp"
 #include "dem/vacancies.hpp"
 #include "fem/accuracy_choice.hpp"
 #include "fem/formulation.hpp"
@@ -28,6 +29,11 @@ const std::vector<std::string> law_keys = {"kn", "kt", "gamma_n", "gamma_t", "mu
 
 // The largest vacancy fraction a scene may ask for.
 constexpr double max_vacancy_fraction = 0.5;
+
+// The largest relative spread of the diameters a scene may ask for: the
+// smallest gaussian sphere is then 0.39 d, the smallest uniform one 0.65 d
+// (dem/size_dispersity.hpp), and the sites 1.61 d and 1.35 d apart.
+constexpr double max_size_spread = 0.2;
 
 // The range of elastic moduli the FEM accepts [mg/d^2].
 constexpr double min_modulus = 1e-100, max_modulus = 1e100;
@@ -77,6 +83,20 @@ void read_vacancies(const TomlSection& box, dem::DemConfig& dem) {
 // by key. Long (about 95 lines) because it is the table of docs/scenes.md
 // written out: one line per key with its range, in the order of that page;
 // split, the keys of one table would sit in several places.
+// box.size_spread, box.size_distribution and box.size_seed
+// (dem/size_dispersity.hpp).
+void read_size_dispersity(const TomlSection& box, dem::DemConfig& dem) {
+  auto& size = dem.particle.size;
+  size.spread = box.number("size_spread", 0.0, Range::non_negative);
+  if (size.spread > max_size_spread)
+    box.fail("size_spread", fmt::format("must be at most {} (got {:g}): the smallest spheres would shrink towards "
+                                        "nothing and the sites spread apart", max_size_spread, size.spread));
+  const std::string distribution = box.choice("size_distribution", "uniform", {"uniform", "gaussian"});
+  size.distribution =
+      distribution == "gaussian" ? dem::SizeDistribution::gaussian : dem::SizeDistribution::uniform;
+  size.seed = box.integer<std::uint64_t>("size_seed", 1, 0, std::numeric_limits<std::int64_t>::max());
+}
+
 void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   auto& dem = scene.dem;
 
@@ -105,7 +125,8 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
     dem.wall[w] = read_law(one, w == 0 ? all_walls : side_law, dem.particle.mass);
   }
 
-  TomlSection box(file, root["box"].as_table(), "box", {"n", "nx", "ny", "layers", "vacancy_fraction", "vacancy_seed"});
+  TomlSection box(file, root["box"].as_table(), "box", {"n", "nx", "ny", "layers", "vacancy_fraction", "vacancy_seed",
+                                                                "size_spread", "size_distribution", "size_seed"});
   box.reject_unknown_keys();
   if (box.has("n") && (box.has("nx") || box.has("ny")))
     box.fail(box.has("nx") ? "nx" : "ny", "contradicts box.n: give either n (square) or nx and ny");
@@ -129,6 +150,7 @@ void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
     load.fail("particles", fmt::format("the top layer holds only {} particles",
                                        dem::top_layer_count(dem.box)));
   read_vacancies(box, dem);
+  read_size_dispersity(box, dem);
 
   TomlSection run(file, root["dem"].as_table(), "dem",
                   {"dt", "steps_per_collision", "gravity", "settle_ke_tol", "relax_ke_tol",

@@ -42,15 +42,25 @@ std::string resolved_scene_toml(const Scene& s) {
   toml::table walls;
   for (int w = 0; w < dem::wall_count; ++w) walls.insert(dem::wall_names[w], law_table(d.wall[w]));
 
+  toml::table box{{"nx", d.box.nx}, {"ny", d.box.ny}, {"layers", d.box.layers},
+                  {"vacancy_fraction", d.box.vacancy_fraction},
+                  {"vacancy_seed", static_cast<std::int64_t>(d.box.vacancy_seed)}};
+  // Equal spheres write no size keys: their resolved scene, and so their
+  // scene hash, is the one they had before the keys existed.
+  if (d.particle.size.spread > 0) {
+    box.insert("size_spread", d.particle.size.spread);
+    box.insert("size_distribution",
+               d.particle.size.distribution == dem::SizeDistribution::gaussian ? "gaussian" : "uniform");
+    box.insert("size_seed", static_cast<std::int64_t>(d.particle.size.seed));
+  }
+
   const auto& p = d.protocol;
   toml::table root{
       {"name", s.name},
       {"particles", toml::table{{"diameter", d.particle.diameter}, {"mass", d.particle.mass}}},
       {"contact", law_table(d.contact)},
       {"walls", walls},
-      {"box", toml::table{{"nx", d.box.nx}, {"ny", d.box.ny}, {"layers", d.box.layers},
-                          {"vacancy_fraction", d.box.vacancy_fraction},
-                          {"vacancy_seed", static_cast<std::int64_t>(d.box.vacancy_seed)}}},
+      {"box", box},
       {"load", toml::table{{"force", d.load.force}, {"particles", d.load.particles},
                            {"ramp_steps", d.load.ramp_steps}}},
       {"dem", toml::table{{"dt", p.dt}, {"gravity", p.gravity}, {"settle_ke_tol", p.settle_ke_tol},

@@ -3,6 +3,7 @@ add_library(cvd_dem STATIC
   derived.cpp
   packing.cpp
   vacancies.cpp
+  size_dispersity.cpp
   neighbour_list.cpp
   forces.cpp
   pair_kernel.cpp
@@ -28,6 +29,8 @@ set(_dem_hot_flags -fno-math-errno -ffp-contract=off)
 set_source_files_properties(forces.cpp engine.cpp neighbour_list.cpp pair_kernel.cpp
                             pair_kernel_portable.cpp
                             PROPERTIES COMPILE_OPTIONS "${_dem_hot_flags}")
+# The diameters' draw: the same bits on every platform (no contraction).
+set_source_files_properties(size_dispersity.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # The pair kernel (pair_kernel_body.hpp) is built for the baseline
 # instruction set, for AVX2 + FMA and for AVX-512, and picked at run time by what the CPU
 # has (pair_kernel.cpp), so that one binary runs anywhere. The flags are

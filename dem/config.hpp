@@ -22,9 +22,20 @@ inline constexpr int wall_count = 5;
 inline constexpr std::array<const char*, wall_count> wall_names = {"base", "xlo", "xhi",
                                                                     "ylo", "yhi"};
 
+// Size polydispersity (dem/size_dispersity.hpp; the scene keys are in
+// [box], beside the vacancies): the relative spread of the diameters, the
+// distribution they are drawn from and the seed of the draw.
+enum class SizeDistribution { uniform, gaussian };
+struct SizeDispersity {
+  double spread = 0;  // standard deviation of the diameters over their mean; 0 = equal spheres
+  SizeDistribution distribution = SizeDistribution::uniform;
+  std::uint64_t seed = 1;
+};
+
 struct ParticleParameters {
-  double diameter = 1.0;  // [d]
-  double mass = 1.0;      // [m]
+  double diameter = 1.0;  // [d]; the mean diameter when the sizes are spread
+  double mass = 1.0;      // [m]; the mass of a sphere of diameter d
+  SizeDispersity size;
 };
 
 // FCC array in the box (docs/model.md §2): sides in cubic lattice constants.

@@ -1,5 +1,6 @@
 #include "dem/derived.hpp"
 
+#include "dem/size_dispersity.hpp"
 #include "dem/vacancies.hpp"
 
 #include <algorithm>
@@ -7,14 +8,27 @@
 
 namespace cvd::dem {
 
-double lattice_constant(const ParticleParameters& p) { return std::sqrt(2.0) * p.diameter; }
+double site_diameter(const ParticleParameters& p) {
+  return p.size.spread > 0 ? p.diameter * largest_diameter_ratio(p.size) : p.diameter;
+}
+
+double lattice_constant(const ParticleParameters& p) { return std::sqrt(2.0) * site_diameter(p); }
 
 double box_side(int n, const ParticleParameters& p) {
-  return (n - 0.5) * lattice_constant(p) + p.diameter;
+  return (n - 0.5) * lattice_constant(p) + site_diameter(p);
 }
 
 double top_centre_height(const BoxParameters& b, const ParticleParameters& p) {
-  return 0.5 * p.diameter + (b.layers - 1) * 0.5 * lattice_constant(p);
+  return 0.5 * site_diameter(p) + (b.layers - 1) * 0.5 * lattice_constant(p);
+}
+
+double smallest_diameter(const ParticleParameters& p) {
+  return p.size.spread > 0 ? p.diameter * smallest_diameter_ratio(p.size) : p.diameter;
+}
+
+double mass_of_diameter(const ParticleParameters& p, double diameter) {
+  const double r = diameter / p.diameter;
+  return p.size.spread > 0 ? p.mass * (r * r * r) : p.mass;
 }
 
 long particle_count(const BoxParameters& b) { return 2L * b.nx * b.ny * b.layers; }
@@ -63,7 +77,8 @@ DerivedNumbers derive(const DemConfig& c) {
   n.lx = box_side(c.box.nx, p);
   n.ly = box_side(c.box.ny, p);
   n.top_height = top_centre_height(c.box, p);
-  n.packing_height = n.top_height + 0.5 * p.diameter;
+  n.site_diameter = site_diameter(p);
+  n.packing_height = n.top_height + 0.5 * n.site_diameter;
   n.t_c_pair = collision_time(c.contact.kn, c.contact.gamma_n, 0.5 * p.mass);
   n.e_pair = restitution(c.contact.gamma_n, n.t_c_pair);
   // The wall values are reported for the base; side walls share its law unless overridden.
@@ -71,10 +86,11 @@ DerivedNumbers derive(const DemConfig& c) {
   n.t_c_wall = collision_time(base.kn, base.gamma_n, p.mass);
   n.e_wall = restitution(base.gamma_n, n.t_c_wall);
   n.dt = c.protocol.dt;
-  const double radius = 0.5 * p.diameter;
-  n.dt_bound = contact_stability_bound(c.contact, p.mass, radius, false);
+  // The fastest contact is the smallest sphere's (equal spheres: d, m).
+  const double d_min = smallest_diameter(p), m_min = mass_of_diameter(p, d_min), radius = 0.5 * d_min;
+  n.dt_bound = contact_stability_bound(c.contact, m_min, radius, false);
   for (const auto& w : c.wall)
-    n.dt_bound = std::min(n.dt_bound, contact_stability_bound(w, p.mass, radius, true));
+    n.dt_bound = std::min(n.dt_bound, contact_stability_bound(w, m_min, radius, true));
   n.dt_over_bound = n.dt / n.dt_bound;
   return n;
 }

@@ -5,14 +5,27 @@
 
 namespace cvd::dem {
 
-// Cubic lattice constant a = sqrt(2) d of the FCC array.
+// The nearest-neighbour distance s of the lattice sites (docs/model.md §2):
+// d for equal spheres; with spread sizes the largest diameter the
+// distribution can give (dem/size_dispersity.hpp), so that the drawn
+// spheres start without overlap.
+double site_diameter(const ParticleParameters& p);
+
+// Cubic lattice constant a = sqrt(2) s of the FCC array.
 double lattice_constant(const ParticleParameters& p);
 
-// Inner side length of a box holding n lattice constants: (n - 1/2) a + d.
+// Inner side length of a box holding n lattice constants: (n - 1/2) a + s.
 double box_side(int n, const ParticleParameters& p);
 
-// Height of the top particle centres above the base: d/2 + (layers-1) a/2.
+// Height of the top site centres above the base: s/2 + (layers-1) a/2.
 double top_centre_height(const BoxParameters& b, const ParticleParameters& p);
+
+// The smallest diameter the size distribution can give (d for equal spheres).
+double smallest_diameter(const ParticleParameters& p);
+
+// The mass of a sphere of the given diameter at the density of the mean
+// sphere: m (diameter/d)^3 (docs/model.md §1); m for equal spheres.
+double mass_of_diameter(const ParticleParameters& p, double diameter);
 
 // Sites of the array: 2 n_x n_y per layer (docs/model.md §2: 28 n^2 for 14
 // layers); the particles are these less the vacancies (DerivedNumbers).
@@ -42,13 +55,14 @@ struct DerivedNumbers {
   long vacancies = 0;
   long top_layer = 0;
   double lattice_constant = 0;
+  double site_diameter = 0;     // nearest-neighbour distance of the sites [d]
   double lx = 0, ly = 0;        // inner box sides [d]
   double top_height = 0;        // top particle centres above the base [d]
   double packing_height = 0;    // top of the packing [d]
   double t_c_pair = 0, t_c_wall = 0;
   double e_pair = 0, e_wall = 0;
   double dt = 0;                // the time step used
-  double dt_bound = 0;          // the smallest contact stability bound
+  double dt_bound = 0;          // the smallest contact stability bound (of the smallest sphere)
   double dt_over_bound = 0;
 };
 

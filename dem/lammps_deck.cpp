@@ -66,7 +66,8 @@ std::string lammps_data_file(const DemConfig& c, const Particles& p) {
   s += fmt::format("{} {} ylo yhi\n", g17(-hy - d), g17(hy + d));
   s += fmt::format("{} {} zlo zhi\n\n", g17(-d), g17(2 * ztop + 10 * d));
   // atom-ID atom-type diameter density x y z; the mass is set exactly in the
-  // input with `set ... mass`, so the density here only has to be positive.
+  // input with `set ... mass` (per atom from masses.cvd with spread sizes),
+  // so the density here only has to be positive.
   s += "Atoms # sphere\n\n";
   for (std::size_t i = 0; i < p.size(); ++i)
     s += fmt::format("{} 1 {} 1 {} {} {}\n", i + 1, g17(2 * p.radius[i]), g17(p.x[i]),
@@ -75,6 +76,13 @@ std::string lammps_data_file(const DemConfig& c, const Particles& p) {
   for (std::size_t i = 0; i < p.size(); ++i)
     s += fmt::format("{} {} {} {} {} {} {}\n", i + 1, g17(p.vx[i]), g17(p.vy[i]), g17(p.vz[i]),
                      g17(p.wx[i]), g17(p.wy[i]), g17(p.wz[i]));
+  return s;
+}
+
+std::string lammps_mass_file(const Particles& p) {
+  std::string s = "# per-atom masses written by cvd lammps (variable atomfile)\n";
+  s += fmt::format("{}\n", p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) s += fmt::format("{} {}\n", i + 1, g17(p.mass[i]));
   return s;
 }
 
@@ -98,6 +106,11 @@ std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o) {
   line("comm_modify vel yes");
   line(fmt::format("read_data {}", lammps_data_name));
   line(fmt::format("set type 1 mass {}", g17(c.particle.mass)));
+  if (c.particle.size.spread > 0) {
+    // Spread sizes: each atom's mass m (d_i/d)^3 as cvd computed it.
+    line(fmt::format("variable atom_mass atomfile {}", lammps_mass_name));
+    line("set group all mass v_atom_mass");
+  }
   line("");
   line(fmt::format("pair_style gran/hooke/history {}", law_args(c.contact)));
   line("pair_coeff * *");
@@ -197,6 +210,7 @@ void write_lammps_deck(const std::string& dir, const DemConfig& c, const Particl
                        const LammpsDeckOptions& o) {
   std::filesystem::create_directories(dir);
   write_atomic(std::filesystem::path(dir) / lammps_data_name, lammps_data_file(c, p));
+  if (c.particle.size.spread > 0) write_atomic(std::filesystem::path(dir) / lammps_mass_name, lammps_mass_file(p));
   write_atomic(std::filesystem::path(dir) / lammps_input_name, lammps_input(c, o));
 }
 

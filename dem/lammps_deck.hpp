@@ -4,7 +4,8 @@
 // the same doubles), the same contact and wall laws (pair gran/hooke/history,
 // one fix wall/gran hooke/history per wall with its own law), gravity, the
 // nve/sphere integrator and the settle / perturb / relax protocol, with
-// dumps of atoms, pair contacts and wall contacts. Runs with Debian's `lmp`
+// dumps of atoms, pair contacts and wall contacts. Each atom carries its own
+// diameter (data file) and, with spread sizes, its own mass (atomfile). Runs with Debian's `lmp`
 // (29 Sep 2021), serial or under mpirun.
 #include <cstdint>
 #include <string>
@@ -27,6 +28,9 @@ struct LammpsDeckOptions {
 // File names inside the deck directory.
 inline constexpr const char* lammps_input_name = "in.cvd";
 inline constexpr const char* lammps_data_name = "data.cvd";
+// Spread sizes (particle.size.spread > 0): the per-atom masses, a LAMMPS
+// atomfile (`variable ... atomfile`, then `set group all mass v_...`).
+inline constexpr const char* lammps_mass_name = "masses.cvd";
 // Dumps the deck writes, for stage "initial" or "final":
 //   <stage>_atoms.dump  id x y z vx vy vz omegax.. fx fy fz tqx tqy tqz radius mass
 //   <stage>_pairs.dump  (local) i j fn_x fn_y fn_z ft_x ft_y ft_z (ids; normal and
@@ -37,10 +41,12 @@ std::string lammps_dump_name(const std::string& stage, const std::string& what);
 const char* wall_fix_id(int w);
 
 std::string lammps_data_file(const DemConfig& c, const Particles& p);
+// The atomfile of the particles' masses (id, mass with 17 digits).
+std::string lammps_mass_file(const Particles& p);
 std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o);
 
-// Writes in.cvd and data.cvd into dir (created), each through a temporary
-// name and a rename.
+// Writes in.cvd and data.cvd (and masses.cvd with spread sizes) into dir
+// (created), each through a temporary name and a rename.
 void write_lammps_deck(const std::string& dir, const DemConfig& c, const Particles& p,
                        const LammpsDeckOptions& o);
 

@@ -5,6 +5,7 @@
 #include <tuple>
 
 #include "dem/derived.hpp"
+#include "dem/size_dispersity.hpp"
 #include "dem/vacancies.hpp"
 
 namespace cvd::dem {
@@ -88,19 +89,32 @@ std::vector<Site> sites(const BoxParameters& b, int loaded) {
 
 Particles fcc_packing(const DemConfig& c) {
   const auto& b = c.box;
-  const double d = c.particle.diameter, R = 0.5 * d;
+  // The sites are s apart (s = d for equal spheres, the largest drawn-able
+  // diameter otherwise: docs/model.md §2), so no sphere overlaps another or
+  // a wall at the start.
+  const double R = 0.5 * site_diameter(c.particle);
   const double half_a = 0.5 * lattice_constant(c.particle);
   const double x0 = -0.5 * box_side(b.nx, c.particle) + R;
   const double y0 = -0.5 * box_side(b.ny, c.particle) + R;
   const auto s = sites(b, c.load.particles);
+  const bool spread = c.particle.size.spread > 0;
+  const std::vector<double> ratio =
+      spread ? draw_diameter_ratios(static_cast<std::size_t>(particle_count(b)), c.particle.size)
+             : std::vector<double>{};
   Particles p;
   p.resize(s.size());
   for (std::size_t n = 0; n < s.size(); ++n) {
     p.x[n] = x0 + s[n].i * half_a;
     p.y[n] = y0 + s[n].j * half_a;
     p.z[n] = R + s[n].layer * half_a;
-    p.radius[n] = R;
-    p.mass[n] = c.particle.mass;
+    if (spread) {
+      const double d = c.particle.diameter * ratio[canonical_number(b, s[n])];
+      p.radius[n] = 0.5 * d;
+      p.mass[n] = mass_of_diameter(c.particle, d);
+    } else {
+      p.radius[n] = R;
+      p.mass[n] = c.particle.mass;
+    }
   }
   return p;
 }

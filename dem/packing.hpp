@@ -23,7 +23,10 @@ std::array<WallPlane, wall_count> box_walls(const DemConfig& c);
 // layer by layer from the base; see packing.cpp), (001) layers a/2 apart, the bottom layer touching the base, the outer lattice
 // planes touching the side walls, box centred on x = y = 0. With
 // box.vacancy_fraction > 0 the vacant sites (dem/vacancies.hpp) hold no
-// particle; the load.particles loaded sites are never vacant.
+// particle; the load.particles loaded sites are never vacant. With
+// box.size_spread > 0 the sites are site_diameter() apart and each holds a
+// sphere of the diameter drawn for it (dem/size_dispersity.hpp) and the
+// mass m (d_i/d)^3.
 Particles fcc_packing(const DemConfig& c);
 
 // The layer (1 = top) a particle of the packing belongs to, from its index

@@ -2,6 +2,7 @@ add_executable(cvd_dem_tests
   contact_law_test.cpp
   packing_test.cpp
   vacancies_test.cpp
+  size_dispersity_test.cpp
   engine_test.cpp
   lammps_compare_test.cpp
   lammps_dump_test.cpp

@@ -3,6 +3,8 @@
 // dumps are compared with cvd's own state.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <random>
 
@@ -12,6 +14,7 @@
 #include "dem/lammps_deck.hpp"
 #include "dem/lammps_dump.hpp"
 #include "dem/packing.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/protocol.hpp"
 #include "lammps_support.hpp"
 
@@ -258,6 +261,129 @@ max_steps = 100000
 )";
   ASSERT_EQ(fcc_packing(scene(toml)).size(), 72u - 7u);  // round(0.1 x 72) sites empty
   compare_protocol("vacancies", toml, 2, 2);
+}
+
+// Spread sizes: `cvd lammps` writes each atom's diameter (data file) and
+// mass (atomfile), so LAMMPS integrates the same unequal spheres. The
+// packings must really be polydisperse, so that cvd takes its per-particle
+// (not its uniform) kernels.
+std::string polydisperse_scene(const char* law, double mu) {
+  return fmt::format("[box]\nn = 3\nlayers = 4\nsize_spread = 0.05\nsize_distribution = \"{}\"\nsize_seed = 5\n"
+                     "[contact]\nmu = {}\n",
+                     law, mu);
+}
+
+// The fall of the expanded polydisperse lattice onto the base and into its
+// gaps, step for step in both codes: over 6000 steps (the first collisions
+// between unequal spheres and with the base) they agree bit for bit or to
+// 1e-15 d. Later the two drift apart as any two disordered trajectories do
+// (measured on this box at mu = 0.5: 3e-12 d at 8000 steps, 1.5e-5 d at
+// 12000): once a list rebuild orders the force sums differently, a contact
+// that opens or slips a step earlier in one code amplifies the round-off,
+// so the whole settle of a disordered packing is no round-off comparison;
+// the squeezed state below checks the unequal contacts' forces in bulk.
+void compare_polydisperse_fall(const char* law, double mu) {
+  const DemConfig c = scene(polydisperse_scene(law, mu));
+  const Particles p = fcc_packing(c);
+  ASSERT_FALSE(uniform_spheres(p));
+  const std::int64_t steps = 6000;
+  const auto dir = fresh_dir(std::string("poly_fall_") + law);
+  LammpsDeckOptions o;
+  o.kind = LammpsDeckOptions::Kind::steps;
+  o.steps = steps;
+  write_lammps_deck(dir, c, p, o);
+  ASSERT_EQ(run_lammps(dir), 0) << "lmp failed in " << dir;
+  const Snapshot ref = read_lammps_stage(dir, "final");
+  Engine e(c, p, 2);
+  e.setup();
+  e.run(steps);
+  e.setup();  // the deck's dumps come from a zero-step run
+  const Snapshot s = e.snapshot();
+  const Diff dx = compare(s.position, ref.position), dv = compare(s.velocity, ref.velocity);
+  const Diff df = compare(s.force, ref.force), dt = compare(s.torque, ref.torque);
+  double fell = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) fell = std::max(fell, p.z[i] - s.position[i][2]);
+  std::printf("%s, mu %g: %lld steps, largest fall %.3g d, %zu pair and %zu wall contacts; |dx| %.3g d, |dv| %.3g, "
+              "force %.3g, torque %.3g (relative)\n",
+              law, mu, static_cast<long long>(steps), fell, s.contacts.size(), s.wall_contacts.size(), dx.max_diff, dv.max_diff,
+              df.relative(), dt.relative());
+  EXPECT_GT(fell, 0.3);
+  EXPECT_GT(s.wall_contacts.size(), 2u);
+  EXPECT_GT(s.contacts.size(), 2u);
+  EXPECT_LT(dx.max_diff, 1e-13 * c.particle.diameter);
+  EXPECT_LT(df.relative(), 1e-10);
+  if (mu > 0) EXPECT_LT(dt.relative(), 1e-10);
+}
+
+TEST(LammpsCompare, PolydisperseFallFrictionless) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  compare_polydisperse_fall("gaussian", 0);
+}
+
+TEST(LammpsCompare, PolydisperseFallFrictional) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  compare_polydisperse_fall("uniform", 0.5);
+}
+
+// A squeezed, shaken polydisperse packing: the sites brought to 1.01 d
+// apart, so that unequal spheres overlap each other and the base by up to a
+// few per cent of d, with random velocities and spins; 20 steps in both
+// codes, then forces and torques particle by particle.
+void compare_polydisperse_squeeze(const char* law, double mu) {
+  const DemConfig c = scene(polydisperse_scene(law, mu));
+  Particles p = fcc_packing(c);
+  ASSERT_FALSE(uniform_spheres(p));
+  const double f = 1.01 / site_diameter(c.particle);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.x[i] *= f;
+    p.y[i] *= f;
+    p.z[i] *= f;
+    p.vx[i] = 2 * u(rng);
+    p.vy[i] = 2 * u(rng);
+    p.vz[i] = 0.5 * u(rng);
+    p.wx[i] = 20 * u(rng);
+    p.wy[i] = 20 * u(rng);
+    p.wz[i] = 20 * u(rng);
+  }
+  const std::int64_t steps = 20;
+  const auto dir = fresh_dir(std::string("poly_squeeze_") + law);
+  LammpsDeckOptions o;
+  o.kind = LammpsDeckOptions::Kind::steps;
+  o.steps = steps;
+  write_lammps_deck(dir, c, p, o);
+  ASSERT_EQ(run_lammps(dir), 0) << "lmp failed in " << dir;
+  const Snapshot ref = read_lammps_stage(dir, "final");
+  Engine e(c, p, 2);
+  e.setup();
+  e.run(steps);
+  e.setup();
+  const Snapshot s = e.snapshot();
+  int sliding = 0;
+  for (const auto& k : s.contacts) sliding += k.sliding;
+  const Diff dx = compare(s.position, ref.position), df = compare(s.force, ref.force), dt = compare(s.torque, ref.torque);
+  std::printf("%s, mu %g, squeezed: %zu pair contacts (%d sliding), %zu wall contacts; |dx| %.3g d, force %.3g, "
+              "torque %.3g (relative)\n",
+              law, mu, s.contacts.size(), sliding, s.wall_contacts.size(), dx.max_diff, df.relative(), dt.relative());
+  EXPECT_GT(s.contacts.size(), p.size());
+  EXPECT_GT(s.wall_contacts.size(), 5u);
+  EXPECT_LT(dx.max_diff, 1e-13 * c.particle.diameter);
+  EXPECT_LT(df.relative(), 1e-10);
+  if (mu > 0) {
+    EXPECT_GT(sliding, 3) << "the state should have sliding contacts";
+    EXPECT_LT(dt.relative(), 1e-10);
+  }
+}
+
+TEST(LammpsCompare, PolydisperseSqueezedStateFrictionless) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  compare_polydisperse_squeeze("uniform", 0);
+}
+
+TEST(LammpsCompare, PolydisperseSqueezedStateFrictional) {
+  if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
+  compare_polydisperse_squeeze("gaussian", 0.1);
 }
 
 }  // namespace

@@ -85,6 +85,12 @@ inline RunCost estimate_run_cost(const Scene& s, bool settles = true) {
     const double cap = static_cast<double>(s.dem.protocol.max_steps);
     c.dem = particles * ((settles ? std::min(dem_settle_steps, cap) : 0) + std::min(dem_response_steps, cap)) /
             dem_particle_steps_per_second;
+  } else if (settles && s.dem.protocol.route != dem::Route::linear && s.dem.particle.size.spread > 0) {
+    // Spread sizes: minimiser and auto settle by damped dynamics
+    // (docs/static_routes.md), then respond statically.
+    const double cap = static_cast<double>(s.dem.protocol.max_steps);
+    c.dem = particles * (std::min(dem_settle_steps, cap) / dem_particle_steps_per_second +
+                         dem_static_response_seconds_per_particle);
   } else {
     c.dem = particles * (settles ? dem_static_seconds_per_particle : dem_static_response_seconds_per_particle);
   }

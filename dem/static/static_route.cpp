@@ -126,6 +126,19 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
   // The response: route minimiser solves it by Newton with the active set
   // first (exact static answer), auto by FIRE first (cost in proportion to
   // the particles; Newton's factorisations grow faster, measured).
+  // Spread sizes: the spheres fall from the expanded lattice into its gaps
+  // (docs/model.md §2), and which gaps they fill depends on the path: a
+  // disordered packing has many static states, and FIRE's (or Newton's)
+  // is not the reference's. The settle is then the reference's damped
+  // dynamics; the response from it is static as for equal spheres.
+  if (stage == Stage::settle && c.particle.size.spread > 0) {
+    info.method = "dynamics";
+    info.reason = spread_sizes_settle_reason;
+    e.setup();
+    const StageSummary s = damp_to_rest(e, c, stage, ke_tol, energy_bound, hooks, settle, start);
+    info.seconds = seconds_since(t0);
+    return s;
+  }
   std::vector<std::string> methods{"fire"};
   if (stage == Stage::relax)
     methods = c.protocol.route == Route::minimiser ? std::vector<std::string>{"newton", "fire"}

@@ -13,6 +13,9 @@
 // contacts slipped; static_route.cpp says why); the response Newton with
 // the active set (minimiser.hpp) then FIRE for `minimiser`, FIRE then Newton
 // for `auto` (the cheapest measured); dynamics when neither converges.
+// With spread sizes (box.size_spread > 0) the settle is damped dynamics,
+// for the reason spread_sizes_settle_reason gives (recorded in the settle
+// stage of dem/summary.json).
 #include <functional>
 #include <string>
 #include <vector>
@@ -21,6 +24,10 @@
 #include "dem/protocol.hpp"
 
 namespace cvd::dem {
+
+inline constexpr const char* spread_sizes_settle_reason =
+    "spread sizes: the spheres fall from the expanded lattice into its gaps and which gaps they fill depends on "
+    "the path (a disordered packing has many static states), so the settle is the reference's damped dynamics";
 
 struct StaticRouteResult {
   ProtocolResult states;

@@ -5,6 +5,7 @@ add_executable(cvd_static_tests
   linear_response_test.cpp
   linear_route_cli_test.cpp
   minimiser_test.cpp
+  spread_sizes_route_test.cpp
   network_stiffness_test.cpp
   settled_from_cli_test.cpp
   static_route_cli_test.cpp

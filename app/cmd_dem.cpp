@@ -140,6 +140,11 @@ void check_particle_order(const dem::Particles& sites, const dem::Particles& sav
   if (saved.size() != sites.size())
     throw UsageError(fmt::format("{}: holds {} particles, the scene {}", path.string(), saved.size(), sites.size()));
   const auto ks = static_cast<std::size_t>(k);
+  if (saved.radius[ks] != sites.radius[ks])
+    throw UsageError(fmt::format(
+        "{}: particle {} has the radius {:.17g} d, its site's sphere {:.17g} d, so the state numbers its particles "
+        "otherwise than this version of cvd or was drawn with other sizes; make it again with this one",
+        path.string(), k, saved.radius[ks], sites.radius[ks]));
   const double off = std::hypot(saved.x[ks] - sites.x[ks], saved.y[ks] - sites.y[ks], saved.z[ks] - sites.z[ks]);
   throw UsageError(fmt::format(
       "{}: particle {} lies {:.3g} d from its lattice site, so the state numbers its particles otherwise than "

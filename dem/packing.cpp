@@ -137,6 +137,16 @@ std::vector<long> loaded_particles(const BoxParameters& b, int count) {
 
 long first_particle_off_its_site(const Particles& sites, const Particles& state, double diameter) {
   if (sites.size() != state.size()) return static_cast<long>(std::min(sites.size(), state.size()));
+  // Spread sizes: the spheres fall into the gaps of the expanded lattice,
+  // farther than d/2 from their sites, but each keeps the radius drawn for
+  // its site, which then tells the numbering.
+  const bool spread = std::any_of(sites.radius.begin(), sites.radius.end(),
+                                  [&](double r) { return r != sites.radius.front(); });
+  if (spread) {
+    for (std::size_t i = 0; i < sites.size(); ++i)
+      if (state.radius[i] != sites.radius[i]) return static_cast<long>(i);
+    return -1;
+  }
   const double limit2 = 0.25 * diameter * diameter;
   for (std::size_t i = 0; i < sites.size(); ++i) {
     const double dx = state.x[i] - sites.x[i], dy = state.y[i] - sites.y[i], dz = state.z[i] - sites.z[i];

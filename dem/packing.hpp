@@ -44,7 +44,9 @@ std::vector<long> loaded_particles(const BoxParameters& b, int count);
 // differ). A settled or loaded packing stays within a small fraction of d of
 // its site and two sites are d apart, so this tells whether a saved state
 // numbers its particles as this build's packing does (the load and every
-// later stage find particles by index).
+// later stage find particles by index). With spread sizes (the sites'
+// radii unequal) the spheres settle farther than that from their sites, and
+// the test is each particle's radius against its site's (drawn per site).
 long first_particle_off_its_site(const Particles& sites, const Particles& state, double diameter);
 
 }  // namespace cvd::dem

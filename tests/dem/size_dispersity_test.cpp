@@ -209,5 +209,24 @@ TEST(SizeDispersity, ResolvedSceneKeepsTheKeys) {
   EXPECT_EQ(app::scene_hash(r), app::scene_hash(s));
 }
 
+// A settled polydisperse state is recognised by its radii, however far the
+// spheres fell; a state numbered otherwise (two particles swapped) is not.
+TEST(SizeDispersity, SettledStateIsMatchedToItsSitesByTheRadii) {
+  const DemConfig c = scene(spread_scene("uniform"));
+  const Particles sites = fcc_packing(c);
+  Particles fallen = sites;
+  for (double& z : fallen.z) z -= 0.8;  // farther than d/2
+  EXPECT_EQ(first_particle_off_its_site(sites, fallen, c.particle.diameter), -1);
+  Particles swapped = fallen;
+  std::swap(swapped.radius[3], swapped.radius[10]);
+  EXPECT_EQ(first_particle_off_its_site(sites, swapped, c.particle.diameter), 3);
+  // Equal spheres keep the test on the positions.
+  const DemConfig equal = scene("[box]\nn = 3\nlayers = 4\n");
+  const Particles lattice = fcc_packing(equal);
+  Particles moved = lattice;
+  moved.z[5] -= 0.8;
+  EXPECT_EQ(first_particle_off_its_site(lattice, moved, 1.0), 5);
+}
+
 }  // namespace
 }  // namespace cvd::dem

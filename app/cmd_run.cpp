@@ -18,9 +18,11 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/fem_box_scene.hpp"
 #include "app/mpi_launch.hpp"
 #include "app/run_directory.hpp"
 #include "compare/run_dir_io.hpp"
+#include "fem/linear_scaling.hpp"
 #include "process/child_process.hpp"
 
 namespace cvd::app {
@@ -96,28 +98,86 @@ void run_fem_variant(const std::string& name, Scene variant, const fs::path& dir
   fs::remove_all(work);
 }
 
+// The FEM stage NAME (fem, fem_lattice, fem_fitted) of DIR, whose scene is
+// `solved` (the run's, or the variant's), as the same stage of the run
+// SOURCE scaled by F/F_0 (fem/linear_scaling.hpp) when SOURCE solved it
+// (not scaled it in turn) for a scene that the FEM reads as `solved` at
+// force F_0: the stage's own scene (SOURCE's scene.resolved.toml, or the
+// variant's beside its results), whose hash its summary.json records, is
+// `solved` but for load.force and keys the FEM does not read. False when
+// it is not: the stage is solved then.
+bool scale_fem_stage(const std::string& name, const Scene& solved, const fs::path& dir, const fs::path& source) {
+  const fs::path from = source / name;
+  const fs::path source_scene = name == "fem" ? source / "scene.resolved.toml" : from / "scene.resolved.toml";
+  if (source.empty() || !fs::exists(from / "summary.json") || !fs::exists(source_scene)) return false;
+  nlohmann::json summary;
+  Scene there;
+  try {
+    summary = compare::read_json((from / "summary.json").string());
+    there = parse_scene_file(source_scene.string());
+  } catch (const compare::InputFileError&) {
+    return false;
+  } catch (const SceneError&) {
+    return false;
+  }
+  if (summary.contains("scaled_from") || !summary.contains("load") || !summary["load"].contains("force") ||
+      !summary["load"]["force"].is_number() || summary.value("scene_hash", "") != scene_hash_text(scene_hash(there)))
+    return false;
+  const double source_force = summary["load"]["force"].get<double>();
+  if (source_force <= 0 || there.dem.load.force != source_force ||
+      scene_hash(fem_identity(there, source_force)) != scene_hash(fem_identity(solved, source_force)))
+    return false;
+  const double factor = solved.dem.load.force / source_force;
+  const fs::path work = dir / (".scaled_" + name);
+  fs::remove_all(work);
+  fs::create_directories(work);
+  try {
+    fem::write_scaled_stage(from, work, factor, solved.dem.load.force, scene_hash_text(scene_hash(solved)),
+                            {{"run", fs::relative(source, dir).string()},
+                             {"scene_hash", summary["scene_hash"]},
+                             {"force", source_force}});
+  } catch (const std::runtime_error& e) {
+    fs::remove_all(work);
+    throw RunFailure(fmt::format("{} (scaled from {}): {}", name, from.string(), e.what()));
+  }
+  // A variant's scene goes with its results, as run_fem_variant writes it.
+  if (name != "fem") {
+    Scene v = solved;
+    v.source = (dir / "scene.resolved.toml").string() + " (" + name + ")";
+    compare::write_text_atomically((work / "scene.resolved.toml").string(), resolved_scene_toml(v) + "\n");
+  }
+  replace_directory(work, dir / name);
+  say(fmt::format("{}: scaled by {:.6g} from {}", name, factor, from.string()));
+  return true;
+}
+
 // The FEM stages: the scene's material, then (with variants) the cubic
 // box of the lattice's constants and the isotropic box of the DEM's fitted
 // nu; each is reused when DIR already holds it.
 void run_fem_stages(const Scene& scene, const fs::path& dir, const fs::path& scene_file, const PipelineOptions& o,
                     const std::string& self, StageTimes& times) {
+  const fs::path scaled_from = o.fem_scaled_from;
   if (fs::exists(dir / "fem" / "summary.json")) {
     say("fem: reusing " + (dir / "fem").string());
   } else {
-    say("fem ...");
     const auto t0 = std::chrono::steady_clock::now();
-    run_stage_process("fem", fem_command(o, self, scene_file.string(), dir.string()));
+    if (!scale_fem_stage("fem", scene, dir, scaled_from)) {
+      say("fem ...");
+      run_stage_process("fem", fem_command(o, self, scene_file.string(), dir.string()));
+    }
     times["fem"] = seconds_since(t0);
   }
   if (o.fem_variants && scene.fem.material != fem::Material::lattice) {
     if (fs::exists(dir / "fem_lattice" / "summary.json")) {
       say("fem_lattice: reusing");
     } else {
-      say("fem (cubic, from the lattice) ...");
       Scene v = scene;
       v.fem.material = fem::Material::lattice;
       const auto t0 = std::chrono::steady_clock::now();
-      run_fem_variant("fem_lattice", v, dir, o, self);
+      if (!scale_fem_stage("fem_lattice", v, dir, scaled_from)) {
+        say("fem (cubic, from the lattice) ...");
+        run_fem_variant("fem_lattice", v, dir, o, self);
+      }
       times["fem_lattice"] = seconds_since(t0);
     }
   }
@@ -125,13 +185,16 @@ void run_fem_stages(const Scene& scene, const fs::path& dir, const fs::path& sce
   const std::optional<double> nu = fitted_dem_nu(dir.string(), scene, &g);
   const std::string refusal = nu ? fitted_nu_refusal(*nu) : "";
   if (o.fem_variants && nu && refusal.empty() && !fs::exists(dir / "fem_fitted" / "summary.json")) {
-    say(fmt::format("fem (isotropic, fitted nu = {:.4f}) ...", *nu));
     Scene v = scene;
     v.fem.material = fem::Material::isotropic;
     v.fem.poisson_ratio = *nu;
     v.fem.youngs_modulus = 2 * g * (1 + *nu);  // E from the fitted G, so displacements compare too
     const auto t0 = std::chrono::steady_clock::now();
-    run_fem_variant("fem_fitted", v, dir, o, self);
+    // Scaled only where the source's fitted solid is this one's (the same nu and E).
+    if (!scale_fem_stage("fem_fitted", v, dir, scaled_from)) {
+      say(fmt::format("fem (isotropic, fitted nu = {:.4f}) ...", *nu));
+      run_fem_variant("fem_fitted", v, dir, o, self);
+    }
     times["fem_fitted"] = seconds_since(t0);
   } else if (o.fem_variants && nu && !refusal.empty()) {
     say("fem_fitted: skipped, " + refusal);

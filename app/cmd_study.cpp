@@ -14,6 +14,12 @@
 //   tolerance = 0.05             # linear regime: F_B/F_app within a factor 1 + tolerance
 //   route = "linear"             # optional: dem.route for every run (cheap responses)
 //   fem = false                  # optional: also the FEM stages of every run (default false)
+//   seeds = [1, 2, 3]            # optional: a seed ensemble, each value once per seed into
+//   seed_keys = ["box.vacancy_seed"]  #   <value>/seed_<s>/, every listed key set to the seed;
+//                                #   study.json's ensembles: mean, sd, sem (compare/ensemble.hpp)
+// A later run whose FEM scene is an earlier run's but for the force scales
+// that run's FEM stages (fem/linear_scaling.hpp); a run whose resolved scene
+// an earlier run of this invocation had is made of hard links to it.
 // --dry-run lists the runs with an estimate of their time (app/study_cost.hpp).
 // A study rerun with the same command resumes: a run already in DIR is kept
 // when it is complete and was made from the same scene by the same cvd
@@ -32,17 +38,21 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <optional>
 #include <sstream>
 
 #include "app/build_version.hpp"
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/fem_box_scene.hpp"
 #include "app/study_cluster.hpp"
 #include "app/study_cost.hpp"
 #include "app/study_validity.hpp"
 #include "app/toml_section.hpp"
 #include "build_info.hpp"
+#include "compare/ensemble.hpp"
 #include "compare/metrics.hpp"
 #include "compare/run_dir_io.hpp"
 #include "dem/derived.hpp"
@@ -55,11 +65,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// One run of the sweep: the scene with the swept key set to one value.
+// One run of the sweep: the scene with the swept key set to one value
+// (and, in a seed ensemble, every seed key to one seed).
 struct StudyRun {
   Scene scene;
   std::string value_text;  // the value as TOML writes it (for names and the page)
   nlohmann::json value;    // the same for study.json
+  std::optional<std::int64_t> seed;  // the seed of an ensemble's run
 };
 
 struct Study {
@@ -69,6 +81,8 @@ struct Study {
   double tolerance = 0.05;
   bool fem = false;
   std::string route;  // empty: the scene's own
+  std::vector<std::int64_t> seeds;     // a seed ensemble per value (empty: one run per value)
+  std::vector<std::string> seed_keys;  // the scene keys each seed is given to
 };
 
 std::string value_text(const toml::node& v) {
@@ -145,14 +159,19 @@ toml::array swept_values(const TomlSection& top, const toml::table& root, std::s
 
 // One run of the study: the scene with the swept key set to `v`, through
 // the scene parser, whose refusal names the study's key.
+// `seed`: the run's seed, given to every one of `seed_keys`.
 StudyRun run_of_value(const TomlSection& top, const toml::table& scene_table, const std::string& scene_source,
-                      const std::string& key, const std::string& list_key, const toml::node& v) {
+                      const std::string& key, const std::string& list_key, const toml::node& v,
+                      const std::vector<std::string>& seed_keys = {}, std::optional<std::int64_t> seed = {}) {
   toml::table t = scene_table;
   if (!set_dotted(t, key, v)) top.fail("sweep", fmt::format("'{}' runs through a value, not a table", key));
+  if (seed)
+    for (const std::string& k : seed_keys) set_dotted(t, k, toml::value<std::int64_t>(*seed));
   std::ostringstream text;
   text << t;
   StudyRun r;
   r.value_text = value_text(v);
+  r.seed = seed;
   r.value = v.is_number()    ? nlohmann::json(v.value_or(0.0))
             : v.is_boolean() ? nlohmann::json(v.value_or(false))
                              : nlohmann::json(r.value_text);
@@ -171,8 +190,57 @@ StudyRun run_of_value(const TomlSection& top, const toml::table& scene_table, co
   return r;
 }
 
+// A seed ensemble (docs/scenes.md, "Seed ensembles"): `seeds`, at least two
+// distinct integers >= 0, and `seed_keys`, the dotted scene keys each seed
+// is given to. A seed key is a key of the scene whose name ends in "seed"
+// (box.vacancy_seed, ...) that the scene parser takes with the first seed;
+// it is not the swept key.
+void parse_seeds(const TomlSection& top, const toml::table& root, const toml::table& scene_table,
+                 const std::string& scene_source, Study& s) {
+  if (!top.has("seeds") && !top.has("seed_keys")) return;
+  if (!top.has("seeds")) top.fail("seed_keys", "given without seeds: the seeds of the ensemble");
+  if (!top.has("seed_keys")) top.fail("seeds", "given without seed_keys: the scene keys the seeds are given to");
+  s.seeds = top.integer_list<std::int64_t>("seeds", 0);
+  if (s.seeds.size() < 2) top.fail("seeds", "an ensemble needs at least two seeds");
+  for (std::size_t a = 0; a < s.seeds.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b)
+      if (s.seeds[a] == s.seeds[b]) top.fail("seeds", fmt::format("seed {} given twice", s.seeds[a]));
+  if (s.key == "load.force")
+    top.fail("seeds", "a force sweep settles once for all its forces; sweep the disorder with seeds instead, or "
+                      "give each seed's force sweep its own study");
+  const toml::array* keys = root["seed_keys"].as_array();
+  if (!keys || keys->empty()) top.fail("seed_keys", "expected a list of dotted scene keys (box.vacancy_seed, ...)");
+  for (const toml::node& k : *keys) {
+    const std::optional<std::string> key = k.value<std::string>();
+    if (!key) top.fail("seed_keys", "each entry must be a string: a dotted scene key");
+    const std::string last = key->substr(key->rfind('.') == std::string::npos ? 0 : key->rfind('.') + 1);
+    if (last.size() < 4 || last.compare(last.size() - 4, 4, "seed") != 0)
+      top.fail("seed_keys", fmt::format("'{}' is not a seed key (a scene key whose name ends in seed, such as "
+                                        "box.vacancy_seed)", *key));
+    if (*key == s.key) top.fail("seed_keys", fmt::format("'{}' is the swept key", *key));
+    if (std::find(s.seed_keys.begin(), s.seed_keys.end(), *key) != s.seed_keys.end())
+      top.fail("seed_keys", fmt::format("'{}' given twice", *key));
+    toml::table t = scene_table;
+    if (!set_dotted(t, *key, toml::value<std::int64_t>(s.seeds.front())))
+      top.fail("seed_keys", fmt::format("'{}' runs through a value, not a table", *key));
+    std::ostringstream text;
+    text << t;
+    try {
+      parse_scene_string(text.str(), scene_source);
+    } catch (const SceneError& e) {
+      std::string what = e.what();
+      const std::string marker = "key '" + e.key() + "': ";
+      if (const std::size_t at = what.find(marker); !e.key().empty() && at != std::string::npos)
+        what = what.substr(at + marker.size());
+      top.fail(what.find("unknown key") != std::string::npos ? "seed_keys" : "seeds",
+               fmt::format("scene key '{}' = {}: {}", *key, s.seeds.front(), what));
+    }
+    s.seed_keys.push_back(*key);
+  }
+}
+
 // A study file (docs/scenes.md, studies): the scene, the swept values, one
-// scene per value, the study's own keys.
+// scene per value (per seed in an ensemble), the study's own keys.
 Study parse_study(const std::string& path) {
   if (!fs::is_regular_file(path)) throw UsageError(path + ": no such study file");
   toml::table root;
@@ -181,7 +249,8 @@ Study parse_study(const std::string& path) {
   } catch (const toml::parse_error& e) {
     throw SceneError(path, static_cast<int>(e.source().begin.line), "", std::string(e.description()));
   }
-  TomlSection top(path, &root, "", {"scene", "forces", "sweep", "values", "tolerance", "route", "fem"});
+  TomlSection top(path, &root, "",
+                  {"scene", "forces", "sweep", "values", "tolerance", "route", "fem", "seeds", "seed_keys"});
   top.reject_unknown_keys();
   Study s;
   if (!top.has("scene")) top.fail("scene", "missing: the scene file to sweep");
@@ -193,8 +262,13 @@ Study parse_study(const std::string& path) {
 
   const toml::array values = swept_values(top, root, s.key);
   const std::string list_key = top.has("forces") ? "forces" : "values";
+  parse_seeds(top, root, scene_table, scene_source, s);
   // Each value through the scene parser: a bad key or value names the study's line.
-  for (const toml::node& v : values) s.runs.push_back(run_of_value(top, scene_table, scene_source, s.key, list_key, v));
+  for (const toml::node& v : values) {
+    if (s.seeds.empty()) s.runs.push_back(run_of_value(top, scene_table, scene_source, s.key, list_key, v));
+    for (const std::int64_t seed : s.seeds)
+      s.runs.push_back(run_of_value(top, scene_table, scene_source, s.key, list_key, v, s.seed_keys, seed));
+  }
   s.tolerance = top.number("tolerance", 0.05, Range::positive);
   if (top.has("route")) s.route = top.choice("route", "dynamics", {"dynamics", "linear", "minimiser", "auto"});
   s.fem = top.boolean("fem", false);
@@ -211,7 +285,7 @@ Study parse_study(const std::string& path) {
 }
 
 // DIR/force_<F> for a force sweep (as before), DIR/<key with _>_<value> otherwise.
-std::string run_dir_name(const std::string& key, const StudyRun& r) {
+std::string value_dir_name(const std::string& key, const StudyRun& r) {
   if (key == "load.force") return fmt::format("force_{:g}", r.scene.dem.load.force);
   std::string name = key + "_";
   for (char& c : name)
@@ -219,6 +293,12 @@ std::string run_dir_name(const std::string& key, const StudyRun& r) {
   for (char c : r.value_text)
     name += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' ? c : '_';
   return name;
+}
+
+// The run's directory in DIR: its value's, and in an ensemble <value>/seed_<s>.
+std::string run_dir_name(const std::string& key, const StudyRun& r) {
+  const std::string value = value_dir_name(key, r);
+  return r.seed ? (fs::path(value) / fmt::format("seed_{}", *r.seed)).string() : value;
 }
 
 // The per-run numbers of docs/model.md §8 from a run's metrics.json: per source
@@ -296,38 +376,89 @@ int run_study_page(const fs::path& dir) {
   return rc;
 }
 
-// What --dry-run found for one study: its runs, those it would keep, and
-// the estimated seconds of the rest with its page.
+// The runs already made (or to be made, in a dry run) in this invocation,
+// by the content hash of their resolved scene (app/scene.hpp scene_hash):
+// a later run of the same scene, in another study of a list or the same
+// one, is not run again but reuses the first (reuse_run).
+using RunsByScene = std::map<std::uint64_t, std::string>;
+
+// DIR/<run> as hard links to every file of the run FROM (a copy where the
+// file system does not link): the same run, complete in its own directory,
+// which resume and the pages read as any other; the files are never written
+// in place (every stage writes a new file and renames it), so neither run
+// can change the other's. The lock file is the directory's own.
+void link_run_directory(const fs::path& from, const fs::path& to) {
+  fs::create_directories(to);
+  for (auto it = fs::recursive_directory_iterator(from); it != fs::recursive_directory_iterator(); ++it) {
+    const fs::path rel = fs::relative(it->path(), from), target = to / rel;
+    if (it->is_directory()) {
+      fs::create_directories(target);
+    } else if (it->is_regular_file() && rel.filename() != ".cvd.lock") {
+      std::error_code ec;
+      fs::create_hard_link(it->path(), target, ec);
+      if (ec) fs::copy_file(it->path(), target, fs::copy_options::overwrite_existing);
+    }
+  }
+}
+
+// "key = value", with the seed of an ensemble's run.
+std::string run_label(const Study& study, const StudyRun& r) {
+  return r.seed ? fmt::format("{} = {}, seed {}", study.key, r.value_text, *r.seed)
+                : fmt::format("{} = {}", study.key, r.value_text);
+}
+
+// What --dry-run found for one study: its runs, those it would keep or
+// reuse, and the estimated seconds of the rest with its page.
 struct DryRunTotals {
-  std::size_t runs = 0, kept = 0;
+  std::size_t runs = 0, kept = 0, reused = 0;
   double seconds = 0;
 };
 
+// "(K kept)", and the runs reused where there are any.
+std::string kept_text(const DryRunTotals& t) {
+  return t.reused ? fmt::format("({} kept, {} reused)", t.kept, t.reused) : fmt::format("({} kept)", t.kept);
+}
+
 // --dry-run: one line per run (kept, or its particles, route and estimated
 // seconds per stage) and the study's total; runs nothing.
-DryRunTotals dry_run_study(const Study& study, const fs::path& dir) {
-  // Runs an earlier study left that would be kept cost nothing.
+DryRunTotals dry_run_study(const Study& study, const fs::path& dir, RunsByScene& done) {
+  // Runs an earlier study left that would be kept, and runs of a scene
+  // listed before, cost nothing.
   DryRunTotals t;
   t.seconds = study_page_seconds;
   t.runs = study.runs.size();
   for (const StudyRun& r : study.runs) {
     const fs::path run_dir = dir / run_dir_name(study.key, r);
+    const std::uint64_t hash = scene_hash(r.scene);
     std::string why;
     if (keep_run(r.scene, run_dir, &why)) {
       ++t.kept;
-      fmt::print("study: {} = {} -> {} (kept: {})\n", study.key, r.value_text, run_dir.string(), why);
+      done.emplace(hash, run_dir.string());
+      fmt::print("study: {} -> {} (kept: {})\n", run_label(study, r), run_dir.string(), why);
       continue;
     }
+    if (const auto same = done.find(hash); same != done.end()) {
+      ++t.reused;
+      fmt::print("study: {} -> {} (reused: the same scene as {})\n", run_label(study, r), run_dir.string(),
+                 same->second);
+      continue;
+    }
+    done.emplace(hash, run_dir.string());
     // A force sweep settles once (run_study): the later runs only respond.
-    const RunCost c = estimate_run_cost(r.scene, !(study.key == "load.force" && &r != &study.runs.front()));
+    // A run whose FEM scene is the first run's but for the force scales
+    // the FEM of the first.
+    const bool later = &r != &study.runs.front();
+    const bool fem_scaled = later && scene_hash(fem_identity(r.scene, 1)) ==
+                                         scene_hash(fem_identity(study.runs.front().scene, 1));
+    const RunCost c = estimate_run_cost(r.scene, !(later && study.key == "load.force"), fem_scaled);
     t.seconds += c.total();
     fmt::print(
-        "study: {} = {} -> {} ({} particles, {}, estimated {:.3g} s: dem {:.3g}, cg {:.3g}, fem {:.3g}, "
+        "study: {} -> {} ({} particles, {}, estimated {:.3g} s: dem {:.3g}, cg {:.3g}, fem {:.3g}, "
         "other {:.3g})\n",
-        study.key, r.value_text, run_dir.string(), dem::derive(r.scene.dem).particles,
+        run_label(study, r), run_dir.string(), dem::derive(r.scene.dem).particles,
         route_name(r.scene.dem.protocol.route), c.total(), c.dem, c.cg, c.fem, c.fixed);
   }
-  fmt::print("study: {} runs ({} kept), estimated {:.3g} s in all ({:.2g} h) with the page\n", t.runs, t.kept,
+  fmt::print("study: {} runs {}, estimated {:.3g} s in all ({:.2g} h) with the page\n", t.runs, kept_text(t),
              t.seconds, t.seconds / 3600);
   return t;
 }
@@ -343,7 +474,42 @@ void print_estimate_note() {
 
 // Runs (or keeps) every run of the study into DIR, or with `collected`
 // reads the LAMMPS dumps there, then writes DIR/study.json and DIR/study.html.
-void run_study(const Study& study, const std::string& file, const fs::path& dir, int np, bool collected) {
+// The ensembles of a seeded study (docs/scenes.md, "Seed ensembles"): per
+// swept value its runs' metrics as mean, sd and standard error
+// (compare/ensemble.hpp), and the mean DEM profile written beside its runs
+// (DIR/<value>/profile_mean_<plane>_dem.csv). `runs` is study.json's runs.
+nlohmann::json ensembles_of(const Study& study, const fs::path& dir, const nlohmann::json& runs) {
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t first = 0; first < study.runs.size(); first += study.seeds.size()) {
+    std::vector<nlohmann::json> metrics;
+    std::vector<fs::path> profiles;
+    nlohmann::json dirs = nlohmann::json::array();
+    for (std::size_t k = first; k < first + study.seeds.size(); ++k) {
+      metrics.push_back(runs[k]["metrics"]);
+      profiles.push_back(dir / runs[k]["profile"].get<std::string>());
+      dirs.push_back(runs[k]["dir"]);
+    }
+    const StudyRun& r = study.runs[first];
+    const fs::path mean_profile = fs::path(value_dir_name(study.key, r)) / profiles.front().filename();
+    const std::string mean_name = "profile_mean" + mean_profile.filename().string().substr(std::string("profile").size());
+    try {
+      compare::write_mean_profile(profiles, dir / mean_profile.parent_path() / mean_name);
+    } catch (const std::runtime_error& e) {
+      throw RunFailure(fmt::format("study: the ensemble of {} = {}: {}", study.key, r.value_text, e.what()));
+    }
+    out.push_back({{"value", r.value},
+                   {"n", study.seeds.size()},
+                   {"seeds", study.seeds},
+                   {"seed_keys", study.seed_keys},
+                   {"dirs", dirs},
+                   {"metrics", compare::ensemble_of(metrics)},
+                   {"profile_mean", (mean_profile.parent_path() / mean_name).string()}});
+  }
+  return out;
+}
+
+void run_study(const Study& study, const std::string& file, const fs::path& dir, int np, bool collected,
+               RunsByScene& done) {
   // Every run's dumps are checked before any is read: a missing one
   // leaves nothing written.
   if (collected)
@@ -355,6 +521,19 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
   // --settled-from, bit for bit the state it would settle to itself).
   const bool share_settle = study.key == "load.force";
   std::string settled_from;
+  std::map<std::size_t, std::string> reused_from;  // by run: the run it reuses ("" for none)
+  // The study's first run that solved its FEM stages (a kept or reused run
+  // may hold stages scaled from another study's run, which are no source).
+  std::string fem_source;
+  const auto note_fem_source = [&](const std::string& run_dir) {
+    const fs::path summary = fs::path(run_dir) / "fem" / "summary.json";
+    if (!fem_source.empty() || !fs::exists(summary)) return;
+    try {
+      if (!compare::read_json(summary.string()).contains("scaled_from")) fem_source = run_dir;
+    } catch (const compare::InputFileError&) {
+      // no source: the later runs solve their own
+    }
+  };
   for (const StudyRun& r : study.runs) {
     const std::string run_dir = (dir / run_dir_name(study.key, r)).string();
     if (collected) {
@@ -365,27 +544,45 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
       continue;
     }
     std::string why;
+    const std::uint64_t hash = scene_hash(r.scene);
     const bool kept = keep_run(r.scene, run_dir, &why);
-    fmt::print("study: {} = {} -> {} ({}: {})\n", study.key, r.value_text, run_dir, kept ? "kept" : "runs", why);
+    const auto same = kept ? done.end() : done.find(hash);
+    const bool reused = same != done.end();
+    if (reused) why = "the same scene as " + same->second + ", hard links";
+    fmt::print("study: {} -> {} ({}: {})\n", run_label(study, r), run_dir, kept ? "kept" : reused ? "reused" : "runs",
+               why);
     std::cout.flush();
-    if (kept) {
+    if (!kept) {
+      // Only a run directory of this study's (or an empty one) is removed.
+      if (fs::exists(run_dir) && !fs::is_empty(run_dir) && !fs::exists(fs::path(run_dir) / "scene.resolved.toml"))
+        throw UsageError(fmt::format("{}: not a run directory; give another -o DIR or remove it", run_dir));
+      fs::remove_all(run_dir);
+    }
+    if (reused) link_run_directory(same->second, run_dir);
+    if (kept || reused) {
       if (share_settle && settled_from.empty() && fs::exists(fs::path(run_dir) / "dem" / "settled.bin"))
         settled_from = run_dir;
+      done.emplace(hash, run_dir);
+      note_fem_source(run_dir);
+      reused_from[runs.size()] = reused ? same->second : "";
       runs.push_back(run_dir);
       continue;
     }
-    // Only a run directory of this study's (or an empty one) is removed.
-    if (fs::exists(run_dir) && !fs::is_empty(run_dir) && !fs::exists(fs::path(run_dir) / "scene.resolved.toml"))
-      throw UsageError(fmt::format("{}: not a run directory; give another -o DIR or remove it", run_dir));
-    fs::remove_all(run_dir);
     PipelineOptions options;
     options.fem_ranks = np;
     options.fem_variants = true;  // the lattice and fitted-nu solids too: the verdict weighs them
     options.keep_settled = share_settle && settled_from.empty();
     options.settled_from = settled_from;
+    // The FEM is linear in the force and blind to the DEM's protocol and
+    // disorder: a run whose FEM scene is the source's but for the force (a
+    // force sweep, a vacancy sweep, a seed ensemble) scales its FEM stages
+    // from that run instead of solving them (fem/linear_scaling.hpp).
+    options.fem_scaled_from = fem_source;
     run_pipeline(r.scene, run_dir, options);
     // A reused first run may have kept no settled state: then each settles.
     if (options.keep_settled && fs::exists(fs::path(run_dir) / "dem" / "settled.bin")) settled_from = run_dir;
+    done.emplace(hash, run_dir);
+    note_fem_source(run_dir);
     runs.push_back(run_dir);
   }
   nlohmann::json summary;
@@ -400,6 +597,9 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
     nlohmann::json& run = summary["runs"][k];
     const StudyRun& r = study.runs[k];
     run["value"] = r.value;
+    if (r.seed) run["seed"] = *r.seed;
+    if (const auto from = reused_from.find(k); from != reused_from.end() && !from->second.empty())
+      run["reused_from"] = from->second;
     compare::MetricsFile m;
     try {
       m = compare::read_metrics((fs::path(runs[k]) / "compare" / "metrics.json").string());
@@ -421,6 +621,7 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
         (fs::path(run_dir_name(study.key, r)) / "compare" / ("profile_" + m.comparison.plane.plane + "_dem.csv"))
             .string();
   }
+  if (!study.seeds.empty()) summary["ensembles"] = ensembles_of(study, dir, summary["runs"]);
   summary["sweep"] = study.key;
   summary["scene"] = study.name;
   summary["study_file"] = file;
@@ -444,16 +645,17 @@ int run_study_list(const StudyList& list, const std::string& out, int np, bool d
   std::vector<Study> studies;
   for (const ListedStudy& listed : list.studies) studies.push_back(parse_study(listed.file));
   const fs::path dir = out.empty() ? fs::path("study_" + fs::path(list.file).stem().string()) : fs::path(out);
+  RunsByScene done;  // a run of a scene another row ran is reused
   if (dry_run) {
     DryRunTotals all;
     all.seconds = study_page_seconds;  // the validity page
     for (std::size_t k = 0; k < studies.size(); ++k) {
       print_warnings(studies[k]);
-      const DryRunTotals t = dry_run_study(studies[k], dir / list.studies[k].stem);
-      all.runs += t.runs, all.kept += t.kept, all.seconds += t.seconds;
+      const DryRunTotals t = dry_run_study(studies[k], dir / list.studies[k].stem, done);
+      all.runs += t.runs, all.kept += t.kept, all.reused += t.reused, all.seconds += t.seconds;
     }
-    fmt::print("studies: {} studies, {} runs ({} kept), estimated {:.3g} s in all ({:.2g} h) with the pages\n",
-               studies.size(), all.runs, all.kept, all.seconds, all.seconds / 3600);
+    fmt::print("studies: {} studies, {} runs {}, estimated {:.3g} s in all ({:.2g} h) with the pages\n",
+               studies.size(), all.runs, kept_text(all), all.seconds, all.seconds / 3600);
     print_estimate_note();
     return 0;
   }
@@ -461,7 +663,7 @@ int run_study_list(const StudyList& list, const std::string& out, int np, bool d
     print_warnings(studies[k]);
     fmt::print("studies: {} ({} of {})\n", list.studies[k].file, k + 1, studies.size());
     std::cout.flush();
-    run_study(studies[k], list.studies[k].file, dir / list.studies[k].stem, np, false);
+    run_study(studies[k], list.studies[k].file, dir / list.studies[k].stem, np, false, done);
   }
   fmt::print("{}\n", write_validity_map(dir, list));
   return 0;
@@ -479,8 +681,8 @@ bool registered = register_command(
        auto lammps = std::make_shared<std::string>();
        auto collect = std::make_shared<std::string>();
        sub.add_option("study", *file,
-                      "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem; or studies, a list "
-                      "of study files)")
+                      "Study file (TOML: scene, sweep + values or forces, tolerance, route, fem, seeds + seed_keys; "
+                      "or studies, a list of study files)")
            ->required();
        auto* out_option = sub.add_option("-o,--output", *out, "Study directory (default: study_<scene name>; study_<list name> for a list of studies)")
                               ->check(output_directory());
@@ -532,11 +734,13 @@ bool registered = register_command(
          const bool collected = !collect->empty();
          const fs::path dir = collected ? fs::path(*collect) : fs::path(out->empty() ? "study_" + study.name : *out);
          if (*dry_run) {
-           dry_run_study(study, dir);
+           RunsByScene done;
+           dry_run_study(study, dir, done);
            print_estimate_note();
            return 0;
          }
-         run_study(study, *file, dir, *np, collected);
+         RunsByScene done;
+         run_study(study, *file, dir, *np, collected, done);
          return 0;
        };
      }});

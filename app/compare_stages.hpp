@@ -46,6 +46,10 @@ struct PipelineOptions {
   std::string settled_from;  // non-empty: the DEM stage starts from that run's settled state
   bool fit = false;          // also fit the isotropic and cubic constants in the box (cvd fit)
   bool lammps_states = false; // no DEM stage: `cvd cg` reads the dumps of a LAMMPS run in DIR
+  // Non-empty: a run whose FEM stages (fem/, fem_lattice/, fem_fitted/) may
+  // be scaled into this one's where it solved the same FEM scene but for
+  // load.force (fem/linear_scaling.hpp); a stage it did not solve is solved.
+  std::string fem_scaled_from;
 };
 
 // `cvd run` / `cvd demo`: DEM, coarse-graining, FEM (the scene's material,

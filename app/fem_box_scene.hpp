@@ -3,6 +3,7 @@
 // the inner sides, the height of the load point (the top particle centres,
 // dem::derive(...).top_height), the load, the walls' friction and the
 // contact law. The one place where the DEM's config meets the FEM's.
+#include "app/scene.hpp"
 #include "dem/config.hpp"
 #include "dem/derived.hpp"
 #include "fem/box_problem.hpp"
@@ -24,6 +25,23 @@ inline fem::BoxScene fem_box_scene(const dem::DemConfig& dem) {
   s.kt = dem.contact.kt;
   s.mu = dem.contact.mu;
   s.diameter = dem.particle.diameter;
+  return s;
+}
+
+// The scene as the FEM stages read it (fem_box_scene above, cvd fem): the
+// keys they do not read at their defaults (the name, the DEM's protocol and
+// route, its vacancies, the load's ramp, the comparison's settings) and the
+// force at `force`. Two scenes equal here have FEM stages equal but for the
+// ratio of their forces (docs/fem.md, "Reuse across runs").
+inline Scene fem_identity(Scene s, double force) {
+  const Scene defaults;
+  s.name = defaults.name;
+  s.dem.protocol = defaults.dem.protocol;
+  s.dem.box.vacancy_fraction = defaults.dem.box.vacancy_fraction;
+  s.dem.box.vacancy_seed = defaults.dem.box.vacancy_seed;
+  s.dem.load.ramp_steps = defaults.dem.load.ramp_steps;
+  s.dem.load.force = force;
+  s.compare = defaults.compare;
   return s;
 }
 

@@ -76,8 +76,18 @@ struct RunCost {
   double total() const { return dem + cg + fem + fixed; }
 };
 
+// The FEM solves of a run: the scene's material, the lattice's cubic solid
+// (unless the material is that one) and the DEM's fitted isotropic solid
+// (when the fitted nu is one; counted always). `fem_scaled`: the run's FEM
+// stages but the fitted one are another run's scaled by the force
+// (fem/linear_scaling.hpp), whose cost is in the fixed part.
+inline int fem_solves(const Scene& s, bool fem_scaled) {
+  if (fem_scaled) return 1;
+  return s.fem.material == fem::Material::lattice ? 2 : 3;
+}
+
 // `settles`: false for a run that starts from another run's settled state.
-inline RunCost estimate_run_cost(const Scene& s, bool settles = true) {
+inline RunCost estimate_run_cost(const Scene& s, bool settles = true, bool fem_scaled = false) {
   const dem::DerivedNumbers d = dem::derive(s.dem);
   const double particles = static_cast<double>(d.particles);
   RunCost c;
@@ -95,7 +105,7 @@ inline RunCost estimate_run_cost(const Scene& s, bool settles = true) {
                   (static_cast<double>(s.cg.base) + s.cg.layers.size() + s.cg.heights.size());
   if (s.cg.central_slice) points += (d.lx / h + 1) * (d.top_height / h + 1);
   c.cg = points * cg_seconds_per_point;
-  if (s.fem.enabled) c.fem = fem_unknowns(s) * fem_seconds_per_dof;
+  if (s.fem.enabled) c.fem = fem_solves(s, fem_scaled) * fem_unknowns(s) * fem_seconds_per_dof;
   return c;
 }
 

@@ -16,6 +16,7 @@ add_library(cvd_compare STATIC
   comparison.cpp
   metrics_json.cpp
   verdict.cpp
+  ensemble.cpp
   run_dir_io.cpp
   run_dir_reader.cpp
 )

@@ -4,7 +4,10 @@ One self-contained page: each per-run metric (F_B/F_app, width, width ratio,
 dip, misfit against the like Boussinesq) against the swept value for the DEM
 and each FEM variant, the DEM base profiles overlaid scaled by their maximum,
 and the table of the runs. A force sweep (load.force) also gets F_B/F_app
-against F_app with the linear regime of each source marked. Run as
+against F_app with the linear regime of each source marked. A seed ensemble
+(study.json "ensembles") gets per value the mean of each metric with its
+standard deviation as error bars, the mean DEM profiles with their spread,
+and a table of every misfit's mean, sd and standard error (n stated). Run as
 `python3 study_report.py DIR OUT` by `cvd study`.
 """
 import base64
@@ -36,7 +39,9 @@ def fmt(v, digits=4):
 
 runs = S.get("runs", [])
 SWEEP = S.get("sweep", "load.force")
-RUN_KEYS = ("dir", "force", "value", "metrics", "profile", "seconds", "dem_route_reason", "verdict")
+RUN_KEYS = ("dir", "force", "value", "metrics", "profile", "seconds", "dem_route_reason", "verdict", "seed",
+            "reused_from")
+ENSEMBLES = S.get("ensembles", [])
 
 
 def png(fig):
@@ -128,10 +133,87 @@ if runs and metric_sources:
     ax.legend(fontsize=7)
     images.append(("DEM profiles scaled by their maximum", png(fig)))
 
+
+def spread(v):
+    """An ensemble's {mean, sd, sem, n}, or None."""
+    return v if isinstance(v, dict) and "mean" in v else None
+
+
+ens_section = ""
+if ENSEMBLES and metric_sources:
+    evalues = [e.get("value") for e in ENSEMBLES]
+    enumeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in evalues)
+    exs = evalues if enumeric else list(range(len(evalues)))
+    n = ENSEMBLES[0].get("n")
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(3.0 * len(METRICS), 3.0))
+    for ax, (label, get) in zip(axes, METRICS):
+        for src in metric_sources:
+            pts = [(x, spread(get(e["metrics"][src]))) for x, e in zip(exs, ENSEMBLES)
+                   if src in e.get("metrics", {})]
+            pts = [(x, v) for x, v in pts if v is not None]
+            if pts:
+                ax.errorbar([x for x, _ in pts], [v["mean"] for _, v in pts], yerr=[v["sd"] for _, v in pts],
+                            marker="o", capsize=3, color=COLOURS.get(src), label=LABELS.get(src, src))
+        if not enumeric:
+            ax.set_xticks(exs)
+            ax.set_xticklabels([str(v) for v in evalues], fontsize=7)
+        ax.set_xlabel(SWEEP, fontsize=8)
+        ax.set_title(label, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    images.append((f"ensemble means against {SWEEP} (error bars: standard deviation over {n} seeds)", png(fig)))
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    cmap = plt.get_cmap("viridis")
+    for k, e in enumerate(ENSEMBLES):
+        path = os.path.join(DIR, e.get("profile_mean", ""))
+        if not e.get("profile_mean") or not os.path.isfile(path):
+            continue
+        rows = [line.strip().split(",") for line in open(path)][1:]
+        rr = [float(c[0]) for c in rows]
+        mm = [float(c[1]) for c in rows]
+        sd = [float(c[2]) for c in rows]
+        top = max((abs(v) for v in mm), default=0.0)
+        if top > 0:
+            c = cmap(k / max(1, len(ENSEMBLES) - 1))
+            ax.plot(rr, [v / top for v in mm], color=c, label=f"{SWEEP} = {evalues[k]}")
+            ax.fill_between(rr, [(v - d) / top for v, d in zip(mm, sd)], [(v + d) / top for v, d in zip(mm, sd)],
+                            color=c, alpha=0.15)
+    ax.set_xlabel("r [d]")
+    ax.set_ylabel("mean profile / its maximum")
+    ax.set_title(f"DEM base profiles, mean over {n} seeds (band: standard deviation)", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    images.append(("ensemble mean DEM profiles", png(fig)))
+
+    def cell(v):
+        v = spread(v)
+        return "<td>–</td>" if v is None else "<td>{} ± {} (sem {}, n = {})</td>".format(
+            fmt(v["mean"]), fmt(v["sd"], 2), fmt(v["sem"], 2), v["n"])
+
+    erows = ""
+    for e in ENSEMBLES:
+        for src in metric_sources:
+            m = e.get("metrics", {}).get(src)
+            if not m:
+                continue
+            for mname, mis in sorted((m.get("misfit") or {}).items()):
+                for measure, v in sorted(mis.items()):
+                    erows += "<tr><td>{}</td><td>{}</td><td>{} ({})</td>{}</tr>".format(
+                        fmt(e.get("value")), html.escape(LABELS.get(src, src)), html.escape(mname),
+                        html.escape(measure), cell(v))
+    ens_section = ("<h2>Seed ensembles</h2><p>Each value ran once per seed ({} seeds: {}; seed keys {}). "
+                   "Mean ± standard deviation, the standard error of the mean and n.</p>"
+                   "<table><tr><th>{}</th><th>source</th><th>misfit</th><th>mean ± sd</th></tr>{}</table>").format(
+        n, ", ".join(str(x) for x in ENSEMBLES[0].get("seeds", [])),
+        ", ".join(html.escape(k) for k in ENSEMBLES[0].get("seed_keys", [])), html.escape(SWEEP), erows)
+
 mhead = "<tr><th>{}</th><th>run</th><th>source</th>{}</tr>".format(
     html.escape(SWEEP), "".join(f"<th>{html.escape(label)}</th>" for label, _ in METRICS) + "<th>shape</th>")
 mbody = "".join("<tr><td>{}</td><td>{}</td><td>{}</td>{}<td>{}</td></tr>".format(
-    fmt(r.get("value")), html.escape(os.path.basename(r["dir"])), html.escape(LABELS.get(src, src)),
+    fmt(r.get("value")), html.escape(os.path.relpath(r["dir"], DIR) if "seed" in r else os.path.basename(r["dir"])),
+    html.escape(LABELS.get(src, src)),
     "".join(f"<td>{fmt(get(r['metrics'][src]))}</td>" for _, get in METRICS),
     fmt(r["metrics"][src].get("shape_class")))
     for r in runs for src in metric_sources if src in r.get("metrics", {}))
@@ -157,10 +239,10 @@ page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd s
         "table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:2px 8px;font-size:13px}}</style></head>"
         "<body><h1>cvd study: {name}</h1><p>Sweep of {sweep} over one scene (DEM route: {route}). F_B is the "
         "Boussinesq force fitted to each run's map, the width the profile's full width at half maximum, the dip "
-        "the central dip of a two-peak profile (docs/model.md §8).</p>{imgs}{lin}"
+        "the central dip of a two-peak profile (docs/model.md §8).</p>{imgs}{lin}{ens}"
         "<h2>Runs</h2><table>{mhead}{mbody}</table></body></html>").format(
     name=html.escape(str(S.get("scene", ""))), sweep=html.escape(SWEEP), route=html.escape(str(S.get("route", ""))),
-    imgs=imgs, lin=lin_section, mhead=mhead, mbody=mbody)
+    imgs=imgs, lin=lin_section, ens=ens_section, mhead=mhead, mbody=mbody)
 tmp = OUT + ".tmp"
 with open(tmp, "w", encoding="utf-8") as f:
     f.write(page)

@@ -33,6 +33,7 @@ add_library(cvd_fem STATIC
   solution_vtu.cpp
   grid_sampling.cpp
   kernel_averaging.cpp
+  linear_scaling.cpp
 )
 target_include_directories(cvd_fem PUBLIC ${CVD_INCLUDE_ROOT} ${PROJECT_BINARY_DIR}/generated)
 

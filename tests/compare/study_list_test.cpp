@@ -155,6 +155,53 @@ TEST_F(StudyList, ValidityRowsAreEachRunsOwnMetricsAndVerdict) {
   EXPECT_FALSE(fs::exists(out / ".validity_report.py"));
 }
 
+// The same run once: a friction sweep whose mu = 1 run is the sizes sweep's
+// n = 3 run (the scene's own mu is 1; the resolved scenes are equal) is not
+// run again. --dry-run counts it as reused; the run makes it hard links to
+// the first run's files (the same inodes, so the same bytes), its study.json
+// row says which run it reuses, and the validity map has a row for it; a
+// rerun keeps it like any other run.
+TEST_F(StudyList, ARunOfTheSameSceneInAnotherStudyIsReusedNotRunAgain) {
+  write("friction.toml", "scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0.5, 1.0]\nroute = \"linear\"\n");
+  write("list.toml", "studies = [\"sizes.toml\", \"friction.toml\"]\n");
+  const fs::path out = work_ / "out";
+  const auto dry = study("list.toml", "--dry-run -o " + out.string());
+  ASSERT_EQ(dry.status, 0) << dry.output;
+  EXPECT_NE(dry.output.find("contact_mu_1 (reused: the same scene as " + (out / "sizes" / "box_n_3").string() + ")"),
+            std::string::npos)
+      << dry.output;
+  EXPECT_EQ(count(dry.output, "(reused: "), 1u) << dry.output;
+  EXPECT_NE(dry.output.find("studies: 2 studies, 4 runs (0 kept, 1 reused)"), std::string::npos) << dry.output;
+  EXPECT_FALSE(fs::exists(out));
+
+  const auto r = study("list.toml", "-o " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(count(r.output, "(reused: the same scene as"), 1u) << r.output;
+  EXPECT_EQ(count(r.output, "(runs: "), 3u) << r.output;
+  const fs::path first = out / "sizes" / "box_n_3", reused = out / "friction" / "contact_mu_1";
+  for (const char* file : {"scene.resolved.toml", "dem/final.snap", "cg/base.csv", "compare/metrics.json"}) {
+    SCOPED_TRACE(file);
+    EXPECT_TRUE(fs::equivalent(first / file, reused / file));
+    EXPECT_GE(fs::hard_link_count(reused / file), 2u);
+  }
+  // The other friction run is a run of its own (mu = 0.5).
+  EXPECT_FALSE(fs::equivalent(out / "friction" / "contact_mu_0.5" / "dem" / "final.snap", first / "dem" / "final.snap"));
+  const json friction = json::parse(slurp(out / "friction" / "study.json"));
+  ASSERT_EQ(friction["runs"].size(), 2u);
+  EXPECT_FALSE(friction["runs"][0].contains("reused_from"));
+  EXPECT_EQ(friction["runs"][1]["reused_from"], first.string());
+  const json sizes = json::parse(slurp(out / "sizes" / "study.json"));
+  EXPECT_EQ(friction["runs"][1]["metrics"], sizes["runs"][0]["metrics"]);
+  const json v = json::parse(slurp(out / "validity.json"));
+  ASSERT_EQ(v["rows"].size(), 4u);
+  EXPECT_EQ(v["rows"][3]["run"], "friction/contact_mu_1");
+  EXPECT_EQ(v["rows"][3]["verdict"], v["rows"][0]["verdict"]);
+
+  const auto again = study("list.toml", "-o " + out.string());
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(count(again.output, "(kept: same scene"), 4u) << again.output;
+}
+
 // --dry-run of a list gives each study's runs under DIR/<stem> and their sum;
 // after the list has run, it finds every run kept, and a rerun keeps every
 // run (their metrics.json untouched) and writes the same rows again; a kept

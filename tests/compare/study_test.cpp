@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -279,6 +280,174 @@ TEST_F(Study, RerunKeepsMatchingRunsAndRerunsOnlyTheChangedOne) {
   EXPECT_NE(dry.output.find("2 runs (1 kept)"), std::string::npos) << dry.output;
 }
 
+// A run's FEM stage that its study scaled from another run (summary.json
+// `scaled_from`, by `factor`) against an independent fresh `cvd fem` solve
+// of that run's own scene (the main material's, or the variant's scene as
+// its directory records it) into FRESH: every number of every table the
+// stage writes agrees to the solver's tolerance, and the supports'
+// reactions carry the run's own force. Returns the tables compared.
+int expect_scaled_stage_is_a_fresh_solve(const fs::path& run_dir, const std::string& stage, const std::string& from,
+                                         double factor, const fs::path& fresh) {
+  SCOPED_TRACE(run_dir.string() + " " + stage);
+  const json summary = json::parse(read_file(run_dir / stage / "summary.json"));
+  EXPECT_TRUE(summary.contains("scaled_from")) << summary.dump(2);
+  if (!summary.contains("scaled_from")) return 0;
+  EXPECT_EQ(summary["scaled_from"]["run"], from);
+  EXPECT_NEAR(summary["scaled_from"]["factor"].get<double>(), factor, 1e-12 * factor);
+  const double force = summary["load"]["force"].get<double>();
+  EXPECT_NEAR(summary["total_reaction_force"][2].get<double>(), force, 1e-9 * force);
+  const fs::path scene = stage == "fem" ? run_dir / "scene.resolved.toml" : run_dir / stage / "scene.resolved.toml";
+  const auto solve = run(std::string(CVD_BINARY) + " fem " + scene.string() + " -o " + fresh.string());
+  EXPECT_EQ(solve.status, 0) << solve.output;
+  const json fresh_summary = json::parse(read_file(fresh / "fem" / "summary.json"));
+  EXPECT_EQ(summary["scene_hash"], fresh_summary["scene_hash"]);  // the run's own scene
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(summary["total_reaction_force"][k].get<double>(),
+                fresh_summary["total_reaction_force"][k].get<double>(), 1e-9 * force);
+  int compared = 0;
+  for (const auto& entry : fs::directory_iterator(fresh / "fem")) {
+    if (entry.path().extension() != ".csv") continue;
+    const fs::path name = entry.path().filename();
+    SCOPED_TRACE(name.string());
+    std::string header_scaled, header_fresh;
+    const auto a = cvd::testing_support::read_numeric_csv(run_dir / stage / name, &header_scaled);
+    const auto b = cvd::testing_support::read_numeric_csv(entry.path(), &header_fresh);
+    EXPECT_EQ(header_scaled, header_fresh);
+    EXPECT_EQ(a.size(), b.size());
+    if (a.size() != b.size() || b.empty()) continue;
+    // The coordinates as they are; every other column's largest
+    // difference against the table's largest value (a column that is zero
+    // by symmetry holds round-off only). A solve is exact to its relative
+    // residual (fem.tolerance, 1e-10; this box's is direct).
+    const std::size_t coordinates = header_fresh.rfind("x,y,z,", 0) == 0 ? 3 : 2;
+    double scale = 0;
+    for (const auto& row : b)
+      for (std::size_t c = coordinates; c < row.size(); ++c) scale = std::max(scale, std::abs(row[c]));
+    EXPECT_GT(scale, 0.0);
+    for (std::size_t c = 0; c < b.front().size(); ++c) {
+      double diff = 0;
+      for (std::size_t row = 0; row < b.size(); ++row) diff = std::max(diff, std::abs(a[row][c] - b[row][c]));
+      EXPECT_LE(diff, c < coordinates ? 0.0 : 1e-8 * scale) << "column " << c;
+    }
+    ++compared;
+  }
+  return compared;
+}
+
+// The FEM is linear in the force (docs/fem.md "Reuse across runs"): a
+// force sweep solves its FEM stages in its first run and scales them into
+// the others, each then the same as a fresh solve at its own force.
+TEST_F(Study, ForceSweepScalesTheFirstRunsFemAndAFreshSolveAgrees) {
+  std::ofstream(work_ / "fem.toml") << cvd::testing_support::tiny_scene << "[fem]\nenabled = true\n";
+  const fs::path out = work_ / "out";
+  const auto r = study("scene = \"fem.toml\"\nforces = [0.05, 0.15]\nroute = \"linear\"\nfem = true\n", out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(json::parse(read_file(out / "force_0.05" / "fem" / "summary.json")).contains("scaled_from"));
+  int compared = 0;
+  for (const std::string stage : {"fem", "fem_lattice"})
+    compared += expect_scaled_stage_is_a_fresh_solve(out / "force_0.15", stage, "../force_0.05", 3.0,
+                                                     work_ / ("fresh_" + stage));
+  EXPECT_GE(compared, 10);  // base, smoothed base, slice, its displacement, base traction: per stage
+  // The study's seconds: the scaled run's FEM stages are its own record.
+  const json s = json::parse(read_file(out / "study.json"));
+  ASSERT_EQ(s["runs"].size(), 2u);
+  for (const char* stage : {"fem", "fem_lattice"}) {
+    EXPECT_TRUE(s["runs"][0]["seconds"].contains(stage)) << s["runs"][0]["seconds"];
+    EXPECT_TRUE(s["runs"][1]["seconds"].contains(stage)) << s["runs"][1]["seconds"];
+  }
+}
+
+// The FEM does not read the DEM's disorder: a vacancy sweep's second run
+// (another fraction, another seed) takes the first run's FEM stages as they
+// are (factor 1), the same as a fresh solve of its own scene.
+TEST_F(Study, DisorderSweepReusesTheFirstRunsFemAndAFreshSolveAgrees) {
+  std::ofstream(work_ / "fem.toml") << cvd::testing_support::tiny_scene << "[fem]\nenabled = true\n";
+  const fs::path out = work_ / "out";
+  const auto r = study("scene = \"fem.toml\"\nsweep = \"box.vacancy_fraction\"\nvalues = [0, 0.05]\n"
+                       "route = \"linear\"\nfem = true\n", out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  int compared = 0;
+  for (const std::string stage : {"fem", "fem_lattice"})
+    compared += expect_scaled_stage_is_a_fresh_solve(out / "box_vacancy_fraction_0.05", stage,
+                                                     "../box_vacancy_fraction_0", 1.0, work_ / ("fresh_" + stage));
+  EXPECT_GE(compared, 10);
+}
+
+// A seed ensemble: each swept value runs once per seed, every seed key set
+// to the seed, into <value>/seed_<s>/; study.json's ensembles hold per value
+// the mean, the sample standard deviation and the standard error of every
+// metric, here checked against the runs' own compare/metrics.json (read with
+// nlohmann, the statistics computed here), and the mean DEM profile against
+// the runs' profile tables averaged here. The two seeds give two packings.
+TEST_F(Study, SeedEnsembleMeansAndSpreadsAreThoseOfItsRuns) {
+  const fs::path out = work_ / "out";
+  const auto r = study("scene = \"tiny.toml\"\nsweep = \"box.vacancy_fraction\"\nvalues = [0.05, 0.1]\n"
+                       "seeds = [1, 2]\nseed_keys = [\"box.vacancy_seed\"]\nroute = \"linear\"\n",
+                       out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const json s = json::parse(read_file(out / "study.json"));
+  ASSERT_EQ(s["runs"].size(), 4u);
+  ASSERT_EQ(s["ensembles"].size(), 2u);
+  const auto stats = [](const std::vector<double>& x) {
+    const double mean = (x[0] + x[1]) / 2, sd = std::abs(x[0] - x[1]) / std::sqrt(2.0);
+    return std::array<double, 3>{mean, sd, sd / std::sqrt(2.0)};
+  };
+  for (std::size_t v = 0; v < 2; ++v) {
+    const json& e = s["ensembles"][v];
+    SCOPED_TRACE(e["value"].dump());
+    EXPECT_EQ(e["n"], 2);
+    EXPECT_EQ(e["seed_keys"], json::array({"box.vacancy_seed"}));
+    std::vector<json> dem;
+    std::vector<std::vector<std::vector<double>>> profiles;
+    std::vector<std::string> snaps;
+    for (int k = 0; k < 2; ++k) {
+      const json& run_entry = s["runs"][2 * v + k];
+      const fs::path dir = out / (v == 0 ? "box_vacancy_fraction_0.05" : "box_vacancy_fraction_0.1") /
+                           ("seed_" + std::to_string(k + 1));
+      EXPECT_EQ(run_entry["seed"], k + 1);
+      EXPECT_EQ(run_entry["value"], e["value"]);
+      const std::string scene = read_file(dir / "scene.resolved.toml");
+      EXPECT_NE(scene.find("vacancy_seed = " + std::to_string(k + 1) + "\n"), std::string::npos) << scene;
+      dem.push_back(json::parse(read_file(dir / "compare" / "metrics.json"))["plane"]["sources"]["dem"]);
+      profiles.push_back(cvd::testing_support::read_numeric_csv(dir / "compare" / "profile_base_dem.csv"));
+      snaps.push_back(cvd::testing_support::snapshot_state(dir / "dem" / "initial.snap"));
+    }
+    EXPECT_NE(snaps[0], snaps[1]);  // another seed, another packing
+    const auto expect_spread = [&](const json& got, const std::vector<double>& draws, const std::string& what) {
+      const auto [mean, sd, sem] = stats(draws);
+      EXPECT_NEAR(got["mean"].get<double>(), mean, 1e-12 * std::abs(mean) + 1e-300) << what;
+      EXPECT_NEAR(got["sd"].get<double>(), sd, 1e-9 * sd + 1e-300) << what;
+      EXPECT_NEAR(got["sem"].get<double>(), sem, 1e-9 * sem + 1e-300) << what;
+      EXPECT_EQ(got["n"], 2) << what;
+    };
+    const json& got = e["metrics"]["dem"];
+    expect_spread(got["fitted_force_over_applied"],
+                  {dem[0]["fitted_force_over_applied"].get<double>(), dem[1]["fitted_force_over_applied"].get<double>()},
+                  "F_B/F_app");
+    EXPECT_GT(got["fitted_force_over_applied"]["sd"].get<double>(), 0.0);
+    int misfits = 0;
+    for (auto it = dem[0]["misfit"].begin(); it != dem[0]["misfit"].end(); ++it)
+      for (auto m = it.value().begin(); m != it.value().end(); ++m, ++misfits)
+        expect_spread(got["misfit"][it.key()][m.key()],
+                      {m.value().get<double>(), dem[1]["misfit"][it.key()][m.key()].get<double>()},
+                      it.key() + "." + m.key());
+    EXPECT_GE(misfits, 4);
+    std::string header;
+    const auto mean_profile = cvd::testing_support::read_numeric_csv(out / e["profile_mean"].get<std::string>(), &header);
+    EXPECT_EQ(header, "r,mean,sd,sem,n");
+    ASSERT_EQ(mean_profile.size(), profiles[0].size());
+    for (std::size_t row = 0; row < mean_profile.size(); ++row) {
+      const auto [mean, sd, sem] = stats({profiles[0][row][1], profiles[1][row][1]});
+      EXPECT_NEAR(mean_profile[row][0], profiles[0][row][0], 1e-9);
+      EXPECT_NEAR(mean_profile[row][1], mean, 1e-9 * std::abs(mean) + 1e-15);
+      EXPECT_NEAR(mean_profile[row][2], sd, 1e-9 * sd + 1e-15);
+      EXPECT_NEAR(mean_profile[row][3], sem, 1e-9 * sem + 1e-15);
+    }
+  }
+  const std::string page = read_file(out / "study.html");
+  EXPECT_NE(page.find("<h2>Seed ensembles</h2>"), std::string::npos);
+}
+
 TEST_F(Study, BadStudyFilesExitTwoNamingLineAndKeyAndWriteNothing) {
   const fs::path out = work_ / "out";
   for (auto [text, expect] :
@@ -298,7 +467,24 @@ TEST_F(Study, BadStudyFilesExitTwoNamingLineAndKeyAndWriteNothing) {
         std::pair{"scene = \"tiny.toml\"\nsweep = \"box.n.x\"\nvalues = [3, 4]\n", "study.toml:2: key 'sweep'"},
         std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [1, 1]\n", "study.toml:3: key 'values'"},
         std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\n", "key 'values': missing"},
-        std::pair{"scene = \"tiny.toml\"\nforces = [1, 2]\nsweep = \"contact.mu\"\n", "key 'forces'"}}) {
+        std::pair{"scene = \"tiny.toml\"\nforces = [1, 2]\nsweep = \"contact.mu\"\n", "key 'forces'"},
+        // Seed ensembles: both keys, two distinct seeds at least, seed keys of the scene, no force sweep.
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0, 1]\nseeds = [1, 2]\n",
+                  "study.toml:4: key 'seeds': given without seed_keys"},
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0, 1]\nseeds = [1]\n"
+                  "seed_keys = [\"box.vacancy_seed\"]\n",
+                  "study.toml:4: key 'seeds': an ensemble needs at least two seeds"},
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0, 1]\nseeds = [1, 1]\n"
+                  "seed_keys = [\"box.vacancy_seed\"]\n",
+                  "study.toml:4: key 'seeds': seed 1 given twice"},
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0, 1]\nseeds = [1, 2]\n"
+                  "seed_keys = [\"box.n\"]\n",
+                  "study.toml:5: key 'seed_keys': 'box.n' is not a seed key"},
+        std::pair{"scene = \"tiny.toml\"\nsweep = \"contact.mu\"\nvalues = [0, 1]\nseeds = [1, 2]\n"
+                  "seed_keys = [\"box.other_seed\"]\n",
+                  "study.toml:5: key 'seed_keys': scene key 'box.other_seed' = 1: unknown key"},
+        std::pair{"scene = \"tiny.toml\"\nforces = [1, 2]\nseeds = [1, 2]\nseed_keys = [\"box.vacancy_seed\"]\n",
+                  "study.toml:3: key 'seeds': a force sweep settles once"}}) {
     SCOPED_TRACE(text);
     const auto r = study(text, out);
     EXPECT_EQ(r.status, 2) << r.output;

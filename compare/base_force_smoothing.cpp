@@ -71,26 +71,60 @@ double plane_kernel_weight(const PlaneKernel& k, double r2) {
   return cg::gaussian::norm_2d(k.omega, k.cutoff) * std::exp(-r2 / w2);
 }
 
-ScalarMap smooth_point_forces(const ScalarMap& points, const PointForces& sources, const PlaneKernel& k) {
-  ScalarMap out{points.x, points.y, std::vector<double>(points.size(), 0.0)};
-  if (points.size() == 0) return out;
+namespace {
+
+// Every weight of the point-force sum: visit(n, i, K) for source n and map
+// point i, in the order smooth_point_forces adds them.
+template <class Visit>
+void for_each_point_weight(const ScalarMap& points, const std::vector<double>& source_x,
+                           const std::vector<double>& source_y, const PlaneKernel& k, Visit&& visit) {
+  if (points.size() == 0) return;
   const double radius = k.cutoff * k.omega;
   const PointCells cells(points, radius);
-  for (std::size_t n = 0; n < sources.size(); ++n) {
+  for (std::size_t n = 0; n < source_x.size(); ++n) {
     // As dem/cg/wall_force.cpp: the source clamped onto the map, then its
     // images across each edge that lies within reach (2 c w) of it.
-    const double x = std::clamp(sources.x[n], k.x_lo, k.x_hi), y = std::clamp(sources.y[n], k.y_lo, k.y_hi);
+    const double x = std::clamp(source_x[n], k.x_lo, k.x_hi), y = std::clamp(source_y[n], k.y_lo, k.y_hi);
     for (double xi : {x, 2 * k.x_lo - x, 2 * k.x_hi - x}) {
       if (xi != x && std::abs(xi - x) >= 2 * radius) continue;
       for (double yi : {y, 2 * k.y_lo - y, 2 * k.y_hi - y}) {
         if (yi != y && std::abs(yi - y) >= 2 * radius) continue;
         cells.near(xi, yi, radius, [&](std::size_t i) {
           const double dx = points.x[i] - xi, dy = points.y[i] - yi;
-          out.value[i] += sources.f[n] * plane_kernel_weight(k, dx * dx + dy * dy);
+          const double w = plane_kernel_weight(k, dx * dx + dy * dy);
+          if (w != 0.0) visit(n, i, w);
         });
       }
     }
   }
+}
+
+}  // namespace
+
+ScalarMap smooth_point_forces(const ScalarMap& points, const PointForces& sources, const PlaneKernel& k) {
+  ScalarMap out{points.x, points.y, std::vector<double>(points.size(), 0.0)};
+  for_each_point_weight(points, sources.x, sources.y, k,
+                        [&](std::size_t n, std::size_t i, double w) { out.value[i] += sources.f[n] * w; });
+  return out;
+}
+
+PointForceSmoothing::PointForceSmoothing(const ScalarMap& points, const std::vector<double>& source_x,
+                                         const std::vector<double>& source_y, const PlaneKernel& k)
+    : points_(points.size()), sources_(source_x.size()), start_(source_x.size() + 1, 0) {
+  if (source_y.size() != source_x.size()) throw std::invalid_argument("PointForceSmoothing: x and y differ in size");
+  for_each_point_weight(points, source_x, source_y, k, [&](std::size_t n, std::size_t i, double w) {
+    ++start_[n + 1];
+    point_.push_back(static_cast<std::uint32_t>(i));
+    weight_.push_back(w);
+  });
+  for (std::size_t n = 1; n < start_.size(); ++n) start_[n] += start_[n - 1];
+}
+
+std::vector<double> PointForceSmoothing::apply(const std::vector<double>& forces) const {
+  if (forces.size() != sources_) throw std::invalid_argument("PointForceSmoothing: forces of other sources");
+  std::vector<double> out(points_, 0.0);
+  for (std::size_t n = 0; n < sources_; ++n)
+    for (std::size_t m = start_[n]; m < start_[n + 1]; ++m) out[point_[m]] += forces[n] * weight_[m];
   return out;
 }
 

@@ -21,6 +21,7 @@
 //    too), done in polar coordinates about p.
 // Each source's images integrate to one over the box, so the smoothed map
 // integrates to the sources' total force (the FEM's reactions: F_app).
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -43,6 +44,25 @@ struct PointForces {
   std::size_t size() const { return f.size(); }
 };
 ScalarMap smooth_point_forces(const ScalarMap& points, const PointForces& sources, const PlaneKernel& k);
+
+// The same sum as a fixed linear operator, for sources that keep their
+// positions while their forces change (an FEM's base nodes, solve after
+// solve in a fit): the weights K(p_i, x_n) are found once and stored sparse
+// by source, and each set of forces costs one sparse product, added in the
+// order smooth_point_forces adds them (so the two agree to the last bit).
+class PointForceSmoothing {
+ public:
+  PointForceSmoothing(const ScalarMap& points, const std::vector<double>& source_x,
+                      const std::vector<double>& source_y, const PlaneKernel& k);
+  std::vector<double> apply(const std::vector<double>& forces) const;  // one force per source
+  std::size_t weights() const { return weight_.size(); }
+
+ private:
+  std::size_t points_ = 0, sources_ = 0;
+  std::vector<std::size_t> start_;   // source n's weights: [start_[n], start_[n + 1])
+  std::vector<std::uint32_t> point_;
+  std::vector<double> weight_;
+};
 
 // A force per area sigma(x, y) on the box -> its kernel average at the map's
 // points: Gauss-Legendre in the radius (radial_nodes on [0, c w]) and the

@@ -381,6 +381,49 @@ void initialize_elasticity_amg(TrilinosWrappers::PreconditionAMG& amg,
 }
 
 // ---------------------------------------------------------------------------
+// CG + AMG. With a kept AMG (an earlier stiffness on the same mesh; see
+// solve_with_stiffness) CG first tries it, capped at reuse_iteration_factor
+// times the iterations it took fresh: the AMG's coarse levels are Galerkin
+// products of the old matrix, a good preconditioner for a nearby one, and its
+// setup is the dearer part of a solve. Past the cap (or when the old
+// smoother's eigenvalue bounds no longer fit and CG stalls) the AMG is built
+// for this matrix and the solve starts again.
+int ElasticBox::Impl::solve_cg_amg(double rhs_norm) {
+  CycleReport& cycle = report.cycles.back();
+  cycle.preconditioner_reused = false;
+  if (displacement_amg && reuse_iteration_factor > 0) {
+    const int cap = std::max(10, static_cast<int>(std::ceil(reuse_iteration_factor * amg_fresh_iterations)));
+    SolverControl control(std::min(cap, problem.solver.max_iterations), problem.solver.tolerance * rhs_norm);
+    SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+    TrilinosWrappers::MPI::Vector attempt(solution);
+    try {
+      cg.solve(system_matrix, attempt, system_rhs, *displacement_amg);
+      solution = attempt;
+      cycle.preconditioner_reused = true;
+      return static_cast<int>(control.last_step());
+    } catch (const SolverControl::NoConvergence&) {
+      // fall through: a fresh AMG for this matrix
+    }
+  }
+  std::vector<double> modes = rigid_body_modes(*this, locally_owned);
+  displacement_amg = std::make_unique<TrilinosWrappers::PreconditionAMG>();
+  initialize_elasticity_amg(*displacement_amg, system_matrix, modes, problem.degree > 1);
+  SolverControl control(problem.solver.max_iterations, problem.solver.tolerance * rhs_norm);
+  SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+  try {
+    cg.solve(system_matrix, solution, system_rhs, *displacement_amg);
+  } catch (const SolverControl::NoConvergence& e) {
+    std::ostringstream msg;
+    msg << "CG + AMG did not converge: residual " << e.last_residual / rhs_norm
+        << " (relative) after " << e.last_step << " iterations, tolerance "
+        << problem.solver.tolerance << "; raise fem.max_iterations or use fem.solver = \"direct\"";
+    throw SolverFailure(msg.str());
+  }
+  amg_fresh_iterations = static_cast<int>(control.last_step());
+  return amg_fresh_iterations;
+}
+
+// ---------------------------------------------------------------------------
 // Solve. Small problems: a sparse direct solver (Amesos KLU; it pivots, so
 // the indefinite mixed system too). Otherwise, displacement formulation: CG
 // with smoothed-aggregation AMG (Trilinos ML) given the six rigid-body modes
@@ -402,22 +445,7 @@ void ElasticBox::Impl::solve() {
   } else if (mixed) {
     cycle.iterations = solve_mixed_iterative(rhs_norm);
   } else {
-    std::vector<double> modes = rigid_body_modes(*this, locally_owned);
-    TrilinosWrappers::PreconditionAMG amg;
-    initialize_elasticity_amg(amg, system_matrix, modes, problem.degree > 1);
-
-    SolverControl control(problem.solver.max_iterations, problem.solver.tolerance * rhs_norm);
-    SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
-    try {
-      cg.solve(system_matrix, solution, system_rhs, amg);
-    } catch (const SolverControl::NoConvergence& e) {
-      std::ostringstream msg;
-      msg << "CG + AMG did not converge: residual " << e.last_residual / rhs_norm
-          << " (relative) after " << e.last_step << " iterations, tolerance "
-          << problem.solver.tolerance << "; raise fem.max_iterations or use fem.solver = \"direct\"";
-      throw SolverFailure(msg.str());
-    }
-    cycle.iterations = static_cast<int>(control.last_step());
+    cycle.iterations = solve_cg_amg(rhs_norm);
   }
   // The residual of the constrained system, recomputed, for both solvers.
   TrilinosWrappers::MPI::Vector r(locally_owned, comm);
@@ -566,6 +594,42 @@ void ElasticBox::run() {
   s.report.total_seconds = total.wall_time();
 }
 
+// The material of a re-solve; the formulation stays (a mixed one needs
+// C : I = 3K I, which deviatoric_stiffness checks).
+void ElasticBox::Impl::set_stiffness(const Voigt& c) {
+  problem.stiffness = c;
+  stiffness = tensor_of(c);
+  strain_stiffness = mixed ? tensor_of(deviatoric_stiffness(c)) : stiffness;
+  bulk = bulk_modulus(c);
+  shear = mean_shear_modulus(c);
+}
+
+void ElasticBox::solve_with_stiffness(const Voigt& stiffness, double reuse_iteration_factor) {
+  Impl& s = *impl_;
+  if (s.report.cycles.empty()) throw SolverFailure("solve_with_stiffness before run()");
+  Timer total;
+  PartTimes& parts = s.report.parts;
+  PartTimer part;
+  s.set_stiffness(stiffness);
+  s.reuse_iteration_factor = reuse_iteration_factor;
+  CycleReport& r = s.report.cycles.back();
+  r = CycleReport{static_cast<long>(s.triangulation.n_global_active_cells()), static_cast<long>(s.dof_handler.n_dofs())};
+  s.system_matrix = 0;
+  s.system_rhs = 0;
+  if (s.mixed) s.preconditioner_matrix = 0;
+  s.assemble_system();
+  const PartSeconds assemble = part.elapsed();
+  r.assemble_seconds = assemble.wall;
+  parts.add("assemble", assemble);
+  part.restart();
+  s.solve();
+  parts.add("solve", part.elapsed());
+  part.restart();
+  s.compute_reactions();
+  parts.add("reactions", part.elapsed());
+  s.report.total_seconds = total.wall_time();
+}
+
 const SolveReport& ElasticBox::report() const { return impl_->report; }
 
 int ElasticBox::rank() const { return static_cast<int>(Utilities::MPI::this_mpi_process(impl_->comm)); }
@@ -611,16 +675,21 @@ std::vector<Stress6> ElasticBox::stress_at(const std::vector<Vec3>& points) cons
   return out;
 }
 
+// The point location (which cell holds each point, on which rank) depends
+// on the mesh and the points only: kept for a repeated point set, so the
+// solves of a fit locate their points once.
 std::vector<Vec3> ElasticBox::displacement_at(const std::vector<Vec3>& points) const {
   const Impl& s = *impl_;
-  Utilities::MPI::RemotePointEvaluation<dim> cache(1e-9);
+  if (!s.point_cache || s.cached_points != points) {
+    s.point_cache = std::make_unique<Utilities::MPI::RemotePointEvaluation<dim>>(1e-9);
+    s.point_cache->reinit(to_points(points), s.triangulation, s.mapping);
+    s.cached_points = points;
+  }
+  if (!s.point_cache->all_points_found()) throw SolverFailure("a sampling point lies outside the FEM box");
   std::vector<Vec3> out(points.size());
-  auto copy = [&](const auto& values) {  // the displacement components, 0..dim-1
-    for (std::size_t k = 0; k < points.size(); ++k)
-      for (int c = 0; c < dim; ++c) out[k][c] = values[k][c];
-  };
-  copy(VectorTools::point_values<dim>(s.mapping, s.dof_handler, s.ghosted_solution, to_points(points), cache));
-  if (!cache.all_points_found()) throw SolverFailure("a sampling point lies outside the FEM box");
+  const auto values = VectorTools::point_values<dim>(*s.point_cache, s.dof_handler, s.ghosted_solution);
+  for (std::size_t k = 0; k < points.size(); ++k)
+    for (int c = 0; c < dim; ++c) out[k][c] = values[k][c];  // the displacement components, 0..dim-1
   return out;
 }
 

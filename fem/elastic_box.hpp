@@ -85,6 +85,9 @@ struct ElasticProblem {
 struct CycleReport {
   long cells = 0, dofs = 0;
   int iterations = 0;           // 0 for the direct solver
+  // solve_with_stiffness: the AMG of an earlier stiffness served as the
+  // preconditioner (false: built for this matrix, or a direct solve).
+  bool preconditioner_reused = false;
   double residual = 0;          // relative, recomputed after the solve
   double setup_seconds = 0, assemble_seconds = 0, solve_seconds = 0;
 };
@@ -145,6 +148,17 @@ class ElasticBox {
   // Mesh, then setup -> assemble -> solve (-> estimate -> refine) per cycle.
   // Throws SolverFailure when the linear solver does not converge.
   void run();
+
+  // After run(): the same problem with another stiffness (of the same
+  // formulation, which stays as run() resolved it) on the same mesh, DoFs,
+  // constraints and sparsity pattern: reassemble, solve, reactions. The
+  // report's last cycle is replaced by this solve's. CG + AMG reuses the AMG
+  // of the last matrix it was built for as the preconditioner, capped at
+  // reuse_iteration_factor times the iterations that fresh AMG took; past
+  // the cap the AMG is rebuilt for this matrix and the solve repeated
+  // (reuse_iteration_factor <= 0: always rebuilt). For a sequence of nearby
+  // materials (a fit) this saves the AMG setup. Throws SolverFailure as run().
+  void solve_with_stiffness(const Voigt& stiffness, double reuse_iteration_factor = 3.0);
 
   const SolveReport& report() const;
 

@@ -3,6 +3,7 @@
 // (elastic_box.cpp: the algorithm; mesh.cpp: the triangulation;
 // solution_vtu.cpp: ParaView output; mixed_solver.cpp: the u-p system).
 // Not for use outside fem/.
+#include <deal.II/base/mpi_remote_point_evaluation.h>
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -59,6 +60,15 @@ struct ElasticBox::Impl {
 
   SolveReport report;
 
+  // The AMG of the displacement formulation's last fresh build, kept for
+  // solve_with_stiffness, and the iterations CG took with it then.
+  std::unique_ptr<dealii::TrilinosWrappers::PreconditionAMG> displacement_amg;
+  int amg_fresh_iterations = 0;
+  double reuse_iteration_factor = 0;  // 0: build the AMG for every matrix
+  // The point location of displacement_at, kept while the points repeat.
+  mutable std::unique_ptr<dealii::Utilities::MPI::RemotePointEvaluation<dim>> point_cache;
+  mutable std::vector<Vec3> cached_points;
+
   void say(const std::string& message) const;
   void build_mesh();  // mesh.cpp
   void refine_under_load(int times);
@@ -66,6 +76,8 @@ struct ElasticBox::Impl {
   void make_constraints();
   void assemble_system();
   void solve();
+  int solve_cg_amg(double rhs_norm);  // returns the iterations
+  void set_stiffness(const Voigt& c);
   void setup_mixed_preconditioner();   // mixed_solver.cpp
   int solve_mixed_iterative(double rhs_norm);  // returns the iterations
   void compute_reactions();

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <stdexcept>
 
 #include "compare/base_force_smoothing.hpp"
 #include "compare/boussinesq.hpp"
@@ -81,6 +82,44 @@ TEST(BaseForceSmoothing, PointForcesGiveTheDemBaseForceMapItself) {
   }
   EXPECT_GT(peak, 0.1);
   EXPECT_LT(worst, 1e-12 * peak);
+}
+
+// The fixed operator (a fit's base nodes, solve after solve): two sets of
+// forces on the same positions, each against the DEM's map code.
+TEST(BaseForceSmoothing, FixedOperatorGivesTheDemMapForEachSetOfForces) {
+  const double lx = 10.19, ly = 8.3, omega = 1, cutoff = 3;
+  const PointForces first = random_forces(lx, ly, 60, 7);
+  PointForces second = first;  // the same positions, other forces
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> uf(-1.0, 1.0);
+  for (double& f : second.f) f = uf(gen);
+  const cvd::cg::Grid plane = cvd::cg::horizontal_plane("base", 0, lx, ly, 0.25);
+  ScalarMap points;
+  for (const auto& q : plane.points()) points.x.push_back(q[0]), points.y.push_back(q[1]), points.value.push_back(0);
+  const PointForceSmoothing op(points, first.x, first.y, kernel_for(lx, ly, omega, cutoff));
+  EXPECT_GT(op.weights(), points.size());
+  for (const PointForces* p : std::vector<const PointForces*>{&first, &second}) {
+    cvd::dem::Snapshot s;
+    for (std::size_t n = 0; n < p->size(); ++n) {
+      cvd::dem::WallContact c;
+      c.wall = 0;
+      c.point = {p->x[n], p->y[n], 0};
+      c.force = {0, 0, p->f[n]};
+      s.wall_contacts.push_back(c);
+    }
+    const cvd::cg::WallMap dem = cvd::cg::wall_force_map(s, 0, plane, omega, cutoff, 1);
+    const std::vector<double> ours = op.apply(p->f);
+    const ScalarMap direct = smooth_point_forces(points, *p, kernel_for(lx, ly, omega, cutoff));
+    double peak = 0, worst = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      peak = std::max(peak, std::abs(dem.smoothed[i][2]));
+      worst = std::max(worst, std::abs(ours[i] - dem.smoothed[i][2]));
+      EXPECT_EQ(ours[i], direct.value[i]) << "point " << i;  // the same sum in the same order
+    }
+    EXPECT_GT(peak, 0.1);
+    EXPECT_LT(worst, 1e-12 * peak);
+  }
+  EXPECT_THROW(op.apply(std::vector<double>(3, 1.0)), std::invalid_argument);
 }
 
 TEST(BaseForceSmoothing, PointForceMapIntegratesToTheTotalForce) {

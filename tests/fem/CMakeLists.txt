@@ -11,6 +11,7 @@ add_executable(cvd_fem_tests
   mixed_test.cpp
   vtu_output_test.cpp
   constants_fit_test.cpp
+  resolve_test.cpp
   kernel_averaging_test.cpp
   accuracy_test.cpp
   mesh_count_test.cpp

@@ -7,13 +7,18 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/resource.h>
+
+#include <chrono>
 #include <cmath>
+#include <memory>
 #include <filesystem>
 #include <iostream>
 
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
+#include "app/fem_gmsh.hpp"
 #include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "compare/base_force_smoothing.hpp"
@@ -22,6 +27,7 @@
 #include "dem/derived.hpp"
 #include "app/fem_box_scene.hpp"
 #include "fem/box_problem.hpp"
+#include "fem/materials.hpp"
 #include "fem/mpi_session.hpp"
 
 namespace cvd::app {
@@ -63,30 +69,98 @@ FitData fit_data(const std::string& dir, const Scene& scene) {
   return data;
 }
 
-// One candidate solid: its base reactions smoothed with the DEM base-force
-// map's kernel on that map's points, and its (u_x, u_z) at the DEM's points.
-compare::FitResponse respond(const Scene& scene, const fem::FemConfig& f, const FitData& data) {
-  std::vector<std::string> warnings;
-  fem::ElasticBox box(fem::box_problem(fem_box_scene(scene.dem), f, "", warnings));
-  try {
-    box.run();
-  } catch (const fem::SolverFailure& e) {
-    throw RunFailure(std::string("fit: ") + e.what());
+// The box every candidate is solved in: the scene's box, walls, load disc,
+// degree and graded mesh (gmsh on meshes/box.geo as the FEM stage makes it,
+// or deal.II's graded generator when the scene asks for it), in the
+// displacement formulation for every candidate, so that all candidates share
+// one discretisation and their misfits compare. The mesh, DoFs, constraints
+// and sparsity pattern are set up by the first solve; each later candidate
+// changes only the stiffness (ElasticBox::solve_with_stiffness, the AMG
+// reused while it pays). The base smoothing (reactions -> the DEM map's
+// points) and the slice points' location depend on the mesh and the points
+// only, so they are built once too.
+class FitBox {
+ public:
+  FitBox(const Scene& scene, const FitData& data, const std::string& msh, bool reuse_amg)
+      : data_(data), reuse_amg_(reuse_amg) {
+    fem::FemConfig f = scene.fem;
+    f.formulation = fem::Formulation::displacement;
+    f.adaptive_cycles = 0;
+    std::vector<std::string> warnings;
+    try {
+      problem_ = fem::box_problem(fem_box_scene(scene.dem), f, msh, warnings);
+    } catch (const fem::MaterialError& e) {
+      throw SceneError(scene.source, 0, "fem.material", e.what());
+    }
+    if (problem_.mesh.source == fem::MeshSource::gmsh) make_gmsh_mesh(problem_, msh, 0);
   }
-  compare::PointForces reactions;
-  for (const fem::BaseTraction& n : box.base_traction()) {
-    reactions.x.push_back(n.x);
-    reactions.y.push_back(n.y);
-    reactions.f.push_back(n.force_z);
+
+  // One candidate solid: its base reactions smoothed with the DEM base-force
+  // map's kernel on that map's points, and its (u_x, u_z) at the DEM's points.
+  compare::FitResponse respond(const fem::Voigt& stiffness) {
+    try {
+      if (!box_) {
+        problem_.stiffness = stiffness;
+        box_ = std::make_unique<fem::ElasticBox>(problem_);
+        box_->run();
+      } else {
+        box_->solve_with_stiffness(stiffness, reuse_amg_ ? 3.0 : 0.0);
+      }
+    } catch (const fem::SolverFailure& e) {
+      throw RunFailure(std::string("fit: ") + e.what());
+    }
+    const fem::CycleReport& c = box_->report().cycles.back();
+    ++solves_;
+    if (box_->report().solver == "cg-amg" && !c.preconditioner_reused) ++fresh_amg_;
+    iterations_ += c.iterations;
+    solve_seconds_ += c.solve_seconds;
+    const std::vector<fem::BaseTraction> nodes = box_->base_traction();
+    if (!smoothing_) {
+      std::vector<double> x, y;
+      for (const fem::BaseTraction& n : nodes) x.push_back(n.x), y.push_back(n.y);
+      smoothing_ = std::make_unique<compare::PointForceSmoothing>(data_.base_points, x, y, data_.kernel);
+    }
+    std::vector<double> forces;
+    for (const fem::BaseTraction& n : nodes) forces.push_back(n.force_z);
+    compare::FitResponse r;
+    r.base = smoothing_->apply(forces);
+    for (const fem::Vec3& u : box_->displacement_at(data_.slice_points)) {
+      r.displacement.push_back(u[0]);
+      r.displacement.push_back(u[2]);
+    }
+    fmt::print("fit: solve {}: {} iterations ({}), {:.2f} s\n", solves_, c.iterations,
+               c.preconditioner_reused ? "AMG reused" : "AMG built", c.solve_seconds);
+    std::cout.flush();
+    return r;
   }
-  compare::FitResponse r;
-  r.base = compare::smooth_point_forces(data.base_points, reactions, data.kernel).value;
-  for (const fem::Vec3& u : box.displacement_at(data.slice_points)) {
-    r.displacement.push_back(u[0]);
-    r.displacement.push_back(u[2]);
+
+  json describe() const {
+    const fem::MeshOptions& m = problem_.mesh;
+    json out = {{"mesh", fmt::format("{}, element {} d, {} d under the load, vertical {} d",
+                                     m.source == fem::MeshSource::gmsh ? "gmsh (meshes/box.geo, the FEM stage's)"
+                                                                       : "deal.II generator (graded)",
+                                     m.element_size, m.load_element_size, m.vertical_element_size)},
+                {"formulation", fmt::format("displacement, Q{}, for every candidate", problem_.degree)},
+                {"solves", solves_}, {"amg_builds", fresh_amg_}, {"cg_iterations", iterations_},
+                {"solve_seconds", solve_seconds_}};
+    if (box_) {
+      out["cells"] = box_->report().cycles.back().cells;
+      out["dofs"] = box_->report().cycles.back().dofs;
+    }
+    if (smoothing_) out["base_smoothing_weights"] = smoothing_->weights();
+    return out;
   }
-  return r;
-}
+
+ private:
+  const FitData& data_;
+  bool reuse_amg_;
+  fem::ElasticProblem problem_;
+  std::unique_ptr<fem::ElasticBox> box_;
+  std::unique_ptr<compare::PointForceSmoothing> smoothing_;
+  int solves_ = 0, fresh_amg_ = 0;
+  long iterations_ = 0;
+  double solve_seconds_ = 0;
+};
 
 json misfit_json(const compare::ScaledMisfit& m) {
   return {{"misfit", m.misfit}, {"base_misfit", m.base}, {"displacement_misfit", m.displacement}};
@@ -94,18 +168,12 @@ json misfit_json(const compare::ScaledMisfit& m) {
 
 // The isotropic fit: nu scanned over [0, 0.45] and refined, E in closed
 // form at each nu (compare/constants_fit.hpp).
-json fit_isotropic(const Scene& scene, const fem::FemConfig& base, const FitData& data) {
+json fit_isotropic(FitBox& box, const FitData& data) {
   json out;
   fmt::print("fit: isotropic nu in [0, 0.45] ...\n");
   std::cout.flush();
   const compare::OneRatioFit iso = compare::fit_one_ratio(
-      [&](double nu) {
-        fem::FemConfig f = base;
-        f.material = fem::Material::isotropic;
-        f.youngs_modulus = 1;
-        f.poisson_ratio = nu;
-        return respond(scene, f, data);
-      },
+      [&](double nu) { return box.respond(fem::cubic_voigt(fem::isotropic_constants(1, nu))); },
       data.target, 0.0, 0.45, 7, 1e-3);
   out = misfit_json(iso.at_best);
   out["nu"] = iso.best;
@@ -126,20 +194,13 @@ json fit_isotropic(const Scene& scene, const fem::FemConfig& base, const FitData
 
 // The cubic fit: C12/C11 and C44/C11 by a two-ratio search, C11 in closed
 // form at each pair (compare/constants_fit.hpp).
-json fit_cubic(const Scene& scene, const fem::FemConfig& base, const FitData& data) {
+json fit_cubic(FitBox& box, const FitData& data) {
   json out;
   fmt::print("fit: cubic C12/C11, C44/C11 ...\n");
   std::cout.flush();
   auto admissible = [](const std::array<double, 2>& q) { return q[0] > -0.49 && q[0] < 0.99 && q[1] > 0.01; };
   const compare::TwoRatioFit c = compare::fit_two_ratios(
-      [&](const std::array<double, 2>& q) {
-        fem::FemConfig f = base;
-        f.material = fem::Material::cubic;
-        f.c11 = 1;
-        f.c12 = q[0];
-        f.c44 = q[1];
-        return respond(scene, f, data);
-      },
+      [&](const std::array<double, 2>& q) { return box.respond(fem::cubic_voigt({1, q[0], q[1]})); },
       data.target, admissible, {0.1, 0.1}, {0.8, 0.8}, 3);
   const double c11 = c.at_best.scale;
   out = misfit_json(c.at_best);
@@ -153,6 +214,15 @@ json fit_cubic(const Scene& scene, const fem::FemConfig& base, const FitData& da
   out["curvature_of_misfit_squared"] = c.curvature;
   out["solves"] = c.solves;
   out["optimiser_status"] = c.optimiser_status;
+  // A best on the admissible region's edge is no minimum: the data want a solid outside it.
+  if (c.best[0] >= 0.99 - 1e-3 || c.best[0] <= -0.49 + 1e-3 || c.best[1] <= 0.01 + 1e-3)
+    out["at_range_end"] = "the best ratios lie on the edge of the region searched (-0.49 < C12/C11 < 0.99, "
+                          "C44/C11 > 0.01)";
+  if (fem::resolved_formulation(fem::Formulation::automatic, fem::cubic_voigt({1, c.best[0], c.best[1]})) ==
+      fem::Formulation::mixed)
+    out["locking"] = "the best solid's bulk-to-shear ratio is that of an isotropic nu above 0.3, where the "
+                     "displacement formulation the fit solves in stiffens (locks); the FEM stage would solve it "
+                     "in the mixed formulation";
   fmt::print("fit: cubic C12/C11 = {:.4f}, C44/C11 = {:.4f} (Zener {:.4f}), C11 = {:.5g}, misfit {:.4g} "
              "({} solves)\n",
              c.best[0], c.best[1], 2 * c.best[1] / (1 - c.best[0]), c11, c.at_best.misfit, c.solves);
@@ -160,7 +230,15 @@ json fit_cubic(const Scene& scene, const fem::FemConfig& base, const FitData& da
 }
 
 // The command: the run's DEM maps as the target, the fits, fit/summary.json.
-int run_fit(const std::string& dir, bool cubic) {
+// Peak resident memory of this process so far [MB] (Linux: ru_maxrss in KiB).
+double peak_memory_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+int run_fit(const std::string& dir, bool cubic, bool reuse_amg) {
+  const auto start = std::chrono::steady_clock::now();
   const fs::path scene_path = fs::path(dir) / "scene.resolved.toml";
   if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
   const Scene scene = parse_scene_file(scene_path.string());
@@ -169,29 +247,37 @@ int run_fit(const std::string& dir, bool cubic) {
   const RunDirectoryLock lock(dir);
   check_stage_files(dir, scene, false);  // the cg/ maps it fits to belong to this scene
   const FitData data = fit_data(dir, scene);
-  fem::FemConfig base = scene.fem;
-  base.mesh = fem::MeshSource::dealii;
-  base.adaptive_cycles = 0;
+  const fs::path fit_dir = fs::path(dir) / "fit";
+  fs::create_directories(fit_dir);
+  FitBox box(scene, data, (fit_dir / "box.msh").string(), reuse_amg);
 
   json out = {{"scene_hash", scene_hash_text(scene_hash(scene))},
               {"definition", "misfit = sqrt((m_b^2 + m_u^2)/2): m_b the relative L2 of the base-force map (FEM "
                              "reactions smoothed with the DEM map's kernel), m_u that of the slice (u_x, u_z) "
                              "with the scale (E or C11) in closed form (docs/comparison.md)"},
-              {"mesh", fmt::format("deal.II generator, element {} d, {} d under the load, degree {}",
-                                   base.element_size, base.load_element_size, base.degree)},
               {"base_points", data.target.base.size()},
               {"displacement_points", data.slice_points.size()}};
-  out["isotropic"] = fit_isotropic(scene, base, data);
-  if (cubic) out["cubic"] = fit_cubic(scene, base, data);
+  out["isotropic"] = fit_isotropic(box, data);
+  if (out["isotropic"]["nu"].get<double>() > fem::mixed_above_poisson_ratio)
+    out["isotropic"]["locking"] = fmt::format(
+        "the best nu lies above {}, where the displacement formulation the fit solves in stiffens (locks); "
+        "the FEM stage would solve it in the mixed formulation",
+        fem::mixed_above_poisson_ratio);
+  if (cubic) out["cubic"] = fit_cubic(box, data);
   double g = 0;
   if (const auto nu = fitted_dem_nu(dir, scene, &g))
     out["half_space_nu"] = {{"nu", *nu}, {"shear_modulus", g},
                             {"note", "half-space fit of the slice displacements: a quick estimate, biased in a "
                                      "confined box (secondary)"}};
-  const fs::path fit_dir = fs::path(dir) / "fit";
-  fs::create_directories(fit_dir);
+  out["box"] = box.describe();
+  out["mesh"] = out["box"]["mesh"];  // what the report names
+  out["formulation"] = out["box"]["formulation"];
+  out["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out["peak_memory_mb"] = peak_memory_mb();
   compare::write_text_atomically((fit_dir / "summary.json").string(), out.dump(2) + "\n");
-  fmt::print("fit: wrote {}\n", (fit_dir / "summary.json").string());
+  fmt::print("fit: {} solves, {} AMG builds, {:.1f} s, peak memory {:.0f} MB; wrote {}\n",
+             out["box"]["solves"].get<int>(), out["box"]["amg_builds"].get<int>(), out["wall_seconds"].get<double>(),
+             out["peak_memory_mb"].get<double>(), (fit_dir / "summary.json").string());
   return 0;
 }
 
@@ -200,9 +286,12 @@ bool registered = register_command(
      [](CLI::App& sub) -> std::function<int()> {
        auto dir = std::make_shared<std::string>();
        auto no_cubic = std::make_shared<bool>(false);
+       auto fresh_amg = std::make_shared<bool>(false);
        sub.add_option("dir", *dir, "Run directory (scene.resolved.toml, cg/, dem/)")->required();
        sub.add_flag("--no-cubic", *no_cubic, "Only the isotropic fit");
-       return [dir, no_cubic] { return run_fit(*dir, !*no_cubic); };
+       sub.add_flag("--fresh-amg", *fresh_amg,
+                    "Build the AMG preconditioner for every solve (default: reuse it while it pays)");
+       return [dir, no_cubic, fresh_amg] { return run_fit(*dir, !*no_cubic, !*fresh_amg); };
      }});
 
 }  // namespace

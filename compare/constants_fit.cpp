@@ -181,11 +181,15 @@ TwoRatioFit fit_two_ratios(const TwoRatioResponse& solve, const FitTarget& targe
     }
   if (!std::isfinite(best)) throw std::invalid_argument("fit_two_ratios: no admissible point in the scan");
   // Levenberg-Marquardt from the scan's best; forward differences of 1e-4 x
-  // (epsfcn = 1e-8): well above the FEM's solver tolerance.
+  // (epsfcn = 1e-8): well above the FEM's solver tolerance. Stopped at 1e-3
+  // relative in the ratios (xtol) or 1e-6 relative in misfit^2 (ftol), the
+  // one-ratio fit's tolerance: far below the flatness (+10 % ranges of a few
+  // 1e-2 on the boxes measured), while 1e-6 / 1e-10 took 72 solves on the
+  // 40 d box (bench/fem/RESULTS.md).
   Eigen::NumericalDiff<TwoRatioResidual> diff(functor, 1e-8);
   Eigen::LevenbergMarquardt<Eigen::NumericalDiff<TwoRatioResidual>> lm(diff);
-  lm.parameters.xtol = 1e-6;
-  lm.parameters.ftol = 1e-10;
+  lm.parameters.xtol = 1e-3;
+  lm.parameters.ftol = 1e-6;
   lm.parameters.maxfev = 200;
   fit.optimiser_status = static_cast<int>(lm.minimize(x));
   fit.best = {x(0), x(1)};
@@ -197,8 +201,11 @@ TwoRatioFit fit_two_ratios(const TwoRatioResponse& solve, const FitTarget& targe
   functor(x, f0);
   for (int k = 0; k < 2; ++k) {
     Eigen::VectorXd xk = x;
-    const double h = 1e-4 * std::max(std::abs(x(k)), 1e-2);
+    double h = 1e-4 * std::max(std::abs(x(k)), 1e-2);
     xk(k) += h;
+    // At the admissible region's edge, the backward difference (the region's
+    // outside has no solid to differentiate).
+    if (!admissible({xk(0), xk(1)})) h = -h, xk(k) = x(k) + h;
     functor(xk, f1);
     J.col(k) = (f1 - f0) / h;
   }

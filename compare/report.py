@@ -588,18 +588,20 @@ def fitted_section():
             fmt(iso.get("nu")), fmt(iso.get("E")), fmt(iso.get("misfit"), 3), fmt(iso.get("base_misfit"), 3),
             fmt(iso.get("displacement_misfit"), 3), fmt((iso.get("within_10_percent") or [None, None])[0], 3),
             fmt((iso.get("within_10_percent") or [None, None])[1], 3),
-            " (" + html.escape(iso["at_range_end"]) + ")" if iso.get("at_range_end") else "", iso.get("solves"))
+            "".join(" (" + html.escape(iso[k]) + ")" for k in ("at_range_end", "locking") if iso.get(k)), iso.get("solves"))
     if cub:
         hr = cub.get("within_10_percent_half_range") or [None, None]
         rows += "<tr><td>cubic</td><td>C11 = {}, C12/C11 = {}, C44/C11 = {}, Zener {}</td><td>{}</td><td>{} / {}</td><td>± {} / ± {}</td><td>{}</td></tr>".format(
             fmt(cub.get("C11")), fmt(cub.get("C12_over_C11")), fmt(cub.get("C44_over_C11")), fmt(cub.get("zener_ratio")),
             fmt(cub.get("misfit"), 3), fmt(cub.get("base_misfit"), 3), fmt(cub.get("displacement_misfit"), 3),
-            fmt(hr[0], 3), fmt(hr[1], 3), cub.get("solves"))
+            fmt(hr[0], 3), fmt(hr[1], 3) + "".join(" (" + html.escape(cub[k]) + ")" for k in ("at_range_end", "locking") if cub.get(k)),
+            cub.get("solves"))
     note = ""
     if hs:
         note = "<p>Secondary: the half-space fit of the slice displacements gives nu = {} (biased in a confined box).</p>".format(fmt(hs.get("nu")))
     return ("<h2>Constants fitted in the box</h2><p>FEM solves of this box in the loop; " + html.escape(str(f.get("definition", ""))) +
-            "; mesh: " + html.escape(str(f.get("mesh", ""))) + ".</p><table><tr><th>solid</th><th>best constants [mg/d²]</th><th>misfit</th>"
+            "; mesh: " + html.escape(str(f.get("mesh", ""))) +
+            ("; " + html.escape(str(f["formulation"])) if f.get("formulation") else "") + ".</p><table><tr><th>solid</th><th>best constants [mg/d²]</th><th>misfit</th>"
             "<th>base / displacement misfit</th><th>range within +10% misfit</th><th>solves</th></tr>" + rows + "</table>" + note)
 
 

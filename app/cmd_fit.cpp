@@ -136,7 +136,7 @@ class FitBox {
 
   json describe() const {
     const fem::MeshOptions& m = problem_.mesh;
-    json out = {{"mesh", fmt::format("{}, element {} d, {} d under the load, vertical {} d",
+    json out = {{"mesh", fmt::format("{}, element {:.3g} d, {:.3g} d under the load, vertical {:.3g} d",
                                      m.source == fem::MeshSource::gmsh ? "gmsh (meshes/box.geo, the FEM stage's)"
                                                                        : "deal.II generator (graded)",
                                      m.element_size, m.load_element_size, m.vertical_element_size)},

@@ -123,6 +123,12 @@ TEST(RunPipeline, TinySceneProducesTheWholeRunDirectory) {
   // Two ratios fit at least as well as one (the isotropic line lies in the cubic plane).
   EXPECT_LE(cub["misfit"].get<double>(), iso["misfit"].get<double>() * (1 + 1e-3));
   EXPECT_NE(read_file(dir / "report.html").find("Constants fitted in the box"), std::string::npos);
+  // One box for all the solves, on the FEM stage's own mesh (gmsh, the scene's sizes): its cells and DOFs.
+  const nlohmann::json fem_summary = nlohmann::json::parse(std::ifstream(dir / "fem" / "summary.json"));
+  EXPECT_EQ(f["box"]["solves"].get<int>(), iso["solves"].get<int>() + cub["solves"].get<int>());
+  EXPECT_EQ(f["box"]["cells"], fem_summary["cells"]);
+  EXPECT_EQ(f["box"]["dofs"], fem_summary["dofs"]);
+  EXPECT_TRUE(fs::exists(dir / "fit" / "box.msh"));
 
   // Another scene into the same directory is refused, naming the file.
   std::ofstream(work / "other.toml") << std::string(tiny_scene) + "[load]\nforce = 2\n";

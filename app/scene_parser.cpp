@@ -20,6 +20,7 @@
 #include "dem/vacancies.hpp"
 #include "fem/accuracy_choice.hpp"
 #include "fem/formulation.hpp"
+#include "fem/locking.hpp"
 
 namespace cvd::app {
 namespace {
@@ -328,7 +329,7 @@ void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   if (fem.has("accuracy")) apply_accuracy(fem, scene);
   // Locking concerns the displacement formulation only ("auto" is mixed
   // there); said once the degree is known (fem.accuracy chooses it).
-  if (f.poisson_ratio > 0.45 && f.formulation == fem::Formulation::displacement)
+  if (fem::displacement_near_incompressible(f))
     scene.warnings.push_back(fmt::format(
         "{}:{}: fem.nu = {} is near 0.5: {}", file, fem.line("nu"), f.poisson_ratio,
         f.degree == 1 ? "Q1 elements lock; use fem.formulation = \"mixed\" (or \"auto\")"

@@ -24,6 +24,7 @@ target_link_libraries(cvd_fem_model PRIVATE cvd_warnings)
 
 add_library(cvd_fem STATIC
   box_problem.cpp
+  box_stage.cpp
   gmsh_mesh.cpp
   output.cpp
   mpi_session.cpp

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "fem/locking.hpp"
+
 namespace cvd::fem {
 namespace {
 
@@ -189,7 +191,7 @@ Voigt stiffness_for(const FemConfig& config, const LatticeParameters& lattice,
   switch (config.material) {
     case Material::isotropic:
       c = isotropic_constants(config.youngs_modulus, config.poisson_ratio);
-      if (config.poisson_ratio > 0.45 && config.degree == 1 && config.formulation == Formulation::displacement)
+      if (config.degree == 1 && displacement_near_incompressible(config))
         warnings.push_back("nu = " + std::to_string(config.poisson_ratio) +
                            " is near 0.5: Q1 elements lock (stresses too small); use fem.formulation = \"mixed\"");
       break;

@@ -27,7 +27,7 @@ set(CVD_COMMAND_SOURCES
   cmd_run.cpp
   cmd_study.cpp
 )
-add_executable(cvd main.cpp command_registry.cpp run_directory.cpp build_version.cpp study_cluster.cpp study_validity.cpp
+add_executable(cvd main.cpp command_registry.cpp chart_script.cpp run_directory.cpp build_version.cpp study_cluster.cpp study_validity.cpp
                ${CVD_COMMAND_SOURCES})
 # The commit the binary is built from, refreshed at every build.
 add_custom_target(cvd_commit

@@ -17,6 +17,7 @@
 #include <fstream>
 #include <vector>
 
+#include "app/chart_script.hpp"
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
@@ -146,16 +147,6 @@ void validate_routes_csv(const fs::path& path) {
 
 }  // namespace
 
-// Runs python3 SCRIPT DIR OUT without a shell, tied to cvd's life; returns
-// its wait status.
-int run_python(const std::string& script, const std::string& dir, const std::string& out) {
-  try {
-    return process::run_tied_child({build::python, script, dir, out});
-  } catch (const std::runtime_error& e) {
-    throw RunFailure("report: " + std::string(e.what()));
-  }
-}
-
 std::string run_report_stage(const std::string& dir_arg) {
   const fs::path dir(dir_arg);
   if (!fs::is_directory(dir)) throw UsageError(dir_arg + ": not a directory");
@@ -168,13 +159,9 @@ std::string run_report_stage(const std::string& dir_arg) {
   // The script and the page in DIR/.report.partial (removed however the
   // stage ends); the page is renamed to DIR/report.html when complete.
   const StageDirectory stage(dir, "report");
-  const fs::path script = stage.path() / "report.py", page = stage.path() / "report.html";
-  {
-    std::ofstream f(script);
-    f << compare::report_script;
-    if (!f.flush()) throw RunFailure(write_failure(script.string(), errno));
-  }
-  const int status = run_python(script.string(), dir.string(), page.string());
+  const fs::path page = stage.path() / "report.html";
+  const ChartScript script(stage.path() / "script", "report.py", compare::report_script);
+  const int status = script.run(dir.string(), page.string());
   const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (rc == write_failure_status)
     throw RunFailure("report: " + (dir / "report.html").string() + " was not written (see above)");

@@ -35,6 +35,7 @@
 #include <sstream>
 
 #include "app/build_version.hpp"
+#include "app/chart_script.hpp"
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
@@ -285,15 +286,8 @@ nlohmann::json run_seconds(const compare::RunRecord& run) { return run.timings_s
 
 // The page: DIR/study.html from DIR/study.json (compare/study_report.py, embedded).
 int run_study_page(const fs::path& dir) {
-  const fs::path script = dir / ".study_report.py";
-  {
-    std::ofstream f(script);
-    f << compare::study_script;
-    if (!f) throw RunFailure("study: cannot write " + script.string());
-  }
-  const int rc = run_python(script.string(), dir.string(), (dir / "study.html").string());
-  fs::remove(script);
-  return rc;
+  const ChartScript script(dir / ".study_report", "study_report.py", compare::study_script);
+  return script.run(dir.string(), (dir / "study.html").string());
 }
 
 // What --dry-run found for one study: its runs, those it would keep, and
@@ -341,14 +335,10 @@ void print_estimate_note() {
       dem_particle_steps_per_second, dem_settle_steps, dem_response_steps, dem_static_seconds_per_particle);
 }
 
-// Runs (or keeps) every run of the study into DIR, or with `collected`
-// reads the LAMMPS dumps there, then writes DIR/study.json and DIR/study.html.
-void run_study(const Study& study, const std::string& file, const fs::path& dir, int np, bool collected) {
-  // Every run's dumps are checked before any is read: a missing one
-  // leaves nothing written.
-  if (collected)
-    for (const StudyRun& r : study.runs) check_lammps_run(dir / run_dir_name(study.key, r), r.scene);
-  fs::create_directories(dir);
+// Every run of the study into DIR: run, or kept when DIR holds it already
+// (keep_run), or with `collected` made from the LAMMPS dumps there. Returns
+// the run directories in the study's order.
+std::vector<std::string> run_every_run(const Study& study, const fs::path& dir, int np, bool collected) {
   std::vector<std::string> runs;
   // A force sweep settles once: the force does not enter the settle, so
   // every later run starts from the first run's settled state (cvd dem
@@ -388,6 +378,13 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
     if (options.keep_settled && fs::exists(fs::path(run_dir) / "dem" / "settled.bin")) settled_from = run_dir;
     runs.push_back(run_dir);
   }
+  return runs;
+}
+
+// DIR/study.json: the runs' metrics, verdicts, seconds and DEM profiles (and
+// a force sweep's linear regime), read back from their compare/metrics.json.
+nlohmann::json study_summary(const Study& study, const std::string& file, const std::vector<std::string>& runs,
+                             bool collected) {
   nlohmann::json summary;
   if (study.key == "load.force") {
     summary = force_sweep_summary(runs, study.tolerance);
@@ -426,6 +423,19 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
   summary["study_file"] = file;
   summary["route"] = route_name(collected ? dem::Route::dynamics : study.runs.front().scene.dem.protocol.route);
   summary["dem_source"] = collected ? "LAMMPS" : "cvd";
+  return summary;
+}
+
+// Runs (or keeps) every run of the study into DIR, or with `collected`
+// reads the LAMMPS dumps there, then writes DIR/study.json and DIR/study.html.
+void run_study(const Study& study, const std::string& file, const fs::path& dir, int np, bool collected) {
+  // Every run's dumps are checked before any is read: a missing one
+  // leaves nothing written.
+  if (collected)
+    for (const StudyRun& r : study.runs) check_lammps_run(dir / run_dir_name(study.key, r), r.scene);
+  fs::create_directories(dir);
+  const std::vector<std::string> runs = run_every_run(study, dir, np, collected);
+  const nlohmann::json summary = study_summary(study, file, runs, collected);
   compare::write_text_atomically((dir / "study.json").string(), summary.dump(2) + "\n");
   const int rc = run_study_page(dir);
   if (rc != 0) throw RunFailure(fmt::format("study: the chart script failed ({})", process::describe_wait_status(rc)));

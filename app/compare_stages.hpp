@@ -24,10 +24,6 @@ void run_compare_stage(const std::string& dir, const StageTimes& times = {});
 // on a missing or unexpected metrics.json.
 nlohmann::json force_sweep_summary(const std::vector<std::string>& dirs, double tolerance);
 
-// Runs build::python SCRIPT ARG1 ARG2 without a shell, tied to cvd's life
-// (process/child_process.hpp); its wait status (0 when it succeeded).
-int run_python(const std::string& script, const std::string& arg1, const std::string& arg2);
-
 // Reads DIR/compare/metrics.json and the tables it lists, writes DIR/report.html;
 // returns its path. UsageError for missing/corrupt inputs, RunFailure if the
 // chart script fails.

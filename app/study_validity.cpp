@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "app/chart_script.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
 #include "app/toml_section.hpp"
@@ -161,15 +162,9 @@ json validity_map(const fs::path& dir, const StudyList& list) {
 
 std::string write_validity_map(const fs::path& dir, const StudyList& list) {
   compare::write_text_atomically((dir / "validity.json").string(), validity_map(dir, list).dump(2) + "\n");
-  const fs::path script = dir / ".validity_report.py";
-  {
-    std::ofstream f(script);
-    f << compare::validity_script;
-    if (!f) throw RunFailure("study: cannot write " + script.string());
-  }
   const fs::path page = dir / "validity.html";
-  const int rc = run_python(script.string(), dir.string(), page.string());
-  fs::remove(script);
+  const int rc = ChartScript(dir / ".validity_report", "validity_report.py", compare::validity_script)
+                     .run(dir.string(), page.string());
   if (rc != 0)
     throw RunFailure(fmt::format("study: the validity chart script failed ({})", process::describe_wait_status(rc)));
   return page.string();

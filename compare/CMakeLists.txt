@@ -40,6 +40,17 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/validity_report.py CVD_VALIDITY_SCRIPT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validity_report.py)
 configure_file(validity_script.hpp.in ${PROJECT_BINARY_DIR}/generated/validity_script.hpp @ONLY)
 
+# The reader package the three scripts import (python/cvd_io, the user's
+# package), embedded beside them (compare/python_package.hpp). Listed by
+# name: a file missing from the package is a configure error.
+foreach(_module __init__ run snapshot tables)
+  string(TOUPPER ${_module} _name)
+  string(REPLACE "__" "" _name ${_name})
+  file(READ ${PROJECT_SOURCE_DIR}/python/cvd_io/${_module}.py CVD_IO_${_name})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/cvd_io/${_module}.py)
+endforeach()
+configure_file(python_package.hpp.in ${PROJECT_BINARY_DIR}/generated/python_package.hpp @ONLY)
+
 # The built-in demo scene of `cvd demo`, from scenes/demo.toml (one source).
 file(READ ${PROJECT_SOURCE_DIR}/scenes/demo.toml CVD_DEMO_SCENE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/demo.toml)

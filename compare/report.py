@@ -8,7 +8,6 @@ import base64
 import errno
 import html
 import io
-import json
 import os
 import sys
 
@@ -18,9 +17,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import cvd_io  # noqa: E402  (python/cvd_io, written beside this script by cvd)
+
 RUN = sys.argv[1]
 OUT = sys.argv[2] if len(sys.argv) > 2 else os.path.join(RUN, "report.html")
-M = json.load(open(os.path.join(RUN, "compare", "metrics.json")))
+M = cvd_io.read_json(os.path.join(RUN, "compare", "metrics.json"))
 LABELS = {"dem": "DEM (coarse-grained)", "fem": "FEM", "fem_lattice": "FEM cubic (lattice)",
           "fem_fitted": "FEM isotropic (fitted nu)"}
 for k, v in M.get("fem_labels", {}).items():
@@ -29,13 +30,9 @@ for k, v in M.get("fem_labels", {}).items():
 
 
 def read_csv(rel):
+    """RUN/rel as columns (cvd_io.read_csv), or None where the run has no such file."""
     path = os.path.join(RUN, rel)
-    if not os.path.exists(path):
-        return None
-    with open(path) as f:
-        header = f.readline().strip().split(",")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    return {name: data[:, i] for i, name in enumerate(header)}
+    return cvd_io.read_csv(path) if os.path.exists(path) else None
 
 
 def png(fig):

@@ -10,7 +10,6 @@ against F_app with the linear regime of each source marked. Run as
 import base64
 import html
 import io
-import json
 import os
 import sys
 
@@ -19,8 +18,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+import cvd_io  # noqa: E402  (python/cvd_io, written beside this script by cvd)
+
 DIR, OUT = sys.argv[1], sys.argv[2]
-S = json.load(open(os.path.join(DIR, "study.json")))
+S = cvd_io.read_json(os.path.join(DIR, "study.json"))
 LABELS = {"dem": "DEM (coarse-grained)", "fem": "FEM", "fem_lattice": "FEM cubic (lattice)",
           "fem_fitted": "FEM isotropic (fitted nu)"}
 COLOURS = {"dem": "k", "fem": "tab:blue", "fem_lattice": "tab:green", "fem_fitted": "tab:orange"}
@@ -114,13 +115,10 @@ if runs and metric_sources:
         path = os.path.join(DIR, r.get("profile", ""))
         if not r.get("profile") or not os.path.isfile(path):
             continue
-        rows = [line.strip().split(",") for line in open(path)][1:]
-        rr = [float(c[0]) for c in rows if len(c) >= 2]
-        vv = [float(c[1]) for c in rows if len(c) >= 2]
-        top = max((abs(v) for v in vv), default=0.0)
-        if top > 0:
-            ax.plot(rr, [v / top for v in vv], color=cmap(k / max(1, len(runs) - 1)),
-                    label=f"{SWEEP} = {values[k]}")
+        profile = cvd_io.read_csv(path)
+        shape = cvd_io.scaled_by_maximum(profile["value"])
+        if shape is not None:
+            ax.plot(profile["r"], shape, color=cmap(k / max(1, len(runs) - 1)), label=f"{SWEEP} = {values[k]}")
     ax.set_xlabel("r [d]")
     ax.set_ylabel("profile / its maximum")
     ax.set_title("DEM base profiles scaled by their maximum", fontsize=9)

@@ -13,7 +13,6 @@ verdict classes over (L, mu). A chart without data says so. Run as
 import base64
 import html
 import io
-import json
 import os
 import sys
 
@@ -23,8 +22,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
+import cvd_io  # noqa: E402  (python/cvd_io, written beside this script by cvd)
+
 DIR, OUT = sys.argv[1], sys.argv[2]
-V = json.load(open(os.path.join(DIR, "validity.json")))
+V = cvd_io.read_json(os.path.join(DIR, "validity.json"))
 ROWS = V.get("rows", [])
 STUDIES = V.get("studies", [])
 # The continua of the verdicts' misfits in a fixed order (for their colours)
@@ -198,12 +199,10 @@ for r in friction_rows:
     path = os.path.join(DIR, r.get("profile") or "")
     if not r.get("profile") or not os.path.isfile(path):
         continue
-    rows = [line.strip().split(",") for line in open(path)][1:]
-    rr = [float(c[0]) for c in rows if len(c) >= 2]
-    vv = [float(c[1]) for c in rows if len(c) >= 2]
-    top = max((abs(v) for v in vv), default=0.0)
-    if top > 0:
-        profiles.append((r, rr, [v / top for v in vv]))
+    profile = cvd_io.read_csv(path)
+    shape = cvd_io.scaled_by_maximum(profile["value"])
+    if shape is not None:
+        profiles.append((r, profile["r"], shape))
 if profiles:
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     cmap = plt.get_cmap("viridis")

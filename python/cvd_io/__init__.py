@@ -8,7 +8,8 @@
 Pure Python and numpy. The file formats are described in docs/output.md.
 """
 from .snapshot import Snapshot, SnapshotError, read_snapshot
-from .tables import read_csv, read_json
+from .tables import read_csv, read_json, scaled_by_maximum
 from .run import Run
 
-__all__ = ["Run", "Snapshot", "SnapshotError", "read_snapshot", "read_csv", "read_json"]
+__all__ = ["Run", "Snapshot", "SnapshotError", "read_snapshot", "read_csv", "read_json",
+           "scaled_by_maximum"]

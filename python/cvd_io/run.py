@@ -1,6 +1,5 @@
 """A run directory of `cvd run`, `cvd demo` or a single stage (docs/design.md)."""
 import pathlib
-import tomllib
 
 from .snapshot import read_snapshot
 from .tables import read_csv, read_json
@@ -33,6 +32,7 @@ class Run:
 
     @property
     def scene(self):
+        import tomllib  # Python 3.11; only the scene needs it (the chart scripts import this package too)
         with open(self.file("scene.resolved.toml"), "rb") as f:
             return tomllib.load(f)
 

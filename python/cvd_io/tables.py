@@ -1,4 +1,9 @@
-"""The CSV tables and JSON files of a run directory (docs/output.md)."""
+"""The CSV tables and JSON files of a run directory (docs/output.md).
+
+The one reader of them in the repository: the user's package and the chart
+scripts `cvd report` and `cvd study` run (compare/*.py, which import it from
+the copy of this package the binary carries) read through it.
+"""
 import json
 
 import numpy as np
@@ -30,3 +35,11 @@ def read_csv(path):
 def read_json(path):
     with open(str(path)) as f:
         return json.load(f)
+
+
+def scaled_by_maximum(values):
+    """values / max |values| as a float64 array (a profile's shape, to overlay
+    profiles of different loads); None when every value is 0 or there are none."""
+    values = np.asarray(values, dtype=np.float64)
+    top = float(np.max(np.abs(values))) if values.size else 0.0
+    return values / top if top > 0 else None

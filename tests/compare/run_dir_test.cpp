@@ -189,7 +189,7 @@ TEST_F(RunDirectory, ReportIsOneSelfContainedPage) {
   for (const char* text : {"Widths, fitted forces, misfits", "Time of each stage", "Side-wall normal stress",
                            "central slice", "matplotlib", "Anisotropy", "signed cos 4θ"})
     EXPECT_NE(page.find(text), std::string::npos) << text;
-  EXPECT_FALSE(fs::exists(dir_ / "compare" / ".report.py"));
+  EXPECT_FALSE(fs::exists(dir_ / ".report.partial"));  // the script, its package and the page in the making
   // The page opens with the verdict, in the words metrics.json holds.
   const json m = json::parse(read_file(dir_ / "compare" / "metrics.json"));
   EXPECT_EQ(page.find("<h2>"), page.find("<h2>Verdict</h2>"));
@@ -393,8 +393,9 @@ TEST_F(RunDirectory, AFullDiskStopsThePageNamingIt) {
   fs::create_directories(d);
   const fs::path page = d / "report.html", tmp = d / "report.html.tmp";
   fs::create_symlink("/dev/full", tmp);  // the script writes PAGE.tmp, then renames
-  const Result r = run(std::string(CVD_PYTHON) + " " + CVD_SOURCE_DIR + "/compare/report.py " + dir_.string() + " " +
-                       page.string());
+  // The script from the source tree, with the reader package it imports (python/cvd_io).
+  const Result r = run("PYTHONPATH=" + std::string(CVD_SOURCE_DIR) + "/python " + CVD_PYTHON + " " + CVD_SOURCE_DIR +
+                       "/compare/report.py " + dir_.string() + " " + page.string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find(tmp.string() + ": cannot write: the disk is full (ENOSPC)"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(page));

@@ -152,7 +152,7 @@ TEST_F(StudyList, ValidityRowsAreEachRunsOwnMetricsAndVerdict) {
   EXPECT_NE(page.find("No friction sweep"), std::string::npos);
   for (const json& row : v["rows"])
     EXPECT_NE(page.find(row["verdict"]["text"].get<std::string>()), std::string::npos) << row["run"];
-  EXPECT_FALSE(fs::exists(out / ".validity_report.py"));
+  EXPECT_FALSE(fs::exists(out / ".validity_report"));  // the script and its package
 }
 
 // --dry-run of a list gives each study's runs under DIR/<stem> and their sum;

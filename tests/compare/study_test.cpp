@@ -94,7 +94,7 @@ TEST_F(Study, LinearRouteSweepIsLinearAndItsRegimeSpansEveryForce) {
   const std::string page = read_file(out / "study.html");
   EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_NE(page.find("data:image/png;base64,"), std::string::npos);
-  EXPECT_FALSE(fs::exists(out / ".study_report.py"));
+  EXPECT_FALSE(fs::exists(out / ".study_report"));  // the script and its package
 }
 
 // Damped dynamics at 50 mg on a 72-particle box (its weight is 72 mg) is

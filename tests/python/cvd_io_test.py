@@ -4,7 +4,8 @@ Checks the reader against sources that do not share its code: the .vtp that
 the same run wrote (read by VTK), the counts and wall forces in
 dem/summary.json, the lattice's particle count 2 n^2 layers, the branch
 vectors against the positions, the packing's vertical equilibrium, and a
-profile parsed by the csv module. A corrupt or truncated snapshot must be
+profile parsed by the csv module (and its shape scaled by the maximum, as
+the study pages draw it). A corrupt or truncated snapshot must be
 refused. Usage: cvd_io_test.py CVD_BINARY WORK_DIR
 """
 import csv
@@ -116,6 +117,14 @@ def main(cvd, work):
                    for r, v in zip(rows[1:], prof[c]))
                for k, c in enumerate(rows[0]))
     check(same and len(rows) > 2, f"{prof_path.name}: {len(rows) - 1} rows equal the csv module's")
+    # The shape the study pages overlay: the profile over its largest magnitude.
+    top = max(abs(float(r[1])) for r in rows[1:])
+    shape = cvd_io.scaled_by_maximum(prof["value"])
+    check(shape is not None and len(shape) == len(rows) - 1 and
+          all(v == float(r[1]) / top for v, r in zip(shape, rows[1:])) and max(abs(shape)) == 1.0,
+          "profile scaled by its maximum == the csv module's values over their largest magnitude")
+    check(cvd_io.scaled_by_maximum([0.0, -0.0]) is None and cvd_io.scaled_by_maximum([]) is None,
+          "a profile of zeros (or none) has no shape")
     check(run.metrics == json.loads((out / "compare" / "metrics.json").read_text()), "metrics.json as a dict")
     field = run.field(run.plane)
     check(field["s_zz"].size > 0 and set("x y z s_xx s_yy s_zz s_xy s_xz s_yz".split()) <= set(field),

@@ -86,6 +86,7 @@ set(CVD_INCLUDE_ROOT ${PROJECT_SOURCE_DIR})
 
 configure_file(app/build_info.hpp.in ${PROJECT_BINARY_DIR}/generated/build_info.hpp @ONLY)
 
+add_subdirectory(common)
 add_subdirectory(process)
 add_subdirectory(dem)
 add_subdirectory(fem)

@@ -72,17 +72,17 @@ States read_states(const fs::path& dir) {
 }
 
 // x,y,z per line after a header line naming them.
-std::vector<cg::Point> read_points_csv(const std::string& path) {
+std::vector<Vec3> read_points_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw UsageError(path + ": cannot open the point list");
   std::string line;
   std::getline(in, line);
   if (line.rfind("x,y,z", 0) != 0) throw UsageError(path + ":1: the header must start with x,y,z");
-  std::vector<cg::Point> pts;
+  std::vector<Vec3> pts;
   for (int n = 2; std::getline(in, line); ++n) {
     if (line.empty()) continue;
     std::stringstream ss(line);
-    cg::Point p{};
+    Vec3 p{};
     char c1 = 0, c2 = 0;
     if (!(ss >> p[0] >> c1 >> p[1] >> c2 >> p[2]) || c1 != ',' || c2 != ',' || !std::isfinite(p[0]) ||
         !std::isfinite(p[1]) || !std::isfinite(p[2]))
@@ -151,7 +151,7 @@ class CgProgress {
 
 // The samples asked for on the command line: a point list (points.csv) and
 // a box of grid points (box.csv, box.vti). Returns the files written.
-int write_extra_samples(const fs::path& out, const States& s, const Scene& scene, const std::vector<cg::Point>& points,
+int write_extra_samples(const fs::path& out, const States& s, const Scene& scene, const std::vector<Vec3>& points,
                         const std::vector<double>& box_corners, CgProgress& progress) {
   int files = 0;
   cg::CgOptions opt = cg::options_of(scene.cg);
@@ -171,7 +171,7 @@ int write_extra_samples(const fs::path& out, const States& s, const Scene& scene
     const auto samples = cg::Samples::of(box);
     const cg::Fields ini = cg::coarse_grain(s.initial, samples, opt), fin = cg::coarse_grain(s.final_state, samples, opt);
     check_finite(fin, "box");
-    std::vector<cg::Point> pts(box.size());
+    std::vector<Vec3> pts(box.size());
     for (std::size_t k = 0; k < box.size(); ++k) pts[k] = box.point(k);
     cg::write_field_csv((out / "box.csv").string(), pts, cg::response(fin, ini));
     ++files;
@@ -200,7 +200,7 @@ int run_cg(const std::string& dir_arg, const std::string& scene_arg, const std::
   Scene scene = given;
   if (!sweep.empty()) scene.cg.omega_sweep = sweep;
   if (threads > 0) scene.cg.threads = threads;
-  std::vector<cg::Point> points;
+  std::vector<Vec3> points;
   if (!extra.points_file.empty()) points = read_points_csv(extra.points_file);
   if (!extra.box.empty()) {
     if (extra.box.size() != 6) throw UsageError("--box takes six numbers x0,y0,z0,x1,y1,z1");

@@ -33,7 +33,7 @@ using nlohmann::json;
 // Where the DEM was measured and what a candidate must reproduce there.
 struct FitData {
   compare::ScalarMap base_points;          // the DEM base-force map's points
-  std::vector<fem::Vec3> slice_points;     // DEM particle centres near y = 0, outside 1 d of the load
+  std::vector<Vec3> slice_points;     // DEM particle centres near y = 0, outside 1 d of the load
   compare::FitTarget target;
   compare::PlaneKernel kernel;
 };
@@ -81,7 +81,7 @@ compare::FitResponse respond(const Scene& scene, const fem::FemConfig& f, const 
   }
   compare::FitResponse r;
   r.base = compare::smooth_point_forces(data.base_points, reactions, data.kernel).value;
-  for (const fem::Vec3& u : box.displacement_at(data.slice_points)) {
+  for (const Vec3& u : box.displacement_at(data.slice_points)) {
     r.displacement.push_back(u[0]);
     r.displacement.push_back(u[2]);
   }

@@ -22,7 +22,7 @@ add_library(cvd_compare STATIC
 target_include_directories(cvd_compare PUBLIC ${CVD_INCLUDE_ROOT})
 # FFTW (Debian's libfftw3-dev) for the kernel average's convolution (compare/kernel_convolution.hpp).
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
-target_link_libraries(cvd_compare PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt cvd_warnings
+target_link_libraries(cvd_compare PUBLIC cvd_common Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt cvd_warnings
                       PkgConfig::FFTW3)
 
 # The report script, embedded in the binary (compare/report_script.hpp).

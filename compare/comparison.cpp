@@ -479,7 +479,7 @@ std::map<std::string, SideWallMetrics> analyse_sides(const ComparisonInput& in, 
     const int axis = x_wall ? 0 : 1;
     const double inward = (side.name == "side_xlo" || side.name == "side_ylo") ? 1.0 : -1.0;
     const double area = (x_wall ? s.ly : s.lx) * s.z_load;
-    auto wall_load = [&](const std::array<double, 3>& on_solid) {
+    auto wall_load = [&](const Vec3& on_solid) {
       return WallLoad{inward * on_solid[static_cast<std::size_t>(axis)] / area, on_solid[2] / s.force};
     };
     if (side.dem) {

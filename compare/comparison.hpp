@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/vec3.hpp"
 #include "compare/base_force_smoothing.hpp"
 #include "compare/config.hpp"
 #include "compare/fit.hpp"
@@ -65,8 +66,8 @@ struct SideMaps {
   // packing on the wall, final - initial, dem/summary.json wall_forces), and
   // each FEM variant's support reaction (the force of the wall on the solid,
   // fem*/summary.json reaction_force).
-  std::optional<std::array<double, 3>> dem_wall_force;
-  std::map<std::string, std::array<double, 3>> fem_reaction;
+  std::optional<Vec3> dem_wall_force;
+  std::map<std::string, Vec3> fem_reaction;
 };
 
 struct ComparisonInput {

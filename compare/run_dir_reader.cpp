@@ -39,9 +39,9 @@ void side_values(const Table& t, const std::string& name, std::vector<double>* a
   }
 }
 // A 3-vector at json[keys...], or nullopt where the file or the entry is absent.
-std::optional<std::array<double, 3>> vector_at(const nlohmann::json& j) {
+std::optional<Vec3> vector_at(const nlohmann::json& j) {
   if (!j.is_array() || j.size() != 3) return std::nullopt;
-  std::array<double, 3> v{};
+  Vec3 v{};
   for (std::size_t a = 0; a < 3; ++a) {
     if (!j[a].is_number()) return std::nullopt;
     v[a] = j[a].get<double>();
@@ -50,18 +50,18 @@ std::optional<std::array<double, 3>> vector_at(const nlohmann::json& j) {
 }
 
 // dem/summary.json wall_forces.<wall>: final - initial (the response).
-std::optional<std::array<double, 3>> wall_force_response(const fs::path& summary, const std::string& wall) {
+std::optional<Vec3> wall_force_response(const fs::path& summary, const std::string& wall) {
   if (!fs::exists(summary)) return std::nullopt;
   const nlohmann::json j = read_json(summary.string());
   if (!j.contains("wall_forces") || !j["wall_forces"].contains(wall)) return std::nullopt;
   const auto fin = vector_at(j["wall_forces"][wall].value("final", nlohmann::json()));
   const auto ini = vector_at(j["wall_forces"][wall].value("initial", nlohmann::json()));
   if (!fin || !ini) return std::nullopt;
-  return std::array<double, 3>{(*fin)[0] - (*ini)[0], (*fin)[1] - (*ini)[1], (*fin)[2] - (*ini)[2]};
+  return Vec3{(*fin)[0] - (*ini)[0], (*fin)[1] - (*ini)[1], (*fin)[2] - (*ini)[2]};
 }
 
 // fem*/summary.json reaction_force.<wall>.
-std::optional<std::array<double, 3>> support_reaction(const fs::path& summary, const std::string& wall) {
+std::optional<Vec3> support_reaction(const fs::path& summary, const std::string& wall) {
   if (!fs::exists(summary)) return std::nullopt;
   const nlohmann::json j = read_json(summary.string());
   if (!j.contains("reaction_force") || !j["reaction_force"].contains(wall)) return std::nullopt;

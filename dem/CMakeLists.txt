@@ -19,7 +19,7 @@ add_library(cvd_dem STATIC
   cg/grid.cpp
 )
 target_include_directories(cvd_dem PUBLIC ${CVD_INCLUDE_ROOT})
-target_link_libraries(cvd_dem PUBLIC OpenMP::OpenMP_CXX fmt::fmt
+target_link_libraries(cvd_dem PUBLIC cvd_common OpenMP::OpenMP_CXX fmt::fmt
                       PRIVATE nlohmann_json::nlohmann_json VTK::CommonCore VTK::CommonDataModel VTK::IOXML cvd_warnings)
 # The force and integration loops: no FMA contraction (the same rounding as
 # LAMMPS' separate multiply and add), and sqrt without errno so that the pair

@@ -5,6 +5,7 @@
 #include <array>
 #include <vector>
 
+#include "common/vec3.hpp"
 #include "dem/config.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/neighbour_list.hpp"
@@ -66,8 +67,8 @@ inline double wall_distance(const WallPlane& w, double c) {
 
 // The signed distance vector from wall w's plane to particle i's centre
 // (LAMMPS fix wall/gran dx, dy, dz), zero off the wall's axis.
-inline std::array<double, 3> wall_offset(const WallPlane& w, double x, double y, double z) {
-  std::array<double, 3> d{0, 0, 0};
+inline Vec3 wall_offset(const WallPlane& w, double x, double y, double z) {
+  Vec3 d{0, 0, 0};
   d[w.axis] = wall_distance(w, w.axis == 0 ? x : w.axis == 1 ? y : z);
   return d;
 }

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <vector>
 
-namespace cvd::dem {
+#include "common/vec3.hpp"
 
-using Vec3 = std::array<double, 3>;
+namespace cvd::dem {
 
 // A particle-particle contact, listed once. force is f_ij, the force on i
 // from j; branch is r_ij = x_i - x_j; point is the contact point.

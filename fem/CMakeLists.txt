@@ -48,6 +48,6 @@ target_include_directories(cvd_fem SYSTEM PRIVATE ${CVD_DEAL_II_INCLUDES})
 # deal.II's release library with its Trilinos, p4est and TBB link interface.
 # The kernel average's FFT convolution and depth nodes are the comparison's
 # (cvd_compare, compare/kernel_convolution.hpp).
-target_link_libraries(cvd_fem PUBLIC cvd_fem_model cvd_dem MPI::MPI_CXX PRIVATE cvd_process ${DEAL_II_TARGET_RELEASE}
+target_link_libraries(cvd_fem PUBLIC cvd_common cvd_fem_model cvd_dem MPI::MPI_CXX PRIVATE cvd_process ${DEAL_II_TARGET_RELEASE}
                       cvd_cg cvd_compare fmt::fmt
                       nlohmann_json::nlohmann_json cvd_warnings)

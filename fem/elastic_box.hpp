@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "common/vec3.hpp"
 #include "fem/boundary.hpp"
 #include "fem/config.hpp"
 #include "fem/formulation.hpp"
@@ -27,7 +28,6 @@
 
 namespace cvd::fem {
 
-using Vec3 = std::array<double, 3>;
 using VectorField = std::function<Vec3(const Vec3&)>;
 // Compression-positive stress at a point: xx, yy, zz, xy, xz, yz (the CSV order).
 using Stress6 = std::array<double, 6>;

@@ -43,7 +43,7 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 // The Cartesian axis a lattice axis runs along, or -1 when it is oblique.
-int cartesian_axis(const Point& a) {
+int cartesian_axis(const Vec3& a) {
   const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
   for (int c = 0; c < 3; ++c)
     if (std::abs(std::abs(a[c]) - n) <= 1e-12 * n && a[c] > 0) return c;
@@ -117,12 +117,12 @@ void write_image(const std::string& path, vtkImageData* image) {
 
 }  // namespace
 
-void write_field_csv(const std::string& path, const std::vector<Point>& points, const Fields& r) {
+void write_field_csv(const std::string& path, const std::vector<Vec3>& points, const Fields& r) {
   if (r.n != points.size()) throw std::invalid_argument("write_field_csv: field and point counts differ");
   std::string text = "x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz\n";
   text.reserve(text.size() + r.n * 120);
   for (std::size_t k = 0; k < r.n; ++k) {
-    const Point& p = points[k];
+    const Vec3& p = points[k];
     const Sym6 s = r.stress(k);
     fmt::format_to(std::back_inserter(text), "{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n",
                    p[0], p[1], p[2], s[0], s[1], s[2], s[3], s[4], s[5]);
@@ -187,7 +187,7 @@ void write_wall_csv(const std::string& path, const WallMap& r) {
   std::size_t k = 0;
   for (int j = 0; j < r.grid.nv; ++j)
     for (int i = 0; i < r.grid.nu; ++i, ++k) {
-      const Point p = r.grid.point(i, j);
+      const Vec3 p = r.grid.point(i, j);
       const Vec3& f = r.smoothed[k];
       const double fn = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
       if (base)

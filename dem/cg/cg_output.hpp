@@ -21,7 +21,7 @@
 namespace cvd::cg {
 
 void write_field_csv(const std::string& path, const Grid& grid, const Fields& response);
-void write_field_csv(const std::string& path, const std::vector<Point>& points, const Fields& response);
+void write_field_csv(const std::string& path, const std::vector<Vec3>& points, const Fields& response);
 void write_field_vti(const std::string& path, const Lattice& lattice, const Fields& initial,
                      const Fields& final_state);
 

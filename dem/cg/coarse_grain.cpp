@@ -46,7 +46,7 @@ Fields coarse_grain(const std::vector<Segment>& contacts, const std::vector<Part
     std::vector<double> q(10 * f.n, 0.0);
     detail::scatter<10>(
         samples, particles, k.radius,
-        detail::per_point([&k](const ParticleSource&, const Point& p) { return point_weight(k, p); }), q,
+        detail::per_point([&k](const ParticleSource&, const Vec3& p) { return point_weight(k, p); }), q,
         opt.threads);
     if (opt.density) {
       f.density.resize(f.n);

@@ -21,7 +21,7 @@ void CVD_CG_VARIANT(scatter_contacts)(const Samples& samples, const std::vector<
                                       const std::function<void(double)>& on_fraction) {
   scatter<9>(
       samples, contacts, k.radius,
-      [&k](const Segment& s, const Point& p0, const Point& step, int count, double* w) {
+      [&k](const Segment& s, const Vec3& p0, const Vec3& step, int count, double* w) {
         line_weights_row(k, p0, step, count, s.branch, w);
       },
       out, threads, on_fraction);

@@ -30,13 +30,13 @@ std::string height_name(double z) {
 
 double grid_intervals(double length, double spacing) { return std::max(1.0, std::round(length / spacing)); }
 
-Point Grid::point(int i, int j) const {
+Vec3 Grid::point(int i, int j) const {
   return {origin[0] + i * du[0] + j * dv[0], origin[1] + i * du[1] + j * dv[1],
           origin[2] + i * du[2] + j * dv[2]};
 }
 
-std::vector<Point> Grid::points() const {
-  std::vector<Point> p;
+std::vector<Vec3> Grid::points() const {
+  std::vector<Vec3> p;
   p.reserve(size());
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) p.push_back(point(i, j));

@@ -8,23 +8,22 @@
 #include <string>
 #include <vector>
 
+#include "common/vec3.hpp"
 #include "dem/cg/config.hpp"
 #include "dem/config.hpp"
 
 namespace cvd::cg {
 
-using Point = std::array<double, 3>;
-
 // A structured planar grid: node (i, j) = origin + i du + j dv, stored at i + nu j.
 struct Grid {
   std::string name;  // base, layer_K, z_H, side_xlo, side_xhi, side_ylo, side_yhi, slice_y0
-  Point origin{};
-  Point du{}, dv{};
+  Vec3 origin{};
+  Vec3 du{}, dv{};
   int nu = 1, nv = 1;
 
   std::size_t size() const { return static_cast<std::size_t>(nu) * static_cast<std::size_t>(nv); }
-  Point point(int i, int j) const;
-  std::vector<Point> points() const;
+  Vec3 point(int i, int j) const;
+  std::vector<Vec3> points() const;
 };
 
 // Intervals on a side of `length` at `spacing`, max(1, round(L/h)), in

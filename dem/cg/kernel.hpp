@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 
+#include "common/vec3.hpp"
 #include "dem/cg/erfc_table.hpp"
 
 // The vector routes: AVX-512 F and DQ (64-bit integer conversions), or
@@ -25,8 +26,6 @@
 #endif
 
 namespace cvd::cg {
-
-using Vec3 = std::array<double, 3>;
 
 struct Kernel {
   double omega = 1;   // w [d]

@@ -11,7 +11,7 @@ RadialProfile radial_profile(const Grid& plane, const std::vector<double>& value
   std::size_t k = 0;
   for (int j = 0; j < plane.nv; ++j)
     for (int i = 0; i < plane.nu; ++i, ++k) {
-      const Point p = plane.point(i, j);
+      const Vec3 p = plane.point(i, j);
       const double r = std::hypot(p[0], p[1]);
       const auto b = static_cast<std::size_t>(r / bin);
       if (b >= sum.size()) sum.resize(b + 1, 0.0), rsum.resize(b + 1, 0.0), count.resize(b + 1, 0);

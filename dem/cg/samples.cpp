@@ -7,15 +7,15 @@
 namespace cvd::cg {
 namespace {
 
-double dot(const Point& a, const Point& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-Point cross(const Point& a, const Point& b) {
+Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 
 }  // namespace
 
-Point Lattice::point(std::size_t index) const {
+Vec3 Lattice::point(std::size_t index) const {
   const std::size_t n0 = static_cast<std::size_t>(n[0]), n1 = static_cast<std::size_t>(n[1]);
   const double i = static_cast<double>(index % n0), j = static_cast<double>((index / n0) % n1),
                k = static_cast<double>(index / (n0 * n1));
@@ -31,7 +31,7 @@ Lattice lattice_of(const Grid& g) {
   l.axis[1] = g.dv;
   // Degenerate directions (a single row) still need a length for the index
   // ranges; any orthogonal unit vector serves, as only index 0 is used.
-  Point normal = cross(g.du, g.dv);
+  Vec3 normal = cross(g.du, g.dv);
   const double nn = std::sqrt(dot(normal, normal));
   if (nn > 0) normal = {normal[0] / nn, normal[1] / nn, normal[2] / nn};
   // Either sense serves; the one pointing up its largest coordinate keeps
@@ -48,7 +48,7 @@ Lattice lattice_of(const Grid& g) {
   return l;
 }
 
-Lattice box_lattice(const Point& lo, const Point& hi, double spacing) {
+Lattice box_lattice(const Vec3& lo, const Vec3& hi, double spacing) {
   Lattice l;
   l.origin = lo;
   for (int a = 0; a < 3; ++a) {

@@ -36,7 +36,7 @@ inline namespace avx2 {
 inline namespace portable {
 #endif
 
-inline double dot3(const Point& a, const Point& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 inline int thread_count(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
 
@@ -70,9 +70,9 @@ TileLists bin_into_tiles(std::size_t items, std::size_t tiles, RangeFn range) {
 // A row callback from a per-point weight(src, p).
 template <class WeightFn>
 auto per_point(WeightFn weight) {
-  return [weight](const auto& src, const Point& p0, const Point& step, int count, double* w) {
+  return [weight](const auto& src, const Vec3& p0, const Vec3& step, int count, double* w) {
     for (int i = 0; i < count; ++i)
-      w[i] = weight(src, Point{p0[0] + i * step[0], p0[1] + i * step[1], p0[2] + i * step[2]});
+      w[i] = weight(src, Vec3{p0[0] + i * step[0], p0[1] + i * step[1], p0[2] + i * step[2]});
   };
 }
 
@@ -172,7 +172,7 @@ class Row9Accumulator {
 };
 #endif
 
-// Src must provide start (Point), end (Point; = start for a point source)
+// Src must provide start (Vec3), end (Vec3; = start for a point source)
 // and values (array of nv doubles). row(src, p0, step, count, w) writes the
 // weights at p0 + i step (relative to src.start), i < count, into w.
 // out has nv entries per sample point (a compile-time count, so that the
@@ -184,8 +184,8 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
   const int nt = thread_count(threads);
   if (samples.structured) {
     const Lattice& L = samples.lattice;
-    std::array<Point, 3> unit{};
-    std::array<double, 3> step{};
+    std::array<Vec3, 3> unit{};
+    Vec3 step{};
     for (int a = 0; a < 3; ++a) {
       step[a] = std::sqrt(dot3(L.axis[a], L.axis[a]));
       for (int c = 0; c < 3; ++c) unit[a][c] = L.axis[a][c] / step[a];
@@ -194,8 +194,8 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
     // within radius of the support's projection (exact for orthogonal axes).
     std::vector<std::array<int, 6>> box(sources.size());
     for (std::size_t s = 0; s < sources.size(); ++s) {
-      const Point& p0 = sources[s].start;
-      const Point p1 = sources[s].end;
+      const Vec3& p0 = sources[s].start;
+      const Vec3 p1 = sources[s].end;
       auto& bx = box[s];
       for (int a = 0; a < 3; ++a) {
         const double t0 = dot3({p0[0] - L.origin[0], p0[1] - L.origin[1], p0[2] - L.origin[2]}, unit[a]);
@@ -254,10 +254,10 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
           bx[2 * a] = std::max(bx[2 * a], lo);
           bx[2 * a + 1] = std::min(bx[2 * a + 1], std::min(lo + width[a], L.n[a]) - 1);
         }
-        const Point base{L.origin[0] - src.start[0], L.origin[1] - src.start[1], L.origin[2] - src.start[2]};
+        const Vec3 base{L.origin[0] - src.start[0], L.origin[1] - src.start[1], L.origin[2] - src.start[2]};
         // Every point within radius of the segment lies within radius + half
         // its length of its midpoint: that sphere bounds each row's i range.
-        Point mid{}, seg{};
+        Vec3 mid{}, seg{};
         for (int c = 0; c < 3; ++c) mid[c] = 0.5 * (src.start[c] + src.end[c]) - L.origin[c], seg[c] = src.end[c] - src.start[c];
         const double reach = radius + 0.5 * std::sqrt(dot3(seg, seg));
 #if defined(CVD_CG_ROW9_VECTOR)
@@ -281,11 +281,11 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
             const int ilo = std::max(bx[0], static_cast<int>(std::ceil((m0 - half) / step[0])));
             const int ihi = std::min(bx[1], static_cast<int>(std::floor((m0 + half) / step[0])));
             if (ilo > ihi) continue;
-            const Point row{base[0] + j * L.axis[1][0] + k * L.axis[2][0],
+            const Vec3 row{base[0] + j * L.axis[1][0] + k * L.axis[2][0],
                             base[1] + j * L.axis[1][1] + k * L.axis[2][1],
                             base[2] + j * L.axis[1][2] + k * L.axis[2][2]};
             double* o = out.data() + (static_cast<std::size_t>(k) * n01 + static_cast<std::size_t>(j) * n0) * nv;
-            const Point first{row[0] + ilo * L.axis[0][0], row[1] + ilo * L.axis[0][1], row[2] + ilo * L.axis[0][2]};
+            const Vec3 first{row[0] + ilo * L.axis[0][0], row[1] + ilo * L.axis[0][1], row[2] + ilo * L.axis[0][2]};
             const int count = ihi - ilo + 1;
             row_weights(src, first, L.axis[0], count, wrow.data());
 #if defined(CVD_CG_ROW9_VECTOR)
@@ -309,10 +309,10 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
     }
     return;
   }
-  // Point list: cubic cells of side >= radius over the points' bounding box.
+  // Vec3 list: cubic cells of side >= radius over the points' bounding box.
   const auto& P = samples.points;
   if (P.empty()) return;
-  Point lo = P[0], hi = P[0];
+  Vec3 lo = P[0], hi = P[0];
   for (const auto& p : P)
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
   std::array<long, 3> nc{};
@@ -320,7 +320,7 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
   // At most 128 cells per axis: memory stays bounded for sparse clouds.
   for (int a = 0; a < 3; ++a) cell = std::max(cell, (hi[a] - lo[a]) / 128.0);
   for (int a = 0; a < 3; ++a) nc[a] = std::max(1L, static_cast<long>(std::floor((hi[a] - lo[a]) / cell)) + 1);
-  auto cell_of = [&](const Point& p, int a) {
+  auto cell_of = [&](const Vec3& p, int a) {
     return std::clamp(static_cast<long>(std::floor((p[a] - lo[a]) / cell)), 0L, nc[a] - 1);
   };
   const std::size_t cells = static_cast<std::size_t>(nc[0] * nc[1] * nc[2]);
@@ -331,8 +331,8 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
   // Sources per cell (a source overlapping a block of cells is listed in each).
   std::vector<std::array<long, 6>> cbox(sources.size());
   for (std::size_t s = 0; s < sources.size(); ++s) {
-    const Point& p0 = sources[s].start;
-    const Point p1 = sources[s].end;
+    const Vec3& p0 = sources[s].start;
+    const Vec3 p1 = sources[s].end;
     for (int a = 0; a < 3; ++a) {
       const double l = std::min(p0[a], p1[a]) - radius, h = std::max(p0[a], p1[a]) + radius;
       cbox[s][2 * a] = std::max(0L, static_cast<long>(std::floor((l - lo[a]) / cell)));
@@ -363,9 +363,9 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
       const Src& src = sources[static_cast<std::size_t>(cell_items[static_cast<std::size_t>(q)])];
       for (auto r = points_in.offset[cu]; r < points_in.offset[cu + 1]; ++r) {
         const std::size_t i = static_cast<std::size_t>(points_in.items[static_cast<std::size_t>(r)]);
-        const Point p{P[i][0] - src.start[0], P[i][1] - src.start[1], P[i][2] - src.start[2]};
+        const Vec3 p{P[i][0] - src.start[0], P[i][1] - src.start[1], P[i][2] - src.start[2]};
         double w = 0;
-        row_weights(src, p, Point{0, 0, 0}, 1, &w);
+        row_weights(src, p, Vec3{0, 0, 0}, 1, &w);
         if (w == 0.0) continue;
         double* oi = out.data() + i * nv;
         for (std::size_t v = 0; v < nv; ++v) oi[v] += w * src.values[v];

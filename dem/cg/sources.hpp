@@ -18,7 +18,7 @@ struct Segment {
   std::array<double, 9> values{};  // the dyad f_a b_b, row-major (a, b)
 };
 
-// Point values of one particle: m, m v (3), m v_a v_b (xx, yy, zz, xy, xz, yz).
+// Vec3 values of one particle: m, m v (3), m v_a v_b (xx, yy, zz, xy, xz, yz).
 struct ParticleSource {
   Vec3 start{};  // the centre
   Vec3 end{};    // = start (a point)

@@ -14,7 +14,7 @@ namespace {
 double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 struct PlaneSource {
-  Point start{}, end{};
+  Vec3 start{}, end{};
   Vec3 values{};
 };
 
@@ -87,7 +87,7 @@ WallMap wall_force_map(const dem::Snapshot& s, int wall, const Grid& plane, doub
   std::vector<double> out(3 * n, 0.0);
   detail::scatter<3>(
       Samples::of(lattice_of(plane)), sources, radius,
-      detail::per_point([&](const PlaneSource&, const Point& p) {
+      detail::per_point([&](const PlaneSource&, const Vec3& p) {
         const double r2 = dot(p, p);
         return r2 < r2max ? norm * std::exp(-r2 * inv_w2) : 0.0;
       }),

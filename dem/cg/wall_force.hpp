@@ -15,12 +15,11 @@
 #include <array>
 #include <vector>
 
+#include "common/vec3.hpp"
 #include "dem/cg/grid.hpp"
 #include "dem/snapshot.hpp"
 
 namespace cvd::cg {
-
-using Vec3 = std::array<double, 3>;
 
 struct WallMap {
   Grid grid;  // a plane of the wall (base, side_xlo, ...)

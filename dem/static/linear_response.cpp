@@ -22,11 +22,10 @@ using stiffness::dot;
 using stiffness::project;
 using stiffness::scale;
 using stiffness::sub;
-using stiffness::V3;
 
-double norm(const V3& v) { return std::sqrt(dot(v, v)); }
-V3 unit(const V3& v) { return scale(1.0 / norm(v), v); }
-const V3 zero{0, 0, 0};
+double norm(const Vec3& v) { return std::sqrt(dot(v, v)); }
+Vec3 unit(const Vec3& v) { return scale(1.0 / norm(v), v); }
+const Vec3 zero{0, 0, 0};
 
 enum class Status : char { stuck, sliding, open };
 
@@ -39,24 +38,24 @@ struct Tracked {
   int wall = -1;
   long source = -1;    // index in the snapshot's list; -1: a near contact
   double ri = 0, rj = 0, kn = 0, kt = 0, mu = 0;  // kt = 0: frictionless
-  V3 branch{};         // pair: x_i - x_j; wall: from the plane to the centre
+  Vec3 branch{};       // pair: x_i - x_j; wall: from the plane to the centre
   double overlap = 0;  // [d]; negative: a gap
-  V3 f_tangential{};   // tangential force on i (its history), 0 when open
+  Vec3 f_tangential{}; // tangential force on i (its history), 0 when open
   Status status = Status::open;
-  V3 force_dir{};      // sliding: unit direction of the tangential force
+  Vec3 force_dir{};    // sliding: unit direction of the tangential force
   double cap_fn = 0;   // sliding: the normal force its cap mu F_n uses (lagged one solve)
-  V3 settled_force{};  // in the settled snapshot (0 for a near contact)
+  Vec3 settled_force{};  // in the settled snapshot (0 for a near contact)
 
   Status working = Status::open;
   double closure = 1;  // closing from open: fraction of the increment after it closed
   int toggles = 0;
   bool frozen = false;  // cycled: held at its start status for the rest of the increment
 
-  V3 n() const { return unit(branch); }
+  Vec3 n() const { return unit(branch); }
   bool closed_at_start() const { return status != Status::open; }
   bool closing() const { return working != Status::open && !closed_at_start(); }
   // Its force on i in the equilibrium at the start of the increment.
-  V3 standing() const { return closed_at_start() ? add(scale(kn * overlap, n()), f_tangential) : zero; }
+  Vec3 standing() const { return closed_at_start() ? add(scale(kn * overlap, n()), f_tangential) : zero; }
   // Tangential stiffness over the increment: a contact that closes during
   // it carries k_t over the part after its closure only.
   double working_kt() const { return kt * (closing() ? closure : 1.0); }
@@ -81,7 +80,7 @@ struct Tracked {
   }
   // The sliding cap's pull along its direction: mu F_n minus what the
   // history already carries there.
-  V3 cap_correction(bool sliding_tangent) const {
+  Vec3 cap_correction(bool sliding_tangent) const {
     if (working != Status::sliding) return zero;
     // (Without its tangent the whole cap: mu F_n along the last trial.)
     return sub(scale(mu * cap_fn, force_dir), sliding_tangent ? scale(dot(f_tangential, force_dir), force_dir) : f_tangential);
@@ -90,8 +89,8 @@ struct Tracked {
 
 // Adds a force dft on i (and -dft on j) applied at the contact point, with
 // its torques (torque_i = -R_i n x F_t, docs/model.md §3).
-void add_at_contact(std::vector<double>& b, const Tracked& t, const V3& n, const V3& dft) {
-  const V3 lever = cross(n, dft);
+void add_at_contact(std::vector<double>& b, const Tracked& t, const Vec3& n, const Vec3& dft) {
+  const Vec3 lever = cross(n, dft);
   for (int a = 0; a < 3; ++a) {
     b[6 * t.i + a] += dft[a];
     b[6 * t.i + 3 + a] -= t.ri * lever[a];
@@ -105,7 +104,7 @@ void add_at_contact(std::vector<double>& b, const Tracked& t, const V3& n, const
 // The translations and rotations of a contact's two bodies in the solution
 // `u` (6 per particle); zero for the wall's side.
 struct BodyIncrements {
-  V3 du_i, dth_i, du_j = zero, dth_j = zero;
+  Vec3 du_i, dth_i, du_j = zero, dth_j = zero;
 };
 
 BodyIncrements body_increments(const Tracked& t, const std::vector<double>& u) {
@@ -122,24 +121,24 @@ BodyIncrements body_increments(const Tracked& t, const std::vector<double>& u) {
 }
 
 struct Motion {
-  V3 du_rel, ds;  // relative translation (i - j), tangential displacement
+  Vec3 du_rel, ds;  // relative translation (i - j), tangential displacement
   double approach;
 };
 
 Motion motion(const Tracked& t, const std::vector<double>& u) {
   const BodyIncrements b = body_increments(t, u);
-  const V3 n = t.n();
+  const Vec3 n = t.n();
   Motion m;
   m.du_rel = sub(b.du_i, b.du_j);
   m.approach = dot(n, m.du_rel);
-  const V3 spin = add(scale(t.ri, b.dth_i), scale(t.rj, b.dth_j));
+  const Vec3 spin = add(scale(t.ri, b.dth_i), scale(t.rj, b.dth_j));
   m.ds = sub(project(n, m.du_rel), cross(spin, n));
   return m;
 }
 
 // The elastic trial tangential force after the motion m: the history plus
 // the working tangential spring.
-V3 trial_force(const Tracked& t, const Motion& m) { return sub(t.f_tangential, scale(t.working_kt(), m.ds)); }
+Vec3 trial_force(const Tracked& t, const Motion& m) { return sub(t.f_tangential, scale(t.working_kt(), m.ds)); }
 
 class ActiveSet {
  public:
@@ -198,7 +197,7 @@ class ActiveSet {
       for (int a = 0; a < 3; ++a) b[6 * p + a] = load[p][a];
     for (const auto& t : tracked_) {
       // K u = load + (the linear law's force at u = 0) - (the standing force).
-      const V3 n = t.n();
+      const Vec3 n = t.n();
       const double fn_now = t.working != Status::open ? t.kn * t.overlap : 0.0;
       const double fn_was = t.closed_at_start() ? t.kn * t.overlap : 0.0;
       for (int a = 0; a < 3; ++a) {
@@ -265,7 +264,7 @@ class ActiveSet {
       }
       if (t.mu <= 0) continue;
       const double cap = t.mu * t.kn * std::max(overlap, 0.0);
-      const V3 trial = trial_force(t, m);
+      const Vec3 trial = trial_force(t, m);
       const double size = norm(trial);
       if (t.working == Status::stuck) {
         if (size - cap > tol_) violations.push_back({k, size - cap, Status::sliding});
@@ -324,8 +323,8 @@ class ActiveSet {
     for (auto& t : tracked_) {
       out_.frozen += t.frozen;
       const Motion m = motion(t, u);
-      const V3 n = t.n();
-      V3 force = zero;
+      const Vec3 n = t.n();
+      Vec3 force = zero;
       if (t.working != Status::open) {
         const BodyIncrements b = body_increments(t, u);
         const auto inc = stiffness::increment(t.state(options_.sliding_tangent), b.du_i, b.dth_i, b.du_j, b.dth_j);
@@ -370,7 +369,7 @@ Tracked settled_contact(long source, long i, long j, int wall, const Vec3& force
   t.kt = law.mu > 0 ? law.kt : 0.0;
   t.mu = law.mu;
   t.branch = branch;
-  const V3 n = unit(branch);
+  const Vec3 n = unit(branch);
   t.overlap = dot(force, n) / law.kn;
   t.f_tangential = law.mu > 0 ? project(n, force) : zero;
   t.status = Status::stuck;
@@ -509,12 +508,12 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const
 
   for (const Tracked& t : set.tracked()) {
     const bool closed = t.status != Status::open;
-    const V3 force = closed ? add(scale(t.kn * t.overlap, t.n()), t.f_tangential) : zero;
+    const Vec3 force = closed ? add(scale(t.kn * t.overlap, t.n()), t.f_tangential) : zero;
     if (t.source < 0 && !closed) continue;
     if (t.source >= 0 && !closed) ++out.opened;
     if (t.source < 0) ++out.closed;
     if (t.status == Status::sliding && t.source >= 0) ++out.slid;
-    const V3 df = sub(force, t.settled_force);
+    const Vec3 df = sub(force, t.settled_force);
     if (t.j >= 0) {
       PairContact c;
       if (t.source >= 0) {
@@ -559,7 +558,7 @@ Snapshot apply_response(const Snapshot& settled, const LinearResponse& r) {
     auto& c = s.contacts[k];
     c.force = add(c.force, r.contacts[k].force);
     c.sliding = r.contacts[k].sliding;
-    const V3 du = sub(r.displacement[c.i], r.displacement[c.j]);
+    const Vec3 du = sub(r.displacement[c.i], r.displacement[c.j]);
     c.branch = add(c.branch, du);
     c.point = add(c.point, scale(0.5, add(r.displacement[c.i], r.displacement[c.j])));
   }
@@ -571,8 +570,8 @@ Snapshot apply_response(const Snapshot& settled, const LinearResponse& r) {
     auto& c = s.wall_contacts[k];
     c.force = add(c.force, r.wall_contacts[k].force);
     c.sliding = r.wall_contacts[k].sliding;
-    const V3 du = r.displacement[c.i];
-    const V3 n = unit(c.branch);
+    const Vec3 du = r.displacement[c.i];
+    const Vec3 n = unit(c.branch);
     // The contact point slides with the particle on the plane; the branch follows the normal gap.
     c.point = add(c.point, project(n, du));
     c.branch = add(c.branch, scale(dot(n, du), n));

@@ -15,7 +15,6 @@
 namespace cvd::dem {
 namespace {
 
-using stiffness::V3;
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
@@ -51,7 +50,7 @@ struct ActiveSet {
 
 // The standing state of a contact of branch d (centre j or wall point to i)
 // with history s; returns status and fills the linearised state.
-char contact_state(const V3& d, double radsum, double ri, double rj, const law::Params& lp,
+char contact_state(const Vec3& d, double radsum, double ri, double rj, const law::Params& lp,
                    const double* s, double gap_tol, bool wall, stiffness::ContactState& c) {
   const double r = std::sqrt(stiffness::dot(d, d));
   const double overlap = radsum - r;
@@ -71,11 +70,11 @@ char contact_state(const V3& d, double radsum, double ri, double rj, const law::
   return sliding ? 2 : 1;
 }
 
-V3 pair_branch(const Particles& p, int i, int j) {
+Vec3 pair_branch(const Particles& p, int i, int j) {
   return {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
 }
 
-V3 wall_branch(const Particles& p, const WallPlane& w, int i) {
+Vec3 wall_branch(const Particles& p, const WallPlane& w, int i) {
   const auto d = wall_offset(w, p.x[i], p.y[i], p.z[i]);
   return {d[0], d[1], d[2]};
 }
@@ -136,10 +135,10 @@ void restore(Engine& e, const SavedState& s) {
 
 // History update of a contact that was closed before the step: s += ds,
 // then projected onto the new tangent plane (law::advance_history with v_t dt = ds).
-void advance(double* s, const V3& d, const V3& du, const V3& spin) {
+void advance(double* s, const Vec3& d, const Vec3& du, const Vec3& spin) {
   const law::Geometry g = law::make_geometry(d[0], d[1], d[2]);
-  const V3 n = stiffness::scale(g.rinv, d);
-  const V3 ds = stiffness::sub(stiffness::project(n, du), stiffness::cross(spin, n));
+  const Vec3 n = stiffness::scale(g.rinv, d);
+  const Vec3 ds = stiffness::sub(stiffness::project(n, du), stiffness::cross(spin, n));
   law::advance_history(s, {ds[0], ds[1], ds[2]}, 1.0, g, true);
 }
 
@@ -155,8 +154,8 @@ void apply_step(Engine& e, const std::vector<double>& u, double alpha, const Act
     p.y[i] += alpha * u[6 * i + 1];
     p.z[i] += alpha * u[6 * i + 2];
   }
-  auto du_of = [&](int i) { return V3{alpha * u[6 * i], alpha * u[6 * i + 1], alpha * u[6 * i + 2]}; };
-  auto dth_of = [&](int i) { return V3{alpha * u[6 * i + 3], alpha * u[6 * i + 4], alpha * u[6 * i + 5]}; };
+  auto du_of = [&](int i) { return Vec3{alpha * u[6 * i], alpha * u[6 * i + 1], alpha * u[6 * i + 2]}; };
+  auto dth_of = [&](int i) { return Vec3{alpha * u[6 * i + 3], alpha * u[6 * i + 4], alpha * u[6 * i + 5]}; };
   PairList& pl = nl.pairs();
   const bool rebuild = nl.needs_rebuild(p);
   for (int i = 0; i < n; ++i)
@@ -164,7 +163,7 @@ void apply_step(Engine& e, const std::vector<double>& u, double alpha, const Act
       if (before.pair[k] == 0) continue;
       const int j = pl.j[k];
       double* s = &pl.shear[3 * k];
-      const V3 spin = stiffness::add(stiffness::scale(p.radius[i], dth_of(i)),
+      const Vec3 spin = stiffness::add(stiffness::scale(p.radius[i], dth_of(i)),
                                      stiffness::scale(p.radius[j], dth_of(j)));
       advance(s, pair_branch(p, i, j), stiffness::sub(du_of(i), du_of(j)), spin);
     }

@@ -5,7 +5,6 @@
 namespace cvd::dem {
 namespace {
 
-using stiffness::V3;
 
 // Columns of the contact Jacobian, one body unknown at a time: the law is
 // linear, so its response to unit increments is its matrix.
@@ -18,7 +17,7 @@ void add_contact(const NetworkContact& nc, const std::vector<long>& index,
     for (int k = 0; k < 6; ++k) {
       const long col = index[6 * (body == 0 ? i : j) + k];
       if (col < 0) continue;
-      V3 u[4] = {};  // du_i, dth_i, du_j, dth_j
+      Vec3 u[4] = {};  // du_i, dth_i, du_j, dth_j
       u[2 * body + k / 3][k % 3] = 1.0;
       const auto inc = stiffness::increment(c, u[0], u[1], u[2], u[3]);
       // K = -(d internal force / d unknown).

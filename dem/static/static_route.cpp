@@ -15,7 +15,6 @@ namespace cvd::dem {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using stiffness::V3;
 
 // FIRE's time step over the dynamics' (t_c/50): stable with the contact
 // damping up to about 5-6 on the reference boxes (7 already restarts every

@@ -10,6 +10,8 @@
 
 #include "dem/snapshot_io.hpp"
 
+using cvd::Vec3;
+
 using namespace cvd::dem;
 namespace fs = std::filesystem;
 

@@ -37,7 +37,7 @@ std::array<double, 3> divergence(const Fields& f, const Lattice& L, int i, int j
 }
 
 // Sum of phi(r - x_i) F_i over particles.
-std::array<double, 3> smeared(const Kernel& k, const dem::Snapshot& s, const std::vector<Vec3>& F, const Point& r) {
+std::array<double, 3> smeared(const Kernel& k, const dem::Snapshot& s, const std::vector<Vec3>& F, const Vec3& r) {
   std::array<double, 3> out{};
   for (std::size_t i = 0; i < s.size(); ++i) {
     const double w = point_weight(k, {r[0] - s.position[i][0], r[1] - s.position[i][1], r[2] - s.position[i][2]});
@@ -57,10 +57,10 @@ TEST(MomentumBalance, DivergenceEqualsMinusSmearedContactForce) {
   opt.cutoff = 6.0;
   const Kernel k = make_kernel(opt.omega, opt.cutoff);
   const double h = 5e-4;
-  const Point centre{3.3, 3.6, 3.9};
+  const Vec3 centre{3.3, 3.6, 3.9};
   double worst = 0, scale = 0;
   for (int probe = 0; probe < 3; ++probe) {
-    const Point c{centre[0] + 0.37 * probe, centre[1] - 0.21 * probe, centre[2] + 0.13 * probe};
+    const Vec3 c{centre[0] + 0.37 * probe, centre[1] - 0.21 * probe, centre[2] + 0.13 * probe};
     const Lattice L = box_lattice({c[0] - h, c[1] - h, c[2] - h}, {c[0] + h, c[1] + h, c[2] + h}, h);
     ASSERT_EQ(L.size(), 27u);
     const Fields f = coarse_grain(s, Samples::of(L), opt);
@@ -93,7 +93,7 @@ TEST(MomentumBalance, SettledColumnsUnderGravityAndLoad) {
   external[static_cast<std::size_t>(top)][2] -= load;
   const double h = 1e-3;
   double worst = 0, scale = 0;
-  for (const Point c : {Point{0.1, 0.2, 4.3}, Point{0.4, -0.3, 7.7}, Point{-0.2, 0.25, 9.1}, Point{0.3, 0.1, 5.0}}) {
+  for (const Vec3 c : {Vec3{0.1, 0.2, 4.3}, Vec3{0.4, -0.3, 7.7}, Vec3{-0.2, 0.25, 9.1}, Vec3{0.3, 0.1, 5.0}}) {
     const Lattice L = box_lattice({c[0] - h, c[1] - h, c[2] - h}, {c[0] + h, c[1] + h, c[2] + h}, h);
     const Fields f = coarse_grain(s, Samples::of(L), opt);
     const auto div = divergence(f, L, 1, 1, 1, h);
@@ -147,7 +147,7 @@ TEST(Engine, PointListsMatchLatticesAndThreadsAreDeterministic) {
   CgOptions opt;
   opt.kinetic = opt.density = true;
   const Lattice L = box_lattice({-1, -1, 0}, {6, 6, 5}, 0.35);
-  std::vector<Point> pts;
+  std::vector<Vec3> pts;
   for (std::size_t i = 0; i < L.size(); ++i) pts.push_back(L.point(i));
   opt.threads = 1;
   const Fields a = coarse_grain(s, Samples::of(L), opt);
@@ -165,7 +165,7 @@ TEST(Engine, PointListsMatchLatticesAndThreadsAreDeterministic) {
   // A brute-force sum at a few points: every contact, no index ranges.
   const Kernel k = make_kernel(opt.omega, opt.cutoff);
   for (std::size_t i : {std::size_t{0}, L.size() / 3, L.size() / 2, L.size() - 1}) {
-    const Point r = L.point(i);
+    const Vec3 r = L.point(i);
     std::array<double, 9> sum{};
     for (const auto& ct : s.contacts) {
       const auto& x = s.position[static_cast<std::size_t>(ct.i)];
@@ -197,13 +197,13 @@ TEST(Engine, KineticStressAndDensity) {
   dem::Snapshot one;
   test::add_particle(one, {0, 0, 0});
   one.velocity[0] = {1.0, 2.0, 0};
-  const Fields g = coarse_grain(one, Samples::of(std::vector<Point>{{0.3, 0.1, 0.2}}), opt);
+  const Fields g = coarse_grain(one, Samples::of(std::vector<Vec3>{{0.3, 0.1, 0.2}}), opt);
   // Alone, the particle is the stream: no velocity fluctuation.
   EXPECT_NEAR(g.kinetic[3], 0.0, 1e-15);
   // Two particles moving oppositely at one point: p = 0, sigma^k = sum m v v phi.
   test::add_particle(one, {0.5, 0, 0});
   one.velocity[1] = {-1.0, -2.0, 0};
-  const Fields h = coarse_grain(one, Samples::of(std::vector<Point>{{0.25, 0, 0}}), opt);
+  const Fields h = coarse_grain(one, Samples::of(std::vector<Vec3>{{0.25, 0, 0}}), opt);
   const Kernel k = make_kernel(1, 3);
   EXPECT_NEAR(h.kinetic[3], 2 * 2.0 * point_weight(k, {0.25, 0, 0}), 1e-14);
 }

@@ -86,7 +86,7 @@ TEST_F(CgCommand, WritesTheRunDirectoryContract) {
   ASSERT_EQ(rows.size(), base.grid.size());
   const Fields res = response(base.final_state, base.initial);
   for (std::size_t k = 0; k < rows.size(); k += 97) {
-    const Point p = lattice_of(base.grid).point(k);
+    const Vec3 p = lattice_of(base.grid).point(k);
     EXPECT_NEAR(rows[k][0], p[0], 1e-9);
     EXPECT_NEAR(rows[k][1], p[1], 1e-9);
     for (int c = 0; c < 6; ++c) EXPECT_NEAR(rows[k][3 + c], res.stress(k)[c], 1e-9 * (1 + std::abs(res.stress(k)[c])));
@@ -152,7 +152,7 @@ TEST_F(CgCommand, WritesTheRunDirectoryContract) {
 
 // Arbitrary points and a 3D box: the same numbers as the module at those points.
 TEST_F(CgCommand, PointListsAndBoxes) {
-  const std::vector<Point> pts = {{0, 0, 0}, {0.3, -1.2, 2.5}, {4.9, 4.9, 9.0}, {-2.0, 1.0, 5.5}};
+  const std::vector<Vec3> pts = {{0, 0, 0}, {0.3, -1.2, 2.5}, {4.9, 4.9, 9.0}, {-2.0, 1.0, 5.5}};
   {
     std::ofstream f(dir / "pts.csv");
     f << "x,y,z\n";

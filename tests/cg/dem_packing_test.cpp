@@ -225,8 +225,8 @@ TEST(SettledPacking, MomentumBalanceWithWeightLoadAndWalls) {
   for (const dem::Snapshot* s : {&r.result.initial, &r.result.final_state}) {
     const bool loaded = s == &r.result.final_state;
     double worst = 0, scale = 0;
-    for (const Point c : {Point{0.2, 0.3, 1.3}, Point{-0.6, 0.1, 2.2}, Point{0.0, 0.0, d.top_height - 0.3},
-                          Point{0.9, -1.1, 0.6}}) {
+    for (const Vec3 c : {Vec3{0.2, 0.3, 1.3}, Vec3{-0.6, 0.1, 2.2}, Vec3{0.0, 0.0, d.top_height - 0.3},
+                          Vec3{0.9, -1.1, 0.6}}) {
       const Lattice L = box_lattice({c[0] - h, c[1] - h, c[2] - h}, {c[0] + h, c[1] + h, c[2] + h}, h);
       const Fields f = coarse_grain(*s, Samples::of(L), opt);
       const auto div = divergence_at_centre(f, h);

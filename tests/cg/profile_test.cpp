@@ -17,7 +17,7 @@ TEST(Profile, GaussianPeakAndWidth) {
     std::size_t k = 0;
     for (int j = 0; j < g.nv; ++j)
       for (int i = 0; i < g.nu; ++i, ++k) {
-        const Point p = g.point(i, j);
+        const Vec3 p = g.point(i, j);
         v[k] = std::exp(-(p[0] * p[0] + p[1] * p[1]) / (s * s));
       }
     const RadialProfile prof = radial_profile(g, v, 0.1);
@@ -36,7 +36,7 @@ TEST(Profile, RingUsesTheOuterCrossingAndFlatMapsHaveNoWidth) {
   std::size_t k = 0;
   for (int j = 0; j < g.nv; ++j)
     for (int i = 0; i < g.nu; ++i, ++k) {
-      const Point p = g.point(i, j);
+      const Vec3 p = g.point(i, j);
       const double r = std::hypot(p[0], p[1]);
       ring[k] = std::exp(-(r - 3.0) * (r - 3.0));
     }

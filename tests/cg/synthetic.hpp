@@ -9,7 +9,7 @@
 
 namespace cvd::cg::test {
 
-using dem::Vec3;
+using cvd::Vec3;
 
 inline void add_particle(dem::Snapshot& s, const Vec3& x) {
   s.position.push_back(x);

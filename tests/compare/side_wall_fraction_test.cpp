@@ -29,7 +29,7 @@
 
 namespace {
 using cvd::cg::test::add_particle;
-using cvd::dem::Vec3;
+using cvd::Vec3;
 
 struct Rows {
   cvd::dem::Snapshot snap;

@@ -25,31 +25,31 @@
 #include "dem/static/network_stiffness.hpp"
 
 using namespace cvd::dem;
-using stiffness::V3;
+using cvd::Vec3;
 
 namespace {
 
 constexpr double kn = 1e5, kt = 0.5e5, mu = 0.5;
 
 struct Cluster {
-  std::vector<V3> x;
+  std::vector<Vec3> x;
   std::vector<double> radius;
   std::vector<std::pair<long, long>> touching;
   long size() const { return static_cast<long>(x.size()); }
 };
 
-double norm(const V3& v) { return std::sqrt(stiffness::dot(v, v)); }
+double norm(const Vec3& v) { return std::sqrt(stiffness::dot(v, v)); }
 
 // The point at distances d[0..2] from c[0..2] on the side of the plane of c
 // away from `away` (trilateration); false when the distances do not meet.
-bool trilaterate(const V3 c[3], const double d[3], const V3& away, V3& out) {
-  const V3 e21 = stiffness::sub(c[1], c[0]), e31 = stiffness::sub(c[2], c[0]);
+bool trilaterate(const Vec3 c[3], const double d[3], const Vec3& away, Vec3& out) {
+  const Vec3 e21 = stiffness::sub(c[1], c[0]), e31 = stiffness::sub(c[2], c[0]);
   const double b = norm(e21);
-  const V3 ex = stiffness::scale(1 / b, e21);
+  const Vec3 ex = stiffness::scale(1 / b, e21);
   const double i = stiffness::dot(ex, e31);
-  const V3 ey0 = stiffness::sub(e31, stiffness::scale(i, ex));
+  const Vec3 ey0 = stiffness::sub(e31, stiffness::scale(i, ex));
   const double j = norm(ey0);
-  const V3 ey = stiffness::scale(1 / j, ey0), ez = stiffness::cross(ex, ey);
+  const Vec3 ey = stiffness::scale(1 / j, ey0), ez = stiffness::cross(ex, ey);
   const double px = (d[0] * d[0] - d[1] * d[1] + b * b) / (2 * b);
   const double py = (d[0] * d[0] - d[2] * d[2] + i * i + j * j) / (2 * j) - i / j * px;
   const double pz2 = d[0] * d[0] - px * px - py * py;
@@ -82,13 +82,13 @@ Cluster build_cluster(int count, unsigned seed, Overlap delta) {
     long t[3];
     for (long& v : t) v = pick(rng) % n;
     if (t[0] == t[1] || t[0] == t[2] || t[1] == t[2]) continue;
-    const V3 centres[3] = {c.x[t[0]], c.x[t[1]], c.x[t[2]]};
+    const Vec3 centres[3] = {c.x[t[0]], c.x[t[1]], c.x[t[2]]};
     const long bar = static_cast<long>(c.touching.size());
     const double d[3] = {c.radius[t[0]] + r - delta(bar), c.radius[t[1]] + r - delta(bar + 1),
                          c.radius[t[2]] + r - delta(bar + 2)};
-    V3 centroid{0, 0, 0};
+    Vec3 centroid{0, 0, 0};
     for (const auto& p : c.x) centroid = stiffness::add(centroid, stiffness::scale(1.0 / n, p));
-    V3 y;
+    Vec3 y;
     if (!trilaterate(centres, d, centroid, y)) continue;
     bool clear = true;
     for (long q = 0; q < n; ++q)
@@ -110,7 +110,7 @@ std::vector<NetworkContact> contacts_of(const Cluster& c, double tangential_stif
   std::normal_distribution<double> g;
   std::vector<NetworkContact> out;
   for (const auto& [j, i] : c.touching) {
-    const V3 branch = stiffness::sub(c.x[i], c.x[j]);
+    const Vec3 branch = stiffness::sub(c.x[i], c.x[j]);
     NetworkContact nc;
     nc.i = i;
     nc.j = j;
@@ -120,7 +120,7 @@ std::vector<NetworkContact> contacts_of(const Cluster& c, double tangential_stif
     s.ri = c.radius[i];
     s.rj = c.radius[j];
     s.f_normal = shear > 0 ? kn * (s.ri + s.rj - s.r) : 0.0;  // unstressed: exactly 0
-    const V3 t = stiffness::project(s.n, V3{g(rng), g(rng), g(rng)});
+    const Vec3 t = stiffness::project(s.n, Vec3{g(rng), g(rng), g(rng)});
     s.f_tangential = stiffness::scale(shear * mu * s.f_normal / norm(t), t);
     s.kn = kn;
     s.kt = tangential_stiffness;
@@ -130,8 +130,8 @@ std::vector<NetworkContact> contacts_of(const Cluster& c, double tangential_stif
   return out;
 }
 
-V3 centroid(const Cluster& c) {
-  V3 m{0, 0, 0};
+Vec3 centroid(const Cluster& c) {
+  Vec3 m{0, 0, 0};
   for (const auto& p : c.x) m = stiffness::add(m, stiffness::scale(1.0 / c.size(), p));
   return m;
 }
@@ -140,11 +140,11 @@ V3 centroid(const Cluster& c) {
 // through the centroid with every spin equal to the body's.
 Eigen::VectorXd rigid_mode(const Cluster& c, int mode) {
   Eigen::VectorXd u = Eigen::VectorXd::Zero(6 * c.size());
-  V3 e{0, 0, 0};
+  Vec3 e{0, 0, 0};
   e[mode % 3] = 1;
-  const V3 o = centroid(c);
+  const Vec3 o = centroid(c);
   for (long p = 0; p < c.size(); ++p) {
-    const V3 t = mode < 3 ? e : stiffness::cross(e, stiffness::sub(c.x[p], o));
+    const Vec3 t = mode < 3 ? e : stiffness::cross(e, stiffness::sub(c.x[p], o));
     for (int a = 0; a < 3; ++a) {
       u[6 * p + a] = t[a];
       if (mode >= 3) u[6 * p + 3 + a] = e[a];
@@ -264,10 +264,10 @@ TEST(ClusterNullSpace, OverlapsBreakObjectivityAtOrderDeltaOverD) {
     const auto contacts = contacts_of(c, kt, 0.8, 5);
     const Eigen::MatrixXd k(network_stiffness(c.size(), contacts));
     // Standing loads per particle.
-    std::vector<V3> f(c.size(), V3{0, 0, 0}), t(c.size(), V3{0, 0, 0});
+    std::vector<Vec3> f(c.size(), Vec3{0, 0, 0}), t(c.size(), Vec3{0, 0, 0});
     for (const auto& nc : contacts) {
-      const V3 fi = stiffness::add(stiffness::scale(nc.state.f_normal, nc.state.n), nc.state.f_tangential);
-      const V3 lever = stiffness::cross(nc.state.n, nc.state.f_tangential);
+      const Vec3 fi = stiffness::add(stiffness::scale(nc.state.f_normal, nc.state.n), nc.state.f_tangential);
+      const Vec3 lever = stiffness::cross(nc.state.n, nc.state.f_tangential);
       f[nc.i] = stiffness::add(f[nc.i], fi);
       f[nc.j] = stiffness::sub(f[nc.j], fi);
       t[nc.i] = stiffness::sub(t[nc.i], stiffness::scale(nc.state.ri, lever));
@@ -280,18 +280,18 @@ TEST(ClusterNullSpace, OverlapsBreakObjectivityAtOrderDeltaOverD) {
         translation = std::max(translation, ku.cwiseAbs().maxCoeff());
         continue;
       }
-      V3 e{0, 0, 0};
+      Vec3 e{0, 0, 0};
       e[mode % 3] = 1;
       Eigen::VectorXd objective(6 * c.size()), nu = Eigen::VectorXd::Zero(6 * c.size());
       for (long p = 0; p < c.size(); ++p) {
-        const V3 df = stiffness::cross(e, f[p]), dt = stiffness::cross(e, t[p]);
+        const Vec3 df = stiffness::cross(e, f[p]), dt = stiffness::cross(e, t[p]);
         for (int a = 0; a < 3; ++a) objective[6 * p + a] = df[a], objective[6 * p + 3 + a] = dt[a];
       }
       for (const auto& nc : contacts) {
         const auto& s = nc.state;
-        const V3 v = stiffness::sub(stiffness::scale(kt * (s.ri + s.rj - s.r), stiffness::cross(e, s.n)),
+        const Vec3 v = stiffness::sub(stiffness::scale(kt * (s.ri + s.rj - s.r), stiffness::cross(e, s.n)),
                                     stiffness::scale(stiffness::dot(e, s.n), stiffness::cross(s.n, s.f_tangential)));
-        const V3 lever = stiffness::cross(s.n, v);
+        const Vec3 lever = stiffness::cross(s.n, v);
         for (int a = 0; a < 3; ++a) {
           nu[6 * nc.i + a] += v[a];
           nu[6 * nc.j + a] -= v[a];

@@ -11,12 +11,12 @@
 #include "dem/static/contact_stiffness.hpp"
 
 using namespace cvd::dem;
-using stiffness::V3;
+using cvd::Vec3;
 
 namespace {
 
 struct Body {
-  V3 x, v{0, 0, 0}, w{0, 0, 0};
+  Vec3 x, v{0, 0, 0}, w{0, 0, 0};
   double radius = 0.5, mass = 1.0;
 };
 
@@ -45,7 +45,7 @@ stiffness::Increment kernel_wall(const Body& i, double* shear, double mu) {
   return {{r.fx, r.fy, r.fz}, {-i.radius * r.tor1, -i.radius * r.tor2, -i.radius * r.tor3}, {0, 0, 0}};
 }
 
-double max_abs(const V3& a) { return std::max({std::fabs(a[0]), std::fabs(a[1]), std::fabs(a[2])}); }
+double max_abs(const Vec3& a) { return std::max({std::fabs(a[0]), std::fabs(a[1]), std::fabs(a[2])}); }
 
 // Moves unknown k (0-2 u_i, 3-5 th_i, 6-8 u_j, 9-11 th_j) by h, as one step of the integrator.
 void move(Body& i, Body& j, int k, double h) {
@@ -59,7 +59,7 @@ void move(Body& i, Body& j, int k, double h) {
   }
 }
 
-stiffness::ContactState standing(const stiffness::Increment& f0, const V3& branch, double ri,
+stiffness::ContactState standing(const stiffness::Increment& f0, const Vec3& branch, double ri,
                                  double rj, bool wall) {
   stiffness::ContactState c;
   const double r = std::sqrt(stiffness::dot(branch, branch));
@@ -81,7 +81,7 @@ TEST(ContactStiffness, StickingPairMatchesFiniteDifferencesOfTheKernel) {
   std::mt19937 rng(7);
   std::normal_distribution<double> g;
   for (int trial = 0; trial < 5; ++trial) {
-    V3 n{g(rng), g(rng), g(rng)};
+    Vec3 n{g(rng), g(rng), g(rng)};
     n = stiffness::scale(1 / std::sqrt(stiffness::dot(n, n)), n);
     Body i, j;
     i.radius = 0.5, j.radius = 0.5 + 0.05 * trial;
@@ -89,7 +89,7 @@ TEST(ContactStiffness, StickingPairMatchesFiniteDifferencesOfTheKernel) {
     const double r = i.radius + j.radius - 0.004;
     i.x = stiffness::add(j.x, stiffness::scale(r, n));
     // A standing shear history well inside the Coulomb cone (mu = 1).
-    const V3 s0 = stiffness::scale(1e-3, stiffness::project(n, V3{g(rng), g(rng), g(rng)}));
+    const Vec3 s0 = stiffness::scale(1e-3, stiffness::project(n, Vec3{g(rng), g(rng), g(rng)}));
     double shear[3] = {s0[0], s0[1], s0[2]};
     Body i0 = i, j0 = j;
     double probe[3] = {s0[0], s0[1], s0[2]};
@@ -105,7 +105,7 @@ TEST(ContactStiffness, StickingPairMatchesFiniteDifferencesOfTheKernel) {
       move(im, jm, k, -h);
       double sp[3] = {shear[0], shear[1], shear[2]}, sm[3] = {shear[0], shear[1], shear[2]};
       const auto fp = kernel_pair(ip, jp, sp, 1.0), fm = kernel_pair(im, jm, sm, 1.0);
-      V3 u[4] = {};
+      Vec3 u[4] = {};
       u[k / 3][k % 3] = 1.0;
       const auto lin = stiffness::increment(c, u[0], u[1], u[2], u[3]);
       const double scale = 1e5;  // k_n: the size of the largest entries
@@ -135,7 +135,7 @@ TEST(ContactStiffness, GeometricTermsAreResolvedByTheCheck) {
 TEST(ContactStiffness, StickingWallContactMatchesFiniteDifferences) {
   Body i;
   i.x = {0.3, -0.1, 0.497};
-  const V3 s0{4e-4, -2e-4, 0};
+  const Vec3 s0{4e-4, -2e-4, 0};
   double probe[3] = {s0[0], s0[1], s0[2]};
   const auto f0 = kernel_wall(i, probe, 1.0);
   const auto c = standing(f0, {0, 0, i.x[2]}, i.radius, 0.0, true);
@@ -148,7 +148,7 @@ TEST(ContactStiffness, StickingWallContactMatchesFiniteDifferences) {
     move(im, dm, k, -h);
     double sp[3] = {s0[0], s0[1], s0[2]}, sm[3] = {s0[0], s0[1], s0[2]};
     const auto fp = kernel_wall(ip, sp, 1.0), fm = kernel_wall(im, sm, 1.0);
-    V3 u[4] = {};
+    Vec3 u[4] = {};
     u[k / 3][k % 3] = 1.0;
     const auto lin = stiffness::increment(c, u[0], u[1], u[2], u[3]);
     for (int a = 0; a < 3; ++a) {
@@ -175,7 +175,7 @@ TEST(ContactStiffness, FrictionlessAndSlidingContactsKeepOnlyTheNormalPart) {
     move(im, jm, k, -h);
     double sp[3] = {0, 0, 0}, sm[3] = {0, 0, 0};
     const auto fp = kernel_pair(ip, jp, sp, 0.0), fm = kernel_pair(im, jm, sm, 0.0);
-    V3 u[4] = {};
+    Vec3 u[4] = {};
     u[k / 3][k % 3] = 1.0;
     const auto lin = stiffness::increment(c, u[0], u[1], u[2], u[3]);
     for (int a = 0; a < 3; ++a)
@@ -187,9 +187,9 @@ TEST(ContactStiffness, RigidMotionsOfAnUnstressedContactCostNothing) {
   // Two spheres just touching: a rigid translation or rotation of the pair
   // changes neither force nor torques (the null space of a free cluster).
   stiffness::ContactState c{{0.6, 0.0, 0.8}, 1.0, 0.0, {0, 0, 0}, 0.5, 0.5, 1e5, 1e5, false};
-  const V3 xi{0.3, 0.0, 0.4}, xj{-0.3, 0.0, -0.4};  // centres about the origin
+  const Vec3 xi{0.3, 0.0, 0.4}, xj{-0.3, 0.0, -0.4};  // centres about the origin
   for (int a = 0; a < 3; ++a) {
-    V3 e{0, 0, 0};
+    Vec3 e{0, 0, 0};
     e[a] = 1;
     const auto t = stiffness::increment(c, e, {0, 0, 0}, e, {0, 0, 0});
     EXPECT_LT(max_abs(t.force_i) + max_abs(t.torque_i) + max_abs(t.torque_j), 1e-9);
@@ -200,7 +200,7 @@ TEST(ContactStiffness, RigidMotionsOfAnUnstressedContactCostNothing) {
   // the contact distances: a rigid rotation then shears the contact by
   // delta w x n, a documented O(delta/d) departure from objectivity.
   c.r = 0.99;
-  const V3 yi{0.297, 0.0, 0.396}, yj{-0.297, 0.0, -0.396};
+  const Vec3 yi{0.297, 0.0, 0.396}, yj{-0.297, 0.0, -0.396};
   const auto r = stiffness::increment(c, stiffness::cross({0, 1, 0}, yi), {0, 1, 0},
                                       stiffness::cross({0, 1, 0}, yj), {0, 1, 0});
   EXPECT_NEAR(max_abs(r.force_i), 1e5 * 0.01 * 0.8, 1e-6);  // |delta (e x n)|_max = 0.01 * 0.8

@@ -15,6 +15,8 @@
 #include "dem/static/linear_response.hpp"
 #include "dem/static/near_contacts.hpp"
 
+using cvd::Vec3;
+
 using namespace cvd::dem;
 
 namespace {

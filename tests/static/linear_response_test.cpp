@@ -12,6 +12,8 @@
 #include "dem/protocol.hpp"
 #include "dem/static/linear_response.hpp"
 
+using cvd::Vec3;
+
 using namespace cvd::dem;
 
 namespace {

@@ -18,6 +18,8 @@
 #include "dem/static/fire.hpp"
 #include "dem/static/minimiser.hpp"
 
+using cvd::Vec3;
+
 using namespace cvd::dem;
 
 namespace {

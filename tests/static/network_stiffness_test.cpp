@@ -37,7 +37,7 @@
 #include "dem/static/network_stiffness.hpp"
 
 using namespace cvd::dem;
-using stiffness::V3;
+using cvd::Vec3;
 
 namespace {
 
@@ -56,16 +56,16 @@ struct Packing {
   double min_overlap = INFINITY;
 };
 
-V3 unit(const V3& v) { return stiffness::scale(1.0 / std::sqrt(stiffness::dot(v, v)), v); }
+Vec3 unit(const Vec3& v) { return stiffness::scale(1.0 / std::sqrt(stiffness::dot(v, v)), v); }
 
 // The standing state of one contact from the DEM kernel's force on i at rest
 // (a setup evaluation: the history is neither advanced nor projected).
-stiffness::ContactState standing(const law::Params& lp, const V3& branch, double ri, double rj,
+stiffness::ContactState standing(const law::Params& lp, const Vec3& branch, double ri, double rj,
                                  double meff, const double* shear, bool wall) {
   const law::Geometry g = law::make_geometry(branch[0], branch[1], branch[2]);
   double s[3] = {shear[0], shear[1], shear[2]};
   const law::Result r = law::evaluate(lp, g, ri + rj, meff, 0, 0, 0, 0, 0, 0, s, false);
-  const V3 f{r.fx, r.fy, r.fz};
+  const Vec3 f{r.fx, r.fy, r.fz};
   stiffness::ContactState c;
   c.n = unit(branch);
   c.r = g.r;
@@ -85,7 +85,7 @@ stiffness::ContactState standing(const law::Params& lp, const V3& branch, double
 template <class PairSlides, class WallSlides>
 void collect_contacts(Packing& k, PairSlides pair_slides, WallSlides wall_slides) {
   const PairList& pl = k.nl.pairs();
-  const auto pr = [&](long i) { return V3{k.p.x[i], k.p.y[i], k.p.z[i]}; };
+  const auto pr = [&](long i) { return Vec3{k.p.x[i], k.p.y[i], k.p.z[i]}; };
   const auto add = [&](NetworkContact nc, bool slides, double overlap) {
     if (slides) nc.state.slip = unit(stiffness::scale(-1.0, nc.state.f_tangential));
     k.contacts.push_back(nc);
@@ -95,7 +95,7 @@ void collect_contacts(Packing& k, PairSlides pair_slides, WallSlides wall_slides
   for (int i = 0; i < k.n; ++i)
     for (int e = pl.offset[i]; e < pl.offset[i + 1]; ++e) {
       const int j = pl.j[e];
-      const V3 d = stiffness::sub(pr(i), pr(j));
+      const Vec3 d = stiffness::sub(pr(i), pr(j));
       const double overlap = k.p.radius[i] + k.p.radius[j] - std::sqrt(stiffness::dot(d, d));
       if (overlap <= 0) continue;
       add({standing(k.ff.pair, d, k.p.radius[i], k.p.radius[j], law::effective_mass(k.p.mass[i], k.p.mass[j]),
@@ -152,18 +152,18 @@ Packing make_packing() {
   // Histories: a random tangential direction at a random fraction of the
   // cone; the chosen sliding contacts at 1.5 times the cone, for the setup
   // call to cap. The two sliding contacts share no particle.
-  const auto history = [&](const V3& n, double fn, double fraction, double* s) {
-    const V3 t = unit(stiffness::project(n, V3{g(rng), g(rng), g(rng)}));
-    const V3 v = stiffness::scale(fraction * mu * fn / kt, t);
+  const auto history = [&](const Vec3& n, double fn, double fraction, double* s) {
+    const Vec3 t = unit(stiffness::project(n, Vec3{g(rng), g(rng), g(rng)}));
+    const Vec3 v = stiffness::scale(fraction * mu * fn / kt, t);
     s[0] = v[0], s[1] = v[1], s[2] = v[2];
   };
   PairList& pl = k.nl.pairs();
-  const auto pr = [&](long i) { return V3{k.p.x[i], k.p.y[i], k.p.z[i]}; };
+  const auto pr = [&](long i) { return Vec3{k.p.x[i], k.p.y[i], k.p.z[i]}; };
   int sliding_pair_i = -1, sliding_pair_j = -1;
   for (int i = 0; i < k.n; ++i)
     for (int e = pl.offset[i]; e < pl.offset[i + 1]; ++e) {
       const int j = pl.j[e];
-      const V3 d = stiffness::sub(pr(i), pr(j));
+      const Vec3 d = stiffness::sub(pr(i), pr(j));
       const double overlap = k.p.radius[i] + k.p.radius[j] - std::sqrt(stiffness::dot(d, d));
       if (overlap <= 0) continue;
       EXPECT_GT(overlap, 1e-3);
@@ -269,7 +269,7 @@ struct SlideSide {
 };
 SlideSide slide_side(const NetworkContact& nc, long dof) {
   const auto& c = nc.state;
-  V3 du{0, 0, 0}, spin{0, 0, 0};
+  Vec3 du{0, 0, 0}, spin{0, 0, 0};
   const int a = static_cast<int>(dof % 6);
   const long p = dof / 6;
   const double sign = p == nc.i ? 1.0 : -1.0;
@@ -278,7 +278,7 @@ SlideSide slide_side(const NetworkContact& nc, long dof) {
     du[a] = sign;
   else
     spin[a - 3] = radius;
-  const V3 ds = stiffness::sub(stiffness::project(c.n, du), stiffness::cross(spin, c.n));
+  const Vec3 ds = stiffness::sub(stiffness::project(c.n, du), stiffness::cross(spin, c.n));
   SlideSide s;
   s.dfn = -c.kn * stiffness::dot(c.n, du);
   s.drive = c.kt * stiffness::dot(ds, c.slip) - mu * s.dfn;
@@ -290,8 +290,8 @@ SlideSide slide_side(const NetworkContact& nc, long dof) {
 // it grows by mu dF_n along F_t (force on i), with the matching torques.
 void add_cap_coupling(const NetworkContact& nc, double dfn, Eigen::VectorXd& df) {
   const auto& c = nc.state;
-  const V3 f = stiffness::scale(mu * dfn, unit(c.f_tangential));
-  const V3 lever = stiffness::cross(c.n, f);
+  const Vec3 f = stiffness::scale(mu * dfn, unit(c.f_tangential));
+  const Vec3 lever = stiffness::cross(c.n, f);
   for (int a = 0; a < 3; ++a) {
     df[6 * nc.i + a] += f[a];
     df[6 * nc.i + 3 + a] -= c.ri * lever[a];

@@ -7,6 +7,7 @@
 #include "app/budget.hpp"
 #include "app/command_registry.hpp"
 #include "app/scene.hpp"
+#include "app/warnings.hpp"
 #include "dem/derived.hpp"
 
 namespace cvd::app {
@@ -50,7 +51,7 @@ bool registered = register_command(
        sub.add_option("scene", *path, "Scene file (TOML)")->required();
        return [path] {
          const Scene scene = parse_scene_file(*path);
-         for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+         print_warnings(scene.warnings);
          std::cout << resolved_scene_toml(scene) << "\n";
          print_derived(scene);
          return 0;

@@ -27,6 +27,7 @@
 #include "app/errors.hpp"
 #include "app/run_directory.hpp"
 #include "app/scene.hpp"
+#include "app/warnings.hpp"
 #include "common/write_failure.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/dem_output.hpp"
@@ -288,7 +289,7 @@ dem::StageResult settle_and_load_reporting(dem::Engine& engine, const dem::DemCo
 int run_dem(const std::string& scene_path, const std::string& out_dir, int threads_arg, bool keep_settled,
             const std::string& settled_from) {
   const Scene scene = parse_scene_file(scene_path);
-  for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+  print_warnings(scene.warnings);
   const dem::DemConfig& c = scene.dem;
   const std::string resolved = resolved_scene_toml(scene);
   const std::uint64_t hash = scene_hash(scene);  // recorded in the snapshots and summary.json

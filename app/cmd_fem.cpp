@@ -16,6 +16,7 @@
 #include "app/fem_box_scene.hpp"
 #include "app/run_directory.hpp"
 #include "app/scene.hpp"
+#include "app/warnings.hpp"
 #include "build_info.hpp"
 #include "compare/run_dir_io.hpp"
 #include "dem/cg/grid.hpp"
@@ -131,9 +132,8 @@ int run_fem(const std::string& scene_path, const std::string& out_dir) {
   notes.progress = [terminal](const std::string& m) {
     if (terminal) std::cerr << "fem: " << m << "\n";
   };
-  notes.warning = [](const std::string& w) { std::cerr << "warning: " << w << "\n"; };
-  if (rank == 0)
-    for (const auto& w : scene.warnings) notes.warning(w);
+  notes.warning = print_warning;
+  if (rank == 0) print_warnings(scene.warnings);
 
   FemStageDirectory dir(out_dir, scene, rank);
   fem::BoxStageResult result = run_stage(scene, fem_stage_request(scene), dir.path, notes);

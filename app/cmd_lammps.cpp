@@ -12,6 +12,7 @@
 #include "app/command_registry.hpp"
 #include "app/errors.hpp"
 #include "app/scene.hpp"
+#include "app/warnings.hpp"
 #include "dem/lammps_deck.hpp"
 #include "dem/packing.hpp"
 
@@ -45,7 +46,7 @@ bool registered = register_command(
            ->check(output_directory());
        return [scene_path, out, steps] {
          const Scene scene = parse_scene_file(*scene_path);
-         for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+         print_warnings(scene.warnings);
          dem::LammpsDeckOptions o;
          o.kind = *steps > 0 ? dem::LammpsDeckOptions::Kind::steps : dem::LammpsDeckOptions::Kind::protocol;
          o.steps = *steps;

@@ -20,6 +20,7 @@
 #include "app/errors.hpp"
 #include "app/mpi_launch.hpp"
 #include "app/run_directory.hpp"
+#include "app/warnings.hpp"
 #include "compare/run_dir_io.hpp"
 #include "process/child_process.hpp"
 
@@ -219,7 +220,7 @@ bool registered = register_command(
        sub.add_flag("--fit", *fit, "Also fit isotropic and cubic constants in the box (cvd fit: many FEM solves)");
        return [scene, out, np, no_variants, fit] {
          const Scene s = parse_scene_file(*scene);
-         for (const auto& w : s.warnings) std::cerr << "warning: " << w << "\n";
+         print_warnings(s.warnings);
          const std::string dir = out->empty() ? "run_" + s.name : *out;
          PipelineOptions options;
          options.fem_ranks = fem_ranks_for(*np);

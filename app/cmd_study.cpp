@@ -43,6 +43,7 @@
 #include "app/study_cost.hpp"
 #include "app/study_validity.hpp"
 #include "app/toml_section.hpp"
+#include "app/warnings.hpp"
 #include "build_info.hpp"
 #include "compare/metrics.hpp"
 #include "compare/run_dir_io.hpp"
@@ -442,10 +443,6 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
   fmt::print("{}\n", (dir / "study.html").string());
 }
 
-void print_warnings(const Study& study) {
-  for (const auto& w : study.runs.front().scene.warnings) std::cerr << "warning: " << w << "\n";
-}
-
 // A list of studies (app/study_validity.hpp): every listed study parsed
 // before anything runs, each then run (or listed, with --dry-run) into
 // DIR/<stem> as `cvd study <stem>.toml -o DIR/<stem>` would, and the
@@ -458,7 +455,7 @@ int run_study_list(const StudyList& list, const std::string& out, int np, bool d
     DryRunTotals all;
     all.seconds = study_page_seconds;  // the validity page
     for (std::size_t k = 0; k < studies.size(); ++k) {
-      print_warnings(studies[k]);
+      print_warnings(studies[k].runs.front().scene.warnings);
       const DryRunTotals t = dry_run_study(studies[k], dir / list.studies[k].stem);
       all.runs += t.runs, all.kept += t.kept, all.seconds += t.seconds;
     }
@@ -468,7 +465,7 @@ int run_study_list(const StudyList& list, const std::string& out, int np, bool d
     return 0;
   }
   for (std::size_t k = 0; k < studies.size(); ++k) {
-    print_warnings(studies[k]);
+    print_warnings(studies[k].runs.front().scene.warnings);
     fmt::print("studies: {} ({} of {})\n", list.studies[k].file, k + 1, studies.size());
     std::cout.flush();
     run_study(studies[k], list.studies[k].file, dir / list.studies[k].stem, np, false);
@@ -520,12 +517,12 @@ bool registered = register_command(
            return run_study_list(*list, *out, *np, *dry_run);
          }
          const Study study = parse_study(*file);
-         print_warnings(study);
+         print_warnings(study.runs.front().scene.warnings);
          if (!lammps->empty() || !collect->empty())
            for (const StudyRun& r : study.runs)
              if (r.scene.dem.protocol.route != dem::Route::dynamics) {
-               std::cerr << "warning: the LAMMPS decks run the dynamics protocol; dem.route = "
-                         << route_name(r.scene.dem.protocol.route) << " is cvd's alone\n";
+               print_warning(std::string("the LAMMPS decks run the dynamics protocol; dem.route = ") +
+                             route_name(r.scene.dem.protocol.route) + " is cvd's alone");
                break;
              }
          if (!lammps->empty()) {

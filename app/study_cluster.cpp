@@ -31,7 +31,7 @@ void write_script(const fs::path& path, const std::string& text) {
 // rank), skipping runs already done, stopping at the first that fails.
 std::string loop_script(const std::string& study_name, int ranks) {
   const std::string lmp = std::string(build::lammps).empty() ? "lmp" : build::lammps;
-  const std::string mpiexec = std::string(build::mpiexec).empty() ? "mpirun" : build::mpiexec;
+  const std::string mpiexec = build::mpiexec;  // FindMPI's launcher (CMakeLists.txt refuses a build without one)
   // The flags the FEM stages get (OpenMPI's launcher refuses more ranks
   // than cores, and root, unless told), the root one only when the script
   // runs as root.

@@ -23,7 +23,7 @@ target_include_directories(cvd_compare PUBLIC ${CVD_INCLUDE_ROOT})
 # FFTW (Debian's libfftw3-dev) for the kernel average's convolution (compare/kernel_convolution.hpp).
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 target_link_libraries(cvd_compare PUBLIC cvd_common Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt cvd_warnings
-                      PkgConfig::FFTW3)
+                      PkgConfig::FFTW3 Boost::headers)
 
 # The report script, embedded in the binary (compare/report_script.hpp).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report.py CVD_REPORT_SCRIPT)

@@ -381,15 +381,9 @@ Tracked settled_contact(long source, long i, long j, int wall, const Vec3& force
   return t;
 }
 
-}  // namespace
-
-LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const std::vector<Vec3>& load,
-                               const LinearOptions& options) {
-  const long n = static_cast<long>(s.size());
-  if (static_cast<long>(load.size()) != n) throw std::invalid_argument("linear_response: load size");
-  if (options.load_steps < 1) throw std::invalid_argument("linear_response: load_steps < 1");
-  LinearResponse out;
-
+// The settled network: every contact of the snapshot, pairs then walls, in
+// the snapshot's order, with its standing force and status.
+std::vector<Tracked> settled_network(const Snapshot& s, const DemConfig& config) {
   std::vector<Tracked> tracked;
   for (std::size_t k = 0; k < s.contacts.size(); ++k) {
     const auto& c = s.contacts[k];
@@ -401,112 +395,49 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const
     tracked.push_back(settled_contact(static_cast<long>(k), c.i, -1, c.wall, c.force, c.branch, s.radius[c.i], 0.0,
                                       config.wall[c.wall], c.sliding));
   }
-  for (const auto& t : tracked) (t.status == Status::stuck && t.kt > 0 ? out.sticking : out.sliding) += 1;
-  out.settled_contacts = static_cast<long>(s.contacts.size());
-  out.settled_wall_contacts = static_cast<long>(s.wall_contacts.size());
+  return tracked;
+}
 
-  // The active set (docs/static_routes.md: contacts that open, close from gaps, reach the
-  // Coulomb limit). The settled network holds contacts of every strength,
-  // down to overlaps of 1e-11 d carrying 1e-6 mg, far less than the force
-  // changes a 0.01 mg load brings (the 7 x 7 x 14 box, mu = 1: the plain
-  // linear answer puts top-layer contacts into tension or 10x beyond mu F_n);
-  // and pairs a few 1e-6 d apart close under 1 mg (the frictionless 7 box:
-  // 9.3e-2 off dynamics without them).
-  double total_load = 0;
-  for (const auto& f : load) total_load += norm(f);
-  ActiveSet set(n, std::move(tracked), options, total_load, out);
-
-  // Near contacts, watched once the first solve tells how far things move.
-  double done = 0, step = 1.0 / options.load_steps;  // of the load, along the path
-  double near_gap = options.near_gap;
-  bool near_added = !options.active_set || !options.near_contacts;
-  const auto add_near = [&](double max_gap) {
-    const NearContacts near = near_contacts(s, config, max_gap);
-    for (const auto& c : near.pairs) {
-      Tracked t;
-      t.i = c.i;
-      t.j = c.j;
-      t.ri = s.radius[c.i];
-      t.rj = s.radius[c.j];
-      t.kn = config.contact.kn;
-      t.mu = config.contact.mu;
-      t.kt = t.mu > 0 ? config.contact.kt : 0.0;
-      t.branch = sub(s.position[c.i], s.position[c.j]);
-      t.overlap = -c.gap;
-      set.watch(t);
-    }
-    for (const auto& c : near.walls) {
-      Tracked t;
-      t.i = c.i;
-      t.wall = c.wall;
-      t.ri = s.radius[c.i];
-      const auto& law = config.wall[c.wall];
-      t.kn = law.kn;
-      t.mu = law.mu;
-      t.kt = t.mu > 0 ? law.kt : 0.0;
-      t.branch = c.branch;
-      t.overlap = -c.gap;
-      set.watch(t);
-    }
-    out.candidates += static_cast<long>(near.pairs.size() + near.walls.size());
-  };
-  set.before_accept = [&](const std::vector<double>& u) {
-    if (near_added) return false;
-    near_added = true;
-    if (near_gap <= 0) {
-      double umax = 0;
-      for (long p = 0; p < n; ++p) umax = std::max(umax, std::hypot(u[6 * p], u[6 * p + 1], u[6 * p + 2]));
-      // Twice the largest displacement bounds any relative approach; the
-      // later increments move about as far again each.
-      near_gap = 4 * umax / step;
-    }
-    add_near(near_gap);
-    return true;
-  };
-
-  out.displacement.assign(n, Vec3{0, 0, 0});
-  out.rotation.assign(n, Vec3{0, 0, 0});
-  std::vector<double> u;
-  try {
-    // The quasi-static path: `load_steps` equal increments, each halved
-    // while its active set does not settle.
-    int halvings = 0;
-    while (done < 1 - 1e-12) {
-      step = std::min(step, 1 - done);
-      std::vector<Vec3> part(load.size());
-      for (std::size_t p = 0; p < load.size(); ++p) part[p] = scale(step, load[p]);
-      if (!set.increment(part, u)) {
-        if (halvings == options.max_halvings || out.active_set_rounds >= options.max_solves) {
-          out.active_set_converged = false;
-          break;
-        }
-        ++halvings;
-        step *= 0.5;
-        continue;
-      }
-      ++out.increments;
-      done += step;
-      for (long p = 0; p < n; ++p)
-        for (int a = 0; a < 3; ++a) {
-          out.displacement[p][a] += u[6 * p + a];
-          out.rotation[p][a] += u[6 * p + 3 + a];
-        }
-    }
-  } catch (const std::runtime_error& e) {
-    throw std::runtime_error(std::string("linear response: ") + e.what() + "; use the dynamics route");
+// The open gaps up to `max_gap` (near_contacts), as contacts to watch: open,
+// with the law of their pair or wall; pairs then walls.
+std::vector<Tracked> near_network(const Snapshot& s, const DemConfig& config, double max_gap) {
+  const NearContacts near = near_contacts(s, config, max_gap);
+  std::vector<Tracked> out;
+  for (const auto& c : near.pairs) {
+    Tracked t;
+    t.i = c.i;
+    t.j = c.j;
+    t.ri = s.radius[c.i];
+    t.rj = s.radius[c.j];
+    t.kn = config.contact.kn;
+    t.mu = config.contact.mu;
+    t.kt = t.mu > 0 ? config.contact.kt : 0.0;
+    t.branch = sub(s.position[c.i], s.position[c.j]);
+    t.overlap = -c.gap;
+    out.push_back(t);
   }
-  if (out.active_set_converged && options.active_set && options.near_contacts && options.near_gap <= 0) {
-    double umax = 0;
-    for (const auto& d : out.displacement) umax = std::max(umax, norm(d));
-    if (2 * umax > near_gap) {
-      // Moved further than the watched gaps: once more with wider ones.
-      LinearOptions wider = options;
-      wider.near_gap = 4 * umax;
-      return linear_response(s, config, load, wider);
-    }
+  for (const auto& c : near.walls) {
+    Tracked t;
+    t.i = c.i;
+    t.wall = c.wall;
+    t.ri = s.radius[c.i];
+    const auto& law = config.wall[c.wall];
+    t.kn = law.kn;
+    t.mu = law.mu;
+    t.kt = t.mu > 0 ? law.kt : 0.0;
+    t.branch = c.branch;
+    t.overlap = -c.gap;
+    out.push_back(t);
   }
+  return out;
+}
 
-  for (const Tracked& t : set.tracked()) {
+// The response's contacts: each closed one (and each settled one that
+// opened, with the force it lost) as the change of its force, the
+// snapshot's contacts first in their order (tracked holds them so); the
+// counts of those that opened, closed and slid.
+void record_contacts(const std::vector<Tracked>& tracked, const Snapshot& s, LinearResponse& out) {
+  for (const Tracked& t : tracked) {
     const bool closed = t.status != Status::open;
     const Vec3 force = closed ? add(scale(t.kn * t.overlap, t.n()), t.f_tangential) : zero;
     if (t.source < 0 && !closed) continue;
@@ -543,7 +474,109 @@ LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const
       out.wall_contacts.push_back(c);
     }
   }
-  // The snapshot's contacts first, in their order (tracked holds them so).
+}
+
+// The quasi-static path: `load_steps` equal increments of the load, each
+// halved while its active set does not settle (at most max_halvings times,
+// max_solves rounds in all), their displacements and rotations summed into
+// `out`. `step`, the increment's fraction of the load, is read by the watch
+// of near contacts (before_accept).
+void follow_load_path(ActiveSet& set, const std::vector<Vec3>& load, const LinearOptions& options, double& step,
+                      LinearResponse& out) {
+  const long n = static_cast<long>(load.size());
+  std::vector<double> u;
+  double done = 0;
+  int halvings = 0;
+  while (done < 1 - 1e-12) {
+    step = std::min(step, 1 - done);
+    std::vector<Vec3> part(load.size());
+    for (std::size_t p = 0; p < load.size(); ++p) part[p] = scale(step, load[p]);
+    if (!set.increment(part, u)) {
+      if (halvings == options.max_halvings || out.active_set_rounds >= options.max_solves) {
+        out.active_set_converged = false;
+        break;
+      }
+      ++halvings;
+      step *= 0.5;
+      continue;
+    }
+    ++out.increments;
+    done += step;
+    for (long p = 0; p < n; ++p)
+      for (int a = 0; a < 3; ++a) {
+        out.displacement[p][a] += u[6 * p + a];
+        out.rotation[p][a] += u[6 * p + 3 + a];
+      }
+  }
+}
+
+}  // namespace
+
+LinearResponse linear_response(const Snapshot& s, const DemConfig& config, const std::vector<Vec3>& load,
+                               const LinearOptions& options) {
+  const long n = static_cast<long>(s.size());
+  if (static_cast<long>(load.size()) != n) throw std::invalid_argument("linear_response: load size");
+  if (options.load_steps < 1) throw std::invalid_argument("linear_response: load_steps < 1");
+  LinearResponse out;
+
+  std::vector<Tracked> tracked = settled_network(s, config);
+  for (const auto& t : tracked) (t.status == Status::stuck && t.kt > 0 ? out.sticking : out.sliding) += 1;
+  out.settled_contacts = static_cast<long>(s.contacts.size());
+  out.settled_wall_contacts = static_cast<long>(s.wall_contacts.size());
+
+  // The active set (docs/static_routes.md: contacts that open, close from gaps, reach the
+  // Coulomb limit). The settled network holds contacts of every strength,
+  // down to overlaps of 1e-11 d carrying 1e-6 mg, far less than the force
+  // changes a 0.01 mg load brings (the 7 x 7 x 14 box, mu = 1: the plain
+  // linear answer puts top-layer contacts into tension or 10x beyond mu F_n);
+  // and pairs a few 1e-6 d apart close under 1 mg (the frictionless 7 box:
+  // 9.3e-2 off dynamics without them).
+  double total_load = 0;
+  for (const auto& f : load) total_load += norm(f);
+  ActiveSet set(n, std::move(tracked), options, total_load, out);
+
+  // Near contacts, watched once the first solve tells how far things move.
+  double step = 1.0 / options.load_steps;  // of the load, along the path
+  double near_gap = options.near_gap;
+  bool near_added = !options.active_set || !options.near_contacts;
+  const auto add_near = [&](double max_gap) {
+    const std::vector<Tracked> near = near_network(s, config, max_gap);
+    for (const Tracked& t : near) set.watch(t);
+    out.candidates += static_cast<long>(near.size());
+  };
+  set.before_accept = [&](const std::vector<double>& u) {
+    if (near_added) return false;
+    near_added = true;
+    if (near_gap <= 0) {
+      double umax = 0;
+      for (long p = 0; p < n; ++p) umax = std::max(umax, std::hypot(u[6 * p], u[6 * p + 1], u[6 * p + 2]));
+      // Twice the largest displacement bounds any relative approach; the
+      // later increments move about as far again each.
+      near_gap = 4 * umax / step;
+    }
+    add_near(near_gap);
+    return true;
+  };
+
+  out.displacement.assign(n, Vec3{0, 0, 0});
+  out.rotation.assign(n, Vec3{0, 0, 0});
+  try {
+    follow_load_path(set, load, options, step, out);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("linear response: ") + e.what() + "; use the dynamics route");
+  }
+  if (out.active_set_converged && options.active_set && options.near_contacts && options.near_gap <= 0) {
+    double umax = 0;
+    for (const auto& d : out.displacement) umax = std::max(umax, norm(d));
+    if (2 * umax > near_gap) {
+      // Moved further than the watched gaps: once more with wider ones.
+      LinearOptions wider = options;
+      wider.near_gap = 4 * umax;
+      return linear_response(s, config, load, wider);
+    }
+  }
+
+  record_contacts(set.tracked(), s, out);
   return out;
 }
 

@@ -18,7 +18,6 @@
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
-#include "app/fem_gmsh.hpp"
 #include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "compare/base_force_smoothing.hpp"
@@ -26,7 +25,10 @@
 #include "compare/run_dir_io.hpp"
 #include "dem/derived.hpp"
 #include "app/fem_box_scene.hpp"
+#include "build_info.hpp"
 #include "fem/box_problem.hpp"
+#include "fem/box_stage.hpp"
+#include "fem/gmsh_mesh.hpp"
 #include "fem/materials.hpp"
 #include "fem/mpi_session.hpp"
 
@@ -39,7 +41,7 @@ using nlohmann::json;
 // Where the DEM was measured and what a candidate must reproduce there.
 struct FitData {
   compare::ScalarMap base_points;          // the DEM base-force map's points
-  std::vector<fem::Vec3> slice_points;     // DEM particle centres near y = 0, outside 1 d of the load
+  std::vector<Vec3> slice_points;     // DEM particle centres near y = 0, outside 1 d of the load
   compare::FitTarget target;
   compare::PlaneKernel kernel;
 };
@@ -92,7 +94,13 @@ class FitBox {
     } catch (const fem::MaterialError& e) {
       throw SceneError(scene.source, 0, "fem.material", e.what());
     }
-    if (problem_.mesh.source == fem::MeshSource::gmsh) make_gmsh_mesh(problem_, msh, 0);
+    if (problem_.mesh.source == fem::MeshSource::gmsh) {
+      try {
+        fem::make_gmsh_mesh(problem_, build::gmsh, 0);
+      } catch (const fem::GmshError& e) {
+        throw RunFailure(e.what());
+      }
+    }
   }
 
   // One candidate solid: its base reactions smoothed with the DEM base-force
@@ -124,7 +132,7 @@ class FitBox {
     for (const fem::BaseTraction& n : nodes) forces.push_back(n.force_z);
     compare::FitResponse r;
     r.base = smoothing_->apply(forces);
-    for (const fem::Vec3& u : box_->displacement_at(data_.slice_points)) {
+    for (const Vec3& u : box_->displacement_at(data_.slice_points)) {
       r.displacement.push_back(u[0]);
       r.displacement.push_back(u[2]);
     }

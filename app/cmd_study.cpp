@@ -43,6 +43,7 @@
 #include <sstream>
 
 #include "app/build_version.hpp"
+#include "app/chart_script.hpp"
 #include "app/command_registry.hpp"
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
@@ -51,6 +52,7 @@
 #include "app/study_cost.hpp"
 #include "app/study_validity.hpp"
 #include "app/toml_section.hpp"
+#include "app/warnings.hpp"
 #include "build_info.hpp"
 #include "compare/ensemble.hpp"
 #include "compare/metrics.hpp"
@@ -365,15 +367,8 @@ nlohmann::json run_seconds(const compare::RunRecord& run) { return run.timings_s
 
 // The page: DIR/study.html from DIR/study.json (compare/study_report.py, embedded).
 int run_study_page(const fs::path& dir) {
-  const fs::path script = dir / ".study_report.py";
-  {
-    std::ofstream f(script);
-    f << compare::study_script;
-    if (!f) throw RunFailure("study: cannot write " + script.string());
-  }
-  const int rc = run_python(script.string(), dir.string(), (dir / "study.html").string());
-  fs::remove(script);
-  return rc;
+  const ChartScript script(dir / ".study_report", "study_report.py", compare::study_script);
+  return script.run(dir.string(), (dir / "study.html").string());
 }
 
 // The runs already made (or to be made, in a dry run) in this invocation,
@@ -472,8 +467,6 @@ void print_estimate_note() {
       dem_particle_steps_per_second, dem_settle_steps, dem_response_steps, dem_static_seconds_per_particle);
 }
 
-// Runs (or keeps) every run of the study into DIR, or with `collected`
-// reads the LAMMPS dumps there, then writes DIR/study.json and DIR/study.html.
 // The ensembles of a seeded study (docs/scenes.md, "Seed ensembles"): per
 // swept value its runs' metrics as mean, sd and standard error
 // (compare/ensemble.hpp), and the mean DEM profile written beside its runs
@@ -508,20 +501,19 @@ nlohmann::json ensembles_of(const Study& study, const fs::path& dir, const nlohm
   return out;
 }
 
-void run_study(const Study& study, const std::string& file, const fs::path& dir, int np, bool collected,
-               RunsByScene& done) {
-  // Every run's dumps are checked before any is read: a missing one
-  // leaves nothing written.
-  if (collected)
-    for (const StudyRun& r : study.runs) check_lammps_run(dir / run_dir_name(study.key, r), r.scene);
-  fs::create_directories(dir);
+// Every run of the study into DIR: run, or kept when DIR holds it already
+// (keep_run), or made of hard links to a run of the same scene another row
+// made (`done`), or with `collected` made from the LAMMPS dumps there.
+// Returns the run directories in the study's order; `reused_from` gets, by
+// run, the run it reuses.
+std::vector<std::string> run_every_run(const Study& study, const fs::path& dir, int np, bool collected,
+                                       RunsByScene& done, std::map<std::size_t, std::string>& reused_from) {
   std::vector<std::string> runs;
   // A force sweep settles once: the force does not enter the settle, so
   // every later run starts from the first run's settled state (cvd dem
   // --settled-from, bit for bit the state it would settle to itself).
   const bool share_settle = study.key == "load.force";
   std::string settled_from;
-  std::map<std::size_t, std::string> reused_from;  // by run: the run it reuses ("" for none)
   // The study's first run that solved its FEM stages (a kept or reused run
   // may hold stages scaled from another study's run, which are no source).
   std::string fem_source;
@@ -585,6 +577,15 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
     note_fem_source(run_dir);
     runs.push_back(run_dir);
   }
+  return runs;
+}
+
+// DIR/study.json: the runs' metrics, verdicts, seconds and DEM profiles (a
+// force sweep's linear regime, a seeded study's ensembles), read back from
+// their compare/metrics.json.
+nlohmann::json study_summary(const Study& study, const std::string& file, const fs::path& dir,
+                             const std::vector<std::string>& runs,
+                             const std::map<std::size_t, std::string>& reused_from, bool collected) {
   nlohmann::json summary;
   if (study.key == "load.force") {
     summary = force_sweep_summary(runs, study.tolerance);
@@ -627,14 +628,25 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
   summary["study_file"] = file;
   summary["route"] = route_name(collected ? dem::Route::dynamics : study.runs.front().scene.dem.protocol.route);
   summary["dem_source"] = collected ? "LAMMPS" : "cvd";
+  return summary;
+}
+
+// Runs (or keeps) every run of the study into DIR, or with `collected`
+// reads the LAMMPS dumps there, then writes DIR/study.json and DIR/study.html.
+void run_study(const Study& study, const std::string& file, const fs::path& dir, int np, bool collected,
+               RunsByScene& done) {
+  // Every run's dumps are checked before any is read: a missing one
+  // leaves nothing written.
+  if (collected)
+    for (const StudyRun& r : study.runs) check_lammps_run(dir / run_dir_name(study.key, r), r.scene);
+  fs::create_directories(dir);
+  std::map<std::size_t, std::string> reused_from;  // by run: the run it reuses ("" for none)
+  const std::vector<std::string> runs = run_every_run(study, dir, np, collected, done, reused_from);
+  const nlohmann::json summary = study_summary(study, file, dir, runs, reused_from, collected);
   compare::write_text_atomically((dir / "study.json").string(), summary.dump(2) + "\n");
   const int rc = run_study_page(dir);
   if (rc != 0) throw RunFailure(fmt::format("study: the chart script failed ({})", process::describe_wait_status(rc)));
   fmt::print("{}\n", (dir / "study.html").string());
-}
-
-void print_warnings(const Study& study) {
-  for (const auto& w : study.runs.front().scene.warnings) std::cerr << "warning: " << w << "\n";
 }
 
 // A list of studies (app/study_validity.hpp): every listed study parsed
@@ -650,7 +662,7 @@ int run_study_list(const StudyList& list, const std::string& out, int np, bool d
     DryRunTotals all;
     all.seconds = study_page_seconds;  // the validity page
     for (std::size_t k = 0; k < studies.size(); ++k) {
-      print_warnings(studies[k]);
+      print_warnings(studies[k].runs.front().scene.warnings);
       const DryRunTotals t = dry_run_study(studies[k], dir / list.studies[k].stem, done);
       all.runs += t.runs, all.kept += t.kept, all.reused += t.reused, all.seconds += t.seconds;
     }
@@ -660,7 +672,7 @@ int run_study_list(const StudyList& list, const std::string& out, int np, bool d
     return 0;
   }
   for (std::size_t k = 0; k < studies.size(); ++k) {
-    print_warnings(studies[k]);
+    print_warnings(studies[k].runs.front().scene.warnings);
     fmt::print("studies: {} ({} of {})\n", list.studies[k].file, k + 1, studies.size());
     std::cout.flush();
     run_study(studies[k], list.studies[k].file, dir / list.studies[k].stem, np, false, done);
@@ -712,12 +724,12 @@ bool registered = register_command(
            return run_study_list(*list, *out, *np, *dry_run);
          }
          const Study study = parse_study(*file);
-         print_warnings(study);
+         print_warnings(study.runs.front().scene.warnings);
          if (!lammps->empty() || !collect->empty())
            for (const StudyRun& r : study.runs)
              if (r.scene.dem.protocol.route != dem::Route::dynamics) {
-               std::cerr << "warning: the LAMMPS decks run the dynamics protocol; dem.route = "
-                         << route_name(r.scene.dem.protocol.route) << " is cvd's alone\n";
+               print_warning(std::string("the LAMMPS decks run the dynamics protocol; dem.route = ") +
+                             route_name(r.scene.dem.protocol.route) + " is cvd's alone");
                break;
              }
          if (!lammps->empty()) {

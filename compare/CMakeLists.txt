@@ -25,8 +25,8 @@ target_include_directories(cvd_compare PUBLIC ${CVD_INCLUDE_ROOT})
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 # OpenMP shares an expensive reference's radial-table nodes and a base map's points among threads
 # (compare/radial_table.cpp, compare/base_force_smoothing.cpp).
-target_link_libraries(cvd_compare PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt cvd_warnings
-                      PkgConfig::FFTW3 OpenMP::OpenMP_CXX)
+target_link_libraries(cvd_compare PUBLIC cvd_common Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt cvd_warnings
+                      PkgConfig::FFTW3 Boost::headers OpenMP::OpenMP_CXX)
 
 # The report script, embedded in the binary (compare/report_script.hpp).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report.py CVD_REPORT_SCRIPT)
@@ -42,6 +42,17 @@ configure_file(study_script.hpp.in ${PROJECT_BINARY_DIR}/generated/study_script.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/validity_report.py CVD_VALIDITY_SCRIPT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validity_report.py)
 configure_file(validity_script.hpp.in ${PROJECT_BINARY_DIR}/generated/validity_script.hpp @ONLY)
+
+# The reader package the three scripts import (python/cvd_io, the user's
+# package), embedded beside them (compare/python_package.hpp). Listed by
+# name: a file missing from the package is a configure error.
+foreach(_module __init__ run snapshot tables)
+  string(TOUPPER ${_module} _name)
+  string(REPLACE "__" "" _name ${_name})
+  file(READ ${PROJECT_SOURCE_DIR}/python/cvd_io/${_module}.py CVD_IO_${_name})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/cvd_io/${_module}.py)
+endforeach()
+configure_file(python_package.hpp.in ${PROJECT_BINARY_DIR}/generated/python_package.hpp @ONLY)
 
 # The built-in demo scene of `cvd demo`, from scenes/demo.toml (one source).
 file(READ ${PROJECT_SOURCE_DIR}/scenes/demo.toml CVD_DEMO_SCENE)

@@ -24,6 +24,7 @@ target_link_libraries(cvd_fem_model PRIVATE cvd_warnings)
 
 add_library(cvd_fem STATIC
   box_problem.cpp
+  box_stage.cpp
   gmsh_mesh.cpp
   output.cpp
   mpi_session.cpp
@@ -48,6 +49,6 @@ target_include_directories(cvd_fem SYSTEM PRIVATE ${CVD_DEAL_II_INCLUDES})
 # deal.II's release library with its Trilinos, p4est and TBB link interface.
 # The kernel average's FFT convolution and depth nodes are the comparison's
 # (cvd_compare, compare/kernel_convolution.hpp).
-target_link_libraries(cvd_fem PUBLIC cvd_fem_model cvd_dem MPI::MPI_CXX PRIVATE cvd_process ${DEAL_II_TARGET_RELEASE}
+target_link_libraries(cvd_fem PUBLIC cvd_common cvd_fem_model cvd_dem MPI::MPI_CXX PRIVATE cvd_process ${DEAL_II_TARGET_RELEASE}
                       cvd_cg cvd_compare fmt::fmt
                       nlohmann_json::nlohmann_json cvd_warnings)

@@ -5,6 +5,7 @@ add_executable(cvd_dem_tests
   size_dispersity_test.cpp
   engine_test.cpp
   lammps_compare_test.cpp
+  lammps_polydisperse_settle_test.cpp
   lammps_dump_test.cpp
   checkpoint_test.cpp
   run_directory_test.cpp

@@ -11,7 +11,7 @@
 // any order, so the trajectories are the same bits until some particle
 // touches three others; from then on they differ in the last bit, and in a
 // disordered packing, whose settle rearranges contacts, that difference
-// grows by about a factor e every 150 to 300 steps.
+// grows by about a factor e every 250 to 350 steps.
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
@@ -148,7 +148,8 @@ Difference compare(const Particles& p, const DumpTable& t, const std::vector<int
 // both codes:
 //  - no particle touches three others during the fall, and the two
 //    trajectories are the same bits (positions, velocities, spins, forces,
-//    torques of every particle) at least until one does;
+//    torques of every particle) at least until one does (checked every 50
+//    steps up to then, every step after);
 //  - at the first step where they differ, only particles touching three or
 //    more others differ, by a few units in the last place of their forces,
 //    and the positions are still the same bits (the step's drift used the
@@ -194,12 +195,13 @@ void compare_settle(const char* law, double mu, std::int64_t horizon) {
   ASSERT_GT(first_frame, 0) << "the trajectories should part within " << horizon << " steps";
   EXPECT_GE(first_frame, three);
 
-  // Step by step over the 50 steps before that frame: the first step that differs.
+  // Step by step from the first particle touching three others (before it
+  // every sum has at most two terms) to that frame: the first step that differs.
   const auto fine_dir = fresh_dir(std::string("poly_settle_fine_") + law);
-  write_deck_with_dumps(fine_dir, c, p0, first_frame, 1, first_frame - coarse + 1, "fine");
+  write_deck_with_dumps(fine_dir, c, p0, first_frame, 1, three, "fine");
   ASSERT_EQ(run_lammps(fine_dir), 0) << "lmp failed in " << fine_dir;
   std::vector<std::int64_t> steps;
-  for (std::int64_t s = first_frame - coarse + 1; s <= first_frame; ++s) steps.push_back(s);
+  for (std::int64_t s = three; s <= first_frame; ++s) steps.push_back(s);
   const auto fine = cvd_states(c, p0, steps);
   std::int64_t first = 0;
   for (std::size_t k = 0; k < steps.size() && first == 0; ++k) {

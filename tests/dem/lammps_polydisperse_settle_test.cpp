@@ -27,6 +27,8 @@
 #include "app/scene.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/engine.hpp"
+#include "dem/forces.hpp"
+#include "dem/integrator.hpp"
 #include "dem/lammps_deck.hpp"
 #include "dem/lammps_dump.hpp"
 #include "dem/packing.hpp"
@@ -113,6 +115,8 @@ struct Difference {
   int differing = 0;        // particles with some quantity not the same bits
   int differing_with_fewer_than_three = 0;
   std::string first;  // the first quantity that differs: "id column cvd lammps"
+  std::vector<int> particles;                        // indices of those that differ
+  std::vector<std::array<double, 3>> lammps_force;   // LAMMPS' force on each of them
 };
 
 Difference compare(const Particles& p, const DumpTable& t, const std::vector<int>& contacts) {
@@ -137,11 +141,72 @@ Difference compare(const Particles& p, const DumpTable& t, const std::vector<int
     }
     if (!same) {
       ++d.differing;
+      d.particles.push_back(static_cast<int>(i));
+      d.lammps_force.push_back({t.rows[r][t.col("fx")], t.rows[r][t.col("fy")], t.rows[r][t.col("fz")]});
       if (contacts[i] < 3) ++d.differing_with_fewer_than_three;
     }
   }
   d.force_relative = fmax > 0 ? dfmax / fmax : dfmax;
   return d;
+}
+
+// Particle k's force in the force call of step `step`, rebuilt from its
+// contact forces (law::pair_contact on cvd's state after that step's drift,
+// each the same bits in both codes) summed in cvd's order (its own pairs
+// with higher-numbered particles ascending, then its shares of the pairs of
+// lower-numbered ones, dem/pair_kernel.hpp), and in every order of the same
+// terms; each sum then takes the walls and gravity as both codes add them.
+struct ForceSums {
+  std::array<double, 3> cvd_order{};
+  std::vector<std::array<double, 3>> every_order;
+  int terms = 0;
+};
+
+ForceSums force_in_every_order(const DemConfig& c, const Particles& p0, std::int64_t step, int k) {
+  Engine e(c, p0, 1);
+  e.setup();
+  e.run(step - 1);
+  const ForceField ff = e.force_field();
+  Particles q = e.particles();
+  NeighbourList nl = e.neighbours();
+  initial_integrate(q, e.dt(), 1);
+  if (nl.needs_rebuild(q)) nl.build(q, ff.planes);
+  std::vector<std::array<double, 3>> terms;  // own pairs, then shares: cvd's order
+  std::vector<std::array<double, 3>> shares;
+  const PairList& pl = nl.pairs();
+  for (int i = 0; i < static_cast<int>(q.size()); ++i)
+    for (int n = pl.offset[i]; n < pl.offset[i + 1]; ++n) {
+      const int j = pl.j[n];
+      if (i != k && j != k) continue;
+      law::Vec s{pl.shear[3 * n], pl.shear[3 * n + 1], pl.shear[3 * n + 2]};
+      const law::Result r = law::pair_contact<law::Scalar, true>(
+          ff.pair, q.x[i] - q.x[j], q.y[i] - q.y[j], q.z[i] - q.z[j], q.radius[i], q.radius[j],
+          law::effective_mass(q.mass[i], q.mass[j]),
+          {q.vx[i] - q.vx[j], q.vy[i] - q.vy[j], q.vz[i] - q.vz[j]}, {q.wx[i], q.wy[i], q.wz[i]},
+          {q.wx[j], q.wy[j], q.wz[j]}, s);
+      if (!r.touching) continue;
+      if (i == k) terms.push_back({r.fx, r.fy, r.fz});
+      else shares.push_back({-r.fx, -r.fy, -r.fz});  // f - F is f + (-F), exactly
+    }
+  terms.insert(terms.end(), shares.begin(), shares.end());
+  auto total = [&](const std::vector<int>& order) {
+    Particles r = q;
+    NeighbourList walls = nl;
+    double f[3] = {0, 0, 0};
+    for (int t : order)
+      for (int a = 0; a < 3; ++a) f[a] += terms[static_cast<std::size_t>(t)][a];
+    r.fx[k] = f[0], r.fy[k] = f[1], r.fz[k] = f[2];
+    body_forces(r, walls, ff, true, k);
+    return std::array<double, 3>{r.fx[k], r.fy[k], r.fz[k]};
+  };
+  ForceSums sums;
+  sums.terms = static_cast<int>(terms.size());
+  std::vector<int> order(terms.size());
+  for (std::size_t t = 0; t < order.size(); ++t) order[t] = static_cast<int>(t);
+  sums.cvd_order = total(order);
+  do sums.every_order.push_back(total(order));
+  while (std::next_permutation(order.begin(), order.end()));
+  return sums;
 }
 
 // The fall and settle of the expanded polydisperse lattice, H steps in
@@ -152,8 +217,10 @@ Difference compare(const Particles& p, const DumpTable& t, const std::vector<int
 //    steps up to then, every step after);
 //  - at the first step where they differ, only particles touching three or
 //    more others differ, by a few units in the last place of their forces,
-//    and the positions are still the same bits (the step's drift used the
-//    previous step's forces): the order of the sum, not a formula;
+//    LAMMPS' force on each is its contact forces (the same bits in both
+//    codes) summed in another order than cvd's, and the positions are still
+//    the same bits (the step's drift used the previous step's forces): the
+//    order of the sum, not a formula;
 //  - over the H steps they agree within the tolerance of the monodisperse
 //    settles (1e-8 d).
 void compare_settle(const char* law, double mu, std::int64_t horizon) {
@@ -223,6 +290,18 @@ void compare_settle(const char* law, double mu, std::int64_t horizon) {
     EXPECT_EQ(df.differing_with_fewer_than_three, 0);
     EXPECT_EQ(df.position, 0.0);
     EXPECT_LT(df.force_relative, 1e-15);
+    // The same contact forces in another order give LAMMPS' force.
+    for (std::size_t n = 0; n < df.particles.size(); ++n) {
+      const int i = df.particles[n];
+      const ForceSums sums = force_in_every_order(c, p0, first, i);
+      const std::array<double, 3> cvd{fine[k].fx[i], fine[k].fy[i], fine[k].fz[i]};
+      EXPECT_EQ(sums.cvd_order, cvd) << "particle " << i + 1 << ": cvd's force rebuilt from its terms";
+      const bool found = std::find(sums.every_order.begin(), sums.every_order.end(),
+                                   df.lammps_force[n]) != sums.every_order.end();
+      std::printf("  particle %d: %d contact terms; LAMMPS' force is %s of their %zu orders\n", i + 1,
+                  sums.terms, found ? "one" : "none", sums.every_order.size());
+      EXPECT_TRUE(found) << "particle " << i + 1 << ": LAMMPS' force should be the same terms summed in another order";
+    }
   }
   EXPECT_GT(first, 0);
   std::printf("%s, mu %g: largest |dx| over %lld steps %.3g d\n", law, mu,

@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "dem/cg/row_interval.hpp"
 #include "dem/cg/samples.hpp"
 
 namespace cvd::cg::detail {
@@ -206,12 +207,19 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
       }
     }
     // Tiles: blocks about one kernel radius on a side, so that one tile's
-    // output stays in cache while its sources are added.
+    // output stays in cache while its sources are added; three radii along
+    // the rows where the tile still fits a core's L2 cache (256 KB or more
+    // on x86-64 CPUs since 2008): a tile cuts each source's rows, and
+    // longer rows cost less set-up per point.
     std::array<int, 3> width{}, nt_axis{};
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < 3; ++a)
       width[a] = L.n[a] > 1 ? std::max(1, static_cast<int>(std::lround(radius / step[a]))) : 1;
-      nt_axis[a] = (L.n[a] + width[a] - 1) / width[a];
+    {
+      constexpr double l2_bytes = 256 * 1024;
+      const double tile_bytes = 8.0 * nv * width[0] * width[1] * width[2];
+      if (3 * tile_bytes <= l2_bytes) width[0] = std::min(3 * width[0], std::max(1, L.n[0]));
     }
+    for (int a = 0; a < 3; ++a) nt_axis[a] = (L.n[a] + width[a] - 1) / width[a];
     const std::size_t tiles = static_cast<std::size_t>(nt_axis[0]) * nt_axis[1] * nt_axis[2];
     auto empty = [&](const std::array<int, 6>& bx) {
       return bx[0] > bx[1] || bx[2] > bx[3] || bx[4] > bx[5];
@@ -270,6 +278,7 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
         [[maybe_unused]] const auto row9 = make_row9();
 #endif
         const double reach2 = reach * reach;
+        const CapsuleRows capsule(L.axis[0], seg, radius);
         const double m0 = dot3(mid, unit[0]), m1 = dot3(mid, unit[1]), m2 = dot3(mid, unit[2]);
         for (int k = bx[4]; k <= bx[5]; ++k) {
           const double d2 = k * step[2] - m2, rest_k = reach2 - d2 * d2;
@@ -278,12 +287,19 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
             const double d1 = j * step[1] - m1, rest = rest_k - d1 * d1;
             if (rest <= 0) continue;
             const double half = std::sqrt(rest);
-            const int ilo = std::max(bx[0], static_cast<int>(std::ceil((m0 - half) / step[0])));
-            const int ihi = std::min(bx[1], static_cast<int>(std::floor((m0 + half) / step[0])));
+            int ilo = std::max(bx[0], static_cast<int>(std::ceil((m0 - half) / step[0])));
+            int ihi = std::min(bx[1], static_cast<int>(std::floor((m0 + half) / step[0])));
             if (ilo > ihi) continue;
             const Vec3 row{base[0] + j * L.axis[1][0] + k * L.axis[2][0],
                             base[1] + j * L.axis[1][1] + k * L.axis[2][1],
                             base[2] + j * L.axis[1][2] + k * L.axis[2][2]};
+            // Only the row's points within radius of the segment itself
+            // (a fifth of the bounding sphere's lie beyond, at weight 0).
+            double t_lo = ilo, t_hi = ihi;
+            if (!capsule.clip(row, t_lo, t_hi)) continue;
+            ilo = static_cast<int>(std::ceil(t_lo));
+            ihi = static_cast<int>(std::floor(t_hi));
+            if (ilo > ihi) continue;
             double* o = out.data() + (static_cast<std::size_t>(k) * n01 + static_cast<std::size_t>(j) * n0) * nv;
             const Vec3 first{row[0] + ilo * L.axis[0][0], row[1] + ilo * L.axis[0][1], row[2] + ilo * L.axis[0][2]};
             const int count = ihi - ilo + 1;

@@ -6,6 +6,7 @@ add_executable(cvd_cg_tests
   dem_packing_test.cpp
   profile_test.cpp
   stage_integrity_test.cpp
+  row_interval_test.cpp
 )
 target_include_directories(cvd_cg_tests PRIVATE ${CVD_INCLUDE_ROOT})
 target_link_libraries(cvd_cg_tests PRIVATE cvd_cg cvd_scene VTK::CommonCore VTK::CommonDataModel VTK::IOXML

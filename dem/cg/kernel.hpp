@@ -403,19 +403,25 @@ inline bool row_pass2_avx2(int count, double B0, double dB, double C0, double dC
     const __m256d B = _mm256_fmadd_pd(di, vdB, vB0);
     const __m256d C = _mm256_fmadd_pd(di, _mm256_fmadd_pd(di, vs2, vdC), vC0);
     const __m256d C1 = _mm256_add_pd(_mm256_fmadd_pd(two, B, C), vA);
-    const __m256d Cm = _mm256_sub_pd(C, vc2);
-    const __m256d disc = _mm256_fnmadd_pd(vA, Cm, _mm256_mul_pd(B, B));
-    const __m256d sq = _mm256_sqrt_pd(_mm256_max_pd(disc, zero));
-    const __m256d q = _mm256_xor_pd(_mm256_add_pd(B, _mm256_or_pd(sq, _mm256_and_pd(B, sign))), sign);
-    const __m256d r1 = _mm256_mul_pd(q, vinvA), r2 = _mm256_div_pd(Cm, q);
-    const __m256d rlo = _mm256_min_pd(r1, r2), rhi = _mm256_max_pd(r1, r2);
     const __m256d in0 = _mm256_cmp_pd(C, vc2, _CMP_LT_OQ), in1 = _mm256_cmp_pd(C1, vc2, _CMP_LT_OQ);
-    const __m256d sa = _mm256_blendv_pd(_mm256_max_pd(zero, rlo), zero, in0);
-    const __m256d sb = _mm256_blendv_pd(_mm256_min_pd(one, rhi), one, in1);
-    const __m256d crossing = _mm256_and_pd(
-        _mm256_and_pd(_mm256_cmp_pd(disc, zero, _CMP_GT_OQ), _mm256_cmp_pd(q, zero, _CMP_NEQ_OQ)),
-        _mm256_cmp_pd(sb, sa, _CMP_GT_OQ));
-    const __m256d hit = _mm256_and_pd(lanes, _mm256_or_pd(_mm256_and_pd(in0, in1), crossing));
+    __m256d sa = zero, sb = one, hit = lanes;
+    // Both ends inside the sphere in all four lanes (most points near a
+    // contact): the interval is [0, 1] and the roots are not needed; the
+    // general branch gives these lanes the same numbers.
+    if (_mm256_movemask_pd(_mm256_and_pd(lanes, _mm256_and_pd(in0, in1))) != 0xF) {
+      const __m256d Cm = _mm256_sub_pd(C, vc2);
+      const __m256d disc = _mm256_fnmadd_pd(vA, Cm, _mm256_mul_pd(B, B));
+      const __m256d sq = _mm256_sqrt_pd(_mm256_max_pd(disc, zero));
+      const __m256d q = _mm256_xor_pd(_mm256_add_pd(B, _mm256_or_pd(sq, _mm256_and_pd(B, sign))), sign);
+      const __m256d r1 = _mm256_mul_pd(q, vinvA), r2 = _mm256_div_pd(Cm, q);
+      const __m256d rlo = _mm256_min_pd(r1, r2), rhi = _mm256_max_pd(r1, r2);
+      sa = _mm256_blendv_pd(_mm256_max_pd(zero, rlo), zero, in0);
+      sb = _mm256_blendv_pd(_mm256_min_pd(one, rhi), one, in1);
+      const __m256d crossing = _mm256_and_pd(
+          _mm256_and_pd(_mm256_cmp_pd(disc, zero, _CMP_GT_OQ), _mm256_cmp_pd(q, zero, _CMP_NEQ_OQ)),
+          _mm256_cmp_pd(sb, sa, _CMP_GT_OQ));
+      hit = _mm256_and_pd(lanes, _mm256_or_pd(_mm256_and_pd(in0, in1), crossing));
+    }
     const __m256d ua = _mm256_mul_pd(_mm256_fmadd_pd(vA, sa, B), vscale);
     const __m256d ub = _mm256_mul_pd(_mm256_fmadd_pd(vA, sb, B), vscale);
     const __m256d aa = _mm256_andnot_pd(sign, ua), ab = _mm256_andnot_pd(sign, ub);

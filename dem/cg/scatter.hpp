@@ -264,7 +264,8 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
         }
         const Vec3 base{L.origin[0] - src.start[0], L.origin[1] - src.start[1], L.origin[2] - src.start[2]};
         // Every point within radius of the segment lies within radius + half
-        // its length of its midpoint: that sphere bounds each row's i range.
+        // its length of its midpoint: rows that miss that sphere are skipped
+        // before the exact (capsule) interval is computed.
         Vec3 mid{}, seg{};
         for (int c = 0; c < 3; ++c) mid[c] = 0.5 * (src.start[c] + src.end[c]) - L.origin[c], seg[c] = src.end[c] - src.start[c];
         const double reach = radius + 0.5 * std::sqrt(dot3(seg, seg));
@@ -279,26 +280,21 @@ void scatter(const Samples& samples, const std::vector<Src>& sources, double rad
 #endif
         const double reach2 = reach * reach;
         const CapsuleRows capsule(L.axis[0], seg, radius);
-        const double m0 = dot3(mid, unit[0]), m1 = dot3(mid, unit[1]), m2 = dot3(mid, unit[2]);
+        const double m1 = dot3(mid, unit[1]), m2 = dot3(mid, unit[2]);
         for (int k = bx[4]; k <= bx[5]; ++k) {
           const double d2 = k * step[2] - m2, rest_k = reach2 - d2 * d2;
           if (rest_k <= 0) continue;
           for (int j = bx[2]; j <= bx[3]; ++j) {
             const double d1 = j * step[1] - m1, rest = rest_k - d1 * d1;
             if (rest <= 0) continue;
-            const double half = std::sqrt(rest);
-            int ilo = std::max(bx[0], static_cast<int>(std::ceil((m0 - half) / step[0])));
-            int ihi = std::min(bx[1], static_cast<int>(std::floor((m0 + half) / step[0])));
-            if (ilo > ihi) continue;
             const Vec3 row{base[0] + j * L.axis[1][0] + k * L.axis[2][0],
                             base[1] + j * L.axis[1][1] + k * L.axis[2][1],
                             base[2] + j * L.axis[1][2] + k * L.axis[2][2]};
             // Only the row's points within radius of the segment itself
             // (a fifth of the bounding sphere's lie beyond, at weight 0).
-            double t_lo = ilo, t_hi = ihi;
+            double t_lo = bx[0], t_hi = bx[1];
             if (!capsule.clip(row, t_lo, t_hi)) continue;
-            ilo = static_cast<int>(std::ceil(t_lo));
-            ihi = static_cast<int>(std::floor(t_hi));
+            const int ilo = static_cast<int>(std::ceil(t_lo)), ihi = static_cast<int>(std::floor(t_hi));
             if (ilo > ihi) continue;
             double* o = out.data() + (static_cast<std::size_t>(k) * n01 + static_cast<std::size_t>(j) * n0) * nv;
             const Vec3 first{row[0] + ilo * L.axis[0][0], row[1] + ilo * L.axis[0][1], row[2] + ilo * L.axis[0][2]};

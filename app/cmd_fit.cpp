@@ -9,8 +9,10 @@
 
 #include <sys/resource.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <filesystem>
 #include <iostream>
@@ -73,9 +75,11 @@ FitData fit_data(const std::string& dir, const Scene& scene) {
 
 // The box every candidate is solved in: the scene's box, walls, load disc,
 // degree and graded mesh (gmsh on meshes/box.geo as the FEM stage makes it,
-// or deal.II's graded generator when the scene asks for it), in the
-// displacement formulation for every candidate, so that all candidates share
-// one discretisation and their misfits compare. The mesh, DoFs, constraints
+// or deal.II's graded generator when the scene asks for it), in one
+// formulation for every candidate, so that all candidates share one
+// discretisation and their misfits compare: the displacement formulation at
+// the scene's degree for the fit, the mixed one (Taylor-Hood Q2-Q1) for the
+// check of its answer (docs/comparison.md "Locking check"). The mesh, DoFs, constraints
 // and sparsity pattern are set up by the first solve; each later candidate
 // changes only the stiffness (ElasticBox::solve_with_stiffness, the AMG
 // reused while it pays). The base smoothing (reactions -> the DEM map's
@@ -83,10 +87,11 @@ FitData fit_data(const std::string& dir, const Scene& scene) {
 // only, so they are built once too.
 class FitBox {
  public:
-  FitBox(const Scene& scene, const FitData& data, const std::string& msh, bool reuse_amg)
+  FitBox(const Scene& scene, const FitData& data, const std::string& msh, bool reuse_amg,
+         fem::Formulation formulation = fem::Formulation::displacement)
       : data_(data), reuse_amg_(reuse_amg) {
     fem::FemConfig f = scene.fem;
-    f.formulation = fem::Formulation::displacement;
+    f.formulation = formulation;
     f.adaptive_cycles = 0;
     std::vector<std::string> warnings;
     try {
@@ -136,10 +141,14 @@ class FitBox {
       r.displacement.push_back(u[0]);
       r.displacement.push_back(u[2]);
     }
-    fmt::print("fit: solve {}: {} iterations ({}), {:.2f} s\n", solves_, c.iterations,
+    fmt::print("fit: {} solve {}: {} iterations ({}), {:.2f} s\n", box_->report().elements, solves_, c.iterations,
                c.preconditioner_reused ? "AMG reused" : "AMG built", c.solve_seconds);
     std::cout.flush();
     return r;
+  }
+
+  std::string elements() const {
+    return problem_.formulation == fem::Formulation::mixed ? "Q2-Q1" : fmt::format("Q{}", problem_.degree);
   }
 
   json describe() const {
@@ -148,7 +157,10 @@ class FitBox {
                                      m.source == fem::MeshSource::gmsh ? "gmsh (meshes/box.geo, the FEM stage's)"
                                                                        : "deal.II generator (graded)",
                                      m.element_size, m.load_element_size, m.vertical_element_size)},
-                {"formulation", fmt::format("displacement, Q{}, for every candidate", problem_.degree)},
+                {"formulation", problem_.formulation == fem::Formulation::mixed
+                                    ? std::string("mixed, Taylor-Hood Q2-Q1")
+                                    : fmt::format("displacement, Q{}, for every candidate", problem_.degree)},
+                {"elements", elements()},
                 {"solves", solves_}, {"amg_builds", fresh_amg_}, {"cg_iterations", iterations_},
                 {"solve_seconds", solve_seconds_}};
     if (box_) {
@@ -237,6 +249,63 @@ json fit_cubic(FitBox& box, const FitData& data) {
   return out;
 }
 
+// The fit's best solid of one kind solved once more in the mixed formulation
+// on the same mesh, and polished there when polish_solves > 1
+// (compare::check_discretisation, docs/comparison.md "Locking check").
+// `solid` maps the fit's ratios to a unit-scale stiffness.
+json check_in_mixed(FitBox& mixed, const FitData& data, const char* kind, const std::vector<double>& fitted,
+                    const json& fit, const std::vector<std::array<double, 2>>& ranges,
+                    const std::function<fem::Voigt(const std::vector<double>&)>& solid,
+                    const std::function<bool(const std::vector<double>&)>& admissible,
+                    const std::vector<std::string>& names, int polish_solves, const std::string& fit_elements,
+                    std::vector<double>& base_map) {
+  fmt::print("fit: {} best re-solved in the mixed formulation{} ...\n", kind,
+             polish_solves > 1 ? fmt::format(" and polished (at most {} solves)", polish_solves) : "");
+  std::cout.flush();
+  compare::ScaledMisfit in_fit;
+  in_fit.misfit = fit["misfit"].get<double>();
+  in_fit.base = fit["base_misfit"].get<double>();
+  in_fit.displacement = fit["displacement_misfit"].get<double>();
+  // Each solve's base map kept, so that the reported solid's is written without solving it again.
+  std::vector<std::pair<std::vector<double>, std::vector<double>>> maps;
+  const compare::DiscretisationCheck c = compare::check_discretisation(
+      [&](const std::vector<double>& q) {
+        compare::FitResponse r = mixed.respond(solid(q));
+        maps.emplace_back(q, r.base);
+        return r;
+      },
+      data.target, fitted, in_fit, ranges, admissible, polish_solves);
+  for (const auto& [q, b] : maps)
+    if (q == c.polished) base_map = b;
+  json out = misfit_json(c.checked);
+  out["scale"] = c.checked.scale;
+  out["misfit_in_fit"] = c.in_fit.misfit;
+  out["misfit_allowance"] = c.misfit_allowance;
+  out["solves"] = c.solves;
+  out["discretisation_limited"] = c.discretisation_limited;
+  std::string text = fmt::format("misfit {} {:.3g}, mixed {:.3g}", fit_elements, c.in_fit.misfit, c.checked.misfit);
+  if (polish_solves > 1) {
+    json polish = misfit_json(c.at_polished);
+    polish["scale"] = c.at_polished.scale;
+    for (std::size_t i = 0; i < names.size(); ++i) polish[names[i]] = c.polished[i];
+    polish["optimiser_status"] = c.optimiser_status;
+    polish["solve_budget"] = polish_solves;
+    out["polished"] = polish;
+    std::string ratios;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      ratios += fmt::format("{}{} = {:.4g}", i ? ", " : "", names[i], c.polished[i]);
+    text += fmt::format("; polished in the mixed formulation: {}, misfit {:.3g}", ratios, c.at_polished.misfit);
+  }
+  text += c.discretisation_limited
+              ? fmt::format(": the fitted constants are discretisation-limited (the misfit moves by more than the "
+                            "fit's +10 % flatness band, {:.2g}{})",
+                            c.misfit_allowance, polish_solves > 1 ? ", or the polished ratios leave its ranges" : "")
+              : fmt::format(": within the fit's +10 % flatness band ({:.2g})", c.misfit_allowance);
+  out["text"] = text;
+  fmt::print("fit: {} {}\n", kind, text);
+  return out;
+}
+
 // The command: the run's DEM maps as the target, the fits, fit/summary.json.
 // Peak resident memory of this process so far [MB] (Linux: ru_maxrss in KiB).
 double peak_memory_mb() {
@@ -245,7 +314,7 @@ double peak_memory_mb() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 
-int run_fit(const std::string& dir, bool cubic, bool reuse_amg) {
+int run_fit(const std::string& dir, bool cubic, bool reuse_amg, bool check, int polish_solves) {
   const auto start = std::chrono::steady_clock::now();
   const fs::path scene_path = fs::path(dir) / "scene.resolved.toml";
   if (!fs::exists(scene_path)) throw UsageError(scene_path.string() + ": missing (not a run directory?)");
@@ -272,12 +341,50 @@ int run_fit(const std::string& dir, bool cubic, bool reuse_amg) {
         "the FEM stage would solve it in the mixed formulation",
         fem::mixed_above_poisson_ratio);
   if (cubic) out["cubic"] = fit_cubic(box, data);
+  // The fitted solids' base-force maps (the FEM reactions smoothed with the
+  // DEM map's kernel on its points): the fit's best solved once more for its map.
+  const fem::Voigt iso_solid = fem::cubic_voigt(fem::isotropic_constants(1, out["isotropic"]["nu"].get<double>()));
+  const fem::Voigt cubic_solid =
+      cubic ? fem::cubic_voigt({1, out["cubic"]["C12_over_C11"].get<double>(), out["cubic"]["C44_over_C11"].get<double>()})
+            : fem::Voigt{};
+  std::vector<std::string> map_columns{"x", "y", "isotropic"};
+  std::vector<std::vector<double>> map_data{data.base_points.x, data.base_points.y, box.respond(iso_solid).base};
+  if (cubic) map_columns.push_back("cubic"), map_data.push_back(box.respond(cubic_solid).base);
+  const int map_solves = cubic ? 2 : 1;
+  if (check) {
+    FitBox mixed(scene, data, (fit_dir / "box.msh").string(), reuse_amg, fem::Formulation::mixed);
+    json& iso = out["isotropic"];
+    const double nu = iso["nu"].get<double>();
+    iso["mixed_check"] = check_in_mixed(
+        mixed, data, "isotropic", {nu}, iso, {{iso["within_10_percent"][0].get<double>(), iso["within_10_percent"][1].get<double>()}},
+        [](const std::vector<double>& q) { return fem::cubic_voigt(fem::isotropic_constants(1, q[0])); },
+        // The mixed formulation does not lock: the polish may go past the fit's 0.45.
+        [](const std::vector<double>& q) { return q[0] >= 0.0 && q[0] <= 0.499; }, {"nu"}, polish_solves,
+        box.elements(), map_data.emplace_back());
+    map_columns.push_back("isotropic_mixed");
+    if (cubic) {
+      json& cub = out["cubic"];
+      const std::vector<double> q{cub["C12_over_C11"].get<double>(), cub["C44_over_C11"].get<double>()};
+      const double h0 = cub["within_10_percent_half_range"][0].get<double>();
+      const double h1 = cub["within_10_percent_half_range"][1].get<double>();
+      cub["mixed_check"] = check_in_mixed(
+          mixed, data, "cubic", q, cub, {{q[0] - h0, q[0] + h0}, {q[1] - h1, q[1] + h1}},
+          [](const std::vector<double>& r) { return fem::cubic_voigt({1, r[0], r[1]}); },
+          [](const std::vector<double>& r) { return r[0] > -0.49 && r[0] < 0.99 && r[1] > 0.01; },
+          {"C12_over_C11", "C44_over_C11"}, polish_solves, box.elements(), map_data.emplace_back());
+      map_columns.push_back("cubic_mixed");
+    }
+    out["discretisation_check"] = mixed.describe();
+  }
+  compare::write_table((fit_dir / "base_force_fitted.csv").string(), map_columns, map_data);
+  out["base_force_map"] = {{"file", "fit/base_force_fitted.csv"}, {"columns", map_columns}};
   double g = 0;
   if (const auto nu = fitted_dem_nu(dir, scene, &g))
     out["half_space_nu"] = {{"nu", *nu}, {"shear_modulus", g},
                             {"note", "half-space fit of the slice displacements: a quick estimate, biased in a "
                                      "confined box (secondary)"}};
   out["box"] = box.describe();
+  out["box"]["map_solves"] = map_solves;  // of its solves, the best solids again for their maps
   out["mesh"] = out["box"]["mesh"];  // what the report names
   out["formulation"] = out["box"]["formulation"];
   out["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -295,11 +402,21 @@ bool registered = register_command(
        auto dir = std::make_shared<std::string>();
        auto no_cubic = std::make_shared<bool>(false);
        auto fresh_amg = std::make_shared<bool>(false);
+       auto no_check = std::make_shared<bool>(false);
+       auto polish = std::make_shared<int>(0);
        sub.add_option("dir", *dir, "Run directory (scene.resolved.toml, cg/, dem/)")->required();
        sub.add_flag("--no-cubic", *no_cubic, "Only the isotropic fit");
        sub.add_flag("--fresh-amg", *fresh_amg,
                     "Build the AMG preconditioner for every solve (default: reuse it while it pays)");
-       return [dir, no_cubic, fresh_amg] { return run_fit(*dir, !*no_cubic, !*fresh_amg); };
+       sub.add_flag("--no-mixed-check", *no_check,
+                    "Skip re-solving the best solids in the mixed formulation (the locking check)");
+       sub.add_option("--polish", *polish,
+                      "Polish each best solid in the mixed formulation by Levenberg-Marquardt, with at most this "
+                      "many mixed solves per solid (default 0: the check's one solve only)")
+           ->check(CLI::Range(0, 100));
+       return [dir, no_cubic, fresh_amg, no_check, polish] {
+         return run_fit(*dir, !*no_cubic, !*fresh_amg, !*no_check, *polish);
+       };
      }});
 
 }  // namespace

@@ -131,30 +131,67 @@ Eigen::VectorXd residual(const FitTarget& t, const FitResponse& r) {
   return v;
 }
 
-// Eigen's functor protocol for LevenbergMarquardt / NumericalDiff.
-struct TwoRatioResidual {
+// Eigen's functor protocol for LevenbergMarquardt / NumericalDiff, for any
+// number of ratios. With `seen` set, every solve is recorded (ratios and
+// misfit) and no point is solved twice. A budget
+// (max_solves >= 0) makes a call that would pass it return -1, which stops
+// Levenberg-Marquardt (status UserAsked); df, its own forward differences
+// (NumericalDiff's steps), refuses a Jacobian the budget cannot pay whole.
+struct RatioResidual {
   using Scalar = double;
   enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
   using InputType = Eigen::VectorXd;
   using ValueType = Eigen::VectorXd;
   using JacobianType = Eigen::MatrixXd;
-  const TwoRatioResponse* solve = nullptr;
+  std::function<FitResponse(const Eigen::VectorXd&)> solve;
+  std::function<bool(const Eigen::VectorXd&)> admissible;
   const FitTarget* target = nullptr;
-  const std::function<bool(const std::array<double, 2>&)>* admissible = nullptr;
+  Eigen::Index inputs_ = 0, values_ = 0;
   int* solves = nullptr;
-  Eigen::Index values_ = 0;
-  int inputs() const { return 2; }
+  std::vector<std::pair<Eigen::VectorXd, ScaledMisfit>>* seen = nullptr;  // the points solved
+  int max_solves = -1;
+  double epsfcn = 1e-8;
+  int inputs() const { return static_cast<int>(inputs_); }
   int values() const { return static_cast<int>(values_); }
   int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
-    const std::array<double, 2> q{x(0), x(1)};
-    if (!(*admissible)(q)) {
+    if (!admissible(x)) {
       f = Eigen::VectorXd::Constant(values_, 1.0);  // misfit^2 = n: far worse than any solid
       return 0;
     }
+    // A point solved already (Levenberg-Marquardt's first residual is the
+    // check's own solve; df starts from the point just accepted) is not
+    // solved again.
+    for (const auto& [xs, fs] : cache_)
+      if (xs == x) {
+        f = fs;
+        return 0;
+      }
+    if (max_solves >= 0 && *solves >= max_solves) return -1;
     ++*solves;
-    f = residual(*target, (*solve)(q));
+    const FitResponse r = solve(x);
+    f = residual(*target, r);
+    if (seen) {
+      seen->emplace_back(x, scaled_misfit(*target, r));
+      cache_.emplace_back(x, f);
+    }
     return 0;
   }
+  int df(const Eigen::VectorXd& x, Eigen::MatrixXd& jac) const {
+    if (max_solves >= 0 && *solves + inputs_ + 1 > max_solves) return -1;  // the step after it too
+    Eigen::VectorXd f0, f1;
+    if ((*this)(x, f0) < 0) return -1;
+    jac.resize(values_, inputs_);
+    const double eps = std::sqrt(std::max(epsfcn, std::numeric_limits<double>::epsilon()));
+    for (Eigen::Index j = 0; j < inputs_; ++j) {
+      Eigen::VectorXd xj = x;
+      const double h = x(j) != 0 ? eps * std::abs(x(j)) : eps;
+      xj(j) += h;
+      if ((*this)(xj, f1) < 0) return -1;
+      jac.col(j) = (f1 - f0) / h;
+    }
+    return 0;
+  }
+  mutable std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> cache_;  // with seen: residuals solved
 };
 
 }  // namespace
@@ -164,8 +201,13 @@ TwoRatioFit fit_two_ratios(const TwoRatioResponse& solve, const FitTarget& targe
                            std::array<double, 2> lo, std::array<double, 2> hi, int scan_points) {
   if (scan_points < 2) throw std::invalid_argument("fit_two_ratios: need 2 scan points per ratio");
   TwoRatioFit fit;
-  TwoRatioResidual functor{&solve, &target, &admissible, &fit.solves,
-                           static_cast<Eigen::Index>(target.base.size() + target.displacement.size())};
+  RatioResidual functor;
+  functor.solve = [&](const Eigen::VectorXd& x) { return solve({x(0), x(1)}); };
+  functor.admissible = [&](const Eigen::VectorXd& x) { return admissible({x(0), x(1)}); };
+  functor.target = &target;
+  functor.inputs_ = 2;
+  functor.values_ = static_cast<Eigen::Index>(target.base.size() + target.displacement.size());
+  functor.solves = &fit.solves;
   // The coarse scan.
   Eigen::VectorXd x(2), f;
   double best = std::numeric_limits<double>::infinity();
@@ -186,8 +228,8 @@ TwoRatioFit fit_two_ratios(const TwoRatioResponse& solve, const FitTarget& targe
   // one-ratio fit's tolerance: far below the flatness (+10 % ranges of a few
   // 1e-2 on the boxes measured), while 1e-6 / 1e-10 took 72 solves on the
   // 40 d box (bench/fem/RESULTS.md).
-  Eigen::NumericalDiff<TwoRatioResidual> diff(functor, 1e-8);
-  Eigen::LevenbergMarquardt<Eigen::NumericalDiff<TwoRatioResidual>> lm(diff);
+  Eigen::NumericalDiff<RatioResidual> diff(functor, 1e-8);
+  Eigen::LevenbergMarquardt<Eigen::NumericalDiff<RatioResidual>> lm(diff);
   lm.parameters.xtol = 1e-3;
   lm.parameters.ftol = 1e-6;
   lm.parameters.maxfev = 200;
@@ -217,6 +259,59 @@ TwoRatioFit fit_two_ratios(const TwoRatioResponse& solve, const FitTarget& targe
     fit.within_10_percent_half_range[static_cast<std::size_t>(i)] = H(i, i) > 0 ? std::sqrt(0.42 * m2 / H(i, i)) : INFINITY;
   }
   return fit;
+}
+
+DiscretisationCheck check_discretisation(const RatiosResponse& solve, const FitTarget& target,
+                                         const std::vector<double>& fitted, const ScaledMisfit& in_fit,
+                                         const std::vector<std::array<double, 2>>& ratio_ranges,
+                                         const std::function<bool(const std::vector<double>&)>& admissible,
+                                         int polish_solves) {
+  if (fitted.empty() || ratio_ranges.size() != fitted.size())
+    throw std::invalid_argument("check_discretisation: one range per fitted ratio");
+  DiscretisationCheck c;
+  c.fitted = fitted;
+  c.in_fit = in_fit;
+  c.ratio_ranges = ratio_ranges;
+  c.misfit_allowance = 0.1 * in_fit.misfit;
+  auto to_vector = [](const Eigen::VectorXd& x) { return std::vector<double>(x.data(), x.data() + x.size()); };
+  std::vector<std::pair<Eigen::VectorXd, ScaledMisfit>> seen;
+  RatioResidual functor;
+  functor.solve = [&](const Eigen::VectorXd& x) { return solve(to_vector(x)); };
+  functor.admissible = [&](const Eigen::VectorXd& x) { return admissible(to_vector(x)); };
+  functor.target = &target;
+  functor.inputs_ = static_cast<Eigen::Index>(fitted.size());
+  functor.values_ = static_cast<Eigen::Index>(target.base.size() + target.displacement.size());
+  functor.solves = &c.solves;
+  functor.seen = &seen;
+  Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(fitted.data(), functor.inputs_);
+  // The check: the fit's best as it is (the polish's first residual, the same point, reuses it).
+  Eigen::VectorXd f;
+  functor(x, f);
+  c.checked = seen.front().second;
+  c.polished = fitted;
+  c.at_polished = c.checked;
+  if (polish_solves > 1) {
+    // Levenberg-Marquardt from the fit's best, with the same stopping rules
+    // as fit_two_ratios; the budget counts the check's solve. Its first
+    // residual is the check's point, not solved again.
+    functor.max_solves = polish_solves;
+    Eigen::LevenbergMarquardt<RatioResidual> lm(functor);
+    lm.parameters.xtol = 1e-3;
+    lm.parameters.ftol = 1e-6;
+    lm.parameters.maxfev = polish_solves;
+    c.optimiser_status = static_cast<int>(lm.minimize(x));
+    // The best point solved (a stop on the budget leaves x where LM stood).
+    std::size_t ib = 0;
+    for (std::size_t i = 1; i < seen.size(); ++i)
+      if (seen[i].second.misfit < seen[ib].second.misfit) ib = i;
+    c.polished = to_vector(seen[ib].first);
+    c.at_polished = seen[ib].second;
+  }
+  bool outside = false;
+  for (std::size_t i = 0; i < fitted.size(); ++i)
+    outside = outside || c.polished[i] < ratio_ranges[i][0] || c.polished[i] > ratio_ranges[i][1];
+  c.discretisation_limited = std::abs(c.checked.misfit - c.in_fit.misfit) > c.misfit_allowance || outside;
+  return c;
 }
 
 }  // namespace cvd::compare

@@ -81,4 +81,38 @@ TwoRatioFit fit_two_ratios(const TwoRatioResponse& solve, const FitTarget& targe
                            const std::function<bool(const std::array<double, 2>&)>& admissible,
                            std::array<double, 2> lo, std::array<double, 2> hi, int scan_points = 3);
 
+// The fit's answer re-solved in a second discretisation of the same box
+// (docs/comparison.md "Locking check"): the fit solves every candidate in
+// the displacement formulation, which locks for nearly incompressible
+// solids, so its best is solved once more in the mixed formulation and,
+// when asked, polished there by a few Levenberg-Marquardt steps (Eigen's, as
+// fit_two_ratios, from the fit's best). `ratios` are the fit's own (nu, or
+// C12/C11 and C44/C11); `solve` responds in the check's discretisation.
+using RatiosResponse = std::function<FitResponse(const std::vector<double>& ratios)>;
+struct DiscretisationCheck {
+  std::vector<double> fitted;      // the fit's best ratios
+  ScaledMisfit in_fit;             // their misfit in the fit's discretisation
+  ScaledMisfit checked;            // the same ratios in the check's discretisation
+  // The polish (polish_solves > 0): the best ratios the check's
+  // discretisation reached, their misfit and the Levenberg-Marquardt status.
+  std::vector<double> polished;
+  ScaledMisfit at_polished;
+  int optimiser_status = 0;
+  int solves = 0;                  // in the check's discretisation, the check's own included
+  // The fit's flatness as the band the check is measured against: the +10 %
+  // of the fit's best misfit that bounds its within-10 % ranges, and those
+  // ranges (lo, hi per ratio).
+  double misfit_allowance = 0;
+  std::vector<std::array<double, 2>> ratio_ranges;
+  // |checked - in_fit| > misfit_allowance, or a polished ratio outside its range.
+  bool discretisation_limited = false;
+};
+// polish_solves: the most solves the Levenberg-Marquardt polish may spend
+// (0: the check's one solve only). `admissible` bounds the polish.
+DiscretisationCheck check_discretisation(const RatiosResponse& solve, const FitTarget& target,
+                                         const std::vector<double>& fitted, const ScaledMisfit& in_fit,
+                                         const std::vector<std::array<double, 2>>& ratio_ranges,
+                                         const std::function<bool(const std::vector<double>&)>& admissible,
+                                         int polish_solves);
+
 }  // namespace cvd::compare

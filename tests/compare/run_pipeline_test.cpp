@@ -9,6 +9,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -125,10 +127,30 @@ TEST(RunPipeline, TinySceneProducesTheWholeRunDirectory) {
   EXPECT_NE(read_file(dir / "report.html").find("Constants fitted in the box"), std::string::npos);
   // One box for all the solves, on the FEM stage's own mesh (gmsh, the scene's sizes): its cells and DOFs.
   const nlohmann::json fem_summary = nlohmann::json::parse(std::ifstream(dir / "fem" / "summary.json"));
-  EXPECT_EQ(f["box"]["solves"].get<int>(), iso["solves"].get<int>() + cub["solves"].get<int>());
+  EXPECT_EQ(f["box"]["solves"].get<int>(),
+            iso["solves"].get<int>() + cub["solves"].get<int>() + f["box"]["map_solves"].get<int>());
   EXPECT_EQ(f["box"]["cells"], fem_summary["cells"]);
   EXPECT_EQ(f["box"]["dofs"], fem_summary["dofs"]);
   EXPECT_TRUE(fs::exists(dir / "fit" / "box.msh"));
+  // The locking check: each best solid once more in the mixed formulation, on the same mesh.
+  for (const char* kind : {"isotropic", "cubic"}) {
+    const auto& c = f[kind]["mixed_check"];
+    EXPECT_EQ(c["solves"].get<int>(), 1) << kind;
+    EXPECT_EQ(c["misfit_in_fit"], f[kind]["misfit"]) << kind;
+    EXPECT_GE(c["misfit"].get<double>(), 0.0) << kind;
+    EXPECT_EQ(c["discretisation_limited"].get<bool>(),
+              std::abs(c["misfit"].get<double>() - c["misfit_in_fit"].get<double>()) >
+                  c["misfit_allowance"].get<double>())
+        << kind;
+  }
+  EXPECT_EQ(f["discretisation_check"]["elements"], "Q2-Q1");
+  EXPECT_EQ(f["discretisation_check"]["cells"], fem_summary["cells"]);
+  EXPECT_EQ(f["discretisation_check"]["solves"].get<int>(), 2);
+  // The fitted solids' base maps on the DEM map's points, one column per solid.
+  const std::string maps = read_file(dir / "fit" / "base_force_fitted.csv");
+  EXPECT_EQ(maps.substr(0, maps.find('\n')), "x,y,isotropic,cubic,isotropic_mixed,cubic_mixed");
+  const std::string dem_map = read_file(dir / "cg" / "base_force.csv");
+  EXPECT_EQ(std::count(maps.begin(), maps.end(), '\n'), std::count(dem_map.begin(), dem_map.end(), '\n'));
 
   // Another scene into the same directory is refused, naming the file.
   std::ofstream(work / "other.toml") << std::string(tiny_scene) + "[load]\nforce = 2\n";

@@ -141,6 +141,61 @@ TEST(ConstantsFit, IsotropicNuOfAnFemFieldIsRecovered) {
   EXPECT_NEAR(n.best, nu, 0.03);
 }
 
+FemConfig in_formulation(FemConfig f, Formulation formulation) {
+  f.formulation = formulation;
+  return f;
+}
+
+// The locking check (docs/comparison.md "Locking check"): a nearly
+// incompressible solid (nu = 0.45) solved in the mixed formulation, which
+// does not lock, is the target. The fit solves every candidate in Q1, which
+// locks there, so its best misfit stays well above zero; the check re-solves
+// that best in the mixed formulation, and its polish (Levenberg-Marquardt in
+// the mixed formulation from the Q1 best) must find the target's nu again.
+// Independent reference: the target's own nu; the mixed formulation's
+// accuracy at nu = 0.45 is checked against the Boussinesq box in
+// tests/fem/mixed_test.cpp.
+TEST(ConstantsFit, LockingCheckOfANearlyIncompressibleFieldRecoversNuInTheMixedFormulation) {
+  const dem::DemConfig dem = frictionless_box();
+  const Sampling s = sampling_of(app::fem_box_scene(dem).box);
+  const double E = 3.0e4, nu = 0.45;
+  const compare::FitResponse truth = respond(dem, in_formulation(isotropic(E, nu), Formulation::mixed), s);
+  const compare::FitTarget target{truth.base, truth.displacement};
+  const compare::OneRatioFit q1 = compare::fit_one_ratio(
+      [&](double candidate) {
+        return respond(dem, in_formulation(isotropic(1.0, candidate), Formulation::displacement), s);
+      },
+      target, 0.0, 0.45, 7, 1e-3);
+  int mixed_solves = 0;
+  const compare::RatiosResponse mixed = [&](const std::vector<double>& q) {
+    ++mixed_solves;
+    return respond(dem, in_formulation(isotropic(1.0, q[0]), Formulation::mixed), s);
+  };
+  auto admissible = [](const std::vector<double>& q) { return q[0] >= 0 && q[0] <= 0.499; };
+  const std::vector<std::array<double, 2>> range{{q1.within_10_percent_lo, q1.within_10_percent_hi}};
+  const compare::DiscretisationCheck check =
+      compare::check_discretisation(mixed, target, {q1.best}, q1.at_best, range, admissible, 0);
+  EXPECT_EQ(check.solves, 1);
+  EXPECT_EQ(mixed_solves, 1);
+  const compare::DiscretisationCheck polished =
+      compare::check_discretisation(mixed, target, {q1.best}, q1.at_best, range, admissible, 12);
+  std::printf("Q1 fit: nu = %.5f, misfit %.4g, within +10%%: [%.4f, %.4f]; mixed at the Q1 best: misfit %.4g; "
+              "polished: nu = %.5f, misfit %.3g, E = %.6g (true %.6g), %d mixed solves, status %d\n",
+              q1.best, q1.at_best.misfit, q1.within_10_percent_lo, q1.within_10_percent_hi, check.checked.misfit,
+              polished.polished[0], polished.at_polished.misfit, polished.at_polished.scale, E, polished.solves,
+              polished.optimiser_status);
+  // Q1 cannot reproduce the mixed field: its best misfit is far from zero.
+  EXPECT_GT(q1.at_best.misfit, 0.02);
+  EXPECT_LT(check.checked.misfit, q1.at_best.misfit);
+  EXPECT_DOUBLE_EQ(polished.checked.misfit, check.checked.misfit);
+  EXPECT_LT(polished.at_polished.misfit, check.checked.misfit);
+  EXPECT_LT(polished.at_polished.misfit, 1e-2);
+  EXPECT_NEAR(polished.polished[0], nu, 0.01);
+  EXPECT_NEAR(polished.at_polished.scale, E, 0.02 * E);
+  EXPECT_LE(polished.solves, 12);
+  EXPECT_TRUE(polished.discretisation_limited);
+}
+
 FemConfig cubic(double c11, double r12, double r44) {
   FemConfig f = isotropic(1, 0.25);
   f.material = Material::cubic;

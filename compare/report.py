@@ -67,13 +67,22 @@ def draw_map(ax, a, b, v, vmin, vmax, title, cmap="viridis"):
     return im
 
 
-def map_row(panels, label, unit="mg/d²"):
-    """panels: list of (title, a, b, values); one colour scale for the row."""
+def colour_limits(panels):
+    """(vmin, vmax) over the panels' values, or None without panels."""
     panels = [p for p in panels if p is not None]
     if not panels:
         return None
     allv = np.concatenate([p[3] for p in panels])
-    vmin, vmax = float(np.nanmin(allv)), float(np.nanmax(allv))
+    return float(np.nanmin(allv)), float(np.nanmax(allv))
+
+
+def map_row(panels, label, unit="mg/d²", limits=None):
+    """panels: list of (title, a, b, values); one colour scale for the row
+    (its own, or `limits` to share another row's)."""
+    panels = [p for p in panels if p is not None]
+    if not panels:
+        return None
+    vmin, vmax = limits if limits else colour_limits(panels)
     fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels) + 0.8, 3.3), squeeze=False)
     im = None
     for ax, (title, a, b, v) in zip(axes[0], panels):
@@ -169,6 +178,42 @@ if bref is not None and "boussinesq_cg" in bref:
     panels.append(("Boussinesq (smoothed)", bref["x"], bref["y"], bref["boussinesq_cg"]))
     panels.append(("Layer on rigid base (smoothed)", bref["x"], bref["y"], bref["layer_cg"]))
 img = map_row(panels, "base normal stress")
+base_limits = colour_limits(panels)
+
+
+def fitted_panels():
+    """The solids fitted in the box (cvd fit, fit/base_force_fitted.csv) beside
+    the DEM and the lattice FEM: the fit's discretisation and the mixed check's."""
+    fm = read_csv("fit/base_force_fitted.csv")
+    fit = M.get("fitted_in_box") or {}
+    if fm is None or not fit:
+        return []
+    iso, cub = fit.get("isotropic") or {}, fit.get("cubic") or {}
+    elements = (fit.get("box") or {}).get("elements", "fit's")
+    names = {"isotropic": "nu = " + fmt(iso.get("nu"), 3),
+             "cubic": "C12/C11 = {}, C44/C11 = {}".format(fmt(cub.get("C12_over_C11"), 3), fmt(cub.get("C44_over_C11"), 3))}
+    out = [None if bf is None else ("DEM base force / area", bf["x"], bf["y"], bf["f_z"])]
+    if bsm is not None and "fem_lattice" in bsm:
+        out.append((LABELS["fem_lattice"] + " (smoothed)", bsm["x"], bsm["y"], bsm["fem_lattice"]))
+    for kind, solid in (("isotropic", iso), ("cubic", cub)):
+        if kind in fm:
+            out.append(("FEM {} fitted, {}\n{}\nmisfit {}".format(kind, elements, names[kind], fmt(solid.get("misfit"), 3)),
+                        fm["x"], fm["y"], fm[kind]))
+        check = solid.get("mixed_check") or {}
+        if kind + "_mixed" in fm:
+            polished = check.get("polished")
+            if polished:
+                ratios = ("nu = " + fmt(polished.get("nu"), 3) if kind == "isotropic" else
+                          "C12/C11 = {}, C44/C11 = {}".format(fmt(polished.get("C12_over_C11"), 3),
+                                                              fmt(polished.get("C44_over_C11"), 3)))
+                title = "FEM {} polished, Q2-Q1 mixed\n{}\nmisfit {}".format(kind, ratios, fmt(polished.get("misfit"), 3))
+            else:
+                title = "FEM {} fitted, Q2-Q1 mixed\n{}\nmisfit {}".format(kind, names[kind], fmt(check.get("misfit"), 3))
+            out.append((title, fm["x"], fm["y"], fm[kind + "_mixed"]))
+    return out
+
+
+img_fitted = map_row(fitted_panels(), "base normal stress", limits=base_limits)
 raw = []
 for v in ("fem", "fem_lattice", "fem_fitted"):
     t = read_csv(f"{v}/base_traction.csv")
@@ -181,6 +226,12 @@ if img:
     html_maps += f'<h2>Base force maps</h2><p>Smoothed: the FEM\'s nodal reactions and the analytic base stresses, smoothed with the DEM base-force map\'s own in-plane kernel (mirrored at the walls), on the DEM map\'s points. One colour scale.</p><img alt="base maps" src="{img}">'
 if img_raw:
     html_maps += f'<p>The same partners unsmoothed: not like with like to the DEM map.</p><img alt="base maps, raw" src="{img_raw}">'
+if img_fitted:
+    html_maps += ("<h2>Fitted solids' base force maps</h2><p>The isotropic and cubic solids fitted in the box (cvd fit): "
+                  "their FEM reactions smoothed with the DEM base-force map's kernel on its points, in the fit's "
+                  "discretisation and re-solved in the mixed formulation (the locking check), beside the DEM and the "
+                  "lattice FEM. The colour scale of the base force maps above.</p>"
+                  f'<img alt="fitted base maps" src="{img_fitted}">')
 sections.append(html_maps)
 
 # ---- profiles -----------------------------------------------------------------
@@ -593,9 +644,12 @@ def fitted_section():
             fmt(cub.get("misfit"), 3), fmt(cub.get("base_misfit"), 3), fmt(cub.get("displacement_misfit"), 3),
             fmt(hr[0], 3), fmt(hr[1], 3) + "".join(" (" + html.escape(cub[k]) + ")" for k in ("at_range_end", "locking") if cub.get(k)),
             cub.get("solves"))
-    note = ""
+    checks = "".join("<li>{}: {}</li>".format(k, html.escape(str(((f.get(k) or {}).get("mixed_check") or {}).get("text"))))
+                     for k in ("isotropic", "cubic") if ((f.get(k) or {}).get("mixed_check") or {}).get("text"))
+    note = ("<p>Locking check: each best solid re-solved in the mixed formulation (Taylor-Hood Q2-Q1) on the same "
+            "mesh, against the fit's own +10 % flatness band:</p><ul>" + checks + "</ul>") if checks else ""
     if hs:
-        note = "<p>Secondary: the half-space fit of the slice displacements gives nu = {} (biased in a confined box).</p>".format(fmt(hs.get("nu")))
+        note += "<p>Secondary: the half-space fit of the slice displacements gives nu = {} (biased in a confined box).</p>".format(fmt(hs.get("nu")))
     return ("<h2>Constants fitted in the box</h2><p>FEM solves of this box in the loop; " + html.escape(str(f.get("definition", ""))) +
             "; mesh: " + html.escape(str(f.get("mesh", ""))) +
             ("; " + html.escape(str(f["formulation"])) if f.get("formulation") else "") + ".</p><table><tr><th>solid</th><th>best constants [mg/d²]</th><th>misfit</th>"

@@ -151,6 +151,7 @@ TEST(RunPipeline, TinySceneProducesTheWholeRunDirectory) {
   EXPECT_EQ(maps.substr(0, maps.find('\n')), "x,y,isotropic,cubic,isotropic_mixed,cubic_mixed");
   const std::string dem_map = read_file(dir / "cg" / "base_force.csv");
   EXPECT_EQ(std::count(maps.begin(), maps.end(), '\n'), std::count(dem_map.begin(), dem_map.end(), '\n'));
+  EXPECT_NE(read_file(dir / "report.html").find("Fitted solids' base force maps"), std::string::npos);
 
   // Another scene into the same directory is refused, naming the file.
   std::ofstream(work / "other.toml") << std::string(tiny_scene) + "[load]\nforce = 2\n";

@@ -55,6 +55,53 @@ double wall_force_z(const Snapshot& s, int wall) {
   return f;
 }
 
+// Random velocities and spins of a shaken state, the same amplitudes in
+// every test: velocities up to 2 across and 0.5 along z, spins up to 20.
+void shake(Particles& p, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] = 2 * u(rng);
+    p.vy[i] = 2 * u(rng);
+    p.vz[i] = 0.5 * u(rng);
+    p.wx[i] = 20 * u(rng);
+    p.wy[i] = 20 * u(rng);
+    p.wz[i] = 20 * u(rng);
+  }
+}
+
+// The two codes' states after `steps` steps from p: LAMMPS on the deck
+// `cvd lammps` writes, run in a fresh directory `name`, and cvd's engine on
+// `threads` threads. The deck's dumps come from a zero-step run (forces at
+// full-step velocities), so the engine's forces are set up again at the end.
+struct SteppedStates {
+  Snapshot cvd, lammps;
+};
+void step_both(const std::string& name, const DemConfig& c, const Particles& p, std::int64_t steps,
+               int threads, SteppedStates* out) {
+  const auto dir = fresh_dir(name);
+  LammpsDeckOptions o;
+  o.kind = LammpsDeckOptions::Kind::steps;
+  o.steps = steps;
+  write_lammps_deck(dir, c, p, o);
+  ASSERT_EQ(run_lammps(dir), 0) << "lmp failed in " << dir;
+  out->lammps = read_lammps_stage(dir, "final");
+  Engine e(c, p, threads);
+  e.setup();
+  e.run(steps);
+  e.setup();
+  out->cvd = e.snapshot();
+}
+
+// Particle by particle, cvd's state against LAMMPS'.
+struct StateDiff {
+  Diff position, velocity, force, torque;
+};
+StateDiff state_diff(const SteppedStates& s) {
+  return {compare(s.cvd.position, s.lammps.position), compare(s.cvd.velocity, s.lammps.velocity),
+          compare(s.cvd.force, s.lammps.force), compare(s.cvd.torque, s.lammps.torque)};
+}
+
 // A squeezed, shaken packing: overlaps of about 1% d with the walls and
 // neighbours, random velocities and spins, low friction so that many
 // contacts slide; each wall has its own friction.
@@ -78,34 +125,16 @@ mu = 0.5
 mu = 0
 )");
   Particles p = fcc_packing(c);
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-1, 1);
   for (std::size_t i = 0; i < p.size(); ++i) {
     // Expand towards the walls by 0.5% and squeeze the layers by 1%.
     p.x[i] *= 1.004;
     p.y[i] *= 1.004;
     p.z[i] = 0.495 + (p.z[i] - 0.5) * 0.99;
-    p.vx[i] = 2 * u(rng);
-    p.vy[i] = 2 * u(rng);
-    p.vz[i] = 0.5 * u(rng);
-    p.wx[i] = 20 * u(rng);
-    p.wy[i] = 20 * u(rng);
-    p.wz[i] = 20 * u(rng);
   }
-  const std::int64_t steps = 20;
-  const auto dir = fresh_dir("forces");
-  LammpsDeckOptions o;
-  o.kind = LammpsDeckOptions::Kind::steps;
-  o.steps = steps;
-  write_lammps_deck(dir, c, p, o);
-  ASSERT_EQ(run_lammps(dir), 0) << "lmp failed in " << dir;
-  const Snapshot ref = read_lammps_stage(dir, "final");
-
-  Engine e(c, p, 1);
-  e.setup();
-  e.run(steps);
-  e.setup();  // the deck's dumps come from a zero-step run (forces at full-step velocities)
-  const Snapshot s = e.snapshot();
+  shake(p, 7);
+  SteppedStates both;
+  ASSERT_NO_FATAL_FAILURE(step_both("forces", c, p, 20, 1, &both));
+  const Snapshot &s = both.cvd, &ref = both.lammps;
   int sliding = 0, wall_contacts = 0;
   for (const auto& k : s.contacts) sliding += k.sliding;
   for (const auto& k : s.wall_contacts) {
@@ -114,7 +143,8 @@ mu = 0
   }
   EXPECT_GT(sliding, 10) << "the state should have sliding contacts";
   EXPECT_GT(wall_contacts, 20);
-  const Diff df = compare(s.force, ref.force), dt = compare(s.torque, ref.torque);
+  const StateDiff d = state_diff(both);
+  const Diff &df = d.force, &dt = d.torque;
   RecordProperty("force_relative_difference", std::to_string(df.relative()));
   RecordProperty("torque_relative_difference", std::to_string(dt.relative()));
   std::printf("forces: max |df| / max |f| = %.3g, torques: %.3g, sliding contacts %d\n",
@@ -159,18 +189,11 @@ TEST(LammpsCompare, TrajectoryOf2000StepsFromTheLattice) {
   if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
   const DemConfig c = scene("[box]\nn = 4\nlayers = 6\n[contact]\nmu = 1\n");
   const Particles p = fcc_packing(c);
-  const auto dir = fresh_dir("trajectory");
-  LammpsDeckOptions o;
-  o.kind = LammpsDeckOptions::Kind::steps;
-  o.steps = 2000;
-  write_lammps_deck(dir, c, p, o);
-  ASSERT_EQ(run_lammps(dir), 0) << "lmp failed in " << dir;
-  const Snapshot ref = read_lammps_stage(dir, "final");
-  Engine e(c, p, 2);
-  e.setup();
-  e.run(2000);
-  const Snapshot s = e.snapshot();
-  const Diff dx = compare(s.position, ref.position), dv = compare(s.velocity, ref.velocity);
+  SteppedStates both;
+  ASSERT_NO_FATAL_FAILURE(step_both("trajectory", c, p, 2000, 2, &both));
+  const Snapshot& s = both.cvd;
+  const StateDiff d = state_diff(both);
+  const Diff &dx = d.position, &dv = d.velocity;
   double moved = 0;
   for (std::size_t i = 0; i < p.size(); ++i)
     moved = std::max(moved, std::fabs(s.position[i][2] - p.z[i]));
@@ -213,28 +236,35 @@ void compare_protocol(const std::string& name, const std::string& toml, int rank
   EXPECT_LT(std::fabs(b1 - b1_ref), 1e-8 * std::fabs(b1_ref));
 }
 
-const char* small_protocol = R"(
+// A small box under a load with tolerances loose enough to finish in
+// seconds; `box_keys` adds to [box], mu is the particles' friction.
+std::string small_protocol(const std::string& box_keys, double mu) {
+  return fmt::format(R"(
 [box]
 n = 3
 layers = 4
-[load]
+{}[load]
 force = 5
+[contact]
+mu = {}
 [dem]
 settle_ke_tol = 1e-10
 relax_ke_tol = 1e-10
 force_tol = 1e-3
 check_every = 500
 max_steps = 100000
-)";
+)",
+                     box_keys, mu);
+}
 
 TEST(LammpsCompare, SettledAndRelaxedStatesFrictional) {
   if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
-  compare_protocol("mu1", std::string(small_protocol) + "[contact]\nmu = 1\n", 1, 2);
+  compare_protocol("mu1", small_protocol("", 1), 1, 2);
 }
 
 TEST(LammpsCompare, SettledAndRelaxedStatesFrictionlessUnderMpirun) {
   if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
-  compare_protocol("mu0", std::string(small_protocol) + "[contact]\nmu = 0\n", 2, 1);
+  compare_protocol("mu0", small_protocol("", 0), 2, 1);
 }
 
 // Vacancies: `cvd lammps` writes the packing's atoms (per-atom data), so
@@ -242,23 +272,7 @@ TEST(LammpsCompare, SettledAndRelaxedStatesFrictionlessUnderMpirun) {
 // settle and relax the defective array alike.
 TEST(LammpsCompare, SettledAndRelaxedStatesWithVacancies) {
   if (!testing::have_lammps()) GTEST_SKIP() << "no lmp";
-  const std::string toml = R"(
-[box]
-n = 3
-layers = 4
-vacancy_fraction = 0.1
-vacancy_seed = 3
-[load]
-force = 5
-[contact]
-mu = 0.5
-[dem]
-settle_ke_tol = 1e-10
-relax_ke_tol = 1e-10
-force_tol = 1e-3
-check_every = 500
-max_steps = 100000
-)";
+  const std::string toml = small_protocol("vacancy_fraction = 0.1\nvacancy_seed = 3\n", 0.5);
   ASSERT_EQ(fcc_packing(scene(toml)).size(), 72u - 7u);  // round(0.1 x 72) sites empty
   compare_protocol("vacancies", toml, 2, 2);
 }
@@ -287,20 +301,11 @@ void compare_polydisperse_fall(const char* law, double mu) {
   const Particles p = fcc_packing(c);
   ASSERT_FALSE(uniform_spheres(p));
   const std::int64_t steps = 6000;
-  const auto dir = fresh_dir(std::string("poly_fall_") + law);
-  LammpsDeckOptions o;
-  o.kind = LammpsDeckOptions::Kind::steps;
-  o.steps = steps;
-  write_lammps_deck(dir, c, p, o);
-  ASSERT_EQ(run_lammps(dir), 0) << "lmp failed in " << dir;
-  const Snapshot ref = read_lammps_stage(dir, "final");
-  Engine e(c, p, 2);
-  e.setup();
-  e.run(steps);
-  e.setup();  // the deck's dumps come from a zero-step run
-  const Snapshot s = e.snapshot();
-  const Diff dx = compare(s.position, ref.position), dv = compare(s.velocity, ref.velocity);
-  const Diff df = compare(s.force, ref.force), dt = compare(s.torque, ref.torque);
+  SteppedStates both;
+  ASSERT_NO_FATAL_FAILURE(step_both(std::string("poly_fall_") + law, c, p, steps, 2, &both));
+  const Snapshot& s = both.cvd;
+  const StateDiff d = state_diff(both);
+  const Diff &dx = d.position, &dv = d.velocity, &df = d.force, &dt = d.torque;
   double fell = 0;
   for (std::size_t i = 0; i < p.size(); ++i) fell = std::max(fell, p.z[i] - s.position[i][2]);
   std::printf("%s, mu %g: %lld steps, largest fall %.3g d, %zu pair and %zu wall contacts; |dx| %.3g d, |dv| %.3g, "
@@ -334,35 +339,19 @@ void compare_polydisperse_squeeze(const char* law, double mu) {
   Particles p = fcc_packing(c);
   ASSERT_FALSE(uniform_spheres(p));
   const double f = 1.01 / site_diameter(c.particle);
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1, 1);
   for (std::size_t i = 0; i < p.size(); ++i) {
     p.x[i] *= f;
     p.y[i] *= f;
     p.z[i] *= f;
-    p.vx[i] = 2 * u(rng);
-    p.vy[i] = 2 * u(rng);
-    p.vz[i] = 0.5 * u(rng);
-    p.wx[i] = 20 * u(rng);
-    p.wy[i] = 20 * u(rng);
-    p.wz[i] = 20 * u(rng);
   }
-  const std::int64_t steps = 20;
-  const auto dir = fresh_dir(std::string("poly_squeeze_") + law);
-  LammpsDeckOptions o;
-  o.kind = LammpsDeckOptions::Kind::steps;
-  o.steps = steps;
-  write_lammps_deck(dir, c, p, o);
-  ASSERT_EQ(run_lammps(dir), 0) << "lmp failed in " << dir;
-  const Snapshot ref = read_lammps_stage(dir, "final");
-  Engine e(c, p, 2);
-  e.setup();
-  e.run(steps);
-  e.setup();
-  const Snapshot s = e.snapshot();
+  shake(p, 11);
+  SteppedStates both;
+  ASSERT_NO_FATAL_FAILURE(step_both(std::string("poly_squeeze_") + law, c, p, 20, 2, &both));
+  const Snapshot& s = both.cvd;
   int sliding = 0;
   for (const auto& k : s.contacts) sliding += k.sliding;
-  const Diff dx = compare(s.position, ref.position), df = compare(s.force, ref.force), dt = compare(s.torque, ref.torque);
+  const StateDiff d = state_diff(both);
+  const Diff &dx = d.position, &df = d.force, &dt = d.torque;
   std::printf("%s, mu %g, squeezed: %zu pair contacts (%d sliding), %zu wall contacts; |dx| %.3g d, force %.3g, "
               "torque %.3g (relative)\n",
               law, mu, s.contacts.size(), sliding, s.wall_contacts.size(), dx.max_diff, df.relative(), dt.relative());

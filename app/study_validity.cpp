@@ -12,6 +12,7 @@
 #include "app/compare_stages.hpp"
 #include "app/errors.hpp"
 #include "app/toml_section.hpp"
+#include "common/json_path.hpp"
 #include "compare/run_dir_io.hpp"
 #include "compare/verdict.hpp"
 #include "process/child_process.hpp"
@@ -29,17 +30,6 @@ toml::table parse_toml_file(const std::string& path) {
   } catch (const toml::parse_error& e) {
     throw SceneError(path, static_cast<int>(e.source().begin.line), "", std::string(e.description()));
   }
-}
-
-// The value at a path of object keys, or null where any part is absent (a
-// run without FEM has no FEM numbers; one made before the verdict has none).
-json at_or_null(const json& j, std::initializer_list<const char*> path) {
-  const json* at = &j;
-  for (const char* key : path) {
-    if (!at->is_object() || !at->contains(key)) return nullptr;
-    at = &(*at)[key];
-  }
-  return *at;
 }
 
 json read_json_file(const fs::path& path) {

@@ -56,7 +56,7 @@ gtest_discover_tests(cvd_compare_study_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIM
 
 # `cvd study` over a list of studies and its validity map, on tiny scenes without FEM.
 add_executable(cvd_compare_study_list_tests study_list_test.cpp)
-target_link_libraries(cvd_compare_study_list_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main cvd_warnings)
+target_link_libraries(cvd_compare_study_list_tests PRIVATE cvd_common GTest::gtest_main cvd_warnings)
 target_compile_definitions(cvd_compare_study_list_tests PRIVATE ${CVD_TEST_DEFINITIONS})
 add_dependencies(cvd_compare_study_list_tests cvd)
 gtest_discover_tests(cvd_compare_study_list_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS compare)

@@ -16,6 +16,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/json_path.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace {
@@ -23,6 +24,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 constexpr auto& run = cvd::testing_support::run_command;
 constexpr auto& slurp = cvd::testing_support::read_file;
+using cvd::at_or_null;
 
 // One DEM thread: on a tiny box a second thread buys nothing and, on a
 // loaded machine, waits for a core at every step.
@@ -43,16 +45,6 @@ std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
   return n;
-}
-
-// The value at a path of keys, null where absent (as validity.json writes it).
-json at_or_null(const json& j, std::initializer_list<const char*> path) {
-  const json* at = &j;
-  for (const char* key : path) {
-    if (!at->is_object() || !at->contains(key)) return nullptr;
-    at = &(*at)[key];
-  }
-  return *at;
 }
 
 class StudyList : public ::testing::Test {

@@ -1,4 +1,5 @@
 #include "compare/ensemble.hpp"
+#include "common/csv_number.hpp"
 
 #include <fmt/format.h>
 
@@ -112,7 +113,9 @@ void write_mean_profile(const std::vector<fs::path>& profiles, const fs::path& o
       std::vector<double> draws;
       for (const auto& run : runs) draws.push_back(run.value[row]);
       const Spread s = spread_of(draws);
-      f << fmt::format("{:.12g},{:.12g},{:.12g},{:.12g},{}\n", runs[0].r[row], s.mean, s.sd, s.sem, s.n);
+      std::string line;
+      append_csv_row(line, {runs[0].r[row], s.mean, s.sd, s.sem, static_cast<double>(s.n)});
+      f << line;
     }
     if (!f.flush()) throw std::runtime_error("cannot write " + tmp.string());
   }

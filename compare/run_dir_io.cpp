@@ -1,4 +1,5 @@
 #include "compare/run_dir_io.hpp"
+#include "common/csv_number.hpp"
 #include "common/write_failure.hpp"
 
 #include <fmt/format.h>
@@ -171,7 +172,10 @@ void write_table(const std::string& path, const std::vector<std::string>& column
   for (const auto& c : data)
     if (c.size() != rows) throw std::invalid_argument("write_table: columns of different lengths");
   for (std::size_t r = 0; r < rows; ++r) {
-    for (std::size_t c = 0; c < data.size(); ++c) text += fmt::format(c ? ",{:.12g}" : "{:.12g}", data[c][r]);
+    for (std::size_t c = 0; c < data.size(); ++c) {
+      if (c) text += ',';
+      append_csv_number(text, data[c][r]);
+    }
     text += "\n";
   }
   write_text_atomically(path, text);

@@ -1,4 +1,5 @@
 #include "fem/linear_scaling.hpp"
+#include "common/csv_number.hpp"
 
 #include <fmt/format.h>
 
@@ -62,7 +63,7 @@ void write_scaled_csv(const fs::path& from, const fs::path& to, double factor) {
         if (end == cells[c].c_str() || *end != '\0')
           throw std::runtime_error(fmt::format("{}: line {}, column {}: '{}' is not a number", from.string(), row,
                                                names[c], cells[c]));
-        text += fmt::format("{:.15g}", v * factor);
+        append_csv_number(text, v * factor);
       }
       out << text << "\n";
     }

@@ -1,4 +1,5 @@
 #include "fem/output.hpp"
+#include "common/csv_number.hpp"
 #include "common/write_failure.hpp"
 
 #include <cerrno>
@@ -33,6 +34,13 @@ void write_atomically(const std::string& path, WriteBody&& body) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp);
 }
 
+// One row of a CSV table (common/csv_number.hpp).
+void write_row(std::FILE* f, std::initializer_list<double> values) {
+  std::string row;
+  append_csv_row(row, values);
+  std::fputs(row.c_str(), f);
+}
+
 // {part: seconds} in the order the parts ran (nlohmann's ordered_json keeps it).
 nlohmann::ordered_json part_seconds(const PartTimes& t, double PartSeconds::*which) {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
@@ -49,8 +57,7 @@ void write_stress_csv(const std::string& path, const std::vector<Vec3>& points,
     for (std::size_t k = 0; k < points.size(); ++k) {
       const auto& p = points[k];
       const auto& s = stress[k];
-      fmt::print(f, "{:.10g},{:.10g},{:.10g},{:.15g},{:.15g},{:.15g},{:.15g},{:.15g},{:.15g}\n", p[0],
-                 p[1], p[2], s[0], s[1], s[2], s[3], s[4], s[5]);
+      write_row(f, {p[0], p[1], p[2], s[0], s[1], s[2], s[3], s[4], s[5]});
     }
   });
 }
@@ -60,8 +67,7 @@ void write_displacement_csv(const std::string& path, const std::vector<Vec3>& po
   write_atomically(path, [&](std::FILE* f) {
     fmt::print(f, "x,y,z,u_x,u_y,u_z\n");
     for (std::size_t k = 0; k < points.size(); ++k)
-      fmt::print(f, "{:.10g},{:.10g},{:.10g},{:.15g},{:.15g},{:.15g}\n", points[k][0], points[k][1],
-                 points[k][2], u[k][0], u[k][1], u[k][2]);
+      write_row(f, {points[k][0], points[k][1], points[k][2], u[k][0], u[k][1], u[k][2]});
   });
 }
 
@@ -71,7 +77,7 @@ void write_base_traction_csv(const std::string& path, const std::vector<BaseTrac
     // comparison smooths with the DEM base-force kernel (a point force).
     fmt::print(f, "x,y,t_z,f_z\n");
     for (const auto& n : nodes)
-      fmt::print(f, "{:.10g},{:.10g},{:.15g},{:.15g}\n", n.x, n.y, n.t_z(), n.force_z);
+      write_row(f, {n.x, n.y, n.t_z(), n.force_z});
   });
 }
 

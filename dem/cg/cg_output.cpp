@@ -1,4 +1,5 @@
 #include "dem/cg/cg_output.hpp"
+#include "common/csv_number.hpp"
 #include "common/write_failure.hpp"
 
 #include <cerrno>
@@ -124,8 +125,7 @@ void write_field_csv(const std::string& path, const std::vector<Vec3>& points, c
   for (std::size_t k = 0; k < r.n; ++k) {
     const Vec3& p = points[k];
     const Sym6 s = r.stress(k);
-    fmt::format_to(std::back_inserter(text), "{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n",
-                   p[0], p[1], p[2], s[0], s[1], s[2], s[3], s[4], s[5]);
+    append_csv_row(text, {p[0], p[1], p[2], s[0], s[1], s[2], s[3], s[4], s[5]});
   }
   write_text(path, text);
 }
@@ -191,9 +191,9 @@ void write_wall_csv(const std::string& path, const WallMap& r) {
       const Vec3& f = r.smoothed[k];
       const double fn = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
       if (base)
-        fmt::format_to(std::back_inserter(text), "{:.10g},{:.10g},{:.10g}\n", p[0], p[1], fn);
+        append_csv_row(text, {p[0], p[1], fn});
       else
-        fmt::format_to(std::back_inserter(text), "{:.10g},{:.10g},{:.10g},{:.10g}\n", p[0], p[1], p[2], fn);
+        append_csv_row(text, {p[0], p[1], p[2], fn});
     }
   write_text(path, text);
 }
@@ -229,8 +229,7 @@ void write_wall_vti(const std::string& path, const WallMap& ini, const WallMap& 
 void write_omega_sweep_csv(const std::string& path, const std::vector<SweepRow>& rows) {
   std::string text = "omega,peak,width,base_integral\n";
   for (const auto& r : rows)
-    fmt::format_to(std::back_inserter(text), "{:.10g},{:.10g},{:.10g},{:.10g}\n", r.omega, r.peak, r.width,
-                   r.base_integral);
+    append_csv_row(text, {r.omega, r.peak, r.width, r.base_integral});
   write_text(path, text);
 }
 

@@ -2,7 +2,9 @@
 // report and study scripts import) against the C++ side of the same files:
 // a table written by compare::write_table (the writer of compare/*.csv) must
 // read back, value for value, as the doubles glibc's strtod makes of the
-// written text (compare::read_table), bit for bit; and a table carrying 17
+// written text (compare::read_table), bit for bit, and those must be the
+// doubles it was written from (docs/output.md: every CSV writer writes the
+// shortest text that reads back exactly); and a table carrying 17
 // significant digits, enough to name every double, must give back exactly
 // the doubles it was written from. Python reports each value as float.hex(),
 // which strtod parses without rounding.
@@ -74,8 +76,8 @@ TEST(SharedCsvReader, ReadsTheWritersTextAsStrtodDoes) {
   for (std::size_t k = 0; k < values.size(); ++k) {
     const double by_strtod = t.data[k / t.rows()][k % t.rows()];
     EXPECT_EQ(by_python[k], by_strtod) << fmt::format("{:a} vs {:a}", by_python[k], by_strtod);
-    // What the writer keeps of the original: its 12 significant digits.
-    EXPECT_LE(std::abs(by_strtod - values[k]), 5e-12 * std::abs(values[k])) << values[k];
+    // The writer's shortest round-trip text names the original exactly.
+    EXPECT_EQ(by_strtod, values[k]) << fmt::format("{:a} vs {:a}", by_strtod, values[k]);
   }
   fs::remove_all(dir);
 }

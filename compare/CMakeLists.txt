@@ -46,7 +46,7 @@ configure_file(validity_script.hpp.in ${PROJECT_BINARY_DIR}/generated/validity_s
 # The reader package the three scripts import (python/cvd_io, the user's
 # package), embedded beside them (compare/python_package.hpp). Listed by
 # name: a file missing from the package is a configure error.
-foreach(_module __init__ run snapshot tables)
+foreach(_module __init__ pages run snapshot tables)
   string(TOUPPER ${_module} _name)
   string(REPLACE "__" "" _name ${_name})
   file(READ ${PROJECT_SOURCE_DIR}/python/cvd_io/${_module}.py CVD_IO_${_name})

@@ -4,10 +4,7 @@ One self-contained page: every chart is a PNG embedded as base64, no
 scripts, fonts or styles from the network. Run as `python3 report.py DIR`
 by `cvd report`, which has already checked that the inputs exist and parse.
 """
-import base64
-import errno
 import html
-import io
 import os
 import sys
 
@@ -18,6 +15,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import cvd_io  # noqa: E402  (python/cvd_io, written beside this script by cvd)
+from cvd_io import pages  # noqa: E402
+from cvd_io.pages import fmt, png  # noqa: E402
 
 RUN = sys.argv[1]
 OUT = sys.argv[2] if len(sys.argv) > 2 else os.path.join(RUN, "report.html")
@@ -33,13 +32,6 @@ def read_csv(rel):
     """RUN/rel as columns (cvd_io.read_csv), or None where the run has no such file."""
     path = os.path.join(RUN, rel)
     return cvd_io.read_csv(path) if os.path.exists(path) else None
-
-
-def png(fig):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    plt.close(fig)
-    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
 def grid_of(a, b, v):
@@ -84,14 +76,6 @@ def map_row(panels, label, unit="mg/d²"):
     cb = fig.colorbar(im, ax=list(axes[0]), shrink=0.85)
     cb.set_label(f"{label} [{unit}]", fontsize=8)
     return png(fig)
-
-
-def fmt(v, digits=4):
-    if v is None:
-        return "–"
-    if isinstance(v, (int, float)):
-        return f"{v:.{digits}g}"
-    return html.escape(str(v))
 
 
 sections = []
@@ -628,18 +612,4 @@ page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd r
         "function(i){{return i.complete&&i.naturalWidth>0;}});document.body.setAttribute('data-images-loaded',"
         "ok?'all':'missing');}});</script></body></html>").format(
     html.escape(str(scene.get("name", ""))), STYLE, html.escape(str(scene.get("name", ""))), "".join(sections))
-tmp = OUT + ".tmp"
-try:
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(page)
-    os.replace(tmp, OUT)
-except OSError as e:
-    # Named, with the cause in words; exit 3 tells cvd report the page was not written.
-    cause = {errno.ENOSPC: "the disk is full (ENOSPC)", errno.EDQUOT: "the disk quota is used up (EDQUOT)",
-             errno.EFBIG: "the file would exceed the size limit (EFBIG)"}.get(e.errno, e.strerror)
-    print(f"error: {tmp}: cannot write: {cause}", file=sys.stderr)
-    try:
-        os.remove(tmp)
-    except OSError:
-        pass
-    sys.exit(3)
+pages.write_page(OUT, page)

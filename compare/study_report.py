@@ -10,9 +10,7 @@ standard deviation as error bars, the mean DEM profiles with their spread,
 and a table of every misfit's mean, sd and standard error (n stated). Run as
 `python3 study_report.py DIR OUT` by `cvd study`.
 """
-import base64
 import html
-import io
 import os
 import sys
 
@@ -22,6 +20,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 import cvd_io  # noqa: E402  (python/cvd_io, written beside this script by cvd)
+from cvd_io.pages import fmt, png  # noqa: E402
+from cvd_io import pages  # noqa: E402
 
 DIR, OUT = sys.argv[1], sys.argv[2]
 S = cvd_io.read_json(os.path.join(DIR, "study.json"))
@@ -30,26 +30,11 @@ LABELS = {"dem": "DEM (coarse-grained)", "fem": "FEM", "fem_lattice": "FEM cubic
 COLOURS = {"dem": "k", "fem": "tab:blue", "fem_lattice": "tab:green", "fem_fitted": "tab:orange"}
 
 
-def fmt(v, digits=4):
-    if v is None:
-        return "–"
-    if isinstance(v, (int, float)):
-        return f"{v:.{digits}g}"
-    return html.escape(str(v))
-
-
 runs = S.get("runs", [])
 SWEEP = S.get("sweep", "load.force")
 RUN_KEYS = ("dir", "force", "value", "metrics", "profile", "seconds", "dem_route_reason", "verdict", "seed",
             "reused_from")
 ENSEMBLES = S.get("ensembles", [])
-
-
-def png(fig):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    plt.close(fig)
-    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
 images = []
@@ -63,10 +48,7 @@ if SWEEP == "load.force":
         f, ratio = zip(*pts)
         c = COLOURS.get(src, None)
         ax.plot(f, ratio, marker="o", color=c, label=LABELS.get(src, src))
-        lin = S.get("linear_regime", {}).get(src)
-        if lin:
-            ax.axvspan(lin["force_lo"], lin["force_hi"], color=c, alpha=0.08)
-            ax.hlines(lin["mean_ratio"], lin["force_lo"], lin["force_hi"], colors=c, linestyles="--", lw=1)
+        pages.mark_linear_regime(ax, S.get("linear_regime", {}).get(src), c)
     ax.set_xscale("log")
     ax.set_xlabel("F_app [mg]")
     ax.set_ylabel("F_B / F_app")
@@ -95,14 +77,19 @@ METRICS = [("F_B / F_app", lambda m: m.get("fitted_force_over_applied")),
             else m.get("width_ratio_formula")),
            ("central dip", lambda m: m.get("dip")),
            ("misfit to Boussinesq (rel. L2)", like_misfit)]
-if runs and metric_sources:
+
+
+def metric_panels(items, xs, values, numeric, value_of, draw):
+    """One panel per metric against the swept value: for each source, the
+    points (x, value_of(get(item's metrics))) that are not None, drawn by
+    draw(ax, points, colour, label). items: study.json's runs or ensembles."""
     fig, axes = plt.subplots(1, len(METRICS), figsize=(3.0 * len(METRICS), 3.0))
     for ax, (label, get) in zip(axes, METRICS):
         for src in metric_sources:
-            pts = [(x, get(r["metrics"][src])) for x, r in zip(xs, runs) if src in r.get("metrics", {})]
-            pts = [(x, y) for x, y in pts if y is not None]
+            pts = [(x, value_of(get(it["metrics"][src]))) for x, it in zip(xs, items) if src in it.get("metrics", {})]
+            pts = [(x, v) for x, v in pts if v is not None]
             if pts:
-                ax.plot(*zip(*pts), marker="o", color=COLOURS.get(src), label=LABELS.get(src, src))
+                draw(ax, pts, COLOURS.get(src), LABELS.get(src, src))
         if not numeric:
             ax.set_xticks(xs)
             ax.set_xticklabels([str(v) for v in values], fontsize=7)
@@ -111,24 +98,21 @@ if runs and metric_sources:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
     fig.tight_layout()
+    return fig
+
+
+if runs and metric_sources:
+    fig = metric_panels(runs, xs, values, numeric, lambda v: v,
+                        lambda ax, pts, c, label: ax.plot(*zip(*pts), marker="o", color=c, label=label))
     images.append(("metrics against " + SWEEP, png(fig)))
 
     # Base profiles of the DEM, each scaled by its own maximum (the friction sweep's view).
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    cmap = plt.get_cmap("viridis")
+    curves = []
     for k, r in enumerate(runs):
-        path = os.path.join(DIR, r.get("profile", ""))
-        if not r.get("profile") or not os.path.isfile(path):
-            continue
-        profile = cvd_io.read_csv(path)
-        shape = cvd_io.scaled_by_maximum(profile["value"])
-        if shape is not None:
-            ax.plot(profile["r"], shape, color=cmap(k / max(1, len(runs) - 1)), label=f"{SWEEP} = {values[k]}")
-    ax.set_xlabel("r [d]")
-    ax.set_ylabel("profile / its maximum")
-    ax.set_title("DEM base profiles scaled by their maximum", fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+        scaled = pages.scaled_profile(os.path.join(DIR, r["profile"])) if r.get("profile") else None
+        if scaled:
+            curves.append((*scaled, f"{SWEEP} = {values[k]}"))
+    fig = pages.scaled_profiles_figure(curves, "DEM base profiles scaled by their maximum")
     images.append(("DEM profiles scaled by their maximum", png(fig)))
 
 
@@ -143,23 +127,10 @@ if ENSEMBLES and metric_sources:
     enumeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in evalues)
     exs = evalues if enumeric else list(range(len(evalues)))
     n = ENSEMBLES[0].get("n")
-    fig, axes = plt.subplots(1, len(METRICS), figsize=(3.0 * len(METRICS), 3.0))
-    for ax, (label, get) in zip(axes, METRICS):
-        for src in metric_sources:
-            pts = [(x, spread(get(e["metrics"][src]))) for x, e in zip(exs, ENSEMBLES)
-                   if src in e.get("metrics", {})]
-            pts = [(x, v) for x, v in pts if v is not None]
-            if pts:
-                ax.errorbar([x for x, _ in pts], [v["mean"] for _, v in pts], yerr=[v["sd"] for _, v in pts],
-                            marker="o", capsize=3, color=COLOURS.get(src), label=LABELS.get(src, src))
-        if not enumeric:
-            ax.set_xticks(exs)
-            ax.set_xticklabels([str(v) for v in evalues], fontsize=7)
-        ax.set_xlabel(SWEEP, fontsize=8)
-        ax.set_title(label, fontsize=8)
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
-    fig.tight_layout()
+    fig = metric_panels(ENSEMBLES, exs, evalues, enumeric, spread,
+                        lambda ax, pts, c, label: ax.errorbar(
+                            [x for x, _ in pts], [v["mean"] for _, v in pts], yerr=[v["sd"] for _, v in pts],
+                            marker="o", capsize=3, color=c, label=label))
     images.append((f"ensemble means against {SWEEP} (error bars: standard deviation over {n} seeds)", png(fig)))
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
@@ -168,10 +139,8 @@ if ENSEMBLES and metric_sources:
         path = os.path.join(DIR, e.get("profile_mean", ""))
         if not e.get("profile_mean") or not os.path.isfile(path):
             continue
-        rows = [line.strip().split(",") for line in open(path)][1:]
-        rr = [float(c[0]) for c in rows]
-        mm = [float(c[1]) for c in rows]
-        sd = [float(c[2]) for c in rows]
+        table = cvd_io.read_csv(path)
+        rr, mm, sd = table["r"].tolist(), table["mean"].tolist(), table["sd"].tolist()
         top = max((abs(v) for v in mm), default=0.0)
         if top > 0:
             c = cmap(k / max(1, len(ENSEMBLES) - 1))
@@ -218,11 +187,8 @@ mbody = "".join("<tr><td>{}</td><td>{}</td><td>{}</td>{}<td>{}</td></tr>".format
 lin_rows = ""
 if SWEEP == "load.force":
     for src in sources:
-        lin = S.get("linear_regime", {}).get(src)
         lin_rows += "<tr><td>{}</td><td>{}</td></tr>".format(
-            html.escape(LABELS.get(src, src)),
-            "none" if not lin else "{} to {} mg ({} runs), mean F_B/F_app {}".format(
-                fmt(lin["force_lo"]), fmt(lin["force_hi"]), lin["runs"], fmt(lin["mean_ratio"])))
+            html.escape(LABELS.get(src, src)), pages.linear_regime_text(S.get("linear_regime", {}).get(src)))
 # Each run's verdict (docs/model.md §10), first.
 verdict_rows = "".join("<tr><td>{}</td><td>{}</td><td>{}</td></tr>".format(
     fmt(r.get("value", r.get("force"))), html.escape(os.path.basename(r["dir"])),
@@ -233,15 +199,11 @@ imgs = verdicts + "".join(f"<h2>{html.escape(t)}</h2><img alt='{html.escape(t)}'
 lin_section = "<h2>Linear regime</h2><p>{}.</p><table>{}</table>".format(
     html.escape(S.get("definition", "")), lin_rows) if SWEEP == "load.force" else ""
 page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd study: {name}</title>"
-        "<style>body{{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em}}img{{max-width:100%}}"
-        "table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:2px 8px;font-size:13px}}</style></head>"
+        "<style>{style}</style></head>"
         "<body><h1>cvd study: {name}</h1><p>Sweep of {sweep} over one scene (DEM route: {route}). F_B is the "
         "Boussinesq force fitted to each run's map, the width the profile's full width at half maximum, the dip "
         "the central dip of a two-peak profile (docs/model.md §8).</p>{imgs}{lin}{ens}"
         "<h2>Runs</h2><table>{mhead}{mbody}</table></body></html>").format(
-    name=html.escape(str(S.get("scene", ""))), sweep=html.escape(SWEEP), route=html.escape(str(S.get("route", ""))),
+    style=pages.STUDY_PAGE_STYLE, name=html.escape(str(S.get("scene", ""))), sweep=html.escape(SWEEP), route=html.escape(str(S.get("route", ""))),
     imgs=imgs, lin=lin_section, ens=ens_section, mhead=mhead, mbody=mbody)
-tmp = OUT + ".tmp"
-with open(tmp, "w", encoding="utf-8") as f:
-    f.write(page)
-os.replace(tmp, OUT)
+pages.write_page(OUT, page)

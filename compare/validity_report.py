@@ -10,9 +10,7 @@ sweep's base profiles scaled by their maximum (contact.mu sweeps) and the
 verdict classes over (L, mu). A chart without data says so. Run as
 `python3 validity_report.py DIR OUT` by `cvd study`.
 """
-import base64
 import html
-import io
 import os
 import sys
 
@@ -23,6 +21,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
 import cvd_io  # noqa: E402  (python/cvd_io, written beside this script by cvd)
+from cvd_io import pages  # noqa: E402
+from cvd_io.pages import png  # noqa: E402
 
 DIR, OUT = sys.argv[1], sys.argv[2]
 V = cvd_io.read_json(os.path.join(DIR, "validity.json"))
@@ -39,15 +39,12 @@ NO_VERDICT = "no verdict recorded"
 
 
 def fmt(v, digits=4):
-    if v is None:
-        return "–"
+    """As the study pages show values, but integers whole and booleans in lower case."""
     if isinstance(v, bool):
         return str(v).lower()
     if isinstance(v, int):
         return str(v)
-    if isinstance(v, (int, float)):
-        return f"{v:.{digits}g}"
-    return html.escape(str(v))
+    return pages.fmt(v, digits)
 
 
 def continuum_colour(name):
@@ -78,13 +75,6 @@ def side_axis(ax):
     ax.set_xticks([10, 12, 15, 20, 30, 40, 60, 100])
     ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-
-
-def png(fig):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    plt.close(fig)
-    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
 sections = []  # (title, image data or None, note)
@@ -148,10 +138,7 @@ if force_lines:
         one = next(r for r in ROWS if r.get("study") == s["study"])
         ax.plot(*zip(*pts), marker="o", color=c,
                 label="{} (mu = {}, L = {} d)".format(s["study"], fmt(one.get("mu")), fmt(side(one), 3)))
-        lin = (s.get("linear_regime") or {}).get("dem")
-        if lin:
-            ax.axvspan(lin["force_lo"], lin["force_hi"], color=c, alpha=0.08)
-            ax.hlines(lin["mean_ratio"], lin["force_lo"], lin["force_hi"], colors=[c], linestyles="--", lw=1)
+        pages.mark_linear_regime(ax, (s.get("linear_regime") or {}).get("dem"), c)
     ax.set_xscale("log")
     ax.set_xlabel("F [mg]")
     ax.set_ylabel("F_B / F_app (DEM)")
@@ -194,26 +181,13 @@ else:
 # 4. The friction sweep's base profiles scaled by their maximum.
 title = "friction sweep: DEM base profiles scaled by their maximum (contact.mu sweeps)"
 friction_rows = [r for r in ROWS if r.get("sweep") == "contact.mu"]
-profiles = []
+curves = []
 for r in friction_rows:
-    path = os.path.join(DIR, r.get("profile") or "")
-    if not r.get("profile") or not os.path.isfile(path):
-        continue
-    profile = cvd_io.read_csv(path)
-    shape = cvd_io.scaled_by_maximum(profile["value"])
-    if shape is not None:
-        profiles.append((r, profile["r"], shape))
-if profiles:
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    cmap = plt.get_cmap("viridis")
-    for k, (r, rr, vv) in enumerate(profiles):
-        ax.plot(rr, vv, color=cmap(k / max(1, len(profiles) - 1)),
-                label="{}: mu = {}, L = {} d".format(r["study"], fmt(r.get("mu")), fmt(side(r), 3)))
-    ax.set_xlabel("r [d]")
-    ax.set_ylabel("profile / its maximum")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    chart(title, fig)
+    scaled = pages.scaled_profile(os.path.join(DIR, r["profile"])) if r.get("profile") else None
+    if scaled:
+        curves.append((*scaled, "{}: mu = {}, L = {} d".format(r["study"], fmt(r.get("mu")), fmt(side(r), 3))))
+if curves:
+    chart(title, pages.scaled_profiles_figure(curves))
 else:
     absent(title, "No friction sweep (sweep = contact.mu) with DEM profiles in this list.")
 
@@ -275,10 +249,8 @@ threshold_text = ("Verdicts from the thresholds within {} and fails {} of each r
                   if thresholds else "No run has a recorded verdict (" + NO_VERDICT + " in its metrics.json).")
 lin_rows = ""
 for s in force_studies:
-    lin = (s.get("linear_regime") or {}).get("dem")
     lin_rows += "<tr><td>{}</td><td>{}</td></tr>".format(
-        html.escape(s["study"]), "none" if not lin else "{} to {} mg ({} runs), mean F_B/F_app {}".format(
-            fmt(lin["force_lo"]), fmt(lin["force_hi"]), lin["runs"], fmt(lin["mean_ratio"])))
+        html.escape(s["study"]), pages.linear_regime_text((s.get("linear_regime") or {}).get("dem")))
 lin_section = ("<h2>Linear regime of the force sweeps (DEM)</h2><p>{}, tolerance as each study gives it.</p>"
                "<table><tr><th>study</th><th>linear regime</th></tr>{}</table>").format(
     html.escape(force_studies[0].get("definition", "")), lin_rows) if force_studies else ""
@@ -293,9 +265,7 @@ metric_rows = "".join(
         fmt((r.get("verdict") or {}).get("best", {}).get("continuum") if isinstance(r.get("verdict"), dict) else None))
     for r in ROWS)
 page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd validity map</title>"
-        "<style>body{{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em}}img{{max-width:100%}}"
-        "table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:2px 8px;font-size:13px}}"
-        ".absent{{color:#a00}}</style></head>"
+        "<style>{style}.absent{{color:#a00}}</style></head>"
         "<body><h1>cvd validity map: {name}</h1><p>{nstudies}, {nruns}. {thr}</p>"
         "<h2>Verdicts</h2><table><tr><th>run</th><th>scene</th><th>L [d]</th><th>mu</th><th>F [mg]</th>"
         "<th>particles</th><th>class</th><th>verdict</th></tr>{table}</table>"
@@ -303,9 +273,6 @@ page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd v
         "<h2>The DEM's numbers per run</h2><table><tr><th>run</th><th>swept value</th><th>F_B/F_app</th>"
         "<th>width ratio</th><th>shape</th><th>dip</th><th>four-fold A4</th><th>best continuum</th></tr>"
         "{metric_rows}</table></body></html>").format(
-    name=html.escape(os.path.basename(str(V.get("list_file", "")))), nstudies=plural(len(STUDIES), "study", "studies"), nruns=plural(len(ROWS), "run", "runs"),
+    style=pages.STUDY_PAGE_STYLE, name=html.escape(os.path.basename(str(V.get("list_file", "")))), nstudies=plural(len(STUDIES), "study", "studies"), nruns=plural(len(ROWS), "run", "runs"),
     thr=threshold_text, table=table, counts=counts, charts=charts, lin=lin_section, metric_rows=metric_rows)
-tmp = OUT + ".tmp"
-with open(tmp, "w", encoding="utf-8") as f:
-    f.write(page)
-os.replace(tmp, OUT)
+pages.write_page(OUT, page)

@@ -6,6 +6,8 @@
     snap = run.snapshot("final")      # dem/final.snap: positions, contacts, ...
 
 Pure Python and numpy. The file formats are described in docs/output.md.
+cvd_io.pages (not imported here; needs matplotlib) holds what the chart
+pages of `cvd report` and `cvd study` share.
 """
 from .snapshot import Snapshot, SnapshotError, read_snapshot
 from .tables import read_csv, read_json, scaled_by_maximum

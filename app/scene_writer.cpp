@@ -37,6 +37,7 @@ toml::array array_of(const std::vector<T>& v) {
 
 }  // namespace
 
+// Long: one line per key of docs/scenes.md, table by table in that page's order (as read_dem and read_fem read them).
 std::string resolved_scene_toml(const Scene& s) {
   const auto& d = s.dem;
   toml::table walls;

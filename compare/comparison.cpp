@@ -176,6 +176,7 @@ OutputTable reference_map(const std::string& name, const ScalarMap& points, cons
   return t;
 }
 
+// Long: the DEM and each FEM source share the references, profile points and DEM profile built at the top; split, each step would take them all as arguments.
 PlaneMetrics analyse_plane(const ComparisonInput& in, ComparisonResult& out) {
   const ComparisonSettings& s = in.settings;
   const PlaneMaps& pm = in.plane;
@@ -299,6 +300,7 @@ double map_integral(const ScalarMap& m) {
 // smoothing: the FEM's nodal reactions (point forces) and the analytic base
 // stresses (Boussinesq at depth H, the layer). The unsmoothed fields are kept
 // beside them, labelled not like with like.
+// Long: every source's smoothed map and misfit share the references, the in-plane kernel and the DEM map built at the top; split, each step would take them all as arguments.
 BaseForceMetrics analyse_base_force(const ComparisonInput& in, ComparisonResult& out) {
   const ComparisonSettings& s = in.settings;
   const BaseForceMaps& b = in.base_force;

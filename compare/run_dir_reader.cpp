@@ -75,15 +75,11 @@ Table on_grid(Table t, const RunDirLayout& L, const std::string& grid) {
                                      "written for another scene)", t.path, t.rows(), grid, it->second));
   return t;
 }
-}  // namespace
 
-ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSettings& settings) {
-  ComparisonInput in;
-  in.settings = settings;
+// The DEM side (coarse-grained): the plane map, the base force map, the side
+// walls' maps and wall forces, and the slice displacement where written.
+void read_dem_maps(const RunDirLayout& L, ComparisonInput& in) {
   const fs::path dir(L.dir);
-  in.plane.plane = L.plane_grid;
-
-  // The DEM side (coarse-grained).
   {
     const Table t = on_grid(read_table((dir / "cg" / (L.plane_grid + ".csv")).string(), stress_columns), L,
                              L.plane_grid);
@@ -108,60 +104,77 @@ ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSet
     }
   const fs::path dem_u = dir / "cg" / "slice_y0_displacement.csv";
   if (fs::exists(dem_u)) in.slice_displacement["dem"] = displacements(read_table(dem_u.string(), displacement_columns));
+}
 
+// FEM variant v's side-wall maps (in DIR/v), on the points of the DEM's.
+void read_fem_side_walls(const fs::path& fd, const std::string& v, ComparisonInput& in) {
+  for (SideMaps& side : in.sides) {
+    const Table t = read_table((fd / (side.name + ".csv")).string(), stress_columns);
+    std::vector<double> vals;
+    double normal = 0;
+    side_values(t, side.name, nullptr, nullptr, nullptr, nullptr, vals, &normal);
+    side.fem_normal_mean[v] = normal;
+    if (const auto r = support_reaction(fd / "summary.json", side.name.substr(5))) side.fem_reaction[v] = *r;
+    if (vals.size() != side.z.size())
+      throw InputFileError(
+          fmt::format("{}: {} points, the CG wall map has {}", t.path, vals.size(), side.z.size()));
+    side.fem[v] = vals;
+    const fs::path side_smoothed = fd / ("smoothed_" + side.name + ".csv");
+    if (fs::exists(side_smoothed)) {
+      const Table ts = read_table(side_smoothed.string(), stress_columns);
+      side_values(ts, side.name, nullptr, nullptr, nullptr, nullptr, vals, &normal);
+      side.fem_smoothed_normal_mean[v] = normal;
+      if (vals.size() != side.z.size())
+        throw InputFileError(
+            fmt::format("{}: {} points, the CG wall map has {}", ts.path, vals.size(), side.z.size()));
+      side.fem_smoothed[v] = vals;
+    }
+  }
+}
+
+// FEM variant v (DIR/v): its plane map (and its smoothed copy), base
+// tractions and reactions, slice displacement and side-wall maps.
+void read_fem_variant(const RunDirLayout& L, const std::string& v, ComparisonInput& in) {
+  const fs::path fd = fs::path(L.dir) / v;
+  double z = 0;
+  in.plane.fem[v] = stress_map(
+      on_grid(read_table((fd / (L.plane_grid + ".csv")).string(), stress_columns), L, L.plane_grid), "s_zz", &z);
+  if (std::abs(z - in.plane.z) > 1e-6)
+    throw InputFileError(fmt::format("{}: plane at z = {} but the CG plane is at z = {}",
+                                     (fd / (L.plane_grid + ".csv")).string(), z, in.plane.z));
+  const fs::path smoothed = fd / ("smoothed_" + L.plane_grid + ".csv");
+  if (fs::exists(smoothed)) {
+    double zs = 0;
+    in.plane.fem_smoothed[v] = stress_map(read_table(smoothed.string(), stress_columns), "s_zz", &zs);
+    if (std::abs(zs - in.plane.z) > 1e-6 || in.plane.fem_smoothed[v].size() != in.plane.fem[v].size())
+      throw InputFileError(fmt::format("{}: not the points of {}", smoothed.string(),
+                                       (fd / (L.plane_grid + ".csv")).string()));
+  }
+  // f_z (the nodal reactions) where written; older files have t_z only.
+  const Table bt =
+      read_table_one_of((fd / "base_traction.csv").string(), base_traction_headers);
+  in.base_force.fem[v] = ScalarMap{bt.column("x"), bt.column("y"), bt.column("t_z")};
+  if (bt.columns.size() == 4)
+    in.base_force.fem_reactions[v] = PointForces{bt.column("x"), bt.column("y"), bt.column("f_z")};
+  in.slice_displacement[v] =
+      displacements(read_table((fd / "slice_y0_displacement.csv").string(), displacement_columns));
+  if (L.side_walls) read_fem_side_walls(fd, v, in);
+}
+
+}  // namespace
+
+ComparisonInput read_comparison_input(const RunDirLayout& L, const ComparisonSettings& settings) {
+  ComparisonInput in;
+  in.settings = settings;
+  const fs::path dir(L.dir);
+  in.plane.plane = L.plane_grid;
+  read_dem_maps(L, in);
   // The FEM variants present.
   if (L.fem_required && !fs::is_directory(dir / "fem"))
     throw InputFileError(fmt::format("{}: missing (the scene has fem.enabled = true; run `cvd fem`)",
                                      (dir / "fem" / (L.plane_grid + ".csv")).string()));
-  for (const std::string& v : fem_variants) {
-    const fs::path fd = dir / v;
-    if (!fs::is_directory(fd)) continue;
-    double z = 0;
-    in.plane.fem[v] = stress_map(
-        on_grid(read_table((fd / (L.plane_grid + ".csv")).string(), stress_columns), L, L.plane_grid), "s_zz", &z);
-    if (std::abs(z - in.plane.z) > 1e-6)
-      throw InputFileError(fmt::format("{}: plane at z = {} but the CG plane is at z = {}",
-                                       (fd / (L.plane_grid + ".csv")).string(), z, in.plane.z));
-    const fs::path smoothed = fd / ("smoothed_" + L.plane_grid + ".csv");
-    if (fs::exists(smoothed)) {
-      double zs = 0;
-      in.plane.fem_smoothed[v] = stress_map(read_table(smoothed.string(), stress_columns), "s_zz", &zs);
-      if (std::abs(zs - in.plane.z) > 1e-6 || in.plane.fem_smoothed[v].size() != in.plane.fem[v].size())
-        throw InputFileError(fmt::format("{}: not the points of {}", smoothed.string(),
-                                         (fd / (L.plane_grid + ".csv")).string()));
-    }
-    // f_z (the nodal reactions) where written; older files have t_z only.
-    const Table bt =
-        read_table_one_of((fd / "base_traction.csv").string(), base_traction_headers);
-    in.base_force.fem[v] = ScalarMap{bt.column("x"), bt.column("y"), bt.column("t_z")};
-    if (bt.columns.size() == 4)
-      in.base_force.fem_reactions[v] = PointForces{bt.column("x"), bt.column("y"), bt.column("f_z")};
-    in.slice_displacement[v] =
-        displacements(read_table((fd / "slice_y0_displacement.csv").string(), displacement_columns));
-    if (L.side_walls)
-      for (SideMaps& side : in.sides) {
-        const Table t = read_table((fd / (side.name + ".csv")).string(), stress_columns);
-        std::vector<double> vals;
-        double normal = 0;
-        side_values(t, side.name, nullptr, nullptr, nullptr, nullptr, vals, &normal);
-        side.fem_normal_mean[v] = normal;
-        if (const auto r = support_reaction(fd / "summary.json", side.name.substr(5))) side.fem_reaction[v] = *r;
-        if (vals.size() != side.z.size())
-          throw InputFileError(
-              fmt::format("{}: {} points, the CG wall map has {}", t.path, vals.size(), side.z.size()));
-        side.fem[v] = vals;
-        const fs::path side_smoothed = fd / ("smoothed_" + side.name + ".csv");
-        if (fs::exists(side_smoothed)) {
-          const Table ts = read_table(side_smoothed.string(), stress_columns);
-          side_values(ts, side.name, nullptr, nullptr, nullptr, nullptr, vals, &normal);
-          side.fem_smoothed_normal_mean[v] = normal;
-          if (vals.size() != side.z.size())
-            throw InputFileError(
-                fmt::format("{}: {} points, the CG wall map has {}", ts.path, vals.size(), side.z.size()));
-          side.fem_smoothed[v] = vals;
-        }
-      }
-  }
+  for (const std::string& v : fem_variants)
+    if (fs::is_directory(dir / v)) read_fem_variant(L, v, in);
   return in;
 }
 

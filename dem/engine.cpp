@@ -109,6 +109,7 @@ void balance_blocks(const PairBlocks& fl, const NeighbourList& nl, std::vector<i
 
 }  // namespace
 
+// Long: the time-step loop inside one OpenMP parallel region; its phases share the region's barriers and thread-local ranges, so they stay in one body.
 void Engine::run_threaded(std::int64_t steps, int nt) {
   const int np = static_cast<int>(p_.size());
   const int lanes = PairBlocks::lanes;

@@ -86,6 +86,7 @@ std::string lammps_mass_file(const Particles& p) {
   return s;
 }
 
+// Long: the LAMMPS input script itself, one line a command in the order LAMMPS reads them, so the deck can be read against the code top to bottom.
 std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o) {
   const auto& pr = c.protocol;
   const auto walls = box_walls(c);

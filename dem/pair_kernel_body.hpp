@@ -106,6 +106,7 @@ using LaneType = law::Scalar;
 // is summed per lane, the force on j goes to the slot's j-side buffer.
 // Tail: the last, partly filled block (its lanes are clamped to the last
 // particle and gathered instead of loaded).
+// Long: the hot pair kernel; its lane loop must stay one body for the compiler to vectorise it (AVX2, AVX-512).
 template <bool Update, bool Uniform, bool Tail>
 double block_forces(const Particles& p, const BodyRecords& records, PairBlocks& pb,
                     const law::Params& lp, int b, const ForceArrays& out) {
@@ -227,6 +228,7 @@ CVD_LAW_INLINE law::Result wall_lane(const WallPlane& plane, double c, double ra
 // wall order): the lanes gather their particles' data and compute
 // wall_lane; AVX-512 scatters the results from the vector loop, AVX2 (no
 // scatter) stores them per lane and adds them in a scalar loop after.
+// Long: the hot wall kernel; its gather, lane loop and scatter must stay one body for the compiler to vectorise it.
 template <bool Update>
 double wall_lanes(Particles& p, WallList& wl, const law::Params& lp, const WallPlane& plane,
                   const int* __restrict idx, int n) {

@@ -32,6 +32,7 @@ std::array<double, 2> grid_coordinates(const PlanarGrid& g, const Vec3& x) {
 
 }  // namespace
 
+// Long: one pass over the cells: finding the grid nodes in a cell and evaluating the solution there share the cell's bounds and point evaluator.
 GridSample ElasticBox::sample_grid(const PlanarGrid& g) const {
   const Impl& s = *impl_;
   const std::size_t n = static_cast<std::size_t>(g.nu) * static_cast<std::size_t>(g.nv);

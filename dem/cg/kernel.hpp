@@ -353,6 +353,7 @@ inline void row_gaussian_avx2(double h2_0, double beta, double alpha, double inv
 // and erfc from ErfcTable's rows (ErfcTable::cell_rows: degree 8, half the
 // loads of ErfcWide's degree 17), so arguments up to ErfcTable::u_max = 4.5
 // stay on the vector route.
+// Long: an AVX2 intrinsics kernel; split, its registers would spill across calls.
 inline bool row_pass2_avx2(int count, double B0, double dB, double C0, double dC, double s2,
                            double A, double inv_A, double c2, double scale, double L_inv_w, double norm,
                            double* w) {

@@ -178,6 +178,7 @@ class Row9Accumulator {
 // out has nv entries per sample point (a compile-time count, so that the
 // accumulation unrolls) and is added to.
 // on_fraction (optional) is called by thread 0 with tiles done / tiles.
+// Long: the hot CG scatter; its tile loop, row weights and unrolled accumulation stay in one body so the compiler keeps them in registers and vectorised.
 template <std::size_t nv, class Src, class RowFn>
 void scatter(const Samples& samples, const std::vector<Src>& sources, double radius, RowFn row_weights,
              std::vector<double>& out, int threads, const std::function<void(double)>& on_fraction = {}) {

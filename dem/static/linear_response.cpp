@@ -233,6 +233,7 @@ class ActiveSet {
   // The active-set step after a solve: status changes for the worst
   // violators (tension, penetration, beyond or back inside the cone) and
   // the lagged sliding caps and closure fractions. True: solve again.
+  // Long: the status changes, the lagged caps and the re-entry guard work on one list of violations and must be applied together.
   bool update(const std::vector<double>& u) {
     struct Violation {
       std::size_t k;

@@ -189,6 +189,7 @@ std::pair<double, double> static_residual(Engine& e) {
 namespace {
 
 // Newton's iteration at one load level (gravity and load of `ff` and p.fext_z).
+// Long: Newton's loop with its refactorisation check, trust region and backtracking, whose state (residual, solver, last ratio) lives across the iterations.
 void newton(Engine& e, const ForceField& ff, const MinimiserOptions& o, double d, MinimiserResult& out) {
   Particles& p = e.particles();
   const long n = static_cast<long>(p.size());

@@ -216,8 +216,8 @@ std::string to_json(const DemSummary& s) {
   if (!s.route_reason.empty()) j["route_reason"] = s.route_reason;
   for (const auto& r : s.route_stages)
     j["route_stages"].push_back({{"stage", r.stage}, {"method", r.method}, {"reason", r.reason},
-                                 {"fell_back_to_dynamics", r.fell_back}, {"iterations", r.iterations},
-                                 {"factorisations", r.factorisations}, {"static_max_force", r.max_force},
+                                 {"fell_back_to_dynamics", r.fell_back}, {"fall_steps", r.fall_steps},
+                                 {"iterations", r.iterations}, {"factorisations", r.factorisations}, {"static_max_force", r.max_force},
                                  {"hold_steps", r.hold_steps}, {"hold_drift", r.hold_drift},
                                  {"seconds", r.seconds}});
   return j.dump(2);

@@ -69,9 +69,10 @@ struct DemSummary {
   struct RouteStage {
     std::string stage, method, reason;
     bool fell_back = false;        // the static solve failed and dynamics took over
-    int iterations = 0, factorisations = 0;
+    int iterations = 0, factorisations = 0;  // of the static solver alone
+    std::int64_t fall_steps = 0;   // damped-dynamics steps before the static solve (the frictional fall)
     double max_force = 0;          // static residual by the DEM's force call [mg]
-    std::int64_t hold_steps = 0;   // damped-dynamics steps that confirmed the rest state
+    std::int64_t hold_steps = 0;   // damped-dynamics steps after it that confirmed the rest state
     double hold_drift = 0;         // largest displacement during them [d]
     double seconds = 0;
   };

@@ -117,6 +117,7 @@ void Engine::run_threaded(std::int64_t steps, int nt) {
     blocks_.build(nl_.pairs(), np);
     layout_valid_ = true;
     history_loaded_ = false;
+    ranges_valid_ = false;
   }
   if (!history_loaded_) {
     blocks_.load_history(nl_.pairs());
@@ -129,7 +130,7 @@ void Engine::run_threaded(std::int64_t steps, int nt) {
   // evaluates their half-list pairs, and after barrier two sums their
   // shares of the other threads' pairs, so no thread writes another's
   // particles.
-  std::vector<int> first;
+  std::vector<int>& first = block_ranges_;
   // Per-thread flags and maxima, one cache line each (no false sharing).
   struct alignas(64) PerThread {
     int moved = 0;
@@ -150,8 +151,11 @@ void Engine::run_threaded(std::int64_t steps, int nt) {
     const int team = omp_get_num_threads();
 #pragma omp single
     {
-      first.assign(static_cast<std::size_t>(team) + 1, 0);
-      balance_blocks(blocks_, nl_, first);
+      if (!ranges_valid_ || first.size() != static_cast<std::size_t>(team) + 1) {
+        first.assign(static_cast<std::size_t>(team) + 1, 0);
+        balance_blocks(blocks_, nl_, first);
+        ranges_valid_ = true;
+      }
     }
     int b0 = first[t], b1 = first[t + 1];
     int begin = std::min(np, lanes * b0), end = std::min(np, lanes * b1);
@@ -201,7 +205,10 @@ void Engine::run_threaded(std::int64_t steps, int nt) {
     }
     shared[t].overlap = my_overlap;
   }
-  if (failure) std::rethrow_exception(failure);
+  if (failure) {
+    ranges_valid_ = false;
+    std::rethrow_exception(failure);
+  }
   blocks_ahead_ = true;
   step_ += steps;
   stats_.max_overlap = 0;

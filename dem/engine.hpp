@@ -103,6 +103,10 @@ class Engine {
   PairBlocks blocks_;
   BodyRecords records_;
   bool layout_valid_ = false, history_loaded_ = false;
+  // Each thread's range of kernel blocks (balance_blocks), kept between runs
+  // while the blocks and the team stay the same.
+  std::vector<int> block_ranges_;
+  bool ranges_valid_ = false;
   mutable bool blocks_ahead_ = false;
   void sync_out() const {
     if (blocks_ahead_) blocks_.store_history(nl_.pairs());

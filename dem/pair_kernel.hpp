@@ -56,7 +56,13 @@ class BodyRecords {
  public:
   static constexpr int width = 8;
   // One spare record for the alignment.
-  void resize(std::size_t n) { store_.assign(static_cast<std::size_t>(width) * (n + 1), 0.0); }
+  // Every record is packed before it is read, so a store of the right size
+  // is kept as it is (a short run, e.g. one FIRE step, would otherwise spend
+  // a pass over all records zeroing them).
+  void resize(std::size_t n) {
+    const std::size_t size = static_cast<std::size_t>(width) * (n + 1);
+    if (store_.size() != size) store_.assign(size, 0.0);
+  }
   double* data() { return aligned64(store_.data()); }
   const double* data() const { return aligned64(const_cast<double*>(store_.data())); }
   void pack(const Particles& p, int i) {

@@ -64,7 +64,8 @@ double largest_displacement(const Particles& a, const Particles& b) {
 struct Attempt {
   bool converged;
   std::string reason;
-  int iterations, factorisations;
+  int iterations, factorisations;  // of the static solver
+  std::int64_t fall_steps;         // damped dynamics before it
   double max_force;
   std::string method;
 };
@@ -82,7 +83,7 @@ Attempt newton_attempt(Engine& e, const DemConfig& c, bool response) {
   o.force_tol = static_force_tol(c);
   o.gravity_start = response ? 1.0 : 0.0;
   const MinimiserResult m = minimise(e, o);
-  return {m.converged, m.reason, m.iterations, m.factorisations, m.max_force, "minimiser (Newton, active set)"};
+  return {m.converged, m.reason, m.iterations, m.factorisations, 0, m.max_force, "minimiser (Newton, active set)"};
 }
 
 Attempt fire_attempt(Engine& e, const DemConfig& c, bool settle) {
@@ -91,7 +92,7 @@ Attempt fire_attempt(Engine& e, const DemConfig& c, bool settle) {
   // 200-800 steps on the reference boxes (7 to 70 lattice constants): far
   // more means FIRE is not converging and dynamics should take over.
   o.max_steps = std::min<std::int64_t>(c.protocol.max_steps, 20000);
-  int steps = 0;
+  std::int64_t fall = 0;
   std::string method = "minimiser (FIRE)";
   bool friction = c.contact.mu > 0;
   for (const auto& w : c.wall) friction = friction || w.mu > 0;
@@ -99,11 +100,11 @@ Attempt fire_attempt(Engine& e, const DemConfig& c, bool settle) {
     const auto steps_ring = static_cast<std::int64_t>(std::ceil(ring_down_collision_times * derive(c).t_c_pair / e.dt()));
     e.setup();
     e.run(steps_ring);
-    steps += static_cast<int>(steps_ring);
+    fall = steps_ring;
     method = fmt::format("minimiser (damped dynamics for the fall, {} steps, then FIRE)", steps_ring);
   }
   const FireResult f = fire_relax_scaled(e, c, fire_dt_factor, o);
-  return {f.converged, f.reason, steps + static_cast<int>(f.steps), 0, f.max_force, method};
+  return {f.converged, f.reason, static_cast<int>(f.steps), 0, fall, f.max_force, method};
 }
 
 // One stage (settle or response) by the static solvers in turn (Newton with
@@ -149,11 +150,15 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
       info.method = a.method;
       info.iterations = a.iterations;
       info.factorisations = a.factorisations;
+      info.fall_steps = a.fall_steps;
       info.max_force = a.max_force;
       const Particles solved = e.particles();
+      // The stage's steps count from its start (the fall's included); the
+      // hold is what follows the static solve.
+      const std::int64_t hold_from = e.step_count();
       e.setup();
       const StageSummary s = damp_to_rest(e, c, stage, ke_tol, energy_bound, hooks, settle, start);
-      info.hold_steps = s.steps;
+      info.hold_steps = e.step_count() - hold_from;
       info.hold_drift = largest_displacement(solved, e.particles());
       info.reason = failures.empty() ? "" : "after " + failures;
       info.seconds = seconds_since(t0);

@@ -28,6 +28,16 @@ void run_route(const std::string& route, const std::string& expected_response_me
     EXPECT_LT(st["hold_drift"].get<double>(), 1e-9);
     EXPECT_GT(st["hold_steps"].get<long>(), 0);
   }
+  // The settle's counts add up to its steps in the stage summary: the
+  // fall (100 t_c at t_c/50), the FIRE iterations (which advance a copy of
+  // the engine, not its step count), the hold; the response has no fall.
+  const auto& settle = summary["route_stages"][0];
+  EXPECT_EQ(settle["fall_steps"].get<long>(), 5000);
+  EXPECT_EQ(settle["fall_steps"].get<long>() + settle["hold_steps"].get<long>(),
+            summary["settle"]["steps"].get<long>());
+  EXPECT_GT(settle["iterations"].get<long>(), 0);
+  EXPECT_EQ(summary["route_stages"][1]["fall_steps"].get<long>(), 0);
+  EXPECT_EQ(summary["route_stages"][1]["hold_steps"].get<long>(), summary["relax"]["steps"].get<long>());
   EXPECT_LT(summary["max_residual_force"].get<double>(), 1e-6);
 
   // Each particle's net force is below dem.force_tol = 1e-6 mg in both states.

@@ -28,7 +28,7 @@ layers = 4
 settle_ke_tol = 1e-10
 relax_ke_tol = 1e-12
 force_tol = 1e-4
-threads = 2
+threads = 1
 [cg]
 spacing = 0.25
 [fem]

@@ -68,10 +68,14 @@ std::string snapshot_state(const fs::path& snap) {
   return bytes;
 }
 
+// One DEM thread: a 72-particle step is a few microseconds of work, and
+// with tests running side by side on every core a second thread waits at
+// each step's barriers for a descheduled partner (a study of two such runs
+// then takes minutes instead of seconds).
 const char* const tiny_scene =
     "name = \"tiny\"\n"
     "[box]\nn = 3\nlayers = 4\n"
-    "[dem]\nsettle_ke_tol = 1e-10\nrelax_ke_tol = 1e-12\nforce_tol = 1e-4\nthreads = 2\n"
+    "[dem]\nsettle_ke_tol = 1e-10\nrelax_ke_tol = 1e-12\nforce_tol = 1e-4\nthreads = 1\n"
     "[cg]\nspacing = 0.25\n";
 
 }  // namespace cvd::testing_support

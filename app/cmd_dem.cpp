@@ -28,7 +28,7 @@
 #include "app/run_directory.hpp"
 #include "app/scene.hpp"
 #include "app/warnings.hpp"
-#include "common/write_failure.hpp"
+#include "common/atomic_file.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/dem_output.hpp"
 #include "dem/dem_stage.hpp"
@@ -42,20 +42,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-void write_text_atomic(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    errno = 0;
-    std::ofstream f(tmp);
-    if (!f || !(f << text) || !f.flush()) {
-      const int err = errno;
-      fs::remove(tmp);
-      throw RunFailure(write_failure(tmp.string(), err));
-    }
-  }
-  fs::rename(tmp, path);
-}
 
 std::string trimmed(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
@@ -341,7 +327,7 @@ int run_dem(const std::string& scene_path, const std::string& out_dir, int threa
   fs::remove(checkpoint_path);
   remove_results_of_another_scene(dir, resolved);
   commit_stage_directory(dir, "dem");
-  write_text_atomic(dir / "scene.resolved.toml", resolved);
+  write_text_atomically((dir / "scene.resolved.toml").string(), resolved);
 
   const dem::DemSummary& s = r.summary;
   const double steps = static_cast<double>(r.states.relax.end_step);

@@ -13,6 +13,7 @@
 #include "app/errors.hpp"
 #include "app/scene.hpp"
 #include "app/warnings.hpp"
+#include "common/atomic_file.hpp"
 #include "dem/lammps_deck.hpp"
 #include "dem/packing.hpp"
 
@@ -21,15 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Written to NAME.tmp and renamed: a reader never sees half a scene.
 void write_resolved_scene(const fs::path& dir, const Scene& scene) {
-  const fs::path path = dir / "scene.resolved.toml", tmp = dir / "scene.resolved.toml.tmp";
-  {
-    std::ofstream out(tmp);
-    out << resolved_scene_toml(scene);
-    if (!out) throw RunFailure(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, path);
+  write_text_atomically((dir / "scene.resolved.toml").string(), resolved_scene_toml(scene));
 }
 
 bool registered = register_command(

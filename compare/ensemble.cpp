@@ -1,4 +1,5 @@
 #include "compare/ensemble.hpp"
+#include "common/atomic_file.hpp"
 #include "common/csv_number.hpp"
 
 #include <fmt/format.h>
@@ -105,21 +106,14 @@ void write_mean_profile(const std::vector<fs::path>& profiles, const fs::path& o
     if (runs[k].r != runs[0].r)
       throw std::runtime_error(fmt::format("{} and {}: the profiles' radii differ; an ensemble needs one grid",
                                            profiles[0].string(), profiles[k].string()));
-  const fs::path tmp = out.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << "r,mean,sd,sem,n\n";
-    for (std::size_t row = 0; row < runs[0].r.size(); ++row) {
-      std::vector<double> draws;
-      for (const auto& run : runs) draws.push_back(run.value[row]);
-      const Spread s = spread_of(draws);
-      std::string line;
-      append_csv_row(line, {runs[0].r[row], s.mean, s.sd, s.sem, static_cast<double>(s.n)});
-      f << line;
-    }
-    if (!f.flush()) throw std::runtime_error("cannot write " + tmp.string());
+  std::string text = "r,mean,sd,sem,n\n";
+  for (std::size_t row = 0; row < runs[0].r.size(); ++row) {
+    std::vector<double> draws;
+    for (const auto& run : runs) draws.push_back(run.value[row]);
+    const Spread s = spread_of(draws);
+    append_csv_row(text, {runs[0].r[row], s.mean, s.sd, s.sem, static_cast<double>(s.n)});
   }
-  fs::rename(tmp, out);
+  write_text_atomically(out.string(), text);
 }
 
 }  // namespace cvd::compare

@@ -149,22 +149,6 @@ nlohmann::json read_json(const std::string& path) {
   }
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    errno = 0;
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out || (out.close(), !out)) {
-      const int err = errno;
-      std::remove(tmp.c_str());
-      throw std::runtime_error(write_failure(tmp, err));
-    }
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 void write_table(const std::string& path, const std::vector<std::string>& columns,
                  const std::vector<std::vector<double>>& data) {
   std::string text = join(columns) + "\n";

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/atomic_file.hpp"
 #include "compare/fit.hpp"
 #include "compare/profile.hpp"
 
@@ -52,7 +53,7 @@ DisplacementSamples displacements(const Table& t);
 nlohmann::json read_json(const std::string& path);
 
 // Writes under PATH.tmp and renames, so PATH is absent or complete.
-void write_text_atomically(const std::string& path, const std::string& text);
+using cvd::write_text_atomically;
 // CSV with a header; all columns the same length.
 void write_table(const std::string& path, const std::vector<std::string>& columns,
                  const std::vector<std::vector<double>>& data);

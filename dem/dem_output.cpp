@@ -1,4 +1,5 @@
 #include "dem/dem_output.hpp"
+#include "common/atomic_file.hpp"
 #include "common/write_failure.hpp"
 
 #include <cerrno>
@@ -24,12 +25,6 @@ namespace cvd::dem {
 
 namespace {
 
-void rename_into_place(const std::string& tmp, const std::string& path) {
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
-  }
-}
 
 void write_polydata(const std::string& path, vtkPolyData* data) {
   const std::string tmp = path + ".tmp";
@@ -44,7 +39,7 @@ void write_polydata(const std::string& path, vtkPolyData* data) {
     std::remove(tmp.c_str());
     throw std::runtime_error(write_failure(tmp, err));
   }
-  rename_into_place(tmp, path);
+  commit_temporary(tmp, path);
 }
 
 vtkNew<vtkDoubleArray> vectors(const char* name, vtkIdType n) {
@@ -142,21 +137,11 @@ void write_contacts_vtp(const std::string& path, const Snapshot& s) {
 }
 
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& files) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw std::runtime_error(write_failure(tmp, errno));
-    f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
-    for (const auto& [t, name] : files)
-      f << fmt::format("    <DataSet timestep=\"{:.17g}\" part=\"0\" file=\"{}\"/>\n", t, name);
-    f << "  </Collection>\n</VTKFile>\n";
-    if (!f.flush() || (f.close(), !f)) {
-      const int err = errno;
-      std::remove(tmp.c_str());
-      throw std::runtime_error(write_failure(tmp, err));
-    }
-  }
-  rename_into_place(tmp, path);
+  std::string text = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+  for (const auto& [t, name] : files)
+    text += fmt::format("    <DataSet timestep=\"{:.17g}\" part=\"0\" file=\"{}\"/>\n", t, name);
+  text += "  </Collection>\n</VTKFile>\n";
+  write_text_atomically(path, text);
 }
 
 std::array<Vec3, wall_count> wall_forces(const Snapshot& s) {
@@ -218,24 +203,11 @@ std::string to_json(const DemSummary& s) {
     j["route_stages"].push_back({{"stage", r.stage}, {"method", r.method}, {"reason", r.reason},
                                  {"fell_back_to_dynamics", r.fell_back}, {"fall_steps", r.fall_steps},
                                  {"iterations", r.iterations}, {"factorisations", r.factorisations}, {"static_max_force", r.max_force},
-                                 {"hold_steps", r.hold_steps}, {"hold_drift", r.hold_drift},
+                                 {"rounds", r.rounds}, {"hold_steps", r.hold_steps}, {"hold_drift", r.hold_drift},
                                  {"seconds", r.seconds}});
   return j.dump(2);
 }
 
-void write_summary_json(const std::string& path, const DemSummary& s) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw std::runtime_error(write_failure(tmp, errno));
-    f << to_json(s) << "\n";
-    if (!f.flush() || (f.close(), !f)) {
-      const int err = errno;
-      std::remove(tmp.c_str());
-      throw std::runtime_error(write_failure(tmp, err));
-    }
-  }
-  rename_into_place(tmp, path);
-}
+void write_summary_json(const std::string& path, const DemSummary& s) { write_text_atomically(path, to_json(s) + "\n"); }
 
 }  // namespace cvd::dem

@@ -72,7 +72,8 @@ struct DemSummary {
     int iterations = 0, factorisations = 0;  // of the static solver alone
     std::int64_t fall_steps = 0;   // damped-dynamics steps before the static solve (the frictional fall)
     double max_force = 0;          // static residual by the DEM's force call [mg]
-    std::int64_t hold_steps = 0;   // damped-dynamics steps after it that confirmed the rest state
+    int rounds = 0;                // static solves, each followed by a hold (more than one: a hold left the balance)
+    std::int64_t hold_steps = 0;   // damped-dynamics steps after them, the last of which confirmed the rest state
     double hold_drift = 0;         // largest displacement during them [d]
     double seconds = 0;
   };

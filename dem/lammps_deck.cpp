@@ -7,6 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "common/atomic_file.hpp"
 #include "dem/derived.hpp"
 #include "dem/packing.hpp"
 
@@ -27,17 +28,6 @@ std::string wall_geometry(const WallPlane& w) {
   // A lower wall (particles above it) is "lo NULL", an upper one "NULL hi".
   return w.sign > 0 ? fmt::format("{} {} NULL", style[w.axis], g17(w.position))
                     : fmt::format("{} NULL {}", style[w.axis], g17(w.position));
-}
-
-void write_atomic(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << text;
-    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
 }
 
 }  // namespace
@@ -210,9 +200,9 @@ std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o) {
 void write_lammps_deck(const std::string& dir, const DemConfig& c, const Particles& p,
                        const LammpsDeckOptions& o) {
   std::filesystem::create_directories(dir);
-  write_atomic(std::filesystem::path(dir) / lammps_data_name, lammps_data_file(c, p));
-  if (c.particle.size.spread > 0) write_atomic(std::filesystem::path(dir) / lammps_mass_name, lammps_mass_file(p));
-  write_atomic(std::filesystem::path(dir) / lammps_input_name, lammps_input(c, o));
+  write_text_atomically((std::filesystem::path(dir) / lammps_data_name).string(), lammps_data_file(c, p));
+  if (c.particle.size.spread > 0) write_text_atomically((std::filesystem::path(dir) / lammps_mass_name).string(), lammps_mass_file(p));
+  write_text_atomically((std::filesystem::path(dir) / lammps_input_name).string(), lammps_input(c, o));
 }
 
 }  // namespace cvd::dem

@@ -57,9 +57,9 @@ LoadRamp load_ramp(const DemConfig& c, const std::vector<long>& loaded, std::int
 
 // `start` is the global step the stage began at (the settle starts at 0,
 // the relax where the settle ended), so a resumed stage counts the same.
-StageSummary damp_to_rest(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
-                          double energy_bound, const ProtocolHooks& hooks,
-                       const StageSummary& settle, std::int64_t start, const LoadRamp* ramp) {
+RestOutcome damp_until_rest(Engine& e, const DemConfig& c, Stage stage, double ke_tol, double energy_bound,
+                            const ProtocolHooks& hooks, const StageSummary& settle, std::int64_t start,
+                            std::int64_t limit, const LoadRamp* ramp) {
   const auto& pr = c.protocol;
   const double n = static_cast<double>(e.particles().size());
   const std::int64_t every = std::max(1, pr.check_every);
@@ -67,7 +67,7 @@ StageSummary damp_to_rest(Engine& e, const DemConfig& c, Stage stage, double ke_
   for (;;) {
     // Up to the next check (a multiple of check_every in the global count).
     const std::int64_t to_check = every - e.step_count() % every;
-    const std::int64_t left = pr.max_steps - (e.step_count() - start);
+    const std::int64_t left = limit - (e.step_count() - start);
     std::int64_t chunk = std::min(to_check, std::max<std::int64_t>(left, 1));
     // While the load rises, one step at a time, each with its own load.
     if (ramp && ramp->rising_at(e.step_count())) {
@@ -79,7 +79,7 @@ StageSummary damp_to_rest(Engine& e, const DemConfig& c, Stage stage, double ke_
     if (!(overlap_seen <= blowup_overlap * c.particle.diameter))
       check_stability(e, overlap_seen, e.kinetic_energy().total(), energy_bound);
     if (e.step_count() % every != 0) {
-      if (e.step_count() - start >= pr.max_steps) break;
+      if (e.step_count() - start >= limit) break;
       continue;
     }
     const double ke = e.kinetic_energy().total();
@@ -92,10 +92,20 @@ StageSummary damp_to_rest(Engine& e, const DemConfig& c, Stage stage, double ke_
       hooks.progress({stage, e.step_count(), s.steps, s.ke_per_particle, s.max_force, ke_tol});
     // The relax criterion holds only once the load stands at F_app.
     const bool rising = ramp && ramp->holds_criterion_at(e.step_count());
-    if (!rising && s.ke_per_particle < ke_tol && s.max_force < pr.force_tol) return s;
+    if (!rising && s.ke_per_particle < ke_tol && s.max_force < pr.force_tol) return {s, true};
     if (hooks.at_check) hooks.at_check(e, stage, settle);
-    if (s.steps >= pr.max_steps) break;
+    if (s.steps >= limit) break;
   }
+  return {s, false};
+}
+
+StageSummary damp_to_rest(Engine& e, const DemConfig& c, Stage stage, double ke_tol,
+                          double energy_bound, const ProtocolHooks& hooks,
+                          const StageSummary& settle, std::int64_t start, const LoadRamp* ramp) {
+  const auto& pr = c.protocol;
+  const RestOutcome r = damp_until_rest(e, c, stage, ke_tol, energy_bound, hooks, settle, start, pr.max_steps, ramp);
+  if (r.at_rest) return r.summary;
+  const StageSummary& s = r.summary;
   throw SimulationFailure(fmt::format(
       "{}: not at rest after dem.max_steps = {} steps (kinetic energy per particle {:.3g} mgd, "
       "tolerance {:.3g}; largest force {:.3g} mg, tolerance {:.3g})",

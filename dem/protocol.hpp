@@ -97,6 +97,17 @@ StageSummary damp_to_rest(Engine& e, const DemConfig& c, Stage stage, double ke_
                           const StageSummary& settle, std::int64_t start,
                           const LoadRamp* ramp = nullptr);
 
+// damp_to_rest for at most `limit` steps from `start`: at_rest says whether
+// the rest test passed; a blow-up still throws. (The static routes bound
+// their holds with it, docs/static_routes.md.)
+struct RestOutcome {
+  StageSummary summary;
+  bool at_rest;
+};
+RestOutcome damp_until_rest(Engine& e, const DemConfig& c, Stage stage, double ke_tol, double energy_bound,
+                            const ProtocolHooks& hooks, const StageSummary& settle, std::int64_t start,
+                            std::int64_t limit, const LoadRamp* ramp = nullptr);
+
 // Puts the load F_app / count on the loaded particles (fext_z).
 void apply_load(Particles& p, const DemConfig& c, const std::vector<long>& loaded);
 

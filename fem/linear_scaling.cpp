@@ -1,9 +1,11 @@
 #include "fem/linear_scaling.hpp"
+#include "common/atomic_file.hpp"
 #include "common/csv_number.hpp"
 
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -39,10 +41,8 @@ void write_scaled_csv(const fs::path& from, const fs::path& to, double factor) {
   const std::vector<std::string> names = split_commas(header);
   std::vector<bool> scaled(names.size());
   for (std::size_t c = 0; c < names.size(); ++c) scaled[c] = names[c] != "x" && names[c] != "y" && names[c] != "z";
-  const fs::path tmp = to.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << header << "\n";
+  write_atomically(to.string(), [&](std::FILE* out) {
+    fmt::print(out, "{}\n", header);
     std::string line, text;
     std::size_t row = 1;
     while (std::getline(in, line)) {
@@ -65,11 +65,10 @@ void write_scaled_csv(const fs::path& from, const fs::path& to, double factor) {
                                                names[c], cells[c]));
         append_csv_number(text, v * factor);
       }
-      out << text << "\n";
+      text += '\n';
+      std::fwrite(text.data(), 1, text.size(), out);
     }
-    if (!out.flush()) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, to);
+  });
 }
 
 void write_scaled_stage(const fs::path& from, const fs::path& to, double factor, double force,

@@ -1,5 +1,6 @@
 #include "fem/output.hpp"
 #include "common/csv_number.hpp"
+#include "common/atomic_file.hpp"
 #include "common/write_failure.hpp"
 
 #include <cerrno>
@@ -15,24 +16,6 @@
 namespace cvd::fem {
 namespace {
 
-// Write through a temporary name, then rename: a reader never sees half a file.
-template <typename WriteBody>
-void write_atomically(const std::string& path, WriteBody&& body) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::FILE* f = std::fopen(tmp.c_str(), "w");
-    if (!f) throw std::runtime_error(write_failure(tmp, errno));
-    body(f);
-    const bool failed = std::ferror(f) != 0;
-    const int err = errno;
-    if (std::fclose(f) != 0 || failed) {
-      const int cause = failed ? err : errno;
-      std::remove(tmp.c_str());
-      throw std::runtime_error(write_failure(tmp, cause));
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp);
-}
 
 // One row of a CSV table (common/csv_number.hpp).
 void write_row(std::FILE* f, std::initializer_list<double> values) {

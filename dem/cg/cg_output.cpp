@@ -1,5 +1,6 @@
 #include "dem/cg/cg_output.hpp"
 #include "common/csv_number.hpp"
+#include "common/atomic_file.hpp"
 #include "common/write_failure.hpp"
 
 #include <cerrno>
@@ -19,29 +20,6 @@
 namespace cvd::cg {
 namespace {
 
-void commit(const std::string& tmp, const std::string& path) {
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
-  }
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(write_failure(tmp, errno));
-    errno = 0;
-    out << text;
-    out.flush();
-    if (!out || (out.close(), !out)) {
-      const int err = errno;
-      std::remove(tmp.c_str());
-      throw std::runtime_error(write_failure(tmp, err));
-    }
-  }
-  commit(tmp, path);
-}
 
 // The Cartesian axis a lattice axis runs along, or -1 when it is oblique.
 int cartesian_axis(const Vec3& a) {
@@ -113,7 +91,7 @@ void write_image(const std::string& path, vtkImageData* image) {
     std::remove(tmp.c_str());
     throw std::runtime_error(write_failure(tmp, err));
   }
-  commit(tmp, path);
+  commit_temporary(tmp, path);
 }
 
 }  // namespace
@@ -127,7 +105,7 @@ void write_field_csv(const std::string& path, const std::vector<Vec3>& points, c
     const Sym6 s = r.stress(k);
     append_csv_row(text, {p[0], p[1], p[2], s[0], s[1], s[2], s[3], s[4], s[5]});
   }
-  write_text(path, text);
+  write_text_atomically(path, text);
 }
 
 void write_field_csv(const std::string& path, const Grid& grid, const Fields& r) {
@@ -195,7 +173,7 @@ void write_wall_csv(const std::string& path, const WallMap& r) {
       else
         append_csv_row(text, {p[0], p[1], p[2], fn});
     }
-  write_text(path, text);
+  write_text_atomically(path, text);
 }
 
 void write_wall_vti(const std::string& path, const WallMap& ini, const WallMap& fin) {
@@ -230,7 +208,7 @@ void write_omega_sweep_csv(const std::string& path, const std::vector<SweepRow>&
   std::string text = "omega,peak,width,base_integral\n";
   for (const auto& r : rows)
     append_csv_row(text, {r.omega, r.peak, r.width, r.base_integral});
-  write_text(path, text);
+  write_text_atomically(path, text);
 }
 
 }  // namespace cvd::cg

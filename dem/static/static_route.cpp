@@ -36,6 +36,25 @@ constexpr double fire_dt_factor = 5.0;
 // box (static-s2 notes); a scene's height, not its width, sets the fall.
 constexpr double ring_down_collision_times = 100;
 
+// A static solve finds a balance of forces, and an unstable balance passes
+// that test too: on a lattice with vacancies FIRE keeps the lattice's
+// symmetry and can stop with a sphere perched over a hole, its net force
+// below the tolerance, where the slightest push makes it fall (measured on
+// the 40 d frictionless box with 2 % vacancies: the hold after FIRE still
+// had a largest force of 0.1 mg and 3e-7 mgd per particle after 50000
+// steps). The hold after the solve is the stability test: damped dynamics
+// leaves an unstable balance. A hold that is not at rest after
+// hold_limit_steps hands its state, the symmetry now broken, back to the
+// solver, up to static_rounds times; then the next solver, then damped
+// dynamics from the stage's start.
+constexpr int static_rounds = 4;
+// Ten rest checks, and at least 200 t_c: a stable balance passes at the
+// first check (1000 steps) on every reference box.
+std::int64_t hold_limit_steps(const DemConfig& c, double dt) {
+  const auto t_c = static_cast<std::int64_t>(std::ceil(200 * derive(c).t_c_pair / dt));
+  return std::max<std::int64_t>(10 * std::max(1, c.protocol.check_every), t_c);
+}
+
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -89,9 +108,13 @@ Attempt newton_attempt(Engine& e, const DemConfig& c, bool response) {
 Attempt fire_attempt(Engine& e, const DemConfig& c, bool settle) {
   FireOptions o;
   o.force_tol = static_force_tol(c);
-  // 200-800 steps on the reference boxes (7 to 70 lattice constants): far
-  // more means FIRE is not converging and dynamics should take over.
-  o.max_steps = std::min<std::int64_t>(c.protocol.max_steps, 20000);
+  // 200-800 steps on the lattices of the reference boxes (7 to 70 lattice
+  // constants); with vacancies, whose neighbours fall into the holes, 2e4
+  // to 5e4 (the 40 d box with 2 % vacancies: 20350; 25 of 26 boxes of 4
+  // and 6 lattice constants with 5-10 %: 2.1e4-5e4, the last not in 4e5).
+  // The damped dynamics that takes over needs 2e5-6.6e5 steps on those
+  // boxes, so a FIRE that fails costs at most half as much again.
+  o.max_steps = std::min<std::int64_t>(c.protocol.max_steps, 100000);
   std::int64_t fall = 0;
   std::string method = "minimiser (FIRE)";
   bool friction = c.contact.mu > 0;
@@ -144,29 +167,53 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
     methods = c.protocol.route == Route::minimiser ? std::vector<std::string>{"newton", "fire"}
                                                    : std::vector<std::string>{"fire", "newton"};
   std::string failures;
+  const std::int64_t hold_limit = hold_limit_steps(c, e.dt());
   for (const auto& method : methods) {
-    const Attempt a = method == "newton" ? newton_attempt(e, c, stage == Stage::relax) : fire_attempt(e, c, stage == Stage::settle);
-    if (a.converged) {
+    info.iterations = info.factorisations = 0;
+    info.hold_steps = 0;
+    for (int round = 1; round <= static_rounds; ++round) {
+      const Attempt a = method == "newton" ? newton_attempt(e, c, stage == Stage::relax)
+                                           : fire_attempt(e, c, stage == Stage::settle && round == 1);
+      if (!a.converged) {
+        failures += (failures.empty() ? "" : "; ") + method + " did not converge: " + a.reason;
+        break;
+      }
       info.method = a.method;
-      info.iterations = a.iterations;
-      info.factorisations = a.factorisations;
-      info.fall_steps = a.fall_steps;
+      info.iterations += a.iterations;
+      info.factorisations += a.factorisations;
+      if (round == 1) info.fall_steps = a.fall_steps;
       info.max_force = a.max_force;
+      info.rounds = round;
       const Particles solved = e.particles();
       // The stage's steps count from its start (the fall's included); the
       // hold is what follows the static solve.
       const std::int64_t hold_from = e.step_count();
       e.setup();
-      const StageSummary s = damp_to_rest(e, c, stage, ke_tol, energy_bound, hooks, settle, start);
-      info.hold_steps = e.step_count() - hold_from;
+      const RestOutcome held = damp_until_rest(e, c, stage, ke_tol, energy_bound, hooks, settle, start,
+                                               hold_from - start + hold_limit);
+      info.hold_steps += e.step_count() - hold_from;
       info.hold_drift = largest_displacement(solved, e.particles());
-      info.reason = failures.empty() ? "" : "after " + failures;
-      info.seconds = seconds_since(t0);
-      return s;
+      if (held.at_rest) {
+        info.reason = failures.empty() ? "" : "after " + failures;
+        if (stage == Stage::settle && c.box.vacancy_fraction > 0)
+          info.reason = std::string(vacancies_settle_reason) + (info.reason.empty() ? "" : "; " + info.reason);
+        info.seconds = seconds_since(t0);
+        return held.summary;
+      }
+      if (round == static_rounds)
+        failures += (failures.empty() ? "" : "; ") +
+                    fmt::format("{}: damped dynamics left each of its {} balances (unstable; the last hold ended "
+                                "{} steps on with kinetic energy {:.3g} mgd per particle and a largest force of "
+                                "{:.3g} mg)",
+                                method, static_rounds, e.step_count() - hold_from, held.summary.ke_per_particle,
+                                held.summary.max_force);
+      // Otherwise the solver starts again from where the hold left it.
     }
-    failures += (failures.empty() ? "" : "; ") + method + " did not converge: " + a.reason;
     restore(e, before);
   }
+  const std::string stage_name = info.stage;
+  info = {};  // the failed solves' counts are in the reason
+  info.stage = stage_name;
   info.method = "dynamics";
   info.fell_back = true;
   info.reason = failures;

@@ -15,7 +15,8 @@
 // for `auto` (the cheapest measured); dynamics when neither converges.
 // With spread sizes (box.size_spread > 0) the settle is damped dynamics,
 // for the reason spread_sizes_settle_reason gives (recorded in the settle
-// stage of dem/summary.json).
+// stage of dem/summary.json). With vacancies it stays FIRE, and the stage
+// records vacancies_settle_reason.
 #include <functional>
 #include <string>
 #include <vector>
@@ -28,6 +29,11 @@ namespace cvd::dem {
 inline constexpr const char* spread_sizes_settle_reason =
     "spread sizes: the spheres fall from the expanded lattice into its gaps and which gaps they fill depends on "
     "the path (a disordered packing has many static states), so the settle is the reference's damped dynamics";
+
+inline constexpr const char* vacancies_settle_reason =
+    "vacancies: the spheres above a hole fall into it and FIRE's settled state is one static state of the "
+    "disordered packing, not always the damped dynamics' (bench/static/RESULTS.md); route = \"dynamics\" gives "
+    "the reference";
 
 struct StaticRouteResult {
   ProtocolResult states;

@@ -6,6 +6,7 @@ add_executable(cvd_static_tests
   linear_route_cli_test.cpp
   minimiser_test.cpp
   spread_sizes_route_test.cpp
+  unstable_balance_test.cpp
   network_stiffness_test.cpp
   settled_from_cli_test.cpp
   static_route_cli_test.cpp

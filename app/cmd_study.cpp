@@ -570,7 +570,11 @@ std::vector<std::string> run_every_run(const Study& study, const fs::path& dir, 
     // force sweep, a vacancy sweep, a seed ensemble) scales its FEM stages
     // from that run instead of solving them (fem/linear_scaling.hpp).
     options.fem_scaled_from = fem_source;
-    run_pipeline(r.scene, run_dir, options);
+    try {
+      run_pipeline(r.scene, run_dir, options);
+    } catch (const RunFailure& e) {
+      throw RunFailure(fmt::format("run {}: {}", run_dir_name(study.key, r), e.what()));
+    }
     // A reused first run may have kept no settled state: then each settles.
     if (options.keep_settled && fs::exists(fs::path(run_dir) / "dem" / "settled.bin")) settled_from = run_dir;
     done.emplace(hash, run_dir);
@@ -640,6 +644,9 @@ void run_study(const Study& study, const std::string& file, const fs::path& dir,
   if (collected)
     for (const StudyRun& r : study.runs) check_lammps_run(dir / run_dir_name(study.key, r), r.scene);
   fs::create_directories(dir);
+  // An earlier try's pages go first: a try that fails leaves none that
+  // looks like its result (the runs it finished are kept for the next).
+  for (const char* page : {"study.json", "study.html"}) fs::remove(dir / page);
   std::map<std::size_t, std::string> reused_from;  // by run: the run it reuses ("" for none)
   const std::vector<std::string> runs = run_every_run(study, dir, np, collected, done, reused_from);
   const nlohmann::json summary = study_summary(study, file, dir, runs, reused_from, collected);
@@ -671,14 +678,29 @@ int run_study_list(const StudyList& list, const std::string& out, int np, bool d
     print_estimate_note();
     return 0;
   }
+  // A study whose run fails (a DEM stage not at rest, a solver that does
+  // not converge) is named and left out; the others still run, and the
+  // map says which are missing.
+  StudyList finished{list.file, {}};
+  std::vector<FailedStudy> failed;
   for (std::size_t k = 0; k < studies.size(); ++k) {
     print_warnings(studies[k].runs.front().scene.warnings);
     fmt::print("studies: {} ({} of {})\n", list.studies[k].file, k + 1, studies.size());
     std::cout.flush();
-    run_study(studies[k], list.studies[k].file, dir / list.studies[k].stem, np, false, done);
+    try {
+      run_study(studies[k], list.studies[k].file, dir / list.studies[k].stem, np, false, done);
+      finished.studies.push_back(list.studies[k]);
+    } catch (const RunFailure& e) {
+      failed.push_back({list.studies[k], e.what()});
+      fmt::print(stderr, "studies: {} failed: {}; going on with the others\n", list.studies[k].file, e.what());
+    }
   }
-  fmt::print("{}\n", write_validity_map(dir, list));
-  return 0;
+  fmt::print("{}\n", write_validity_map(dir, finished, failed));
+  if (failed.empty()) return 0;
+  std::string names;
+  for (const FailedStudy& f : failed) names += (names.empty() ? "" : ", ") + f.study.file;
+  throw RunFailure(fmt::format("{} of {} studies failed ({}); the validity map holds the others", failed.size(),
+                               studies.size(), names));
 }
 
 bool registered = register_command(

@@ -114,7 +114,7 @@ std::optional<StudyList> read_study_list(const std::string& path) {
   return out;
 }
 
-json validity_map(const fs::path& dir, const StudyList& list) {
+json validity_map(const fs::path& dir, const StudyList& list, const std::vector<FailedStudy>& failed) {
   json studies = json::array(), rows = json::array();
   for (const ListedStudy& listed : list.studies) {
     const fs::path study_dir = dir / listed.stem;
@@ -146,12 +146,15 @@ json validity_map(const fs::path& dir, const StudyList& list) {
     if (misfits.is_object())
       for (auto it = misfits.begin(); it != misfits.end(); ++it) labels[it.key()] = compare::continuum_label(it.key());
   }
+  json failed_studies = json::array();
+  for (const FailedStudy& f : failed)
+    failed_studies.push_back({{"study", f.study.stem}, {"file", f.study.file}, {"reason", f.reason}});
   return {{"list_file", list.file}, {"studies", studies},           {"rows", rows},
-          {"counts", counts},       {"continuum_labels", labels}};
+          {"counts", counts},       {"continuum_labels", labels}, {"failed_studies", failed_studies}};
 }
 
-std::string write_validity_map(const fs::path& dir, const StudyList& list) {
-  compare::write_text_atomically((dir / "validity.json").string(), validity_map(dir, list).dump(2) + "\n");
+std::string write_validity_map(const fs::path& dir, const StudyList& list, const std::vector<FailedStudy>& failed) {
+  compare::write_text_atomically((dir / "validity.json").string(), validity_map(dir, list, failed).dump(2) + "\n");
   const fs::path page = dir / "validity.html";
   const int rc = ChartScript(dir / ".validity_report", "validity_report.py", compare::validity_script)
                      .run(dir.string(), page.string());

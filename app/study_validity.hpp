@@ -36,13 +36,22 @@ struct StudyList {
 // UsageError when `path` is not a file.
 std::optional<StudyList> read_study_list(const std::string& path);
 
+// A listed study that failed, and why: the map names it and leaves it out.
+struct FailedStudy {
+  ListedStudy study;
+  std::string reason;
+};
+
 // validity.json's content from DIR/<stem>/study.json and each run's
-// compare/metrics.json (docs/comparison.md, "The validity map"). UsageError
+// compare/metrics.json (docs/comparison.md, "The validity map") for the
+// studies of `list`, and `failed_studies` for those in `failed`. UsageError
 // naming a missing or unreadable file.
-nlohmann::json validity_map(const std::filesystem::path& dir, const StudyList& list);
+nlohmann::json validity_map(const std::filesystem::path& dir, const StudyList& list,
+                            const std::vector<FailedStudy>& failed = {});
 
 // Writes DIR/validity.json and DIR/validity.html; returns the page's path.
 // RunFailure when the chart script fails.
-std::string write_validity_map(const std::filesystem::path& dir, const StudyList& list);
+std::string write_validity_map(const std::filesystem::path& dir, const StudyList& list,
+                               const std::vector<FailedStudy>& failed = {});
 
 }  // namespace cvd::app

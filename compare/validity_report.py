@@ -264,9 +264,13 @@ metric_rows = "".join(
         fmt(r.get("shape_class")), fmt(r.get("dip")), fmt(r.get("four_fold_amplitude")),
         fmt((r.get("verdict") or {}).get("best", {}).get("continuum") if isinstance(r.get("verdict"), dict) else None))
     for r in ROWS)
+# Listed studies that failed: named first, so that no reader takes the map for the whole list.
+failed = "".join("<p class='absent'>Not in this map: {} failed: {}</p>".format(html.escape(f.get("file", "")),
+                                                                             html.escape(f.get("reason", "")))
+                 for f in V.get("failed_studies", []))
 page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd validity map</title>"
         "<style>{style}.absent{{color:#a00}}</style></head>"
-        "<body><h1>cvd validity map: {name}</h1><p>{nstudies}, {nruns}. {thr}</p>"
+        "<body><h1>cvd validity map: {name}</h1>{failed}<p>{nstudies}, {nruns}. {thr}</p>"
         "<h2>Verdicts</h2><table><tr><th>run</th><th>scene</th><th>L [d]</th><th>mu</th><th>F [mg]</th>"
         "<th>particles</th><th>class</th><th>verdict</th></tr>{table}</table>"
         "<h2>Runs per verdict class</h2><ul>{counts}</ul>{charts}{lin}"
@@ -274,5 +278,5 @@ page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>cvd v
         "<th>width ratio</th><th>shape</th><th>dip</th><th>four-fold A4</th><th>best continuum</th></tr>"
         "{metric_rows}</table></body></html>").format(
     style=pages.STUDY_PAGE_STYLE, name=html.escape(os.path.basename(str(V.get("list_file", "")))), nstudies=plural(len(STUDIES), "study", "studies"), nruns=plural(len(ROWS), "run", "runs"),
-    thr=threshold_text, table=table, counts=counts, charts=charts, lin=lin_section, metric_rows=metric_rows)
+    failed=failed, thr=threshold_text, table=table, counts=counts, charts=charts, lin=lin_section, metric_rows=metric_rows)
 pages.write_page(OUT, page)

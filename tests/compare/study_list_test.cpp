@@ -194,6 +194,36 @@ TEST_F(StudyList, ARunOfTheSameSceneInAnotherStudyIsReusedNotRunAgain) {
   EXPECT_EQ(count(again.output, "(kept: same scene"), 4u) << again.output;
 }
 
+// A listed study whose run fails (here a DEM stage given too few steps to
+// come to rest) is named and left out, and the others still run: exit 1
+// naming it, the map holds the other study's runs and names the failed one
+// (in validity.json and at the top of the page), and the failed study
+// leaves no study.json.
+TEST_F(StudyList, AFailedStudyIsNamedAndTheOthersStillRun) {
+  write("stuck.toml", "name = \"stuck\"\n[box]\nn = 3\nlayers = 4\n[dem]\nmax_steps = 50\nthreads = 1\n"
+                      "[fem]\nenabled = false\n");
+  write("stuck_sizes.toml", "scene = \"stuck.toml\"\nsweep = \"box.n\"\nvalues = [3, 4]\n");
+  write("list.toml", "studies = [\"stuck_sizes.toml\", \"sizes.toml\"]\n");
+  const fs::path out = work_ / "out";
+  const auto r = study("list.toml", "-o " + out.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("stuck_sizes.toml failed: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not at rest after dem.max_steps = 50 steps"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 of 2 studies failed"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "stuck_sizes" / "study.json"));
+  EXPECT_TRUE(fs::is_regular_file(out / "sizes" / "study.json"));
+  const json v = json::parse(slurp(out / "validity.json"));
+  ASSERT_EQ(v["studies"].size(), 1u);
+  EXPECT_EQ(v["studies"][0]["study"], "sizes");
+  ASSERT_EQ(v["rows"].size(), 2u);
+  for (const json& row : v["rows"]) EXPECT_EQ(row["run"].get<std::string>().rfind("sizes/", 0), 0u) << row["run"];
+  ASSERT_EQ(v["failed_studies"].size(), 1u);
+  EXPECT_EQ(v["failed_studies"][0]["study"], "stuck_sizes");
+  EXPECT_EQ(v["failed_studies"][0]["reason"], "run box_n_3: the dem stage failed (exit 1)");
+  const std::string page = slurp(out / "validity.html");
+  EXPECT_LT(page.find("Not in this map: "), page.find("<h2>Verdicts</h2>"));
+}
+
 // --dry-run of a list gives each study's runs under DIR/<stem> and their sum;
 // after the list has run, it finds every run kept, and a rerun keeps every
 // run (their metrics.json untouched) and writes the same rows again; a kept

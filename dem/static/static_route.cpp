@@ -178,10 +178,12 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
         failures += (failures.empty() ? "" : "; ") + method + " did not converge: " + a.reason;
         break;
       }
-      info.method = a.method;
+      if (round == 1) {  // the fall, if any, runs before the first solve only
+        info.method = a.method;
+        info.fall_steps = a.fall_steps;
+      }
       info.iterations += a.iterations;
       info.factorisations += a.factorisations;
-      if (round == 1) info.fall_steps = a.fall_steps;
       info.max_force = a.max_force;
       info.rounds = round;
       const Particles solved = e.particles();

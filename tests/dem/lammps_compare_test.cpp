@@ -292,10 +292,11 @@ std::string polydisperse_scene(const char* law, double mu) {
 // between unequal spheres and with the base) they agree bit for bit or to
 // 1e-15 d. Later the two drift apart as any two disordered trajectories do
 // (measured on this box at mu = 0.5: 3e-12 d at 8000 steps, 1.5e-5 d at
-// 12000): once a list rebuild orders the force sums differently, a contact
-// that opens or slips a step earlier in one code amplifies the round-off,
-// so the whole settle of a disordered packing is no round-off comparison;
-// the squeezed state below checks the unequal contacts' forces in bulk.
+// 12000): the two codes sum a sphere's forces in different orders, and once
+// a contact opens or slips a step earlier in one of them the round-off is
+// amplified (docs/model.md §9 traces the first differing step), so the
+// whole settle of a disordered packing is no round-off comparison; the
+// squeezed state below checks the unequal contacts' forces in bulk.
 void compare_polydisperse_fall(const char* law, double mu) {
   const DemConfig c = scene(polydisperse_scene(law, mu));
   const Particles p = fcc_packing(c);
@@ -317,7 +318,9 @@ void compare_polydisperse_fall(const char* law, double mu) {
   EXPECT_GT(s.contacts.size(), 2u);
   EXPECT_LT(dx.max_diff, 1e-13 * c.particle.diameter);
   EXPECT_LT(df.relative(), 1e-10);
-  if (mu > 0) EXPECT_LT(dt.relative(), 1e-10);
+  if (mu > 0) {  // without friction there are no torques to compare
+    EXPECT_LT(dt.relative(), 1e-10);
+  }
 }
 
 TEST(LammpsCompare, PolydisperseFallFrictionless) {

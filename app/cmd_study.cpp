@@ -451,7 +451,7 @@ DryRunTotals dry_run_study(const Study& study, const fs::path& dir, RunsByScene&
         "study: {} -> {} ({} particles, {}, estimated {:.3g} s: dem {:.3g}, cg {:.3g}, fem {:.3g}, "
         "other {:.3g})\n",
         run_label(study, r), run_dir.string(), dem::derive(r.scene.dem).particles,
-        route_name(r.scene.dem.protocol.route), c.total(), c.dem, c.cg, c.fem, c.fixed);
+        route_name(r.scene.dem.protocol.route), c.total(), c.dem, c.cg, c.fem, c.other);
   }
   fmt::print("study: {} runs {}, estimated {:.3g} s in all ({:.2g} h) with the page\n", t.runs, kept_text(t),
              t.seconds, t.seconds / 3600);

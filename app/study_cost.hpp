@@ -52,6 +52,12 @@ inline constexpr double fem_seconds_per_dof = 15.5 / 301401;
 // of a 72-particle box without FEM: cg 1.1-1.6 s and compare 2.0-2.2 s wall
 // per run, nearly all of it start-up and files.
 inline constexpr double run_fixed_seconds = 3.0;
+// The comparison itself grows with the CG grid it reads and smooths the
+// continua onto: in the reference study (docs/results.md) its stage took
+// 24 s on the 100 d box (about 1.13e6 points of base map and slice) and
+// 4-7 s on the 40 d one (1.8e5): seconds per grid point, beside the start-up
+// part above.
+inline constexpr double compare_seconds_per_point = 21.0 / 1.13e6;
 // Per study: the page (python with matplotlib), the same study: about 4 s.
 inline constexpr double study_page_seconds = 4.0;
 
@@ -72,15 +78,15 @@ inline double fem_unknowns(const Scene& s) {
 }
 
 struct RunCost {
-  double dem = 0, cg = 0, fem = 0, fixed = run_fixed_seconds;
-  double total() const { return dem + cg + fem + fixed; }
+  double dem = 0, cg = 0, fem = 0, other = run_fixed_seconds;  // other: start-up, files and the comparison
+  double total() const { return dem + cg + fem + other; }
 };
 
 // The FEM solves of a run: the scene's material, the lattice's cubic solid
 // (unless the material is that one) and the DEM's fitted isotropic solid
 // (when the fitted nu is one; counted always). `fem_scaled`: the run's FEM
 // stages but the fitted one are another run's scaled by the force
-// (fem/linear_scaling.hpp), whose cost is in the fixed part.
+// (fem/linear_scaling.hpp), whose cost is in the other part.
 inline int fem_solves(const Scene& s, bool fem_scaled) {
   if (fem_scaled) return 1;
   return s.fem.material == fem::Material::lattice ? 2 : 3;
@@ -111,6 +117,7 @@ inline RunCost estimate_run_cost(const Scene& s, bool settles = true, bool fem_s
                   (static_cast<double>(s.cg.base) + s.cg.layers.size() + s.cg.heights.size());
   if (s.cg.central_slice) points += (d.lx / h + 1) * (d.top_height / h + 1);
   c.cg = points * cg_seconds_per_point;
+  c.other += points * compare_seconds_per_point;
   if (s.fem.enabled) c.fem = fem_solves(s, fem_scaled) * fem_unknowns(s) * fem_seconds_per_dof;
   return c;
 }

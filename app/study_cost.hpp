@@ -55,7 +55,7 @@ inline constexpr double run_fixed_seconds = 3.0;
 // The comparison itself grows with the CG grid it reads and smooths the
 // continua onto: in the reference study (docs/results.md) its stage took
 // 24 s on the 100 d box (about 1.13e6 points of base map and slice) and
-// 4-7 s on the 40 d one (1.8e5): seconds per grid point, beside the start-up
+// 4-7 s on the 40 d one (2.0e5): seconds per grid point, beside the start-up
 // part above.
 inline constexpr double compare_seconds_per_point = 21.0 / 1.13e6;
 // Per study: the page (python with matplotlib), the same study: about 4 s.

@@ -89,12 +89,18 @@ struct Attempt {
   std::string method;
 };
 
-// The static solves' force tolerance: the scene's, and tighter for small
-// loads, so that their residuals stay 1e-6 of the load (a static solve
-// reaches 1e-10 mg in a few more iterations; damped dynamics cannot).
+// The static solves' force tolerance: a tenth of the scene's, and tighter
+// for small loads, so that their residuals stay 1e-7 of the load (a static
+// solve reaches 1e-10 mg in a few more iterations; damped dynamics cannot).
+// A tenth, because the hold's rest test is the scene's tolerance itself: a
+// solve that stops just under it leaves forces that the hold's own
+// oscillation carries above it, slowly damped in a large frictionless box
+// (the 80 d box at mu = 0: three rounds and 21000 hold steps with FIRE at
+// the tolerance; one round, 3100 FIRE and 1000 hold steps at a tenth).
 double static_force_tol(const DemConfig& c) {
   const double f = std::fabs(c.load.force);
-  return f > 0 ? std::min(c.protocol.force_tol, 1e-6 * f) : c.protocol.force_tol;
+  const double tol = 0.1 * c.protocol.force_tol;
+  return f > 0 ? std::min(tol, 1e-7 * f) : tol;
 }
 
 Attempt newton_attempt(Engine& e, const DemConfig& c, bool response) {

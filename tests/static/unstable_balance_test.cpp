@@ -1,10 +1,11 @@
 // A static solve stops at any balance of forces, and an unstable one passes
 // that test too (docs/static_routes.md). Two frictionless spheres stacked
-// on the floor, the upper one 7e-7 d off the vertical: every net force is
-// below dem.force_tol = 1e-6 mg, so FIRE accepts the stack at once. The
-// hold's damped dynamics then leaves it (the offset grows about as
-// cosh(t sqrt(g/d))), and the route has to hand the moving state back to
-// FIRE. The only stable state of two frictionless spheres on a frictionless
+// on the floor, the upper one 7e-8 d off the vertical: every net force is
+// below the static solve's tolerance (a tenth of dem.force_tol = 1e-6 mg),
+// so FIRE accepts the stack at once. The hold's damped dynamics then leaves
+// it (the offset grows about as cosh(t sqrt(g/d)); its checks every 5000
+// steps, 0.7 sqrt(d/g), see it move), and the route has to hand the moving
+// state back to FIRE. The only stable state of two frictionless spheres on a frictionless
 // floor is side by side on it: both centres at 0.5 d less the floor's
 // overlap mg/k_n, and a drop of the upper sphere's height by about 1 d.
 #include <gtest/gtest.h>
@@ -32,11 +33,11 @@ force = 0
 [dem]
 route = "auto"
 force_tol = 1e-6
-check_every = 1000
+check_every = 5000
 max_steps = 400000
 )", "<test>").dem;
   const double k_n = c.contact.kn, d = c.particle.diameter;
-  const double offset = 7e-7 * d;
+  const double offset = 7e-8 * d;
   Particles p;
   p.resize(2);  // zeroes every field
   for (int i = 0; i < 2; ++i) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/scene.hpp"
+#include "common/csv_number.hpp"
 #include "compare/base_force_smoothing.hpp"
 #include "compare/boussinesq.hpp"
 #include "compare/smoothed.hpp"
@@ -17,6 +18,7 @@
 
 namespace cvd::compare::testing {
 namespace fs = std::filesystem;
+// The tables as the stages write them (common/csv_number.hpp).
 
 std::string synthetic_scene_toml(double force, const std::string& name) {
   return fmt::format("name = \"{}\"\n[box]\nn = 3\nlayers = 4\n[load]\nforce = {}\n"
@@ -46,8 +48,7 @@ std::string stress_csv(const std::vector<P>& pts, const std::function<Stress(con
   std::string s = "x,y,z,s_xx,s_yy,s_zz,s_xy,s_xz,s_yz\n";
   for (const P& p : pts) {
     const Stress t = f(p);
-    s += fmt::format("{:.10g},{:.10g},{:.10g},{:.15g},{:.15g},{:.15g},{:.15g},{:.15g},{:.15g}\n", p.x, p.y, p.z, t.xx,
-                     t.yy, t.zz, t.xy, t.xz, t.yz);
+    append_csv_row(s, {p.x, p.y, p.z, t.xx, t.yy, t.zz, t.xy, t.xz, t.yz});
   }
   return s;
 }
@@ -93,7 +94,7 @@ void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
       base_points, [&](double x, double y) { return boussinesq_szz(F, std::hypot(x, y), zl); }, kernel);
   std::string bf = "x,y,f_z\n";
   for (std::size_t i = 0; i < base.size(); ++i)
-    bf += fmt::format("{:.10g},{:.10g},{:.15g}\n", base[i].x, base[i].y, run.dem_base_force_factor * bous_cg.value[i]);
+    append_csv_row(bf, {base[i].x, base[i].y, run.dem_base_force_factor * bous_cg.value[i]});
   write(dir / "cg" / "base_force.csv", bf);
   // Trapezoid areas of the base nodes: the FEM's nodal reactions are t_z times them.
   const std::vector<double> ax = axis(-0.5 * d.lx, 0.5 * d.lx, h), ay = axis(-0.5 * d.ly, 0.5 * d.ly, h);
@@ -110,7 +111,7 @@ void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
       const P& p = base[i];
       const double t = k * boussinesq_szz(F, std::hypot(p.x, p.y), zl);
       const double area = half_at_ends(ax, i % ax.size()) * half_at_ends(ay, i / ax.size());
-      bt += fmt::format("{:.10g},{:.10g},{:.15g},{:.15g}\n", p.x, p.y, t, t * area);
+      append_csv_row(bt, {p.x, p.y, t, t * area});
     }
     write(dir / v / "base_traction.csv", bt);
     // Support reactions (on the solid): the x walls push inwards with 0.2 mg, the y walls pull 0.1 mg.
@@ -148,7 +149,7 @@ void write_synthetic_run(const std::string& dir_s, const SyntheticRun& run) {
       for (double x : axis(-0.5 * d.lx, 0.5 * d.lx, h)) {
         if (std::hypot(x, zl - z) < 0.5) continue;
         const Displacement u = boussinesq_displacement(hs, x, 0, zl - z);
-        s += fmt::format("{:.10g},0,{:.10g},{:.15g},{:.15g},{:.15g}\n", x, z, u.x, u.y, u.z);
+        append_csv_row(s, {x, 0.0, z, u.x, u.y, u.z});
       }
     return s;
   };

@@ -96,6 +96,11 @@ RestOutcome damp_until_rest(Engine& e, const DemConfig& c, Stage stage, double k
     if (hooks.at_check) hooks.at_check(e, stage, settle);
     if (s.steps >= limit) break;
   }
+  // The state where the limit stopped it (which need not be a check).
+  s.steps = e.step_count() - start;
+  s.end_step = e.step_count();
+  s.ke_per_particle = e.kinetic_energy().total() / n;
+  s.max_force = e.max_force();
   return {s, false};
 }
 

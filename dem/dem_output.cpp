@@ -25,7 +25,6 @@ namespace cvd::dem {
 
 namespace {
 
-
 void write_polydata(const std::string& path, vtkPolyData* data) {
   const std::string tmp = path + ".tmp";
   vtkNew<vtkXMLPolyDataWriter> w;

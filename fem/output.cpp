@@ -16,7 +16,6 @@
 namespace cvd::fem {
 namespace {
 
-
 // One row of a CSV table (common/csv_number.hpp).
 void write_row(std::FILE* f, std::initializer_list<double> values) {
   std::string row;

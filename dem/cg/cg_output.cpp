@@ -20,7 +20,6 @@
 namespace cvd::cg {
 namespace {
 
-
 // The Cartesian axis a lattice axis runs along, or -1 when it is oblique.
 int cartesian_axis(const Vec3& a) {
   const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);

@@ -26,14 +26,8 @@ constexpr auto& run = cvd::testing_support::run_command;
 constexpr auto& slurp = cvd::testing_support::read_file;
 using cvd::at_or_null;
 
-// One DEM thread: on a tiny box a second thread buys nothing and, on a
-// loaded machine, waits for a core at every step.
-const char* tiny_scene =
-    "name = \"tiny\"\n"
-    "[box]\nn = 3\nlayers = 4\n"
-    "[dem]\nsettle_ke_tol = 1e-10\nrelax_ke_tol = 1e-12\nforce_tol = 1e-4\nthreads = 1\n"
-    "[cg]\nspacing = 0.25\n"
-    "[fem]\nenabled = false\n";
+// The shared tiny scene (one DEM thread) without its FEM.
+const std::string tiny_scene = std::string(cvd::testing_support::tiny_scene) + "[fem]\nenabled = false\n";
 // Two tiny studies: a box.n sweep (the sizes kind) and a force sweep, both
 // on the linear route, which stays inside its regime at these forces on
 // this box (tests/compare/study_test.cpp).

@@ -50,7 +50,8 @@ std::string resolved_scene_toml(const Scene& scene);
 std::string scene_content(const std::string& resolved_toml);
 
 // The scene's content hash (docs/run_directory.md): FNV-1a 64 of
-// scene_content(resolved_scene_toml(scene)). Every stage file records the
+// scene_content(resolved_scene_toml(scene)), box.vacancy_seed taken as 1
+// when there are no vacancies. Every stage file records the
 // hash of the scene it was made for, and every reader checks it; 0 is never
 // a scene's hash (it means "not recorded").
 std::uint64_t scene_hash(const Scene& scene);

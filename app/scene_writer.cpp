@@ -136,7 +136,13 @@ std::string scene_content(const std::string& resolved_toml) {
   return out;
 }
 
-std::uint64_t scene_hash(const Scene& scene) {
+// Without vacancies box.vacancy_seed draws nothing: it is hashed as its
+// default, so a seed ensemble's runs at fraction 0 are one scene, run once
+// (as equal spheres write no size_seed), and a run recorded before keeps
+// its hash.
+std::uint64_t scene_hash(const Scene& given) {
+  Scene scene = given;
+  if (scene.dem.box.vacancy_fraction == 0) scene.dem.box.vacancy_seed = dem::BoxParameters{}.vacancy_seed;
   std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64, as the binary files' checksum
   for (const char ch : scene_content(resolved_scene_toml(scene))) {
     h ^= static_cast<unsigned char>(ch);

@@ -135,5 +135,22 @@ TEST(Vacancies, ResolvedSceneKeepsTheKeys) {
   EXPECT_EQ(r.dem.box.vacancy_seed, 9u);
 }
 
+// Without vacancies the seed draws nothing: two seeds make the same packing
+// and hash as one scene (a study runs it once); with vacancies they are two.
+TEST(Vacancies, TheSeedOfNoVacanciesIsNotAnotherScene) {
+  const auto hash_and_packing = [](const std::string& box) {
+    const app::Scene s = app::parse_scene_string("[box]\nn = 3\nlayers = 4\n" + box, "<test>");
+    return std::pair{app::scene_hash(s), positions(fcc_packing(s.dem))};
+  };
+  const auto none1 = hash_and_packing("vacancy_seed = 1\n"), none2 = hash_and_packing("vacancy_seed = 2\n");
+  EXPECT_EQ(none1.first, none2.first);
+  EXPECT_EQ(none1.second, none2.second);
+  const auto some1 = hash_and_packing("vacancy_fraction = 0.1\nvacancy_seed = 1\n"),
+             some2 = hash_and_packing("vacancy_fraction = 0.1\nvacancy_seed = 2\n");
+  EXPECT_NE(some1.first, some2.first);
+  EXPECT_NE(some1.second, some2.second);
+  EXPECT_NE(some1.first, none1.first);
+}
+
 }  // namespace
 }  // namespace cvd::dem

@@ -15,6 +15,7 @@ add_library(cvd_dem STATIC
   protocol.cpp
   load_ramp.cpp
   dem_output.cpp
+  vtk_xml_file.cpp
   checkpoint.cpp
   snapshot_io.cpp
   cg/grid.cpp

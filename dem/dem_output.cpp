@@ -1,13 +1,11 @@
 #include "dem/dem_output.hpp"
 #include "common/atomic_file.hpp"
-#include "common/write_failure.hpp"
+#include "dem/vtk_xml_file.hpp"
 
-#include <cerrno>
 #include <fmt/format.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
-#include <vtkErrorCode.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -16,30 +14,12 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 namespace cvd::dem {
 
 namespace {
-
-void write_polydata(const std::string& path, vtkPolyData* data) {
-  const std::string tmp = path + ".tmp";
-  vtkNew<vtkXMLPolyDataWriter> w;
-  w->SetFileName(tmp.c_str());
-  w->SetInputData(data);
-  w->SetDataModeToAppended();
-  // VTK may return 1 from a write the disk cut short; its error code says so.
-  errno = 0;
-  if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError) {
-    const int err = w->GetErrorCode() == vtkErrorCode::OutOfDiskSpaceError ? ENOSPC : errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error(write_failure(tmp, err));
-  }
-  commit_temporary(tmp, path);
-}
 
 vtkNew<vtkDoubleArray> vectors(const char* name, vtkIdType n) {
   vtkNew<vtkDoubleArray> a;
@@ -86,7 +66,8 @@ void write_particles_vtp(const std::string& path, const Snapshot& s, const Snaps
   pd->GetPointData()->AddArray(force);
   pd->GetPointData()->AddArray(torque);
   pd->GetPointData()->AddArray(omega);
-  write_polydata(path, pd);
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  write_vtk_xml(*writer, pd, path);
 }
 
 void write_contacts_vtp(const std::string& path, const Snapshot& s) {
@@ -132,7 +113,8 @@ void write_contacts_vtp(const std::string& path, const Snapshot& s) {
   pd->GetCellData()->AddArray(normal);
   pd->GetCellData()->AddArray(sliding);
   pd->GetCellData()->AddArray(kind);
-  write_polydata(path, pd);
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  write_vtk_xml(*writer, pd, path);
 }
 
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& files) {

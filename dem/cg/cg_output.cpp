@@ -1,20 +1,16 @@
 #include "dem/cg/cg_output.hpp"
 #include "common/csv_number.hpp"
 #include "common/atomic_file.hpp"
-#include "common/write_failure.hpp"
+#include "dem/vtk_xml_file.hpp"
 
-#include <cerrno>
 #include <fmt/format.h>
 #include <vtkDoubleArray.h>
-#include <vtkErrorCode.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkXMLImageDataWriter.h>
 
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <stdexcept>
 
 namespace cvd::cg {
@@ -62,6 +58,16 @@ ImageLayout layout_of(const Lattice& L) {
   return im;
 }
 
+// A grid as .vti: raw, uncompressed appended data. VTK's default zlib took a
+// third of the CPU of `cvd cg` on the largest box and saved 6% (double
+// fields hardly compress).
+void write_image(const std::string& path, vtkImageData* image) {
+  vtkNew<vtkXMLImageDataWriter> writer;
+  writer->EncodeAppendedDataOff();
+  writer->SetCompressorTypeToNone();
+  dem::write_vtk_xml(*writer, image, path);
+}
+
 vtkSmartPointer<vtkDoubleArray> new_array(const std::string& name, int components, vtkIdType tuples,
                                           const std::vector<const char*>& component_names = {}) {
   auto a = vtkSmartPointer<vtkDoubleArray>::New();
@@ -71,26 +77,6 @@ vtkSmartPointer<vtkDoubleArray> new_array(const std::string& name, int component
   for (std::size_t c = 0; c < component_names.size(); ++c)
     a->SetComponentName(static_cast<vtkIdType>(c), component_names[c]);
   return a;
-}
-
-void write_image(const std::string& path, vtkImageData* image) {
-  const std::string tmp = path + ".tmp";
-  vtkNew<vtkXMLImageDataWriter> w;
-  w->SetFileName(tmp.c_str());
-  w->SetInputData(image);
-  w->SetDataModeToAppended();
-  w->EncodeAppendedDataOff();
-  // No compression: VTK's default zlib took a third of the CPU of `cvd cg`
-  // on the largest box and saved 6% (double fields hardly compress).
-  w->SetCompressorTypeToNone();
-  // VTK may return 1 from a write the disk cut short; its error code says so.
-  errno = 0;
-  if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError) {
-    const int err = w->GetErrorCode() == vtkErrorCode::OutOfDiskSpaceError ? ENOSPC : errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error(write_failure(tmp, err));
-  }
-  commit_temporary(tmp, path);
 }
 
 }  // namespace

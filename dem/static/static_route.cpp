@@ -90,17 +90,20 @@ struct Attempt {
 };
 
 // The static solves' force tolerance: a tenth of the scene's, and tighter
-// for small loads, so that their residuals stay 1e-7 of the load (a static
-// solve reaches 1e-10 mg in a few more iterations; damped dynamics cannot).
-// A tenth, because the hold's rest test is the scene's tolerance itself: a
-// solve that stops just under it leaves forces that the hold's own
-// oscillation carries above it, slowly damped in a large frictionless box
-// (the 80 d box at mu = 0: three rounds and 21000 hold steps with FIRE at
-// the tolerance; one round, 3100 FIRE and 1000 hold steps at a tenth).
+// for loads below 0.1 mg, so that their residuals stay 1e-6 of the load (a
+// static solve reaches 1e-8 mg in a few more iterations; damped dynamics
+// cannot). A tenth, because the hold's rest test is the scene's tolerance
+// itself: a solve that stops just under it leaves forces that the hold's
+// own oscillation carries above it, slowly damped in a large frictionless
+// box (the 80 d box at mu = 0: three rounds and 21000 hold steps with FIRE
+// at the tolerance; one round, 3100 FIRE and 1000 hold steps at a tenth).
+// Not 1e-7 of the load: at 0.01 mg (1e-9 mg) FIRE on the 40 d frictionless
+// box was still at 1.6e-9 mg after its 1e5 steps, and the settle fell back
+// to damped dynamics.
 double static_force_tol(const DemConfig& c) {
   const double f = std::fabs(c.load.force);
   const double tol = 0.1 * c.protocol.force_tol;
-  return f > 0 ? std::min(tol, 1e-7 * f) : tol;
+  return f > 0 ? std::min(tol, 1e-6 * f) : tol;
 }
 
 Attempt newton_attempt(Engine& e, const DemConfig& c, bool response) {

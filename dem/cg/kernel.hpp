@@ -150,11 +150,22 @@ inline double line_weight(const Kernel& k, const Vec3& p, const Branch& br) {
 
 namespace detail {
 
+#if defined(CVD_CG_AVX512) || defined(CVD_CG_AVX2)
+// 1/n!, n = 0..13: the Taylor polynomial of exp8 and exp4.
+inline constexpr double exp_taylor[14] = {1.0,          1.0,           1.0 / 2,         1.0 / 6,
+                                          1.0 / 24,     1.0 / 120,     1.0 / 720,       1.0 / 5040,
+                                          1.0 / 40320,  1.0 / 362880,  1.0 / 3628800,   1.0 / 39916800,
+                                          1.0 / 479001600, 1.0 / 6227020800.0};
+#endif
+
 #if defined(CVD_CG_AVX512)
 // GCC 12's AVX-512 headers trip -Wmaybe-uninitialized on their own
 // _mm512_undefined_pd(): silenced here only.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// Its own namespace, as the AVX2 lanes below have theirs: the two builds of
+// contact_scatter.cpp never share a definition (ODR).
+inline namespace avx512 {
 
 // exp(x) of eight arguments, x >= -700 (clamped there: results below
 // 1e-304 are taken as that): x = k ln2 + r, |r| <= ln2/2, Cody-Waite
@@ -168,287 +179,277 @@ inline __m512d exp8(__m512d x) {
                                           _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   __m512d r = _mm512_fnmadd_pd(kf, _mm512_set1_pd(6.93147180369123816490e-01), xc);
   r = _mm512_fnmadd_pd(kf, _mm512_set1_pd(1.90821492927058770002e-10), r);
-  // Horner from 1/13! down to 1.
-  static constexpr double inv_fact[14] = {1.0,
-                                          1.0,
-                                          1.0 / 2,
-                                          1.0 / 6,
-                                          1.0 / 24,
-                                          1.0 / 120,
-                                          1.0 / 720,
-                                          1.0 / 5040,
-                                          1.0 / 40320,
-                                          1.0 / 362880,
-                                          1.0 / 3628800,
-                                          1.0 / 39916800,
-                                          1.0 / 479001600,
-                                          1.0 / 6227020800.0};
-  __m512d p = _mm512_set1_pd(inv_fact[13]);
-  for (int n = 12; n >= 0; --n) p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(inv_fact[n]));
+  __m512d p = _mm512_set1_pd(exp_taylor[13]);
+  for (int n = 12; n >= 0; --n) p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(exp_taylor[n]));
   return _mm512_scalef_pd(p, kf);
 }
 
-// Pass 1 of line_weights_row, eight lanes: E_i = exp(-h_i^2/w^2),
-// h_i^2 = max(0, h_0^2 + beta i + alpha i^2), for lane j at i = 8m + j
-// advanced block to block as E_{i+8} = E_i R_i, R_{i+8} = R_i exp(-128 alpha/w^2)
-// (R_i = exp(-(8 beta + alpha (16 i + 64))/w^2)); both seeded by exp8 at
-// the row's start and every 64 points.
-inline void row_gaussian_avx512(double h2_0, double beta, double alpha, double inv_w2, int count, double* w) {
-  const __m512d iota = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
-  const __m512d Q8 = _mm512_set1_pd(std::exp(-128 * alpha * inv_w2));
-  const __m512d vbeta = _mm512_set1_pd(beta), valpha = _mm512_set1_pd(alpha), vh2 = _mm512_set1_pd(h2_0);
-  const __m512d vminus_inv_w2 = _mm512_set1_pd(-inv_w2);
-  __m512d E = _mm512_setzero_pd(), R = _mm512_setzero_pd();
-  for (int i = 0; i < count; i += 8) {
-    if ((i & 63) == 0) {
-      const __m512d di = _mm512_add_pd(_mm512_set1_pd(i), iota);
-      const __m512d h2 =
-          _mm512_max_pd(_mm512_setzero_pd(), _mm512_fmadd_pd(di, _mm512_fmadd_pd(di, valpha, vbeta), vh2));
-      E = exp8(_mm512_mul_pd(h2, vminus_inv_w2));
-      // 8 beta + alpha (16 i + 64)
-      const __m512d g = _mm512_fmadd_pd(valpha, _mm512_fmadd_pd(di, _mm512_set1_pd(16.0), _mm512_set1_pd(64.0)),
-                                        _mm512_mul_pd(vbeta, _mm512_set1_pd(8.0)));
-      R = exp8(_mm512_mul_pd(g, vminus_inv_w2));
-    }
-    const int n = count - i;
-    const __mmask8 lanes = n >= 8 ? static_cast<__mmask8>(0xff) : static_cast<__mmask8>((1u << n) - 1);
-    _mm512_mask_storeu_pd(w + i, lanes, E);
-    E = _mm512_mul_pd(E, R);
-    R = _mm512_mul_pd(R, Q8);
-  }
-}
+// Eight lanes of AVX-512, as the row passes below use them: one mask bit
+// per lane, masked loads and stores, and erfc from ErfcWide's coefficients
+// (degree 17, 16 cells) gathered by permutes.
+struct Lanes {
+  static constexpr int width = 8;
+  using V = __m512d;
+  using M = __mmask8;
+  static V set1(double x) { return _mm512_set1_pd(x); }
+  static V iota() { return _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0); }
+  static V add(V a, V b) { return _mm512_add_pd(a, b); }
+  static V sub(V a, V b) { return _mm512_sub_pd(a, b); }
+  static V mul(V a, V b) { return _mm512_mul_pd(a, b); }
+  static V div(V a, V b) { return _mm512_div_pd(a, b); }
+  static V fmadd(V a, V b, V c) { return _mm512_fmadd_pd(a, b, c); }    // a b + c
+  static V fnmadd(V a, V b, V c) { return _mm512_fnmadd_pd(a, b, c); }  // c - a b
+  static V min(V a, V b) { return _mm512_min_pd(a, b); }
+  static V max(V a, V b) { return _mm512_max_pd(a, b); }
+  static V sqrt(V a) { return _mm512_sqrt_pd(a); }
+  static V bit_and(V a, V b) { return _mm512_and_pd(a, b); }
+  static V bit_or(V a, V b) { return _mm512_or_pd(a, b); }
+  static V bit_xor(V a, V b) { return _mm512_xor_pd(a, b); }
+  static V bit_andnot(V a, V b) { return _mm512_andnot_pd(a, b); }  // ~a & b
+  static V exp(V x) { return exp8(x); }
+  static M lt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+  static M le(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LE_OQ); }
+  static M gt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
+  static M ge(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_GE_OQ); }
+  static M ne(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_NEQ_OQ); }
+  static M mask_and(M a, M b) { return a & b; }
+  static M mask_or(M a, M b) { return a | b; }
+  static M no_lanes() { return 0; }
+  static M first_lanes(int n) { return n >= 8 ? static_cast<M>(0xff) : static_cast<M>((1u << n) - 1); }
+  static bool all(M m) { return m == 0xff; }
+  static bool any(M m) { return m != 0; }
+  static V select(M m, V if_set, V if_clear) { return _mm512_mask_blend_pd(m, if_clear, if_set); }
+  static V zero_unless(M m, V a) { return _mm512_maskz_mov_pd(m, a); }
+  static V load_first(const double* p, int n) { return _mm512_maskz_loadu_pd(first_lanes(n), p); }
+  static void store_first(double* p, int n, V v) { _mm512_mask_storeu_pd(p, first_lanes(n), v); }
 
-// Pass 2 of line_weights_row, eight points at a time (see there). Writes
-// -1 where a point needs the scalar route; returns whether any does.
-inline bool row_pass2_avx512(const double* coef, int count, double B0, double dB, double C0, double dC,
-                             double s2, double A, double inv_A, double c2, double scale, double L_inv_w,
-                             double norm, double* w) {
-  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), two = _mm512_set1_pd(2.0);
-  const __m512d vA = _mm512_set1_pd(A), vinvA = _mm512_set1_pd(inv_A), vc2 = _mm512_set1_pd(c2);
-  const __m512d vB0 = _mm512_set1_pd(B0), vdB = _mm512_set1_pd(dB), vC0 = _mm512_set1_pd(C0);
-  const __m512d vdC = _mm512_set1_pd(dC), vs2 = _mm512_set1_pd(s2), vscale = _mm512_set1_pd(scale);
-  const __m512d vLw = _mm512_set1_pd(L_inv_w), vnorm = _mm512_set1_pd(norm);
-  const __m512d vshort = _mm512_set1_pd(short_interval), vumax = _mm512_set1_pd(ErfcWide::u_max);
-  const __m512d half = _mm512_set1_pd(0.5), minus1 = _mm512_set1_pd(-1.0);
-  const __m512d sign = _mm512_set1_pd(-0.0);
-  const __m512d iota = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
-  __mmask8 special = 0;
-  // erfc of eight arguments in [0, ErfcWide::u_max) (clamped into it: lanes
-  // past the row's end or off the sphere may hold anything, NaN included;
-  // their values are masked off): the cell's coefficients by permutes.
-  const __m512d vinvwidth = _mm512_set1_pd(1.0 / ErfcWide::width), vwidth = _mm512_set1_pd(ErfcWide::width);
-  const __m512i last = _mm512_set1_epi64(ErfcWide::cells - 1), first = _mm512_setzero_si512();
-  auto erfc8 = [&](__m512d x) {
-    const __m512i c = _mm512_max_epi64(_mm512_min_epi64(_mm512_cvttpd_epi64(_mm512_mul_pd(x, vinvwidth)), last), first);
-    const __m512d t = _mm512_sub_pd(x, _mm512_mul_pd(_mm512_add_pd(_mm512_cvtepi64_pd(c), half), vwidth));
-    auto k = [&](int n) {
-      return _mm512_permutex2var_pd(_mm512_loadu_pd(coef + 16 * n), c, _mm512_loadu_pd(coef + 16 * n + 8));
-    };
-    const __m512d t2 = _mm512_mul_pd(t, t), t4 = _mm512_mul_pd(t2, t2), t8 = _mm512_mul_pd(t4, t4);
-    __m512d q[9];
-    for (int j = 0; j < 9; ++j) q[j] = _mm512_fmadd_pd(k(2 * j + 1), t, k(2 * j));
-    const __m512d r0 = _mm512_fmadd_pd(q[1], t2, q[0]), r1 = _mm512_fmadd_pd(q[3], t2, q[2]);
-    const __m512d r2 = _mm512_fmadd_pd(q[5], t2, q[4]), r3 = _mm512_fmadd_pd(q[7], t2, q[6]);
-    const __m512d s0 = _mm512_fmadd_pd(r1, t4, r0), s1 = _mm512_fmadd_pd(r3, t4, r2);
-    return _mm512_fmadd_pd(q[8], _mm512_mul_pd(t8, t8), _mm512_fmadd_pd(s1, t8, s0));
+  // erfc of eight arguments in [0, u_max) (clamped into it: lanes past the
+  // row's end or off the sphere may hold anything, NaN included; their
+  // values are masked off): the cell's coefficients by permutes.
+  struct Erfc {
+    static constexpr double u_max = ErfcWide::u_max;
+    const double* coef = erfc_wide().coefficients();
+    const V inv_width = set1(1.0 / ErfcWide::width), width = set1(ErfcWide::width), half = set1(0.5);
+    const __m512i last = _mm512_set1_epi64(ErfcWide::cells - 1), first = _mm512_setzero_si512();
+    V operator()(V x) const {
+      const __m512i c = _mm512_max_epi64(_mm512_min_epi64(_mm512_cvttpd_epi64(_mm512_mul_pd(x, inv_width)), last), first);
+      const V t = _mm512_sub_pd(x, _mm512_mul_pd(_mm512_add_pd(_mm512_cvtepi64_pd(c), half), width));
+      auto k = [&](int n) {
+        return _mm512_permutex2var_pd(_mm512_loadu_pd(coef + 16 * n), c, _mm512_loadu_pd(coef + 16 * n + 8));
+      };
+      const V t2 = _mm512_mul_pd(t, t), t4 = _mm512_mul_pd(t2, t2), t8 = _mm512_mul_pd(t4, t4);
+      V q[9];
+      for (int j = 0; j < 9; ++j) q[j] = _mm512_fmadd_pd(k(2 * j + 1), t, k(2 * j));
+      const V r0 = _mm512_fmadd_pd(q[1], t2, q[0]), r1 = _mm512_fmadd_pd(q[3], t2, q[2]);
+      const V r2 = _mm512_fmadd_pd(q[5], t2, q[4]), r3 = _mm512_fmadd_pd(q[7], t2, q[6]);
+      const V s0 = _mm512_fmadd_pd(r1, t4, r0), s1 = _mm512_fmadd_pd(r3, t4, r2);
+      return _mm512_fmadd_pd(q[8], _mm512_mul_pd(t8, t8), _mm512_fmadd_pd(s1, t8, s0));
+    }
   };
-  for (int i = 0; i < count; i += 8) {
-    const __mmask8 lanes = count - i >= 8 ? __mmask8(0xff) : __mmask8((1u << (count - i)) - 1);
-    const __m512d di = _mm512_add_pd(_mm512_set1_pd(i), iota);
-    const __m512d B = _mm512_fmadd_pd(di, vdB, vB0);
-    const __m512d C = _mm512_fmadd_pd(di, _mm512_fmadd_pd(di, vs2, vdC), vC0);
-    const __m512d C1 = _mm512_add_pd(_mm512_fmadd_pd(two, B, C), vA);
-    const __m512d Cm = _mm512_sub_pd(C, vc2);
-    const __m512d disc = _mm512_fnmadd_pd(vA, Cm, _mm512_mul_pd(B, B));
-    const __m512d sq = _mm512_sqrt_pd(_mm512_max_pd(disc, zero));
-    const __m512d q = _mm512_xor_pd(_mm512_add_pd(B, _mm512_or_pd(sq, _mm512_and_pd(B, sign))), sign);
-    const __m512d r1 = _mm512_mul_pd(q, vinvA), r2 = _mm512_div_pd(Cm, q);
-    const __m512d rlo = _mm512_min_pd(r1, r2), rhi = _mm512_max_pd(r1, r2);
-    const __mmask8 in0 = _mm512_cmp_pd_mask(C, vc2, _CMP_LT_OQ), in1 = _mm512_cmp_pd_mask(C1, vc2, _CMP_LT_OQ);
-    const __m512d sa = _mm512_mask_blend_pd(in0, _mm512_max_pd(zero, rlo), zero);
-    const __m512d sb = _mm512_mask_blend_pd(in1, _mm512_min_pd(one, rhi), one);
-    const __mmask8 hit =
-        lanes & ((in0 & in1) | (_mm512_cmp_pd_mask(disc, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(q, zero, _CMP_NEQ_OQ) &
-                                _mm512_cmp_pd_mask(sb, sa, _CMP_GT_OQ)));
-    const __m512d ua = _mm512_mul_pd(_mm512_fmadd_pd(vA, sa, B), vscale);
-    const __m512d ub = _mm512_mul_pd(_mm512_fmadd_pd(vA, sb, B), vscale);
-    const __m512d aa = _mm512_andnot_pd(sign, ua), ab = _mm512_andnot_pd(sign, ub);
-    const __mmask8 scalar =
-        hit & (_mm512_cmp_pd_mask(_mm512_mul_pd(vLw, _mm512_sub_pd(sb, sa)), vshort, _CMP_LT_OQ) |
-               _mm512_cmp_pd_mask(_mm512_max_pd(aa, ab), vumax, _CMP_GE_OQ));
-    special |= scalar;
-    const __m512d ea = erfc8(_mm512_min_pd(aa, vumax)), eb = erfc8(_mm512_min_pd(ab, vumax));
-    const __mmask8 ua_pos = _mm512_cmp_pd_mask(ua, zero, _CMP_GE_OQ), ub_neg = _mm512_cmp_pd_mask(ub, zero, _CMP_LE_OQ);
-    __m512d diff = _mm512_sub_pd(_mm512_sub_pd(two, ea), eb);
-    diff = _mm512_mask_blend_pd(ub_neg, diff, _mm512_sub_pd(eb, ea));
-    diff = _mm512_mask_blend_pd(ua_pos, diff, _mm512_sub_pd(ea, eb));
-    const __m512d E = _mm512_maskz_loadu_pd(lanes, w + i);
-    __m512d value = _mm512_maskz_mov_pd(hit, _mm512_mul_pd(_mm512_mul_pd(vnorm, E), diff));
-    value = _mm512_mask_blend_pd(scalar, value, minus1);
-    _mm512_mask_storeu_pd(w + i, lanes, value);
-  }
-  return special != 0;
-}
-#pragma GCC diagnostic pop
+};
+}  // namespace avx512
 #endif
 
 #if defined(CVD_CG_AVX2)
-// exp(x) of four arguments, as exp8 above (the same reduction and
-// polynomial, so the same numbers), x clamped to [-700, 700]; 2^k is built
-// in the exponent field (k + 1023 << 52: AVX2 has no vscalefpd), exact
-// since every 2^k here is a normal number.
+inline namespace avx2 {
+
+// exp(x) of four arguments, as exp8 (the same reduction and polynomial, so
+// the same numbers), x clamped to [-700, 700]; 2^k is built in the exponent
+// field (k + 1023 << 52: AVX2 has no vscalefpd), exact since every 2^k here
+// is a normal number.
 inline __m256d exp4(__m256d x) {
   const __m256d xc = _mm256_min_pd(_mm256_max_pd(x, _mm256_set1_pd(-700.0)), _mm256_set1_pd(700.0));
   const __m256d kf = _mm256_round_pd(_mm256_mul_pd(xc, _mm256_set1_pd(1.4426950408889634074)),
                                      _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   __m256d r = _mm256_fnmadd_pd(kf, _mm256_set1_pd(6.93147180369123816490e-01), xc);
   r = _mm256_fnmadd_pd(kf, _mm256_set1_pd(1.90821492927058770002e-10), r);
-  static constexpr double inv_fact[14] = {1.0,           1.0,           1.0 / 2,         1.0 / 6,
-                                          1.0 / 24,      1.0 / 120,     1.0 / 720,       1.0 / 5040,
-                                          1.0 / 40320,   1.0 / 362880,  1.0 / 3628800,   1.0 / 39916800,
-                                          1.0 / 479001600, 1.0 / 6227020800.0};
-  __m256d p = _mm256_set1_pd(inv_fact[13]);
-  for (int n = 12; n >= 0; --n) p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(inv_fact[n]));
+  __m256d p = _mm256_set1_pd(exp_taylor[13]);
+  for (int n = 12; n >= 0; --n) p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(exp_taylor[n]));
   const __m256i k = _mm256_cvtepi32_epi64(_mm256_cvtpd_epi32(kf));
   const __m256i two_k = _mm256_slli_epi64(_mm256_add_epi64(k, _mm256_set1_epi64x(1023)), 52);
   return _mm256_mul_pd(p, _mm256_castsi256_pd(two_k));
 }
 
-// Lanes [0, n) of four as an all-ones mask (n may exceed 4).
-inline __m256d first_lanes4(int n) {
-  return _mm256_cmp_pd(_mm256_set_pd(3, 2, 1, 0), _mm256_set1_pd(static_cast<double>(n)), _CMP_LT_OQ);
-}
-
-// Pass 1 of line_weights_row, four lanes: row_gaussian_avx512 with blocks
-// of four (E_{i+4} = E_i R_i, R_{i+4} = R_i exp(-32 alpha/w^2),
-// R_i = exp(-(4 beta + alpha (8 i + 16))/w^2)), reseeded every 64 points.
-inline void row_gaussian_avx2(double h2_0, double beta, double alpha, double inv_w2, int count, double* w) {
-  const __m256d iota = _mm256_set_pd(3, 2, 1, 0);
-  const __m256d Q4 = _mm256_set1_pd(std::exp(-32 * alpha * inv_w2));
-  const __m256d vbeta = _mm256_set1_pd(beta), valpha = _mm256_set1_pd(alpha), vh2 = _mm256_set1_pd(h2_0);
-  const __m256d vminus_inv_w2 = _mm256_set1_pd(-inv_w2);
-  __m256d E = _mm256_setzero_pd(), R = _mm256_setzero_pd();
-  for (int i = 0; i < count; i += 4) {
-    if ((i & 63) == 0) {
-      const __m256d di = _mm256_add_pd(_mm256_set1_pd(i), iota);
-      const __m256d h2 =
-          _mm256_max_pd(_mm256_setzero_pd(), _mm256_fmadd_pd(di, _mm256_fmadd_pd(di, valpha, vbeta), vh2));
-      E = exp4(_mm256_mul_pd(h2, vminus_inv_w2));
-      // 4 beta + alpha (8 i + 16)
-      const __m256d g = _mm256_fmadd_pd(valpha, _mm256_fmadd_pd(di, _mm256_set1_pd(8.0), _mm256_set1_pd(16.0)),
-                                        _mm256_mul_pd(vbeta, _mm256_set1_pd(4.0)));
-      R = exp4(_mm256_mul_pd(g, vminus_inv_w2));
-    }
-    if (count - i >= 4)
-      _mm256_storeu_pd(w + i, E);
-    else
-      _mm256_maskstore_pd(w + i, _mm256_castpd_si256(first_lanes4(count - i)), E);
-    E = _mm256_mul_pd(E, R);
-    R = _mm256_mul_pd(R, Q4);
+// Four lanes of AVX2: masks are compare results (all ones or all zeros per
+// lane) and blends (blendv(a, b, m) = m ? b : a); masked loads and stores
+// only for a row's last points (they are slow on some CPUs); erfc from
+// ErfcTable's rows (degree 8, half the loads of ErfcWide's degree 17), so
+// that arguments up to ErfcTable::u_max = 4.5 stay on the vector route.
+struct Lanes {
+  static constexpr int width = 4;
+  using V = __m256d;
+  using M = __m256d;
+  static V set1(double x) { return _mm256_set1_pd(x); }
+  static V iota() { return _mm256_set_pd(3, 2, 1, 0); }
+  static V add(V a, V b) { return _mm256_add_pd(a, b); }
+  static V sub(V a, V b) { return _mm256_sub_pd(a, b); }
+  static V mul(V a, V b) { return _mm256_mul_pd(a, b); }
+  static V div(V a, V b) { return _mm256_div_pd(a, b); }
+  static V fmadd(V a, V b, V c) { return _mm256_fmadd_pd(a, b, c); }    // a b + c
+  static V fnmadd(V a, V b, V c) { return _mm256_fnmadd_pd(a, b, c); }  // c - a b
+  static V min(V a, V b) { return _mm256_min_pd(a, b); }
+  static V max(V a, V b) { return _mm256_max_pd(a, b); }
+  static V sqrt(V a) { return _mm256_sqrt_pd(a); }
+  static V bit_and(V a, V b) { return _mm256_and_pd(a, b); }
+  static V bit_or(V a, V b) { return _mm256_or_pd(a, b); }
+  static V bit_xor(V a, V b) { return _mm256_xor_pd(a, b); }
+  static V bit_andnot(V a, V b) { return _mm256_andnot_pd(a, b); }  // ~a & b
+  static V exp(V x) { return exp4(x); }
+  static M lt(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+  static M le(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_LE_OQ); }
+  static M gt(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+  static M ge(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_GE_OQ); }
+  static M ne(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_NEQ_OQ); }
+  static M mask_and(M a, M b) { return _mm256_and_pd(a, b); }
+  static M mask_or(M a, M b) { return _mm256_or_pd(a, b); }
+  static M no_lanes() { return _mm256_setzero_pd(); }
+  static M first_lanes(int n) { return _mm256_cmp_pd(iota(), set1(static_cast<double>(n)), _CMP_LT_OQ); }
+  static bool all(M m) { return _mm256_movemask_pd(m) == 0xF; }
+  static bool any(M m) { return _mm256_movemask_pd(m) != 0; }
+  static V select(M m, V if_set, V if_clear) { return _mm256_blendv_pd(if_clear, if_set, m); }
+  static V zero_unless(M m, V a) { return _mm256_and_pd(m, a); }
+  static V load_first(const double* p, int n) {
+    return n >= 4 ? _mm256_loadu_pd(p) : _mm256_maskload_pd(p, _mm256_castpd_si256(first_lanes(n)));
   }
-}
+  static void store_first(double* p, int n, V v) {
+    if (n >= 4)
+      _mm256_storeu_pd(p, v);
+    else
+      _mm256_maskstore_pd(p, _mm256_castpd_si256(first_lanes(n)), v);
+  }
 
-// Pass 2 of line_weights_row, four points at a time: row_pass2_avx512's
-// operations with compare masks and blends (blendv(a, b, m) = m ? b : a),
-// and erfc from ErfcTable's rows (ErfcTable::cell_rows: degree 8, half the
-// loads of ErfcWide's degree 17), so arguments up to ErfcTable::u_max = 4.5
-// stay on the vector route.
-// Long: an AVX2 intrinsics kernel; split, its registers would spill across calls.
-inline bool row_pass2_avx2(int count, double B0, double dB, double C0, double dC, double s2,
-                           double A, double inv_A, double c2, double scale, double L_inv_w, double norm,
-                           double* w) {
-  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0);
-  const __m256d vA = _mm256_set1_pd(A), vinvA = _mm256_set1_pd(inv_A), vc2 = _mm256_set1_pd(c2);
-  const __m256d vB0 = _mm256_set1_pd(B0), vdB = _mm256_set1_pd(dB), vC0 = _mm256_set1_pd(C0);
-  const __m256d vdC = _mm256_set1_pd(dC), vs2 = _mm256_set1_pd(s2), vscale = _mm256_set1_pd(scale);
-  const __m256d vLw = _mm256_set1_pd(L_inv_w), vnorm = _mm256_set1_pd(norm);
-  const __m256d vshort = _mm256_set1_pd(short_interval), vumax = _mm256_set1_pd(ErfcTable::u_max);
-  const __m256d half = _mm256_set1_pd(0.5), minus1 = _mm256_set1_pd(-1.0);
-  const __m256d sign = _mm256_set1_pd(-0.0);
-  const __m256d iota = _mm256_set_pd(3, 2, 1, 0);
-  __m256d special = zero;
-  // erfc of four arguments in [0, ErfcTable::u_max) by ErfcTable's
-  // polynomials (clamped as in erfc8: a NaN lane converts to INT_MIN and is
+  // erfc of four arguments in [0, u_max) by ErfcTable's polynomials
+  // (clamped as Lanes of AVX-512: a NaN lane converts to INT_MIN and is
   // clamped to cell 0; masked off later). Each lane's cell row is loaded
   // whole and the four rows are transposed, 4 x 4 blocks, into coefficient
-  // vectors; then in_range's Estrin scheme.
-  const double* rows = erfc_table().cell_rows();
-  constexpr int row = ErfcTable::row_width;
-  const __m256d vcells = _mm256_set1_pd(ErfcTable::cells_per_unit), vcell = _mm256_set1_pd(1.0 / ErfcTable::cells_per_unit);
-  const __m128i last = _mm_set1_epi32(ErfcTable::cells - 1), first = _mm_setzero_si128();
-  auto erfc4 = [&](__m256d x) {
-    const __m128i c = _mm_max_epi32(_mm_min_epi32(_mm256_cvttpd_epi32(_mm256_mul_pd(x, vcells)), last), first);
-    const __m256d t = _mm256_sub_pd(x, _mm256_mul_pd(_mm256_add_pd(_mm256_cvtepi32_pd(c), half), vcell));
-    const double* r[4] = {rows + row * _mm_extract_epi32(c, 0), rows + row * _mm_extract_epi32(c, 1),
-                          rows + row * _mm_extract_epi32(c, 2), rows + row * _mm_extract_epi32(c, 3)};
-    __m256d kc[row];
-    for (int n = 0; n < row; n += 4) {
-      const __m256d a = _mm256_load_pd(r[0] + n), b = _mm256_load_pd(r[1] + n);
-      const __m256d e = _mm256_load_pd(r[2] + n), f = _mm256_load_pd(r[3] + n);
-      const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
-      const __m256d t2 = _mm256_unpacklo_pd(e, f), t3 = _mm256_unpackhi_pd(e, f);
-      kc[n] = _mm256_permute2f128_pd(t0, t2, 0x20);
-      kc[n + 1] = _mm256_permute2f128_pd(t1, t3, 0x20);
-      kc[n + 2] = _mm256_permute2f128_pd(t0, t2, 0x31);
-      kc[n + 3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+  // vectors; then ErfcTable's Estrin scheme.
+  struct Erfc {
+    static constexpr double u_max = ErfcTable::u_max;
+    static constexpr int row = ErfcTable::row_width;
+    const double* rows = erfc_table().cell_rows();
+    const V cells = set1(ErfcTable::cells_per_unit), cell = set1(1.0 / ErfcTable::cells_per_unit), half = set1(0.5);
+    const __m128i last = _mm_set1_epi32(ErfcTable::cells - 1), first = _mm_setzero_si128();
+    V operator()(V x) const {
+      const __m128i c = _mm_max_epi32(_mm_min_epi32(_mm256_cvttpd_epi32(_mm256_mul_pd(x, cells)), last), first);
+      const V t = _mm256_sub_pd(x, _mm256_mul_pd(_mm256_add_pd(_mm256_cvtepi32_pd(c), half), cell));
+      const double* r[4] = {rows + row * _mm_extract_epi32(c, 0), rows + row * _mm_extract_epi32(c, 1),
+                            rows + row * _mm_extract_epi32(c, 2), rows + row * _mm_extract_epi32(c, 3)};
+      V kc[row];
+      for (int n = 0; n < row; n += 4) {
+        const V a = _mm256_load_pd(r[0] + n), b = _mm256_load_pd(r[1] + n);
+        const V e = _mm256_load_pd(r[2] + n), f = _mm256_load_pd(r[3] + n);
+        const V t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+        const V t2 = _mm256_unpacklo_pd(e, f), t3 = _mm256_unpackhi_pd(e, f);
+        kc[n] = _mm256_permute2f128_pd(t0, t2, 0x20);
+        kc[n + 1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+        kc[n + 2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+        kc[n + 3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+      }
+      const V t2 = _mm256_mul_pd(t, t), t4 = _mm256_mul_pd(t2, t2);
+      const V p01 = _mm256_fmadd_pd(kc[1], t, kc[0]), p23 = _mm256_fmadd_pd(kc[3], t, kc[2]);
+      const V p45 = _mm256_fmadd_pd(kc[5], t, kc[4]), p67 = _mm256_fmadd_pd(kc[7], t, kc[6]);
+      const V low = _mm256_fmadd_pd(p23, t2, p01), high = _mm256_fmadd_pd(p67, t2, p45);
+      return _mm256_fmadd_pd(kc[8], _mm256_mul_pd(t4, t4), _mm256_fmadd_pd(high, t4, low));
     }
-    const __m256d t2 = _mm256_mul_pd(t, t), t4 = _mm256_mul_pd(t2, t2);
-    const __m256d p01 = _mm256_fmadd_pd(kc[1], t, kc[0]), p23 = _mm256_fmadd_pd(kc[3], t, kc[2]);
-    const __m256d p45 = _mm256_fmadd_pd(kc[5], t, kc[4]), p67 = _mm256_fmadd_pd(kc[7], t, kc[6]);
-    const __m256d low = _mm256_fmadd_pd(p23, t2, p01), high = _mm256_fmadd_pd(p67, t2, p45);
-    return _mm256_fmadd_pd(kc[8], _mm256_mul_pd(t4, t4), _mm256_fmadd_pd(high, t4, low));
   };
-  for (int i = 0; i < count; i += 4) {
-    const __m256d lanes = first_lanes4(count - i);
-    const __m256d di = _mm256_add_pd(_mm256_set1_pd(i), iota);
-    const __m256d B = _mm256_fmadd_pd(di, vdB, vB0);
-    const __m256d C = _mm256_fmadd_pd(di, _mm256_fmadd_pd(di, vs2, vdC), vC0);
-    const __m256d C1 = _mm256_add_pd(_mm256_fmadd_pd(two, B, C), vA);
-    const __m256d in0 = _mm256_cmp_pd(C, vc2, _CMP_LT_OQ), in1 = _mm256_cmp_pd(C1, vc2, _CMP_LT_OQ);
-    __m256d sa = zero, sb = one, hit = lanes;
-    // Both ends inside the sphere in all four lanes (most points near a
+};
+}  // namespace avx2
+#endif
+
+#if defined(CVD_CG_AVX512) || defined(CVD_CG_AVX2)
+// Pass 1 of line_weights_row, n = Lanes::width points at a time:
+// E_i = exp(-h_i^2/w^2), h_i^2 = max(0, h_0^2 + beta i + alpha i^2), for
+// lane j at i = n m + j advanced block to block as E_{i+n} = E_i R_i,
+// R_{i+n} = R_i exp(-2 n^2 alpha/w^2) (R_i = exp(-(n beta + alpha (2 n i +
+// n^2))/w^2)); both seeded by Lanes::exp at the row's start and every 64
+// points.
+template <class L>
+inline void row_gaussian(double h2_0, double beta, double alpha, double inv_w2, int count, double* w) {
+  using V = typename L::V;
+  constexpr double n = L::width;
+  const V iota = L::iota();
+  const V Q = L::set1(std::exp(-(2 * n * n) * alpha * inv_w2));
+  const V vbeta = L::set1(beta), valpha = L::set1(alpha), vh2 = L::set1(h2_0);
+  const V vminus_inv_w2 = L::set1(-inv_w2);
+  V E = L::set1(0), R = L::set1(0);
+  for (int i = 0; i < count; i += L::width) {
+    if ((i & 63) == 0) {
+      const V di = L::add(L::set1(i), iota);
+      const V h2 = L::max(L::set1(0), L::fmadd(di, L::fmadd(di, valpha, vbeta), vh2));
+      E = L::exp(L::mul(h2, vminus_inv_w2));
+      const V g = L::fmadd(valpha, L::fmadd(di, L::set1(2 * n), L::set1(n * n)), L::mul(vbeta, L::set1(n)));
+      R = L::exp(L::mul(g, vminus_inv_w2));
+    }
+    L::store_first(w + i, count - i, E);
+    E = L::mul(E, R);
+    R = L::mul(R, Q);
+  }
+}
+
+// Pass 2 of line_weights_row, Lanes::width points at a time (see there):
+// line_weight_core's long-interval case branch-free, with Lanes::Erfc for
+// the erf difference. Writes -1 where a point needs the scalar route (a
+// short interval, or an argument at or past Lanes::Erfc::u_max); returns
+// whether any does.
+// Long: one vector kernel; split, its registers would spill across calls.
+template <class L>
+inline bool row_pass2(int count, double B0, double dB, double C0, double dC, double s2, double A, double inv_A,
+                      double c2, double scale, double L_inv_w, double norm, double* w) {
+  using V = typename L::V;
+  using M = typename L::M;
+  const typename L::Erfc erfc;
+  const V zero = L::set1(0), one = L::set1(1.0), two = L::set1(2.0);
+  const V vA = L::set1(A), vinvA = L::set1(inv_A), vc2 = L::set1(c2);
+  const V vB0 = L::set1(B0), vdB = L::set1(dB), vC0 = L::set1(C0);
+  const V vdC = L::set1(dC), vs2 = L::set1(s2), vscale = L::set1(scale);
+  const V vLw = L::set1(L_inv_w), vnorm = L::set1(norm);
+  const V vshort = L::set1(short_interval), vumax = L::set1(L::Erfc::u_max);
+  const V minus1 = L::set1(-1.0), sign = L::set1(-0.0);
+  const V iota = L::iota();
+  M special = L::no_lanes();
+  for (int i = 0; i < count; i += L::width) {
+    const M lanes = L::first_lanes(count - i);
+    const V di = L::add(L::set1(i), iota);
+    const V B = L::fmadd(di, vdB, vB0);
+    const V C = L::fmadd(di, L::fmadd(di, vs2, vdC), vC0);
+    const V C1 = L::add(L::fmadd(two, B, C), vA);
+    const M in0 = L::lt(C, vc2), in1 = L::lt(C1, vc2);
+    V sa = zero, sb = one;
+    M hit = lanes;
+    // Both ends inside the sphere in every lane (most points near a
     // contact): the interval is [0, 1] and the roots are not needed; the
     // general branch gives these lanes the same numbers.
-    if (_mm256_movemask_pd(_mm256_and_pd(lanes, _mm256_and_pd(in0, in1))) != 0xF) {
-      const __m256d Cm = _mm256_sub_pd(C, vc2);
-      const __m256d disc = _mm256_fnmadd_pd(vA, Cm, _mm256_mul_pd(B, B));
-      const __m256d sq = _mm256_sqrt_pd(_mm256_max_pd(disc, zero));
-      const __m256d q = _mm256_xor_pd(_mm256_add_pd(B, _mm256_or_pd(sq, _mm256_and_pd(B, sign))), sign);
-      const __m256d r1 = _mm256_mul_pd(q, vinvA), r2 = _mm256_div_pd(Cm, q);
-      const __m256d rlo = _mm256_min_pd(r1, r2), rhi = _mm256_max_pd(r1, r2);
-      sa = _mm256_blendv_pd(_mm256_max_pd(zero, rlo), zero, in0);
-      sb = _mm256_blendv_pd(_mm256_min_pd(one, rhi), one, in1);
-      const __m256d crossing = _mm256_and_pd(
-          _mm256_and_pd(_mm256_cmp_pd(disc, zero, _CMP_GT_OQ), _mm256_cmp_pd(q, zero, _CMP_NEQ_OQ)),
-          _mm256_cmp_pd(sb, sa, _CMP_GT_OQ));
-      hit = _mm256_and_pd(lanes, _mm256_or_pd(_mm256_and_pd(in0, in1), crossing));
+    if (!L::all(L::mask_and(lanes, L::mask_and(in0, in1)))) {
+      const V Cm = L::sub(C, vc2);
+      const V disc = L::fnmadd(vA, Cm, L::mul(B, B));
+      const V sq = L::sqrt(L::max(disc, zero));
+      const V q = L::bit_xor(L::add(B, L::bit_or(sq, L::bit_and(B, sign))), sign);  // -(B + copysign(sq, B))
+      const V r1 = L::mul(q, vinvA), r2 = L::div(Cm, q);
+      const V rlo = L::min(r1, r2), rhi = L::max(r1, r2);
+      sa = L::select(in0, zero, L::max(zero, rlo));
+      sb = L::select(in1, one, L::min(one, rhi));
+      const M crossing = L::mask_and(L::mask_and(L::gt(disc, zero), L::ne(q, zero)), L::gt(sb, sa));
+      hit = L::mask_and(lanes, L::mask_or(L::mask_and(in0, in1), crossing));
     }
-    const __m256d ua = _mm256_mul_pd(_mm256_fmadd_pd(vA, sa, B), vscale);
-    const __m256d ub = _mm256_mul_pd(_mm256_fmadd_pd(vA, sb, B), vscale);
-    const __m256d aa = _mm256_andnot_pd(sign, ua), ab = _mm256_andnot_pd(sign, ub);
-    const __m256d scalar =
-        _mm256_and_pd(hit, _mm256_or_pd(_mm256_cmp_pd(_mm256_mul_pd(vLw, _mm256_sub_pd(sb, sa)), vshort, _CMP_LT_OQ),
-                                        _mm256_cmp_pd(_mm256_max_pd(aa, ab), vumax, _CMP_GE_OQ)));
-    special = _mm256_or_pd(special, scalar);
-    const __m256d ea = erfc4(_mm256_min_pd(aa, vumax)), eb = erfc4(_mm256_min_pd(ab, vumax));
-    const __m256d ua_pos = _mm256_cmp_pd(ua, zero, _CMP_GE_OQ), ub_neg = _mm256_cmp_pd(ub, zero, _CMP_LE_OQ);
-    __m256d diff = _mm256_sub_pd(_mm256_sub_pd(two, ea), eb);
-    diff = _mm256_blendv_pd(diff, _mm256_sub_pd(eb, ea), ub_neg);
-    diff = _mm256_blendv_pd(diff, _mm256_sub_pd(ea, eb), ua_pos);
-    // Masked loads and stores only for the row's last points (they are
-    // slow on some CPUs).
-    const bool whole = count - i >= 4;
-    const __m256i store = _mm256_castpd_si256(lanes);
-    const __m256d E = whole ? _mm256_loadu_pd(w + i) : _mm256_maskload_pd(w + i, store);
-    __m256d value = _mm256_and_pd(hit, _mm256_mul_pd(_mm256_mul_pd(vnorm, E), diff));
-    value = _mm256_blendv_pd(value, minus1, scalar);
-    if (whole)
-      _mm256_storeu_pd(w + i, value);
-    else
-      _mm256_maskstore_pd(w + i, store, value);
+    const V ua = L::mul(L::fmadd(vA, sa, B), vscale);
+    const V ub = L::mul(L::fmadd(vA, sb, B), vscale);
+    const V aa = L::bit_andnot(sign, ua), ab = L::bit_andnot(sign, ub);
+    const M scalar =
+        L::mask_and(hit, L::mask_or(L::lt(L::mul(vLw, L::sub(sb, sa)), vshort), L::ge(L::max(aa, ab), vumax)));
+    special = L::mask_or(special, scalar);
+    const V ea = erfc(L::min(aa, vumax)), eb = erfc(L::min(ab, vumax));
+    V diff = L::sub(L::sub(two, ea), eb);
+    diff = L::select(L::le(ub, zero), L::sub(eb, ea), diff);
+    diff = L::select(L::ge(ua, zero), L::sub(ea, eb), diff);
+    const V E = L::load_first(w + i, count - i);
+    const V value = L::zero_unless(hit, L::mul(L::mul(vnorm, E), diff));
+    L::store_first(w + i, count - i, L::select(scalar, minus1, value));
   }
-  return _mm256_movemask_pd(special) != 0;
+  return L::any(special);
 }
+#endif
+#if defined(CVD_CG_AVX512)
+#pragma GCC diagnostic pop
 #endif
 
 }  // namespace detail
@@ -473,7 +474,7 @@ inline namespace row_portable {
 //     G_{i+1} = G_i exp(-2 alpha/w^2)): two products per point instead of an
 //     exp, reseeded every 64 points to bound the rounding (rows are meant to
 //     start within reach of the branch, as the scatter's do);
-//  2. per point, branch-free, eight points at a time: the interval inside
+//  2. per point, branch-free, eight (AVX-512) or four (AVX2) points at a time: the interval inside
 //     the cutoff sphere (an end inside is taken as is, as in
 //     line_weight_core; otherwise the
 //     cancellation-free roots, clipped to [0, 1]), the erf difference from
@@ -496,10 +497,8 @@ inline void line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, 
   const double beta = dC - 2 * B0 * dB * inv_A;          // 2 p0_perp . step_perp
   const double h2_0 = C0 - B0 * B0 * inv_A;
   // Pass 1: E_i into w.
-#if defined(CVD_CG_AVX512)
-  detail::row_gaussian_avx512(h2_0, beta, alpha, k.inv_w2, count, w);
-#elif defined(CVD_CG_AVX2)
-  detail::row_gaussian_avx2(h2_0, beta, alpha, k.inv_w2, count, w);
+#if defined(CVD_CG_AVX512) || defined(CVD_CG_AVX2)
+  detail::row_gaussian<detail::Lanes>(h2_0, beta, alpha, k.inv_w2, count, w);
 #else
   {
     const double Q = std::exp(-2 * alpha * k.inv_w2);
@@ -520,13 +519,8 @@ inline void line_weights_row(const Kernel& k, const Vec3& p0, const Vec3& step, 
   if (br.A > 0) {
     // Pass 2, then pass 3 for the flagged points.
     const double scale = br.inv_L * k.inv_w, L_inv_w = br.L * k.inv_w, norm = k.line_norm * br.inv_L;
-#if defined(CVD_CG_AVX512)
-    const bool flagged = detail::row_pass2_avx512(erfc_wide().coefficients(), count, B0, dB, C0, dC, s2, br.A,
-                                                  inv_A, k.radius2, scale, L_inv_w, norm, w);
-#else
-    const bool flagged = detail::row_pass2_avx2(count, B0, dB, C0, dC, s2, br.A, inv_A, k.radius2, scale, L_inv_w,
-                                                norm, w);
-#endif
+    const bool flagged = detail::row_pass2<detail::Lanes>(count, B0, dB, C0, dC, s2, br.A, inv_A, k.radius2, scale, L_inv_w,
+                                           norm, w);
     if (!flagged) return;
     for (int i = 0; i < count; ++i) {
       if (!(w[i] < 0.0)) continue;

@@ -199,10 +199,11 @@ std::string lammps_input(const DemConfig& c, const LammpsDeckOptions& o) {
 
 void write_lammps_deck(const std::string& dir, const DemConfig& c, const Particles& p,
                        const LammpsDeckOptions& o) {
-  std::filesystem::create_directories(dir);
-  write_text_atomically((std::filesystem::path(dir) / lammps_data_name).string(), lammps_data_file(c, p));
-  if (c.particle.size.spread > 0) write_text_atomically((std::filesystem::path(dir) / lammps_mass_name).string(), lammps_mass_file(p));
-  write_text_atomically((std::filesystem::path(dir) / lammps_input_name).string(), lammps_input(c, o));
+  const std::filesystem::path deck(dir);
+  std::filesystem::create_directories(deck);
+  write_text_atomically((deck / lammps_data_name).string(), lammps_data_file(c, p));
+  if (c.particle.size.spread > 0) write_text_atomically((deck / lammps_mass_name).string(), lammps_mass_file(p));
+  write_text_atomically((deck / lammps_input_name).string(), lammps_input(c, o));
 }
 
 }  // namespace cvd::dem

@@ -177,9 +177,15 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
                                                    : std::vector<std::string>{"fire", "newton"};
   std::string failures;
   const std::int64_t hold_limit = hold_limit_steps(c, e.dt());
+  // The record starts blank for each solver tried and for the fall-back
+  // (what failed before is in the reason).
+  const auto blank_record = [&info] {
+    DemSummary::RouteStage blank;
+    blank.stage = info.stage;
+    info = blank;
+  };
   for (const auto& method : methods) {
-    info.iterations = info.factorisations = 0;
-    info.hold_steps = 0;
+    blank_record();
     for (int round = 1; round <= static_rounds; ++round) {
       const Attempt a = method == "newton" ? newton_attempt(e, c, stage == Stage::relax)
                                            : fire_attempt(e, c, stage == Stage::settle && round == 1);
@@ -222,9 +228,7 @@ StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double ene
     }
     restore(e, before);
   }
-  const std::string stage_name = info.stage;
-  info = {};  // the failed solves' counts are in the reason
-  info.stage = stage_name;
+  blank_record();
   info.method = "dynamics";
   info.fell_back = true;
   info.reason = failures;

@@ -58,6 +58,15 @@ ImageLayout layout_of(const Lattice& L) {
   return im;
 }
 
+// The lattice's nodes as an image, with no arrays yet.
+vtkSmartPointer<vtkImageData> empty_image(const Lattice& L, const ImageLayout& im) {
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(im.dims);
+  image->SetSpacing(im.spacing);
+  image->SetOrigin(L.origin.data());
+  return image;
+}
+
 // A grid as .vti: raw, uncompressed appended data. VTK's default zlib took a
 // third of the CPU of `cvd cg` on the largest box and saved 6% (double
 // fields hardly compress).
@@ -99,10 +108,7 @@ void write_field_csv(const std::string& path, const Grid& grid, const Fields& r)
 
 void write_field_vti(const std::string& path, const Lattice& L, const Fields& ini, const Fields& fin) {
   const ImageLayout im = layout_of(L);
-  vtkNew<vtkImageData> image;
-  image->SetDimensions(im.dims);
-  image->SetSpacing(im.spacing);
-  image->SetOrigin(L.origin.data());
+  const auto image = empty_image(L, im);
   const auto n = static_cast<vtkIdType>(L.size());
   const Fields res = response(fin, ini);
   const std::vector<const char*> tensor_names = {"XX", "YY", "ZZ", "XY", "YZ", "XZ"};
@@ -164,10 +170,7 @@ void write_wall_csv(const std::string& path, const WallMap& r) {
 void write_wall_vti(const std::string& path, const WallMap& ini, const WallMap& fin) {
   const Lattice L = lattice_of(fin.grid);
   const ImageLayout im = layout_of(L);
-  vtkNew<vtkImageData> image;
-  image->SetDimensions(im.dims);
-  image->SetSpacing(im.spacing);
-  image->SetOrigin(L.origin.data());
+  const auto image = empty_image(L, im);
   const auto n = static_cast<vtkIdType>(L.size());
   const WallMap res = response(fin, ini);
   const Vec3 nrm = inward_normal(fin.wall);

@@ -306,7 +306,6 @@ json check_in_mixed(FitBox& mixed, const FitData& data, const char* kind, const 
   return out;
 }
 
-// The command: the run's DEM maps as the target, the fits, fit/summary.json.
 // Peak resident memory of this process so far [MB] (Linux: ru_maxrss in KiB).
 double peak_memory_mb() {
   rusage usage{};
@@ -314,6 +313,9 @@ double peak_memory_mb() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 
+// The command: the run's DEM maps as the target, the fits, fit/summary.json.
+// Long: it reads as the command's steps in order (target, box, isotropic
+// fit, cubic fit, mixed re-solves, summary), each a call.
 int run_fit(const std::string& dir, bool cubic, bool reuse_amg, bool check, int polish_solves) {
   const auto start = std::chrono::steady_clock::now();
   const fs::path scene_path = fs::path(dir) / "scene.resolved.toml";

@@ -98,6 +98,11 @@ void read_size_dispersity(const TomlSection& box, dem::DemConfig& dem) {
   size.seed = box.integer<std::uint64_t>("size_seed", 1, 0, std::numeric_limits<std::int64_t>::max());
 }
 
+// The DEM's tables ([particles], [contact], [walls], [box], [load], [dem]),
+// key by key. Long: one line per key of docs/scenes.md, table by table in
+// that page's order, so that the page and the parser can be read side by
+// side; a function per table would pass the scene and the file around for a
+// dozen lines each.
 void read_dem(const std::string& file, const toml::table& root, Scene& scene) {
   auto& dem = scene.dem;
 
@@ -259,8 +264,8 @@ void apply_accuracy(const TomlSection& fem, Scene& scene) {
         fem.file(), fem.line("accuracy")));
 }
 
-// The [fem] table, key by key: long (about 85 lines) for the reason read_dem
-// is, one line per key of docs/scenes.md's [fem] table, in its order.
+// The [fem] table, key by key. Long for the reason read_dem is: one line
+// per key of docs/scenes.md's [fem] table, in its order.
 void read_fem(const std::string& file, const toml::table& root, Scene& scene) {
   TomlSection fem(file, root["fem"].as_table(), "fem",
                   {"enabled", "material", "E", "nu", "C11", "C12", "C44", "degree", "mesh",

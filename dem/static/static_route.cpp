@@ -143,6 +143,9 @@ Attempt fire_attempt(Engine& e, const DemConfig& c, bool settle) {
 // the active set for the response, FIRE), each from the stage's start, then
 // held by damped dynamics; when none converges, damped dynamics from the
 // stage's start.
+// Long: the solvers, their rounds and the fall-back share the stage's
+// record, its start state and the failures so far; split, each part would
+// take all of them.
 StageSummary static_stage(Engine& e, const DemConfig& c, Stage stage, double energy_bound,
                           const ProtocolHooks& hooks, const StageSummary& settle,
                           DemSummary::RouteStage& info,

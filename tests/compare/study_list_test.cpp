@@ -313,13 +313,13 @@ TEST_F(StudyList, BadListsExitTwoNamingFileLineAndKeyAndWriteNothing) {
 }
 
 // scenes/studies/reference.toml lists every row of the reference study: each
-// other study file there but the demo's.
+// other study file there but the demo's and the other lists.
 TEST_F(StudyList, ReferenceListNamesEveryShippedStudyButTheDemo) {
   const fs::path dir = fs::path(CVD_SOURCE_DIR) / "scenes" / "studies";
   std::set<std::string> shipped, listed;
   for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.path().extension() == ".toml" && entry.path().stem() != "reference" &&
-        entry.path().stem() != "demo_forces")
+    if (entry.path().extension() == ".toml" && entry.path().stem() != "demo_forces" &&
+        slurp(entry.path()).find("\nstudies = [") == std::string::npos)
       shipped.insert(entry.path().filename().string());
   const std::string text = slurp(dir / "reference.toml");
   const std::regex entry(R"re("([A-Za-z0-9_]+\.toml)")re");
@@ -332,6 +332,14 @@ TEST_F(StudyList, ReferenceListNamesEveryShippedStudyButTheDemo) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("studies: " + std::to_string(shipped.size()) + " studies"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
+  // reference_lattice.toml: the same rows but the seed ensembles (disorder).
+  std::set<std::string> lattice, without_seeds;
+  const std::string lattice_text = slurp(dir / "reference_lattice.toml");
+  for (auto it = std::sregex_iterator(lattice_text.begin(), lattice_text.end(), entry); it != std::sregex_iterator(); ++it)
+    lattice.insert((*it)[1]);
+  for (const auto& name : listed)
+    if (slurp(dir / name).find("\nseeds = ") == std::string::npos) without_seeds.insert(name);
+  EXPECT_EQ(lattice, without_seeds);
 }
 
 }  // namespace

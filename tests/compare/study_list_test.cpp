@@ -321,10 +321,16 @@ TEST_F(StudyList, ReferenceListNamesEveryShippedStudyButTheDemo) {
     if (entry.path().extension() == ".toml" && entry.path().stem() != "demo_forces" &&
         slurp(entry.path()).find("\nstudies = [") == std::string::npos)
       shipped.insert(entry.path().filename().string());
-  const std::string text = slurp(dir / "reference.toml");
-  const std::regex entry(R"re("([A-Za-z0-9_]+\.toml)")re");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), entry); it != std::sregex_iterator(); ++it)
-    listed.insert((*it)[1]);
+  // The study files a list names.
+  const auto entries = [&dir](const char* list) {
+    const std::string text = slurp(dir / list);
+    const std::regex entry(R"re("([A-Za-z0-9_]+\.toml)")re");
+    std::set<std::string> names;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), entry); it != std::sregex_iterator(); ++it)
+      names.insert((*it)[1]);
+    return names;
+  };
+  listed = entries("reference.toml");
   EXPECT_EQ(listed, shipped);
   const fs::path out = work_ / "dry";
   const auto r = run(std::string(CVD_BINARY) + " study " + (dir / "reference.toml").string() + " --dry-run -o " +
@@ -333,13 +339,10 @@ TEST_F(StudyList, ReferenceListNamesEveryShippedStudyButTheDemo) {
   EXPECT_NE(r.output.find("studies: " + std::to_string(shipped.size()) + " studies"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
   // reference_lattice.toml: the same rows but the seed ensembles (disorder).
-  std::set<std::string> lattice, without_seeds;
-  const std::string lattice_text = slurp(dir / "reference_lattice.toml");
-  for (auto it = std::sregex_iterator(lattice_text.begin(), lattice_text.end(), entry); it != std::sregex_iterator(); ++it)
-    lattice.insert((*it)[1]);
+  std::set<std::string> without_seeds;
   for (const auto& name : listed)
     if (slurp(dir / name).find("\nseeds = ") == std::string::npos) without_seeds.insert(name);
-  EXPECT_EQ(lattice, without_seeds);
+  EXPECT_EQ(entries("reference_lattice.toml"), without_seeds);
 }
 
 }  // namespace

@@ -18,7 +18,6 @@
 
 namespace cvd::compare::testing {
 namespace fs = std::filesystem;
-// The tables as the stages write them (common/csv_number.hpp).
 
 std::string synthetic_scene_toml(double force, const std::string& name) {
   return fmt::format("name = \"{}\"\n[box]\nn = 3\nlayers = 4\n[load]\nforce = {}\n"
